@@ -9,6 +9,8 @@
 #include "io/image_io.hpp"
 #include "io/kitti_source.hpp"
 #include "io/line_reader.hpp"
+#include "io/merged_source.hpp"
+#include "io/scan_folder_source.hpp"
 
 namespace fieldslam::io {
 namespace fs = std::filesystem;
@@ -57,24 +59,37 @@ void ApplyGroundTruthOverride(const DatasetOptions& options, DatasetInfo& info) 
 std::string DetectDatasetFormat(const std::string& path, const DatasetOptions& options) {
   std::error_code ec;
   if (!fs::exists(path, ec)) core::ThrowNotFound(path, "dataset folder does not exist");
-  if (options.format == "kitti" || options.format == "euroc") return options.format;
+  if (options.format == "kitti" || options.format == "euroc" || options.format == "scans") {
+    return options.format;
+  }
   if (options.format != "auto") {
     core::ErrorLocation location;
     location.key = "dataset.format";
     throw core::Error(core::ErrorKind::kConfig, location,
-                      "unknown format '" + options.format + "' (expected auto, kitti, euroc)");
+                      "unknown format '" + options.format +
+                          "' (expected auto, kitti, euroc, scans)");
   }
   if (LooksLikeEuroc(path)) return "euroc";
   if (LooksLikeKitti(path)) return "kitti";
+  if (LooksLikeScanFolder(path)) return "scans";
   core::ThrowInput(path, std::nullopt,
-                   "not a dataset folder: neither EuRoC (mav0/) nor KITTI (calib.txt, "
-                   "velodyne/, image_0/ or sequences/XX/)");
+                   "not a dataset folder: neither EuRoC (mav0/), KITTI (calib.txt, "
+                   "velodyne/, image_0/ or sequences/XX/) nor a folder of .pcd/.ply/.bin scans");
 }
 
 DatasetInfo InspectDataset(const std::string& path, const DatasetOptions& options) {
   DatasetInfo info;
   info.format = DetectDatasetFormat(path, options);
-  if (info.format == "kitti") {
+  if (info.format == "scans") {
+    const ScanFolderLayout layout = FindScanFolderLayout(path, options.scans.extension);
+    ReadScanFolderStamps(layout, options.scans.scan_rate_hz, core::NullLogger());  // validates
+    info.path = layout.folder;
+    info.calibration.body_frame = "lidar";
+    info.calibration.T_body_sensor["lidar"] = core::SE3::Identity();
+    info.has_lidar = true;
+    info.has_times = !layout.times_path.empty();
+    info.counts["lidar"] = layout.scans.size();
+  } else if (info.format == "kitti") {
     const KittiLayout layout = FindKittiLayout(path, options.kitti.sequence);
     info.path = layout.sequence_dir;
     int width = 0, height = 0;
@@ -129,6 +144,19 @@ std::unique_ptr<MeasurementSource> OpenDataset(const std::string& path,
                                                core::LoggerPtr logger) {
   if (!logger) logger = core::NullLogger();
   const std::string format = DetectDatasetFormat(path, options);
+  if (format == "scans") {
+    ScanFolderSourceOptions scans;
+    scans.extension = options.scans.extension;
+    scans.scan_rate_hz = options.scans.scan_rate_hz;
+    scans.start_s = options.start_s;
+    scans.duration_s = options.duration_s;
+    if (!options.lidar) {
+      logger->Warn(path + ": a scan folder holds only LiDAR scans and dataset.lidar is false; "
+                          "nothing to read");
+      return std::make_unique<MergedSource>(std::vector<std::unique_ptr<StampedStream>>{});
+    }
+    return OpenScanFolder(path, scans, logger);
+  }
   if (format == "kitti") {
     KittiSourceOptions kitti;
     kitti.sequence = options.kitti.sequence;

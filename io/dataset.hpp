@@ -1,6 +1,8 @@
 #pragma once
 /// The dataset façade: options, inspection and opening of KITTI odometry and EuRoC/ASL
-/// datasets as one time-ordered MeasurementSource, with format auto-detection.
+/// datasets and plain scan folders as one time-ordered MeasurementSource, with format
+/// auto-detection (EuRoC mav0/, then a KITTI sequence, then a folder of .pcd/.ply/.bin scans;
+/// io/scan_folder_source.hpp).
 ///
 /// Policies shared by the readers (details in io/kitti_source.hpp, io/euroc_source.hpp):
 ///   - stamps per sensor file: duplicated or backward rows are skipped with a warning naming
@@ -10,7 +12,10 @@
 ///   - an unreadable or corrupt image skips its stereo frame with a warning naming the file;
 ///   - rows with missing columns, non-numbers, truncated scans and malformed calibration throw
 ///     core::Error kInput naming file and line or byte offset; missing folders and files throw
-///     kNotFound naming the path.
+///     kNotFound naming the path;
+///   - scan folders: a times.txt whose stamp count differs from the scans' throws kInput naming
+///     times.txt and the line; an unreadable or corrupt scan is skipped with a warning; mixed
+///     scan extensions throw kInput unless `scans.extension` picks one.
 
 #include <cstddef>
 #include <map>
@@ -67,7 +72,26 @@ struct DatasetOptions {
     }
   };
 
-  std::string format = "auto";  ///< "auto", "kitti" or "euroc".
+  /// Plain scan folders (io/scan_folder_source.hpp).
+  struct ScanFolderOptions {
+    double scan_rate_hz = 10.0;  ///< Scan rate stamping scans by index without times.txt, Hz.
+    std::string extension = "auto";  ///< Scan files: "pcd", "ply", "bin", "auto" = the only kind.
+    /// Describes the fields to the config machinery (core/config.hpp).
+    void Visit(core::ConfigVisitor& v) {
+      v.Field("scan_rate_hz", scan_rate_hz,
+              core::Spec("Hz",
+                         "scan rate used to stamp scans by file order when the folder has no "
+                         "times.txt (a warning is logged)")
+                  .Range(0.01, 1000.0));
+      v.Field("extension", extension,
+              core::Spec("",
+                         "scan files to read (auto: the folder's only kind; a folder mixing "
+                         "kinds is an error)")
+                  .Choices({"auto", "pcd", "ply", "bin"}));
+    }
+  };
+
+  std::string format = "auto";  ///< "auto", "kitti", "euroc" or "scans".
   bool lidar = true;            ///< Yield LiDAR scans when the dataset has them.
   bool stereo = true;           ///< Yield stereo frames when the dataset has them.
   bool imu = true;              ///< Yield IMU samples when the dataset has them.
@@ -78,14 +102,19 @@ struct DatasetOptions {
   std::string ground_truth;     ///< Ground-truth file overriding the located one ("" = auto).
   KittiOptions kitti;           ///< KITTI odometry options.
   EurocOptions euroc;           ///< EuRoC / ASL options.
+  ScanFolderOptions scans;      ///< Plain scan folder options.
 
   /// Describes the fields to the config machinery (core/config.hpp).
   void Visit(core::ConfigVisitor& v) {
     v.Field("format", format,
-            core::Spec("", "dataset layout; auto detects mav0/ (euroc) or a KITTI sequence")
-                .Choices({"auto", "kitti", "euroc"}));
+            core::Spec("",
+                       "dataset layout; auto detects mav0/ (euroc), a KITTI sequence, or a "
+                       "folder of .pcd/.ply/.bin scans (scans)")
+                .Choices({"auto", "kitti", "euroc", "scans"}));
     v.Field("lidar", lidar,
-            core::Spec("", "read LiDAR scans (KITTI velodyne/, mav0/lidar0/ of simulated data)"));
+            core::Spec("",
+                       "read LiDAR scans (KITTI velodyne/, mav0/lidar0/ of simulated data, "
+                       "scan folders)"));
     v.Field("stereo", stereo, core::Spec("", "read stereo image pairs"));
     v.Field("imu", imu, core::Spec("", "read IMU samples (EuRoC imu0/)"));
     v.Field("gnss", gnss, core::Spec("", "read GNSS fixes (mav0/gnss0/ of simulated datasets)"));
@@ -104,12 +133,13 @@ struct DatasetOptions {
                        "(EuRoC)"));
     v.Section("kitti", kitti, "KITTI odometry sequences");
     v.Section("euroc", euroc, "EuRoC / ASL mav0 datasets");
+    v.Section("scans", scans, "plain folders of .pcd/.ply/.bin scans (optional times.txt)");
   }
 };
 
 /// What a dataset holds, found without streaming it.
 struct DatasetInfo {
-  std::string format;                      ///< "kitti" or "euroc".
+  std::string format;                      ///< "kitti", "euroc" or "scans".
   std::string path;                        ///< The resolved sequence / mav0 folder.
   core::SensorRigCalibration calibration;  ///< Calibration from the dataset's files.
   bool has_lidar = false;                  ///< The dataset has LiDAR scans.
@@ -123,8 +153,8 @@ struct DatasetInfo {
   std::map<std::string, std::size_t> counts;
 };
 
-/// The format of a dataset folder ("kitti" or "euroc") for options.format "auto", else the
-/// option itself. Throws kNotFound when the path is missing, kInput when it is neither.
+/// The format of a dataset folder ("kitti", "euroc" or "scans") for options.format "auto",
+/// else the option itself. Throws kNotFound when the path is missing, kInput when it is none.
 std::string DetectDatasetFormat(const std::string& path, const DatasetOptions& options = {});
 
 /// Inspects a dataset: layout, calibration, ground truth and cheap counts (file listings and
