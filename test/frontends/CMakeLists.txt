@@ -1,3 +1,4 @@
 # Tests of frontends/ (filled with the code they test).
 add_subdirectory(imu)
 add_subdirectory(lidar)
+add_subdirectory(visual)

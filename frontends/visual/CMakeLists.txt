@@ -1,0 +1,13 @@
+# Visual frontend: rectification, ORB with grid bucketing, stereo matching, tracking against a
+# local landmark map with PnP-RANSAC and a stereo refinement (issue 8).
+fieldslam_add_library(frontends_visual SOURCES
+  landmark_map.cpp
+  orb_extractor.cpp
+  pose_refiner.cpp
+  stereo_matcher.cpp
+  stereo_odometry.cpp
+  stereo_rectifier.cpp
+  visual_options.cpp)
+target_link_libraries(fieldslam_frontends_visual
+  PUBLIC fieldslam::core Eigen3::Eigen opencv_core opencv_features2d
+  PRIVATE opencv_imgproc opencv_calib3d)

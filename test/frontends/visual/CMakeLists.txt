@@ -1,0 +1,5 @@
+fieldslam_add_test(frontends_visual_test
+  SOURCES
+    real_data_test.cpp
+    visual_test_support.cpp
+  LIBS fieldslam::frontends_visual fieldslam::io fieldslam::eval)
