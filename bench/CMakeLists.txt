@@ -11,7 +11,7 @@ function(fieldslam_add_bench name)
   fieldslam_set_warnings(${name})
 endfunction()
 
-foreach(area eval imu lidar sim)
+foreach(area eval imu lidar sim visual)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

@@ -54,6 +54,27 @@ double Threshold(const PoseObservation& o, const TrackingOptions& options) {
   return o.has_right ? options.outlier_chi2 : options.outlier_chi2 * kMonoChi2Ratio;
 }
 
+// Observations whose left pixel reprojects within the RANSAC threshold at T_world_camera.
+int CountInliers(const std::vector<PoseObservation>& observations, const core::SE3& T_wc,
+                 const RectifiedCamera& c, const TrackingOptions& options,
+                 std::vector<char>* mask) {
+  const core::SE3 T_cw = T_wc.Inverse();
+  const Eigen::Matrix3d R = T_cw.rotation.toRotationMatrix();
+  const double limit2 = options.ransac_threshold_px * options.ransac_threshold_px;
+  mask->assign(observations.size(), 0);
+  int count = 0;
+  for (std::size_t i = 0; i < observations.size(); ++i) {
+    const Eigen::Vector3d p = R * observations[i].p_world + T_cw.translation;
+    if (p.z() <= 1e-3) continue;
+    const Eigen::Vector2d uv(c.fx * p.x() / p.z() + c.cx, c.fy * p.y() / p.z() + c.cy);
+    if ((uv - observations[i].pixel).squaredNorm() <= limit2) {
+      (*mask)[i] = 1;
+      ++count;
+    }
+  }
+  return count;
+}
+
 }  // namespace
 
 PoseEstimate RefinePose(const std::vector<PoseObservation>& observations,
@@ -175,14 +196,27 @@ PoseEstimate EstimatePose(const std::vector<PoseObservation>& observations,
       object, image, K, cv::noArray(), rvec, tvec, true, options.ransac_iterations,
       static_cast<float>(options.ransac_threshold_px), options.ransac_confidence, inliers,
       cv::SOLVEPNP_ITERATIVE);
-  if (!found || static_cast<int>(inliers.size()) < 4) return failed;
-  const Eigen::Vector3d r(rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2));
-  const Eigen::Vector3d t(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
-  const core::SE3 T_cw_ransac(core::ExpSO3(r), t);
-  std::vector<char> mask(observations.size(), 0);
-  for (int i : inliers) mask[static_cast<std::size_t>(i)] = 1;
-  PoseEstimate est = RefinePose(observations, T_cw_ransac.Inverse(), mask, camera, options);
-  est.ransac_inliers = static_cast<int>(inliers.size());
+  // OpenCV's final re-estimate on the inliers can leave the consensus (seen on near-planar,
+  // static scenes), so both the RANSAC pose and the prediction are scored here on the left
+  // pixels, and the refinement starts from the one with more inliers.
+  std::vector<char> mask_predicted, mask_ransac;
+  const int count_predicted =
+      CountInliers(observations, T_world_camera_guess, camera, options, &mask_predicted);
+  core::SE3 T_wc_ransac = T_world_camera_guess;
+  int count_ransac = -1;
+  if (found && static_cast<int>(inliers.size()) >= 4) {
+    const Eigen::Vector3d r(rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2));
+    const Eigen::Vector3d t(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
+    T_wc_ransac = core::SE3(core::ExpSO3(r), t).Inverse();
+    count_ransac = CountInliers(observations, T_wc_ransac, camera, options, &mask_ransac);
+  }
+  const bool from_ransac = count_ransac > count_predicted;
+  if (std::max(count_ransac, count_predicted) < 4) return failed;
+  PoseEstimate est =
+      from_ransac ? RefinePose(observations, T_wc_ransac, mask_ransac, camera, options)
+                  : RefinePose(observations, T_world_camera_guess, mask_predicted, camera, options);
+  est.ransac_inliers = std::max(count_ransac, count_predicted);
+  est.started_from_ransac = from_ransac;
   return est;
 }
 

@@ -36,13 +36,15 @@ struct PoseEstimate {
   core::SE3 T_world_camera;               ///< Estimated pose (rectified camera in world).
   core::Matrix6d information = core::Matrix6d::Zero();  ///< Of xi at the solution.
   std::vector<char> inlier;               ///< Per observation.
-  int ransac_inliers = 0;                 ///< Inliers of PnP-RANSAC.
+  int ransac_inliers = 0;                 ///< Inliers of the refinement's start pose.
+  bool started_from_ransac = false;       ///< The PnP-RANSAC pose beat the prediction.
   int inliers = 0;                        ///< Inliers after the refinement.
   int iterations = 0;                     ///< LM iterations over all rounds.
   double rms_whitened = 0.0;              ///< RMS of sqrt(chi2) over inliers.
 };
 
-/// PnP-RANSAC from `T_world_camera_guess`, then the robust stereo refinement.
+/// PnP-RANSAC from `T_world_camera_guess`, then the robust stereo refinement, started from the
+/// RANSAC pose or the guess, whichever reprojects more left pixels within ransac_threshold_px.
 PoseEstimate EstimatePose(const std::vector<PoseObservation>& observations,
                           const core::SE3& T_world_camera_guess, const RectifiedCamera& camera,
                           const TrackingOptions& options);

@@ -45,3 +45,37 @@ TEST(RealData, Kitti06StereoOdometryMeetsApeAndRpe) {
 
 }  // namespace
 }  // namespace fieldslam::frontends::visual
+
+namespace fieldslam::frontends::visual {
+namespace {
+
+TEST(RealData, EurocStaticStereoStaysNearTheStart) {
+  FIELDSLAM_REQUIRE_SHARED_DATA("euroc_v101_excerpt/mav0");
+  const auto sequence = test::LoadEuroc(fieldslam::test::SharedDataPath("euroc_v101_excerpt"));
+  ASSERT_EQ(sequence.frames.size(), 40u);
+  const auto results = test::Run(sequence);
+  double max_drift = 0.0, max_angle = 0.0;
+  int ok = 0;
+  for (const auto& r : results) {
+    ok += r.status == TrackingStatus::kOk ? 1 : 0;
+    max_drift = std::max(max_drift, r.T_world_camera.translation.norm());
+    max_angle = std::max(max_angle, core::AngleOf(r.T_world_camera.rotation) * 180.0 / M_PI);
+    std::printf("frame %2lld %-11s feat %4d stereo %4d map %4d tracked %4d inl %4d (%.2f) "
+                "drift %.1f mm kf %d %s\n",
+                static_cast<long long>(r.frame_index), ToString(r.status),
+                r.diagnostics.features_left, r.diagnostics.stereo_matches,
+                r.diagnostics.map_landmarks, r.diagnostics.tracked_landmarks,
+                r.diagnostics.inliers, r.diagnostics.inlier_ratio,
+                1e3 * r.T_world_camera.translation.norm(), r.is_keyframe ? 1 : 0, r.note.c_str());
+  }
+  const double final_drift = results.back().T_world_camera.translation.norm();
+  std::printf("EuRoC V1_01 excerpt (40 frames, 2 s, still): final drift %.1f mm, max %.1f mm, "
+              "max rotation %.3f deg, %d of %zu frames tracked\n",
+              1e3 * final_drift, 1e3 * max_drift, max_angle, ok, results.size());
+  EXPECT_EQ(ok, 39);
+  EXPECT_LE(max_drift, 0.02);
+  EXPECT_LE(max_angle, 0.5);
+}
+
+}  // namespace
+}  // namespace fieldslam::frontends::visual
