@@ -1,13 +1,15 @@
 // Agreement with evo on evo's own test data: every run of evo_reference_results.json (168 runs
 // of evo v1.36.5) is parsed with the CLI's option parser, evaluated, and every statistic
-// compared to 1e-6 relative, n_values exactly, the alignment to 1e-6; the per-pose error arrays
-// of evo's stored result zips (res_files/*.zip) are compared value by value.
+// compared to 1e-6 relative, n_values exactly, the alignment to 1e-6; the error arrays of all of
+// evo's stored result zips (res_files/*.zip: APE, RPE and the old evo_rpe-for-each) are
+// compared value by value.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -15,6 +17,8 @@
 
 #include "eval/evaluate.hpp"
 #include "eval/evo_cli.hpp"
+#include "eval/rpe_for_each.hpp"
+#include "io/rosbag_io.hpp"
 #include "test/support/data.hpp"
 
 namespace fieldslam::eval {
@@ -205,25 +209,73 @@ void ExpectArraysMatch(const std::vector<double>& got, const std::vector<double>
   EXPECT_LE(worst, 1e-6) << what;
 }
 
-TEST(EvoReference, PerPoseErrorsMatchEvoResultZips) {
+/// Every zip of res_files/ is checked; the kind is the part of the name after the estimate
+/// ("orb_ape.zip", "sptam_rpe-for-each.zip"). An unknown kind fails the test, so no zip is
+/// skipped silently.
+TEST(EvoReference, EveryResultZipMatchesEvo) {
   FIELDSLAM_REQUIRE_SHARED_DATA("evo_test/res_files/orb_ape.zip");
   InputCache cache;
-  const std::map<std::string, std::string> est = {{"orb", "KITTI_00_ORB.txt"},
-                                                  {"sptam", "KITTI_00_SPTAM.txt"}};
-  for (const auto& [name, file] : est) {
-    const std::string base = "evo_ape kitti KITTI_00_gt.txt " + file;
-    // APE translation with SE(3) alignment (info.json: "(with SE(3) Umeyama alignment)").
-    const auto ape_zip = ReadStoredZip(test::SharedDataPath("evo_test/res_files/" + name +
-                                                            "_ape.zip"));
-    const EvalResult ape = RunEvoCommand(base + " -r trans_part -a", cache);
-    ExpectArraysMatch(ape.errors, ParseNpy(ape_zip.at("error_array.npz")), name + "_ape");
-    // RPE translation, delta 10 m, consecutive pairs, not aligned.
-    const auto rpe_zip = ReadStoredZip(test::SharedDataPath("evo_test/res_files/" + name +
-                                                            "_rpe.zip"));
-    const std::string rpe_base = "evo_rpe kitti KITTI_00_gt.txt " + file;
-    const EvalResult rpe = RunEvoCommand(rpe_base + " -r trans_part -d 10 -u m", cache);
-    ExpectArraysMatch(rpe.errors, ParseNpy(rpe_zip.at("error_array.npz")), name + "_rpe");
+  const std::map<std::string, std::string> kitti_est = {{"orb", "KITTI_00_ORB.txt"},
+                                                        {"sptam", "KITTI_00_SPTAM.txt"}};
+  const std::string dir = test::SharedDataPath("evo_test/res_files");
+  std::vector<std::string> zips;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() == ".zip") zips.push_back(entry.path().filename().string());
   }
+  std::sort(zips.begin(), zips.end());
+  std::size_t checked = 0;
+  for (const std::string& zip_name : zips) {
+    SCOPED_TRACE(zip_name);
+    const std::string stem = zip_name.substr(0, zip_name.size() - 4);
+    const std::size_t cut = stem.find('_');
+    ASSERT_NE(cut, std::string::npos);
+    const std::string name = stem.substr(0, cut);
+    const std::string kind = stem.substr(cut + 1);
+    const auto zip = ReadStoredZip(dir + "/" + zip_name);
+    const auto info = nlohmann::json::parse(zip.at("info.json"));
+    if (kind == "ape" || kind == "rpe") {
+      // Produced by evo's res_demo on the KITTI 00 files: APE translation with SE(3)
+      // alignment (info.json: "(with SE(3) Umeyama alignment)"); RPE translation, delta 10 m,
+      // consecutive pairs, not aligned.
+      ASSERT_TRUE(kitti_est.count(name)) << "no KITTI estimate known for " << name;
+      const std::string cmd =
+          kind == "ape" ? "evo_ape kitti KITTI_00_gt.txt " + kitti_est.at(name) + " -r trans_part -a"
+                        : "evo_rpe kitti KITTI_00_gt.txt " + kitti_est.at(name) +
+                              " -r trans_part -d 10 -u m";
+      const EvalResult r = RunEvoCommand(cmd, cache);
+      ExpectArraysMatch(r.errors, ParseNpy(zip.at("error_array.npz")), stem);
+      ++checked;
+    } else if (kind == "rpe-for-each") {
+      // Produced by evo's rpe-for-each_demo.sh: `evo_rpe-for-each bag ROS_example.bag
+      // groundtruth <est_name> --mode path --bins 10 20 30 40 50 --tols 0.1 0.1 0.1 0.1 0.1`;
+      // the bins are the zip's x array (stored as seconds_from_start), the estimate its
+      // est_name, the per-bin means its error_array and stats.json.
+      const std::string bag = test::SharedDataPath("evo_test/ROS_example.bag");
+      const io::TrajectoryTable ref = io::ReadBagTrajectory(bag, info.at("ref_name"));
+      const io::TrajectoryTable est = io::ReadBagTrajectory(bag, info.at("est_name"));
+      RpeForEachOptions o;
+      o.bins = ParseNpy(zip.at("seconds_from_start.npz"));
+      o.rel_tols.assign(o.bins.size(), 0.1);
+      const RpeForEachResult r = EvaluateRpeForEach(ref, est, o);
+      EXPECT_EQ(r.title, info.at("title").get<std::string>());
+      ExpectArraysMatch(r.Means(), ParseNpy(zip.at("error_array.npz")), stem);
+      const auto stats = nlohmann::json::parse(zip.at("stats.json"));
+      const auto json = nlohmann::json::parse(RpeForEachToJson(r));
+      EXPECT_EQ(stats.size(), r.bins.size());
+      for (const auto& [key, value] : stats.items()) {
+        ASSERT_TRUE(json.at("stats").contains(key)) << key;
+        EXPECT_LE(RelativeError(json.at("stats").at(key).get<double>(), value.get<double>()),
+                  1e-6)
+            << key;
+      }
+      ++checked;
+    } else {
+      ADD_FAILURE() << "result zip of unknown kind '" << kind << "'";
+    }
+  }
+  std::printf("[evo] %zu of %zu result zips match evo\n", checked, zips.size());
+  EXPECT_EQ(checked, zips.size());
+  EXPECT_EQ(zips.size(), 6u);
 }
 
 }  // namespace
