@@ -1,18 +1,17 @@
 #pragma once
-/// Test helpers of the LiDAR frontend: tiny readers of the shared scans (KITTI .bin, binary PLY,
-/// libpointmatcher CSV), a ray-cast synthetic scene (ground, walls, poles, boxes) and pose
-/// error measures. Independent of io/ on purpose (written while io/ was being written).
+/// Test helpers of the LiDAR frontend: readers of the two small pose files of the shared
+/// registration pairs (the point clouds themselves are read with io/: ReadPointCloud,
+/// ReadXyzText, OpenDataset), a ray-cast synthetic scene (ground, walls, poles, boxes) and pose
+/// error measures.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <fstream>
 #include <map>
 #include <sstream>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -20,120 +19,6 @@
 #include "core/se3.hpp"
 
 namespace fieldslam::frontends::lidar::testing {
-
-/// A KITTI velodyne .bin (float32 x, y, z, reflectance) as a scan without per-point time.
-inline core::LidarScan ReadKittiBin(const std::string& path, core::Timestamp stamp_ns = 0) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot open " + path);
-  std::vector<float> values;
-  in.seekg(0, std::ios::end);
-  const std::size_t size = static_cast<std::size_t>(in.tellg());
-  in.seekg(0);
-  values.assign(size / sizeof(float), 0.0f);
-  in.read(reinterpret_cast<char*>(values.data()), static_cast<std::streamsize>(size));
-  core::LidarScan scan;
-  scan.stamp_ns = stamp_ns;
-  scan.source = path;
-  scan.points.reserve(values.size() / 4);
-  for (std::size_t i = 0; i + 3 < values.size(); i += 4) {
-    core::LidarPoint p;
-    p.position = Eigen::Vector3f(values[i], values[i + 1], values[i + 2]);
-    p.intensity = values[i + 3];
-    scan.points.push_back(p);
-  }
-  return scan;
-}
-
-/// The shared Ouster PCDs (binary, fields x y z intensity ring t: F4 F4 F4 F4 U2 F8, t in s):
-/// stamp = earliest t, time_offset_ns = t - stamp, has_point_time and has_ring set.
-inline core::LidarScan ReadOusterPcd(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot open " + path);
-  std::string line;
-  std::size_t count = 0;
-  while (std::getline(in, line)) {
-    if (line.rfind("POINTS", 0) == 0) count = std::stoul(line.substr(7));
-    if (line.rfind("DATA", 0) == 0) break;
-  }
-  constexpr std::size_t kRecord = 26;
-  std::vector<char> bytes(count * kRecord);
-  in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  std::vector<double> times(count);
-  core::LidarScan scan;
-  scan.source = path;
-  scan.has_point_time = true;
-  scan.has_ring = true;
-  scan.points.resize(count);
-  double t_min = 1e300;
-  for (std::size_t i = 0; i < count; ++i) {
-    const char* r = &bytes[i * kRecord];
-    float xyzi[4];
-    std::uint16_t ring;
-    std::memcpy(xyzi, r, sizeof(xyzi));
-    std::memcpy(&ring, r + 16, sizeof(ring));
-    std::memcpy(&times[i], r + 18, sizeof(double));
-    scan.points[i].position = Eigen::Vector3f(xyzi[0], xyzi[1], xyzi[2]);
-    scan.points[i].intensity = xyzi[3];
-    scan.points[i].ring = ring;
-    t_min = std::min(t_min, times[i]);
-  }
-  scan.stamp_ns = static_cast<core::Timestamp>(std::llround(t_min * 1e9));
-  for (std::size_t i = 0; i < count; ++i) {
-    scan.points[i].time_offset_ns =
-        static_cast<std::int32_t>(std::llround((times[i] - t_min) * 1e9));
-  }
-  return scan;
-}
-
-/// x, y, z of a binary little-endian PLY whose vertex properties are all float32.
-inline std::vector<Eigen::Vector3d> ReadPlyXyz(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot open " + path);
-  std::string line;
-  std::size_t count = 0;
-  int num_props = 0;
-  while (std::getline(in, line)) {
-    std::istringstream s(line);
-    std::string word;
-    s >> word;
-    if (word == "element") {
-      std::string name;
-      s >> name >> count;
-    } else if (word == "property") {
-      std::string type;
-      s >> type;
-      if (type != "float") throw std::runtime_error("only float properties: " + path);
-      ++num_props;
-    } else if (word == "end_header") {
-      break;
-    }
-  }
-  std::vector<float> values(count * static_cast<std::size_t>(num_props));
-  in.read(reinterpret_cast<char*>(values.data()),
-          static_cast<std::streamsize>(values.size() * sizeof(float)));
-  std::vector<Eigen::Vector3d> points;
-  for (std::size_t i = 0; i < count; ++i) {
-    const float* v = &values[i * static_cast<std::size_t>(num_props)];
-    points.emplace_back(v[0], v[1], v[2]);
-  }
-  return points;
-}
-
-/// The first three columns of a CSV with one header line.
-inline std::vector<Eigen::Vector3d> ReadCsvXyz(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot open " + path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<Eigen::Vector3d> points;
-  while (std::getline(in, line)) {
-    std::replace(line.begin(), line.end(), ',', ' ');
-    std::istringstream s(line);
-    Eigen::Vector3d p;
-    if (s >> p.x() >> p.y() >> p.z()) points.push_back(p);
-  }
-  return points;
-}
 
 /// libpointmatcher's carCloudList.csv: file name -> 4x4 pose.
 inline std::map<std::string, Eigen::Matrix4d> ReadPoseList(const std::string& path) {
@@ -179,7 +64,6 @@ inline core::LidarScan MakeScan(const std::vector<Eigen::Vector3d>& points,
   return scan;
 }
 
-/// Translation error |t_a - t_b|, m.
 /// A sensor pose 1.8 m above the ground at (x, y) with a yaw in degrees.
 inline core::SE3 Pose(double x, double y, double yaw_deg) {
   return core::SE3(
@@ -187,6 +71,7 @@ inline core::SE3 Pose(double x, double y, double yaw_deg) {
       Eigen::Vector3d(x, y, 1.8));
 }
 
+/// Translation error |t of a^-1 b|, m.
 inline double TranslationError(const core::SE3& a, const core::SE3& b) {
   return (a.Inverse() * b).translation.norm();
 }
