@@ -74,7 +74,7 @@ struct DatasetOptions {
 
   /// Plain scan folders (io/scan_folder_source.hpp).
   struct ScanFolderOptions {
-    double scan_rate_hz = 10.0;  ///< Scan rate stamping scans by index without times.txt, Hz.
+    double scan_rate_hz = 10.0;      ///< Scan rate stamping scans by index without times.txt, Hz.
     std::string extension = "auto";  ///< Scan files: "pcd", "ply", "bin", "auto" = the only kind.
     /// Describes the fields to the config machinery (core/config.hpp).
     void Visit(core::ConfigVisitor& v) {

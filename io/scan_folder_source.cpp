@@ -135,8 +135,8 @@ std::vector<std::optional<core::Timestamp>> ReadScanFolderStamps(const ScanFolde
     logger->Warn(layout.folder + ": no times.txt; scans stamped by index at " +
                  core::FormatDouble(scan_rate_hz) + " Hz");
     for (std::size_t k = 0; k < layout.scans.size(); ++k) {
-      stamps.emplace_back(static_cast<core::Timestamp>(
-          std::llround(static_cast<double>(k) * 1e9 / scan_rate_hz)));
+      stamps.emplace_back(
+          static_cast<core::Timestamp>(std::llround(static_cast<double>(k) * 1e9 / scan_rate_hz)));
     }
     return stamps;
   }
@@ -158,13 +158,13 @@ std::vector<std::optional<core::Timestamp>> ReadScanFolderStamps(const ScanFolde
     if (!nanos) {
       const auto real = core::ParseDouble(text);
       if (!real) {
-        core::ThrowInput(layout.times_path, reader.line_number(),
-                         "expected a time in seconds, got '" + std::string(text.substr(0, 40)) +
-                             "'");
+        core::ThrowInput(
+            layout.times_path, reader.line_number(),
+            "expected a time in seconds, got '" + std::string(text.substr(0, 40)) + "'");
       }
       logger->Warn(layout.times_path + ":" + std::to_string(reader.line_number()) +
-                   ": time is not finite or out of range; scan " +
-                   layout.scans[stamps.size()] + " skipped");
+                   ": time is not finite or out of range; scan " + layout.scans[stamps.size()] +
+                   " skipped");
       stamps.emplace_back(std::nullopt);
       continue;
     }
@@ -174,9 +174,9 @@ std::vector<std::optional<core::Timestamp>> ReadScanFolderStamps(const ScanFolde
   }
   if (stamps.size() != layout.scans.size()) {
     core::ThrowInput(layout.times_path, last_line,
-                     "fewer stamps than scans: " + std::to_string(stamps.size()) +
-                         " stamps for " + std::to_string(layout.scans.size()) + " " +
-                         layout.extension + " scans (first scan without a stamp: " +
+                     "fewer stamps than scans: " + std::to_string(stamps.size()) + " stamps for " +
+                         std::to_string(layout.scans.size()) + " " + layout.extension +
+                         " scans (first scan without a stamp: " +
                          fs::path(layout.scans[stamps.size()]).filename().string() + ")");
   }
   return stamps;
@@ -213,8 +213,7 @@ class ScanFolderStream : public StampedStream {
       scan->stamp_ns = *stamp;
       return core::Measurement(std::shared_ptr<const core::LidarScan>(std::move(scan)));
     } catch (const core::Error& e) {
-      logger_->Warn(std::string(e.what()) + "; scan at " + std::to_string(*stamp) +
-                    " ns skipped");
+      logger_->Warn(std::string(e.what()) + "; scan at " + std::to_string(*stamp) + " ns skipped");
       return std::nullopt;
     }
   }

@@ -40,10 +40,10 @@ bool NaturalLess(std::string_view a, std::string_view b);
 
 /// The files of a scan folder, found without reading the scans.
 struct ScanFolderLayout {
-  std::string folder;               ///< The folder.
-  std::string times_path;           ///< times.txt beside the scans, empty when absent.
-  std::string extension;            ///< Extension of the scans taken (".pcd", ".ply", ".bin").
-  std::vector<std::string> scans;   ///< Scan files in natural file-name order.
+  std::string folder;              ///< The folder.
+  std::string times_path;          ///< times.txt beside the scans, empty when absent.
+  std::string extension;           ///< Extension of the scans taken (".pcd", ".ply", ".bin").
+  std::vector<std::string> scans;  ///< Scan files in natural file-name order.
 };
 
 /// Lists the scans of `path`. `extension` ("pcd", "ply", "bin", or "" / "auto" for the only one

@@ -35,13 +35,26 @@ Columns ColumnsOfHeader(const std::vector<std::string_view>& cells, const std::s
   for (std::size_t k = 0; k < cells.size(); ++k) {
     names->emplace_back(cells[k]);
     switch (RoleOfField(names->back())) {
-      case FieldRole::kX: x = k; break;
-      case FieldRole::kY: y = k; break;
-      case FieldRole::kZ: z = k; break;
-      case FieldRole::kIntensity: columns.intensity = k; break;
-      case FieldRole::kRing: columns.ring = k; break;
-      case FieldRole::kTime: columns.time = k; break;
-      case FieldRole::kOther: break;
+      case FieldRole::kX:
+        x = k;
+        break;
+      case FieldRole::kY:
+        y = k;
+        break;
+      case FieldRole::kZ:
+        z = k;
+        break;
+      case FieldRole::kIntensity:
+        columns.intensity = k;
+        break;
+      case FieldRole::kRing:
+        columns.ring = k;
+        break;
+      case FieldRole::kTime:
+        columns.time = k;
+        break;
+      case FieldRole::kOther:
+        break;
     }
   }
   if (!x || !y || !z) {
@@ -78,10 +91,10 @@ PointCloudReadResult ReadXyzText(const std::string& path, const PointCloudReadOp
       }
     }
     if (!builder) {
-      builder.emplace(path, columns->ring.has_value(),
-                      columns->time ? std::optional<ScalarType>(ScalarType::kFloat64)
-                                    : std::nullopt,
-                      options.time_unit, 0);
+      builder.emplace(
+          path, columns->ring.has_value(),
+          columns->time ? std::optional<ScalarType>(ScalarType::kFloat64) : std::nullopt,
+          options.time_unit, 0);
     }
     if (cells.size() < columns->needed) {
       core::ThrowInput(path, reader.line_number(),

@@ -33,8 +33,8 @@ TEST(PointMapIo, RoundTripsThroughPcdAndPly) {
     }
     EXPECT_FALSE(back.scan.has_point_time);
     // Written atomically: no temporary file is left beside it.
-    for (const auto& entry : std::filesystem::directory_iterator(
-             std::filesystem::path(path).parent_path())) {
+    for (const auto& entry :
+         std::filesystem::directory_iterator(std::filesystem::path(path).parent_path())) {
       EXPECT_EQ(entry.path().string().find(".tmp-"), std::string::npos) << entry.path();
     }
   }

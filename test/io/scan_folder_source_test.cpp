@@ -61,13 +61,14 @@ TEST(ScanFolder, NaturalOrderComparesDigitRunsAsNumbers) {
   EXPECT_FALSE(NaturalLess("x.pcd", "x.pcd"));
   std::vector<std::string> names = {"10.pcd", "1.pcd", "frame", "2.pcd", "100.pcd", "9.pcd"};
   std::sort(names.begin(), names.end(), [](auto& a, auto& b) { return NaturalLess(a, b); });
-  EXPECT_EQ(names, (std::vector<std::string>{"1.pcd", "2.pcd", "9.pcd", "10.pcd", "100.pcd",
-                                             "frame"}));
+  EXPECT_EQ(names,
+            (std::vector<std::string>{"1.pcd", "2.pcd", "9.pcd", "10.pcd", "100.pcd", "frame"}));
 }
 
 TEST(ScanFolder, StampsFromTimesTxtInNaturalOrder) {
   const std::string dir = MakeFolder("scans_times", {"1.pcd", "2.pcd", "10.pcd"});
-  WriteBytes(dir + "/times.txt", "# seconds\n1403715273.262142\n\n1403715273.362142\n1403715273.5\n");
+  WriteBytes(dir + "/times.txt",
+             "# seconds\n1403715273.262142\n\n1403715273.362142\n1403715273.5\n");
   WriteBytes(dir + "/SOURCE.md", "not a scan\n");
   fs::create_directories(dir + "/upstream");
   WriteBytes(dir + "/upstream/0.pcd", "ignored: sub-folders are not read");

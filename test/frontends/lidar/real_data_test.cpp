@@ -230,8 +230,8 @@ std::vector<core::SE3> ReferenceDeskewedSteps(const std::vector<core::LidarScan>
     for (const auto& step : steps) twists.push_back(core::LogSE3(step) / dt);
     std::vector<std::vector<Eigen::Vector3d>> frames(n);
     for (std::size_t k = 0; k < n; ++k) {
-      frames[k] = DeskewLinearTwist(scans[k], core::ToSeconds(scans[k].stamp_ns - scans[0].stamp_ns),
-                                    twists, dt);
+      frames[k] = DeskewLinearTwist(
+          scans[k], core::ToSeconds(scans[k].stamp_ns - scans[0].stamp_ns), twists, dt);
     }
     double change_m = 0, change_deg = 0;
     for (std::size_t k = 1; k < n; ++k) {
@@ -281,12 +281,12 @@ TEST(RealData, OusterOdometryWithDeskewAgreesWithAReferenceRegistration) {
       const double mm = 1000 * TranslationError(step, reference[k - 1]);
       const double deg = RotationErrorDeg(step, reference[k - 1]);
       const core::SE3 sdk_step = sdk_pose(k - 1).Inverse() * sdk_pose(k);
-      std::cout << "ouster, deskew " << (deskew ? "on" : "off") << ", frame " << k - 1 << "->"
-                << k << ": reference " << reference[k - 1].translation.transpose()
-                << " m, odometry " << step.translation.transpose() << " m, differs by " << mm
-                << " mm, " << deg << " deg (SDK poses: "
-                << 1000 * TranslationError(sdk_step, reference[k - 1]) << " mm, "
-                << RotationErrorDeg(sdk_step, reference[k - 1]) << " deg from the reference)\n";
+      std::cout << "ouster, deskew " << (deskew ? "on" : "off") << ", frame " << k - 1 << "->" << k
+                << ": reference " << reference[k - 1].translation.transpose() << " m, odometry "
+                << step.translation.transpose() << " m, differs by " << mm << " mm, " << deg
+                << " deg (SDK poses: " << 1000 * TranslationError(sdk_step, reference[k - 1])
+                << " mm, " << RotationErrorDeg(sdk_step, reference[k - 1])
+                << " deg from the reference)\n";
       if (deskew) {
         // Issue 7 asks 20 mm and 0.1 deg. The rotation holds; the translation does not yet: the
         // sensor accelerates by ~4 m/s^2 and the odometry deskews a sweep with the constant
