@@ -115,6 +115,9 @@ TEST(ScanFolder, StampsFromTheScanRateWithoutTimesTxt) {
   }
   EXPECT_TRUE(logger->Contains("no times.txt", core::LogLevel::kWarning));
   EXPECT_TRUE(logger->Contains("20 Hz", core::LogLevel::kWarning));
+  options.lidar = false;  // a scan folder has nothing else: an empty stream and a warning
+  EXPECT_TRUE(Drain(*OpenDataset(dir, options, logger)).empty());
+  EXPECT_TRUE(logger->Contains("dataset.lidar is false", core::LogLevel::kWarning));
 }
 
 TEST(ScanFolder, TimesTxtOfTheWrongLengthOrWithBadLinesIsAnError) {
