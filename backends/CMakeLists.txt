@@ -1,6 +1,10 @@
-# The backend (sliding window, pose graph, estimator) arrives with its issue; the target and
-# its allowed dependencies exist now so the graph of docs/ARCHITECTURE.md is enforced.
-add_library(fieldslam_backends INTERFACE)
-add_library(fieldslam::backends ALIAS fieldslam_backends)
-target_link_libraries(fieldslam_backends INTERFACE fieldslam::core fieldslam::factors
-                                                   fieldslam::frontends Ceres::ceres)
+# The backend: sliding window with Schur marginalization, the estimator that wires the
+# frontends to it, the final batch, and the frontend registry (issue 6).
+fieldslam_add_library(backends SOURCES
+  estimator.cpp
+  estimator_finish.cpp
+  factor_builder.cpp
+  frontend_registry.cpp
+  sliding_window.cpp)
+target_link_libraries(fieldslam_backends PUBLIC fieldslam::core fieldslam::factors
+                                                fieldslam::frontends Ceres::ceres)

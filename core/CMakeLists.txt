@@ -6,7 +6,8 @@ fieldslam_add_library(core SOURCES
   geodesy.cpp
   logger.cpp
   memory.cpp
+  pose_bus.cpp
   se3.cpp
   strings.cpp)
-target_link_libraries(fieldslam_core PUBLIC Eigen3::Eigen yaml-cpp::yaml-cpp
+target_link_libraries(fieldslam_core PUBLIC Eigen3::Eigen yaml-cpp::yaml-cpp Threads::Threads
                                              GeographicLib::GeographicLib)

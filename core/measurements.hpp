@@ -73,6 +73,19 @@ struct GnssFix {
   int num_satellites = 0;          ///< Satellites used, 0 when unknown.
   /// Receiver's fix quality.
   enum class Status { kNoFix, kFix, kDifferential, kRtkFloat, kRtkFixed } status = Status::kFix;
+  /// True when the fix is already a position in a local metric frame (`local_position_m`, e.g.
+  /// a GPS log converted by a third party) instead of latitude/longitude/altitude.
+  bool local = false;
+  Eigen::Vector3d local_position_m = Eigen::Vector3d::Zero();  ///< Position when `local`, m.
+};
+
+/// A pose of an external odometry (another system's trajectory used as a sensor), in that
+/// odometry's own frame: consecutive poses become relative-pose measurements.
+struct OdometryPose {
+  Timestamp stamp_ns = 0;  ///< Time of the pose, ns.
+  std::int64_t index = 0;  ///< Frame number in the source.
+  Eigen::Vector3d t_odom_body = Eigen::Vector3d::Zero();  ///< Position, m.
+  Eigen::Vector4d q_odom_body = Eigen::Vector4d(0, 0, 0, 1);  ///< Rotation (x, y, z, w).
 };
 
 /// Per-pixel class labels from a camera (semantic segmentation or the simulator's truth).
@@ -96,12 +109,12 @@ struct SonarRange {
 /// Measurement is cheap.
 using Measurement = std::variant<ImuSample, std::shared_ptr<const LidarScan>,
                                  std::shared_ptr<const StereoFrame>, GnssFix,
-                                 std::shared_ptr<const LabelImage>, SonarRange>;
+                                 std::shared_ptr<const LabelImage>, SonarRange, OdometryPose>;
 
 /// The stamp of any measurement, ns.
 Timestamp StampOf(const Measurement& m);
 
-/// Name of the measurement's type ("imu", "lidar", "stereo", "gnss", "label", "sonar").
+/// Name of the measurement's type ("imu", "lidar", "stereo", "gnss", "label", "sonar", "odometry").
 const char* KindOf(const Measurement& m);
 
 inline Timestamp StampOf(const Measurement& m) {
@@ -116,12 +129,15 @@ inline Timestamp StampOf(const Measurement& m) {
       return s->stamp_ns;
     }
     Timestamp operator()(const SonarRange& s) const { return s.stamp_ns; }
+    Timestamp operator()(const OdometryPose& s) const { return s.stamp_ns; }
   };
   return std::visit(Visitor{}, m);
 }
 
 inline const char* KindOf(const Measurement& m) {
-  static constexpr const char* kNames[] = {"imu", "lidar", "stereo", "gnss", "label", "sonar"};
+  static constexpr const char* kNames[] = {"imu",   "lidar", "stereo",
+                                                 "gnss",  "label", "sonar",
+                                                 "odometry"};
   return kNames[m.index()];
 }
 

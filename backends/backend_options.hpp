@@ -1,0 +1,109 @@
+#pragma once
+/// Options of the backend and the estimator (`backend:` and `estimator:` sections).
+
+#include <string>
+#include <vector>
+
+#include "core/config.hpp"
+
+namespace fieldslam::backends {
+
+/// The sliding window and its solver.
+struct WindowOptions {
+  int window_size = 10;                      ///< Keyframes kept; older ones are marginalized.
+  std::string linear_solver = "dense_schur";  ///< Ceres linear solver of the window.
+  int max_iterations = 10;                   ///< Levenberg-Marquardt iterations per solve.
+  double max_solver_time_s = 0.2;            ///< Time budget of one window solve, s.
+  int num_threads = 1;                       ///< Ceres threads (1 keeps runs bit-identical).
+  bool final_batch = true;                   ///< After the stream, solve all keyframes at once.
+  int batch_max_iterations = 50;             ///< Iterations of the final batch solve.
+  std::string gnss_loss = "huber";           ///< Robust loss of GNSS residuals.
+  double gnss_loss_scale = 3.0;              ///< Whitened norm where it turns robust, sigma.
+  double marginalization_eigen_threshold = 1e-8;  ///< Relative eigenvalue cut of the prior.
+
+  void Visit(core::ConfigVisitor& v) {
+    v.Field("window_size", window_size,
+            core::Spec("", "keyframes in the sliding window; older ones are marginalized")
+                .Range(2, 1000));
+    v.Field("linear_solver", linear_solver,
+            core::Spec("", "Ceres linear solver of the window solve")
+                .Choices({"dense_schur", "dense_qr", "dense_normal_cholesky",
+                          "sparse_normal_cholesky", "sparse_schur"}));
+    v.Field("max_iterations", max_iterations,
+            core::Spec("", "Levenberg-Marquardt iterations per window solve").Min(1));
+    v.Field("max_solver_time_s", max_solver_time_s,
+            core::Spec("s", "time budget of one window solve").Min(1e-4));
+    v.Field("num_threads", num_threads,
+            core::Spec("", "Ceres threads; 1 keeps two runs bit-identical").Range(1, 256));
+    v.Field("final_batch", final_batch,
+            core::Spec("", "after the stream, re-solve all keyframes and factors at once "
+                           "(SuiteSparse); the written trajectory is the batch result"));
+    v.Field("batch_max_iterations", batch_max_iterations,
+            core::Spec("", "iterations of the final batch solve").Min(1));
+    v.Field("gnss_loss", gnss_loss,
+            core::Spec("", "robust loss of GNSS residuals").Choices({"none", "huber", "cauchy"}));
+    v.Field("gnss_loss_scale", gnss_loss_scale,
+            core::Spec("sigma", "whitened GNSS residual norm where the loss turns robust")
+                .Min(1e-3));
+    v.Field("marginalization_eigen_threshold", marginalization_eigen_threshold,
+            core::Spec("", "eigenvalues of the marginal information below this fraction of "
+                           "the largest are dropped as unobservable")
+                .Range(0.0, 1.0));
+  }
+};
+
+/// Which frontends run and when keyframes are made.
+struct EstimatorOptions {
+  std::vector<std::string> frontends = {"imu", "gnss"};  ///< Registered names to run.
+  double keyframe_min_translation_m = 0.5;   ///< A proposal further than this is accepted, m.
+  double keyframe_min_rotation_deg = 5.0;    ///< ... or rotated more than this, deg.
+  double keyframe_max_interval_s = 1.0;      ///< ... or older than this; also forced, s.
+  double keyframe_min_interval_s = 0.0;      ///< Proposals closer in time are refused, s.
+  double initial_position_sigma_m = 1e-3;    ///< Prior of the first keyframe (gauge), m.
+  double initial_yaw_sigma_deg = 1e-3;       ///< Prior of its yaw (gauge), deg.
+  double initial_tilt_sigma_deg = 2.0;       ///< Prior of its roll/pitch with an IMU, deg.
+  double initial_velocity_sigma_mps = 0.1;   ///< Prior of its velocity (IMU), m/s.
+  double initial_gyro_bias_sigma = 5e-3;     ///< Prior of its gyro bias (IMU), rad/s.
+  double initial_accel_bias_sigma = 0.1;     ///< Prior of its accel bias (IMU), m/s^2.
+  double time_offset_prior_sigma_s = 1.0;    ///< Prior width of an estimated clock offset, s.
+  double max_stamp_regression_s = 0.0;       ///< Older measurements than the newest are dropped.
+
+  void Visit(core::ConfigVisitor& v) {
+    v.Field("frontends", frontends,
+            core::Spec("", "frontends to run, by registered name (imu, gnss, lidar, odometry)"));
+    v.Field("keyframe_min_translation_m", keyframe_min_translation_m,
+            core::Spec("m", "a keyframe proposal is accepted after this much translation")
+                .Min(0.0));
+    v.Field("keyframe_min_rotation_deg", keyframe_min_rotation_deg,
+            core::Spec("deg", "... or this much rotation").Min(0.0));
+    v.Field("keyframe_max_interval_s", keyframe_max_interval_s,
+            core::Spec("s", "... or this much time; a keyframe is forced after it").Min(1e-3));
+    v.Field("keyframe_min_interval_s", keyframe_min_interval_s,
+            core::Spec("s", "proposals closer than this to the last keyframe are refused")
+                .Min(0.0));
+    v.Field("initial_position_sigma_m", initial_position_sigma_m,
+            core::Spec("m", "prior on the first keyframe's position (fixes the gauge)")
+                .Min(1e-9));
+    v.Field("initial_yaw_sigma_deg", initial_yaw_sigma_deg,
+            core::Spec("deg", "prior on the first keyframe's heading (fixes the gauge)")
+                .Min(1e-9));
+    v.Field("initial_tilt_sigma_deg", initial_tilt_sigma_deg,
+            core::Spec("deg", "prior on the first keyframe's roll and pitch when an IMU runs")
+                .Min(1e-9));
+    v.Field("initial_velocity_sigma_mps", initial_velocity_sigma_mps,
+            core::Spec("m/s", "prior on the first keyframe's velocity (IMU)").Min(1e-9));
+    v.Field("initial_gyro_bias_sigma", initial_gyro_bias_sigma,
+            core::Spec("rad/s", "prior on the first keyframe's gyro bias (IMU)").Min(1e-9));
+    v.Field("initial_accel_bias_sigma", initial_accel_bias_sigma,
+            core::Spec("m/s^2", "prior on the first keyframe's accel bias (IMU)").Min(1e-9));
+    v.Field("time_offset_prior_sigma_s", time_offset_prior_sigma_s,
+            core::Spec("s", "prior width around the initial GNSS clock offset when estimated")
+                .Min(1e-6));
+    v.Field("max_stamp_regression_s", max_stamp_regression_s,
+            core::Spec("s", "measurements older than the newest by more are dropped with a "
+                            "warning (0: any older stamp is dropped)")
+                .Min(0.0));
+  }
+};
+
+}  // namespace fieldslam::backends

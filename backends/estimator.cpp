@@ -1,0 +1,358 @@
+#include "backends/estimator.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "backends/estimator_impl.hpp"
+#include "backends/factor_builder.hpp"
+#include "core/error.hpp"
+
+namespace fieldslam::backends {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MsSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+std::string Seconds(core::Timestamp ns) {
+  std::ostringstream s;
+  s.precision(3);
+  s << std::fixed << static_cast<double>(ns) * 1e-9;
+  return s.str();
+}
+
+core::Timestamp Ns(double s) { return static_cast<core::Timestamp>(std::llround(s * 1e9)); }
+
+double RotationAngle(const core::SE3& a, const core::SE3& b) {
+  return a.rotation.angularDistance(b.rotation);
+}
+
+}  // namespace
+
+class Estimator::Context final : public frontends::EstimatorContext {
+ public:
+  explicit Context(Estimator& e) : e_(e) {}
+  std::optional<core::NavState> PredictState(core::Timestamp stamp) const override {
+    return e_.PredictState(stamp);
+  }
+  bool GravityAligned() const override { return e_.gravity_aligned_; }
+  void ProposeKeyframe(core::Timestamp stamp) override { e_.proposals_.push_back(stamp); }
+  void ReportFramePose(core::Timestamp stamp, const core::SE3& T_odom_body) override {
+    if (e_.frame_source_.empty()) e_.frame_source_ = current_;
+    if (e_.frame_source_ == current_) e_.frames_[stamp] = T_odom_body;
+  }
+  void AddRelativePose(const core::RelativePoseConstraint& c) override {
+    e_.impl_->new_relative.push_back(c);
+  }
+  void AddPosition(const core::PositionConstraint& c) override {
+    e_.impl_->pending_positions.push_back(c);
+  }
+  void AddImu(const core::ImuConstraint& c) override { e_.impl_->new_imu.push_back(c); }
+  void SetGeoAlignment(const frontends::GeoAlignment& alignment) override {
+    e_.alignment_ = alignment;
+    e_.impl_->alignment_changed = true;
+  }
+  std::optional<frontends::GeoAlignment> CurrentGeoAlignment() const override {
+    return e_.alignment_;
+  }
+  void SetGeoOrigin(const core::Geodetic& origin) override { e_.geo_origin_ = origin; }
+  core::Logger& log() override { return *e_.logger_; }
+  std::string current_;  // name of the frontend being called
+
+ private:
+  Estimator& e_;
+};
+
+Estimator::Estimator(const EstimatorOptions& options, const WindowOptions& window_options,
+                     std::vector<std::unique_ptr<frontends::Frontend>> frontends,
+                     core::LoggerPtr logger)
+    : options_(options),
+      window_options_(window_options),
+      frontends_(std::move(frontends)),
+      logger_(std::move(logger)),
+      context_(std::make_unique<Context>(*this)),
+      impl_(std::make_unique<Impl>()),
+      window_(window_options) {
+  if (frontends_.empty())
+    throw core::Error(core::ErrorKind::kConfig, core::ErrorLocation{}, "estimator: no frontends to run");
+}
+
+Estimator::~Estimator() = default;
+
+void Estimator::Time(const std::string& module, const std::string& kind, double ms) {
+  ModuleTiming& t = timing_[module][kind];
+  t.count += 1;
+  t.total_ms += ms;
+  t.max_ms = std::max(t.max_ms, ms);
+}
+
+void Estimator::Feed(const core::Measurement& m) {
+  const core::Timestamp stamp = core::StampOf(m);
+  if (newest_stamp_ && stamp < *newest_stamp_ - Ns(options_.max_stamp_regression_s)) {
+    counts_["dropped_out_of_order"] += 1.0;
+    logger_->Warn(std::string("estimator: ") + core::KindOf(m) + " measurement at t=" +
+                  Seconds(stamp) + " s dropped: older than the newest stamp t=" +
+                  Seconds(*newest_stamp_) + " s");
+    return;
+  }
+  newest_stamp_ = newest_stamp_ ? std::max(*newest_stamp_, stamp) : stamp;
+  const std::string kind = core::KindOf(m);
+  for (auto& f : frontends_) {
+    context_->current_ = f->name();
+    const auto t0 = Clock::now();
+    f->Consume(m, *context_);
+    Time(f->name(), kind, MsSince(t0));
+  }
+  std::sort(proposals_.begin(), proposals_.end());
+  if (history_.empty()) {
+    const bool ready = std::all_of(frontends_.begin(), frontends_.end(),
+                                   [](const auto& f) { return f->ReadyToStart(); });
+    if (ready) {
+      for (const auto& f : frontends_)
+        if (f->InitialState()) gravity_aligned_ = true;
+      core::Timestamp first = stamp;
+      for (core::Timestamp p : proposals_)
+        if (p <= stamp) first = std::min(first, p);
+      CreateKeyframe(proposals_.empty() ? stamp : first);
+    }
+  } else {
+    bool created = false;
+    for (core::Timestamp p : proposals_) {
+      if (p > history_.rbegin()->second.state.stamp_ns && AcceptProposal(p)) {
+        CreateKeyframe(p);
+        created = true;
+      }
+    }
+    const core::Timestamp last_kf = history_.rbegin()->second.state.stamp_ns;
+    if (!created && gravity_aligned_ &&
+        stamp - last_kf >= Ns(options_.keyframe_max_interval_s)) {
+      counts_["forced_keyframes"] += 1.0;
+      CreateKeyframe(stamp);
+    }
+  }
+  proposals_.clear();
+}
+
+bool Estimator::AcceptProposal(core::Timestamp stamp) const {
+  const core::NavState& last = history_.rbegin()->second.state;
+  const core::Timestamp dt = stamp - last.stamp_ns;
+  if (dt < Ns(options_.keyframe_min_interval_s)) return false;
+  if (dt >= Ns(options_.keyframe_max_interval_s)) return true;
+  const auto predicted = PredictState(stamp);
+  if (!predicted) return true;
+  return (predicted->T_world_body.translation - last.T_world_body.translation).norm() >=
+             options_.keyframe_min_translation_m ||
+         RotationAngle(predicted->T_world_body, last.T_world_body) >=
+             options_.keyframe_min_rotation_deg * M_PI / 180.0;
+}
+
+std::optional<core::SE3> Estimator::FramePose(core::Timestamp stamp) const {
+  if (frames_.empty() || history_.empty()) return std::nullopt;
+  // Anchor: the newest keyframe at or before the frame that has an odometry pose.
+  const auto place = [this](core::Timestamp t, const core::SE3& T_odom) -> std::optional<core::SE3> {
+    auto it = id_of_stamp_.upper_bound(t);
+    while (it != id_of_stamp_.begin()) {
+      --it;
+      const KeyframeRecord& kf = history_.at(it->second);
+      if (kf.T_odom_body)
+        return kf.state.T_world_body * kf.T_odom_body->Inverse() * T_odom;
+    }
+    for (const auto& [kid, kf] : history_)  // frames before the first anchored keyframe
+      if (kf.T_odom_body) return kf.state.T_world_body * kf.T_odom_body->Inverse() * T_odom;
+    return std::nullopt;
+  };
+  auto hi = frames_.lower_bound(stamp);
+  if (hi != frames_.end() && hi->first == stamp) return place(stamp, hi->second);
+  if (hi == frames_.end()) {
+    // Beyond the newest frame: constant velocity from the last two frames.
+    auto last = std::prev(frames_.end());
+    if (last == frames_.begin()) return place(last->first, last->second);
+    auto prev = std::prev(last);
+    const auto a = place(prev->first, prev->second);
+    const auto b = place(last->first, last->second);
+    if (!a || !b) return std::nullopt;
+    const double s = static_cast<double>(stamp - prev->first) /
+                     static_cast<double>(last->first - prev->first);
+    return core::Interpolate(*a, *b, s);
+  }
+  if (hi == frames_.begin()) return std::nullopt;
+  auto lo = std::prev(hi);
+  const auto a = place(lo->first, lo->second);
+  const auto b = place(hi->first, hi->second);
+  if (!a || !b) return a ? a : b;
+  const double s =
+      static_cast<double>(stamp - lo->first) / static_cast<double>(hi->first - lo->first);
+  return core::Interpolate(*a, *b, s);
+}
+
+std::optional<core::NavState> Estimator::PredictState(core::Timestamp stamp) const {
+  if (history_.empty()) return std::nullopt;
+  const core::NavState& newest = history_.rbegin()->second.state;
+  if (stamp >= newest.stamp_ns) {
+    for (const auto& f : frontends_)
+      if (auto s = f->Propagate(newest, stamp)) return s;
+  }
+  if (const auto T = FramePose(stamp)) {
+    core::NavState s = newest;
+    s.stamp_ns = stamp;
+    s.T_world_body = *T;
+    return s;
+  }
+  if (stamp >= newest.stamp_ns) {
+    core::NavState s = newest;
+    s.T_world_body.translation += newest.v_world * static_cast<double>(stamp - newest.stamp_ns) * 1e-9;
+    s.stamp_ns = stamp;
+    return s;
+  }
+  // Between keyframes: interpolate.
+  auto hi = std::find_if(history_.begin(), history_.end(),
+                         [stamp](const auto& kv) { return kv.second.state.stamp_ns >= stamp; });
+  if (hi == history_.begin()) {
+    core::NavState s = hi->second.state;
+    s.stamp_ns = stamp;
+    return s;
+  }
+  const core::NavState& b = hi->second.state;
+  const core::NavState& a = std::prev(hi)->second.state;
+  const double s = static_cast<double>(stamp - a.stamp_ns) / static_cast<double>(b.stamp_ns - a.stamp_ns);
+  core::NavState out = a;
+  out.stamp_ns = stamp;
+  out.T_world_body = core::Interpolate(a.T_world_body, b.T_world_body, s);
+  out.v_world = (1.0 - s) * a.v_world + s * b.v_world;
+  return out;
+}
+
+void Estimator::CreateKeyframe(core::Timestamp stamp) {
+  const bool first = history_.empty();
+  std::optional<core::Timestamp> previous;
+  core::NavState state;
+  if (first) {
+    for (const auto& f : frontends_)
+      if (auto s = f->InitialState()) state = *s;
+  } else {
+    previous = history_.rbegin()->second.state.stamp_ns;
+    state = PredictState(stamp).value_or(history_.rbegin()->second.state);
+  }
+  state.stamp_ns = stamp;
+  const std::int64_t id = next_id_++;
+  KeyframeRecord record;
+  record.id = id;
+  record.state = state;
+  if (auto it = frames_.find(stamp); it != frames_.end()) record.T_odom_body = it->second;
+  history_[id] = record;
+  id_of_stamp_[stamp] = id;
+  window_.AddKeyframe(id, state);
+
+  if (first) {
+    // The gauge: position and heading fixed at the first keyframe; with an IMU roll and pitch
+    // come from gravity (loosely held), the speed and biases from the initializer.
+    const double sp = options_.initial_position_sigma_m;
+    const double sy = options_.initial_yaw_sigma_deg * M_PI / 180.0;
+    core::Matrix6d info = core::Matrix6d::Zero();
+    info.topLeftCorner<3, 3>() = Eigen::Matrix3d::Identity() / (sp * sp);
+    if (gravity_aligned_) {
+      const double st = options_.initial_tilt_sigma_deg * M_PI / 180.0;
+      const Eigen::Vector3d z_body = state.T_world_body.rotation.conjugate() * Eigen::Vector3d::UnitZ();
+      const Eigen::Matrix3d P = z_body * z_body.transpose();
+      info.bottomRightCorner<3, 3>() =
+          P / (sy * sy) + (Eigen::Matrix3d::Identity() - P) / (st * st);
+    } else {
+      info.bottomRightCorner<3, 3>() = Eigen::Matrix3d::Identity() / (sy * sy);
+    }
+    WindowFactor prior = MakePosePrior(id, state.T_world_body, info);
+    window_.AddFactor(prior);
+    impl_->archive.push_back(prior);
+    if (gravity_aligned_) {
+      Eigen::Matrix<double, 9, 1> sigmas;
+      sigmas << Eigen::Vector3d::Constant(options_.initial_velocity_sigma_mps),
+          Eigen::Vector3d::Constant(options_.initial_gyro_bias_sigma),
+          Eigen::Vector3d::Constant(options_.initial_accel_bias_sigma);
+      WindowFactor sb = MakeSpeedBiasPrior(id, state, sigmas);
+      window_.AddFactor(sb);
+      impl_->archive.push_back(sb);
+    }
+  }
+
+  for (auto& f : frontends_) {
+    context_->current_ = f->name();
+    const auto t0 = Clock::now();
+    f->OnKeyframe(previous, stamp, *context_);
+    Time(f->name(), "keyframe", MsSince(t0));
+  }
+  const auto id_at = [this](core::Timestamp t) -> std::optional<std::int64_t> {
+    auto it = id_of_stamp_.find(t);
+    if (it == id_of_stamp_.end()) return std::nullopt;
+    return it->second;
+  };
+  for (const auto& c : impl_->new_relative) {
+    const auto a = id_at(c.from_ns);
+    const auto b = id_at(c.to_ns);
+    if (!a || !b || !c.T_from_to.translation.allFinite() || !c.information.allFinite()) {
+      counts_["dropped_constraints"] += 1.0;
+      logger_->Warn("estimator: " + c.source + " relative pose " + Seconds(c.from_ns) + " -> " +
+                    Seconds(c.to_ns) + " s dropped: not between keyframes or not finite");
+      continue;
+    }
+    WindowFactor f = MakeRelativePoseFactor(c, *a, *b);
+    impl_->archive.push_back(f);
+    if (window_.Contains(*a) && window_.Contains(*b)) window_.AddFactor(std::move(f));
+  }
+  for (const auto& c : impl_->new_imu) {
+    const auto a = id_at(c.preintegrated.start_ns);
+    const auto b = id_at(c.preintegrated.end_ns);
+    if (!a || !b || c.preintegrated.dt_s <= 0.0) {
+      counts_["dropped_constraints"] += 1.0;
+      continue;
+    }
+    WindowFactor f = MakeImuFactor(c, *a, *b);
+    impl_->archive.push_back(f);
+    if (window_.Contains(*a) && window_.Contains(*b)) window_.AddFactor(std::move(f));
+  }
+  impl_->new_relative.clear();
+  impl_->new_imu.clear();
+
+  AttachPositions(/*final=*/false);
+
+  const auto t0 = Clock::now();
+  const SolveReport report = window_.Solve();
+  Time("backend", "solve", MsSince(t0));
+  counts_["solver_iterations"] += report.iterations;
+  if (!report.usable) {
+    counts_["unusable_solves"] += 1.0;
+    logger_->Warn("backend: window solve at t=" + Seconds(stamp) + " s not usable: " +
+                  report.message);
+  }
+  for (const auto& [kid, s] : window_.States()) history_[kid].state = s;
+  if (alignment_ && impl_->alignment_in_window) {
+    alignment_->T_geo_world = AlignmentFromValues(window_.SharedBlock(BlockKind::kAlignment));
+    alignment_->time_offset_s = window_.SharedBlock(BlockKind::kTimeOffset).at(0);
+  }
+  Publish(false);
+  while (static_cast<int>(window_.size()) > window_options_.window_size) {
+    const auto t1 = Clock::now();
+    const std::int64_t oldest = window_.States().front().first;
+    window_.MarginalizeOldest();
+    Time("backend", "marginalize", MsSince(t1));
+    KeyframeRecord& r = history_[oldest];
+    core::KeyframePose p;
+    p.id = oldest;
+    p.stamp_ns = r.state.stamp_ns;
+    p.T_world_body = r.state.T_world_body;
+    p.revision = std::max(r.revision, 0);
+    p.final = true;
+    bus_.Publish({p});
+  }
+  std::vector<core::NavState> states;
+  for (const auto& [kid, s] : window_.States()) states.push_back(s);
+  for (auto& f : frontends_) {
+    context_->current_ = f->name();
+    f->OnOptimized(states, *context_);
+  }
+}
+
+}  // namespace fieldslam::backends

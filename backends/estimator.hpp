@@ -1,0 +1,123 @@
+#pragma once
+/// The estimator: owns the frontends named in the config, consumes the time-ordered
+/// measurement stream, decides keyframes, turns the frontends' measurements for the graph into
+/// factors of the sliding window, runs the window and publishes on the PoseBus.
+///
+/// Per measurement (Feed):
+///   1. stamps older than the newest seen are dropped with a warning (the stream is ordered);
+///   2. every frontend consumes it (frontends/frontend.hpp) and may propose a keyframe;
+///   3. before the first keyframe, the estimator waits until every frontend is ready (IMU:
+///      attitude found); then proposals pass the keyframe policy (EstimatorOptions: translation,
+///      rotation, time), and with a motion model (IMU) a keyframe is forced after
+///      keyframe_max_interval_s so outages of the other sensors are bridged;
+///   4. a new keyframe starts at the predicted state; the frontends add their constraints to
+///      it (factors built by backends/factor_builder.hpp); GNSS positions are bracketed by the
+///      keyframes around their (clock-corrected) time; the window is solved, the oldest
+///      keyframe marginalized when the window is full, and moved keyframes published.
+/// Finish() attaches what is left and, when WindowOptions::final_batch, re-solves every
+/// keyframe with every factor at once (the global batch; SuiteSparse through Ceres) and
+/// publishes the corrections as new revisions.
+///
+/// Not thread-safe: feed from one thread. Readers use the PoseBus from any thread.
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "backends/backend_options.hpp"
+#include "backends/sliding_window.hpp"
+#include "core/logger.hpp"
+#include "core/pose_bus.hpp"
+#include "frontends/frontend.hpp"
+
+namespace fieldslam::backends {
+
+/// Time spent by one module on one kind of measurement.
+struct ModuleTiming {
+  std::size_t count = 0;  ///< Calls.
+  double total_ms = 0.0;  ///< Sum of wall times, ms.
+  double max_ms = 0.0;    ///< Longest call, ms.
+};
+
+/// One keyframe as the run ends.
+struct KeyframeRecord {
+  std::int64_t id = 0;                  ///< Keyframe id.
+  core::NavState state;                 ///< Newest estimate (stamp included).
+  std::optional<core::SE3> T_odom_body;  ///< The reporting frontend's odometry at the stamp.
+  int revision = -1;                    ///< Last published revision.
+  core::SE3 published;                  ///< Pose of that revision.
+};
+
+/// Frontends + sliding window + PoseBus.
+class Estimator {
+ public:
+  Estimator(const EstimatorOptions& options, const WindowOptions& window_options,
+            std::vector<std::unique_ptr<frontends::Frontend>> frontends,
+            core::LoggerPtr logger = core::NullLogger());
+  ~Estimator();
+  Estimator(const Estimator&) = delete;
+  Estimator& operator=(const Estimator&) = delete;
+
+  /// Consumes one measurement of the stream.
+  void Feed(const core::Measurement& m);
+  /// Ends the stream: attaches pending measurements, runs the final batch, closes the bus.
+  void Finish();
+
+  /// The bus keyframe poses are published on.
+  core::PoseBus& pose_bus() { return bus_; }
+  /// Every keyframe, oldest first.
+  std::vector<KeyframeRecord> Keyframes() const;
+  /// One pose per frame a frontend reported (ReportFramePose), placed on the optimized
+  /// keyframes; the keyframes themselves when no frontend reports frames.
+  core::Trajectory Trajectory() const;
+  /// The world-to-geo alignment estimate, when GNSS aligned the run.
+  std::optional<frontends::GeoAlignment> geo_alignment() const { return alignment_; }
+  /// The WGS84 origin of the geo-frame, when the fixes were geodetic.
+  std::optional<core::Geodetic> geo_origin() const { return geo_origin_; }
+  /// Time per module ("imu", "gnss", "backend.solve", ...) and measurement kind.
+  const std::map<std::string, std::map<std::string, ModuleTiming>>& timing() const {
+    return timing_;
+  }
+  /// Counters of the frontends and the backend, by module.
+  std::map<std::string, std::map<std::string, double>> Diagnostics() const;
+  /// The estimated state at a stamp (see EstimatorContext::PredictState).
+  std::optional<core::NavState> PredictState(core::Timestamp stamp) const;
+
+ private:
+  class Context;
+  struct Impl;
+  friend class Context;
+
+  void CreateKeyframe(core::Timestamp stamp);
+  bool AcceptProposal(core::Timestamp stamp) const;
+  std::optional<core::SE3> FramePose(core::Timestamp stamp) const;
+  void Publish(bool all_final);
+  void AttachPositions(bool final);
+  void RunBatch();
+  void Time(const std::string& module, const std::string& kind, double ms);
+
+  EstimatorOptions options_;
+  WindowOptions window_options_;
+  std::vector<std::unique_ptr<frontends::Frontend>> frontends_;
+  core::LoggerPtr logger_;
+  std::unique_ptr<Context> context_;
+  std::unique_ptr<Impl> impl_;
+  SlidingWindow window_;
+  core::PoseBus bus_;
+  std::map<std::int64_t, KeyframeRecord> history_;  // every keyframe, by id
+  std::map<core::Timestamp, std::int64_t> id_of_stamp_;
+  std::map<core::Timestamp, core::SE3> frames_;  // T_odom_body of the reporting frontend
+  std::string frame_source_;
+  std::vector<core::Timestamp> proposals_;
+  std::optional<frontends::GeoAlignment> alignment_;
+  std::optional<core::Geodetic> geo_origin_;
+  std::optional<core::Timestamp> newest_stamp_;
+  bool gravity_aligned_ = false;
+  std::int64_t next_id_ = 0;
+  std::map<std::string, std::map<std::string, ModuleTiming>> timing_;
+  std::map<std::string, double> counts_;
+};
+
+}  // namespace fieldslam::backends

@@ -1,0 +1,188 @@
+// The estimator's GNSS attachment, publication, final batch and outputs (backends/estimator.hpp).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "backends/estimator.hpp"
+#include "backends/estimator_impl.hpp"
+#include "backends/factor_builder.hpp"
+
+namespace fieldslam::backends {
+
+namespace {
+
+using KeyframeStamps = std::vector<std::pair<std::int64_t, core::Timestamp>>;
+
+/// The keyframes around `tau`; extrapolates from the last two beyond the newest when
+/// `extrapolate`. nullopt when `tau` precedes the first keyframe or cannot be placed.
+std::optional<PositionBracket> Bracket(const KeyframeStamps& kfs, core::Timestamp tau,
+                                       bool extrapolate, bool allow_at_pose) {
+  if (kfs.empty() || tau < kfs.front().second) return std::nullopt;
+  auto hi = std::upper_bound(kfs.begin(), kfs.end(), tau,
+                             [](core::Timestamp t, const auto& kv) { return t < kv.second; });
+  PositionBracket b;
+  auto lo = std::prev(hi);
+  if (allow_at_pose && std::llabs(tau - lo->second) < 1000) {
+    b.a = lo->first;
+    b.a_ns = lo->second;
+    return b;
+  }
+  if (hi == kfs.end()) {
+    if (!extrapolate || kfs.size() < 2) return std::nullopt;
+    hi = lo;
+    lo = std::prev(lo);
+  }
+  b.a = lo->first;
+  b.a_ns = lo->second;
+  b.b = hi->first;
+  b.b_ns = hi->second;
+  return b;
+}
+
+core::Timestamp Ns(double s) { return static_cast<core::Timestamp>(std::llround(s * 1e9)); }
+
+}  // namespace
+
+void Estimator::AttachPositions(bool final) {
+  if (!alignment_) return;
+  const frontends::GeoAlignment& a = *alignment_;
+  if (impl_->alignment_changed) {
+    const bool first = !impl_->alignment_in_window;
+    window_.SetSharedBlock(BlockKind::kAlignment, AlignmentValues(a), !a.estimate_alignment);
+    window_.SetSharedBlock(BlockKind::kTimeOffset, {a.time_offset_s}, !a.estimate_time_offset);
+    if (first && a.estimate_alignment)
+      window_.AddFactor(MakeAlignmentPrior(a, a.translation_sigma_m, a.rotation_sigma_rad));
+    if (first && a.estimate_time_offset) {
+      WindowFactor f = MakeTimeOffsetPrior(a.time_offset_s, options_.time_offset_prior_sigma_s);
+      window_.AddFactor(f);
+      impl_->archive.push_back(f);
+    }
+    impl_->alignment_in_window = true;
+    impl_->alignment_changed = false;
+  }
+  KeyframeStamps in_window;
+  for (const auto& [id, s] : window_.States()) in_window.emplace_back(id, s.stamp_ns);
+  std::vector<core::PositionConstraint> still_pending;
+  for (const auto& c : impl_->pending_positions) {
+    const core::Timestamp tau = c.stamp_ns + Ns(a.time_offset_s);
+    if (!final && !in_window.empty() && tau > in_window.back().second) {
+      still_pending.push_back(c);
+      continue;
+    }
+    impl_->archive_positions.push_back(c);
+    const auto bracket = Bracket(in_window, tau, final, !a.estimate_time_offset);
+    if (!bracket) {
+      counts_["gnss_batch_only"] += 1.0;
+      continue;
+    }
+    window_.AddFactor(MakePositionFactor(c, *bracket, a.yaw_only, window_options_));
+    counts_["gnss_attached"] += 1.0;
+  }
+  impl_->pending_positions = std::move(still_pending);
+}
+
+void Estimator::Publish(bool all_final) {
+  std::vector<core::KeyframePose> batch;
+  const auto consider = [&](KeyframeRecord& r, bool final) {
+    const bool moved =
+        r.revision < 0 ||
+        (r.state.T_world_body.translation - r.published.translation).norm() > 1e-6 ||
+        r.state.T_world_body.rotation.angularDistance(r.published.rotation) > 1e-7;
+    if (!moved && !final) return;
+    if (moved) r.revision += 1;
+    r.published = r.state.T_world_body;
+    core::KeyframePose p;
+    p.id = r.id;
+    p.stamp_ns = r.state.stamp_ns;
+    p.T_world_body = r.state.T_world_body;
+    p.revision = r.revision;
+    p.final = final;
+    batch.push_back(p);
+  };
+  if (all_final) {
+    for (auto& [id, r] : history_) consider(r, true);
+  } else {
+    for (const auto& [id, s] : window_.States()) consider(history_[id], false);
+  }
+  if (!batch.empty()) bus_.Publish(batch);
+}
+
+void Estimator::RunBatch() {
+  const auto t0 = std::chrono::steady_clock::now();
+  WindowOptions options = window_options_;
+  options.linear_solver = "sparse_normal_cholesky";
+  const int passes = alignment_ && alignment_->estimate_time_offset ? 3 : 1;
+  for (int pass = 0; pass < passes; ++pass) {
+    SlidingWindow batch(options);
+    KeyframeStamps all;
+    for (const auto& [id, r] : history_) {
+      batch.AddKeyframe(id, r.state);
+      all.emplace_back(id, r.state.stamp_ns);
+    }
+    if (impl_->alignment_in_window) {
+      batch.SetSharedBlock(BlockKind::kAlignment, AlignmentValues(*alignment_),
+                           !alignment_->estimate_alignment);
+      batch.SetSharedBlock(BlockKind::kTimeOffset, {alignment_->time_offset_s},
+                           !alignment_->estimate_time_offset);
+      for (const auto& c : impl_->archive_positions) {
+        const auto bracket = Bracket(all, c.stamp_ns + Ns(alignment_->time_offset_s), true,
+                                     !alignment_->estimate_time_offset);
+        if (bracket)
+          batch.AddFactor(MakePositionFactor(c, *bracket, alignment_->yaw_only, window_options_));
+      }
+    }
+    for (const WindowFactor& f : impl_->archive) batch.AddFactor(f);
+    const SolveReport report = batch.Solve(window_options_.batch_max_iterations);
+    counts_["batch_iterations"] += report.iterations;
+    if (!report.usable) {
+      logger_->Warn("backend: final batch solve not usable (" + report.message +
+                    "); keeping the window estimates");
+      return;
+    }
+    for (const auto& [id, s] : batch.States()) history_[id].state = s;
+    if (impl_->alignment_in_window) {
+      alignment_->T_geo_world = AlignmentFromValues(batch.SharedBlock(BlockKind::kAlignment));
+      alignment_->time_offset_s = batch.SharedBlock(BlockKind::kTimeOffset).at(0);
+    }
+  }
+  Time("backend", "batch",
+       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+}
+
+void Estimator::Finish() {
+  if (!history_.empty()) {
+    AttachPositions(true);
+    if (window_options_.final_batch && history_.size() >= 2) RunBatch();
+  }
+  Publish(true);
+  bus_.Close();
+}
+
+std::vector<KeyframeRecord> Estimator::Keyframes() const {
+  std::vector<KeyframeRecord> out;
+  for (const auto& [id, r] : history_) out.push_back(r);
+  return out;
+}
+
+core::Trajectory Estimator::Trajectory() const {
+  core::Trajectory out;
+  if (!frames_.empty()) {
+    for (const auto& [stamp, T] : frames_) {
+      if (const auto pose = FramePose(stamp)) out.push_back({stamp, *pose});
+    }
+    return out;
+  }
+  for (const auto& [id, r] : history_) out.push_back({r.state.stamp_ns, r.state.T_world_body});
+  return out;
+}
+
+std::map<std::string, std::map<std::string, double>> Estimator::Diagnostics() const {
+  std::map<std::string, std::map<std::string, double>> out;
+  out["backend"] = counts_;
+  out["backend"]["keyframes"] = static_cast<double>(history_.size());
+  out["backend"]["marginalized"] = window_.num_marginalized();
+  for (const auto& f : frontends_) out[f->name()] = f->Diagnostics();
+  return out;
+}
+
+}  // namespace fieldslam::backends

@@ -1,0 +1,22 @@
+#pragma once
+// Private state of backends::Estimator shared by estimator.cpp and estimator_finish.cpp.
+
+#include <vector>
+
+#include "backends/estimator.hpp"
+
+namespace fieldslam::backends {
+
+/// Everything a keyframe's construction collects from the frontends, and the archive of all
+/// constraints for the final batch.
+struct Estimator::Impl {
+  std::vector<core::RelativePoseConstraint> new_relative;
+  std::vector<core::ImuConstraint> new_imu;
+  std::vector<core::PositionConstraint> pending_positions;  // not yet bracketed
+  std::vector<WindowFactor> archive;                          // every non-GNSS factor
+  std::vector<core::PositionConstraint> archive_positions;    // every GNSS position
+  bool alignment_in_window = false;
+  bool alignment_changed = false;
+};
+
+}  // namespace fieldslam::backends

@@ -1,0 +1,72 @@
+#include "backends/frontend_registry.hpp"
+
+#include <set>
+
+#include "core/error.hpp"
+#include "frontends/gnss/gnss_frontend.hpp"
+#include "frontends/imu/imu_frontend.hpp"
+#include "frontends/odometry/odometry_frontend.hpp"
+
+namespace fieldslam::backends {
+
+void FrontendRegistry::Register(const std::string& name, const std::string& doc,
+                                FrontendFactory factory) {
+  entries_[name] = Entry{doc, std::move(factory)};
+}
+
+std::unique_ptr<frontends::Frontend> FrontendRegistry::Create(const std::string& name,
+                                                              const FrontendSetup& setup) const {
+  auto it = entries_.find(name);
+  if (it == entries_.end()) {
+    std::string known;
+    for (const auto& [n, e] : entries_) known += (known.empty() ? "" : ", ") + n;
+    throw core::Error(core::ErrorKind::kConfig, core::ErrorLocation{},
+                      "estimator.frontends: unknown frontend '" + name + "' (known: " + known +
+                          ")");
+  }
+  return it->second.factory(setup);
+}
+
+std::vector<std::unique_ptr<frontends::Frontend>> FrontendRegistry::CreateAll(
+    const std::vector<std::string>& names, const FrontendSetup& setup) const {
+  std::vector<std::unique_ptr<frontends::Frontend>> out;
+  std::set<std::string> seen;
+  for (const auto& n : names) {
+    if (!seen.insert(n).second)
+      throw core::Error(core::ErrorKind::kConfig, core::ErrorLocation{},
+                        "estimator.frontends: '" + n + "' is listed twice");
+    out.push_back(Create(n, setup));
+  }
+  return out;
+}
+
+std::map<std::string, std::string> FrontendRegistry::Names() const {
+  std::map<std::string, std::string> out;
+  for (const auto& [n, e] : entries_) out[n] = e.doc;
+  return out;
+}
+
+FrontendRegistry DefaultFrontendRegistry() {
+  FrontendRegistry r;
+  r.Register("imu", "IMU preintegration between keyframes, attitude init, propagation",
+             [](const FrontendSetup& s) {
+               frontends::imu::ImuOptions o;
+               s.load_section("imu", core::VisitOf(o));
+               return std::make_unique<frontends::imu::ImuFrontend>(o);
+             });
+  r.Register("gnss", "GNSS fixes: ENU, accuracy weighting, gating, alignment, clock offset",
+             [](const FrontendSetup& s) {
+               frontends::gnss::GnssOptions o;
+               s.load_section("gnss", core::VisitOf(o));
+               return std::make_unique<frontends::gnss::GnssFrontend>(o);
+             });
+  r.Register("odometry", "another system's trajectory as relative-pose measurements",
+             [](const FrontendSetup& s) {
+               frontends::odometry::OdometryOptions o;
+               s.load_section("odometry", core::VisitOf(o));
+               return std::make_unique<frontends::odometry::OdometryFrontend>(o);
+             });
+  return r;
+}
+
+}  // namespace fieldslam::backends

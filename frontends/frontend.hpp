@@ -1,0 +1,100 @@
+#pragma once
+/// The one interface every frontend implements, and what the estimator offers it.
+///
+/// A frontend turns raw measurements into measurements for the graph (core/graph_constraints.hpp)
+/// and never sees the solver. The estimator (backends/estimator.hpp) hands it every measurement
+/// of the time-ordered stream, tells it when it created a keyframe, and shows it the optimized
+/// window. Adding a frontend means implementing Frontend and registering a name
+/// (backends/frontend_registry.hpp); the estimator does not change.
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/geodesy.hpp"
+#include "core/graph_constraints.hpp"
+#include "core/logger.hpp"
+#include "core/measurements.hpp"
+#include "core/state.hpp"
+
+namespace fieldslam::frontends {
+
+/// How the estimator's world relates to a geo-frame (ENU at the first good fix, or the local
+/// metric frame of pre-converted fixes): p_geo = T_geo_world p_world at t_sensor = t_fix + dt.
+struct GeoAlignment {
+  bool yaw_only = false;  ///< Only yaw (and translation) free: the world is gravity-aligned.
+  core::SE3 T_geo_world;  ///< Current estimate.
+  double time_offset_s = 0.0;         ///< dt: sensor time of a fix = fix stamp + dt, s.
+  bool estimate_time_offset = false;  ///< The backend refines dt.
+  bool estimate_alignment = true;     ///< False: T_geo_world is fixed (world = geo-frame).
+  double translation_sigma_m = 1.0;   ///< Uncertainty of the initial translation, m.
+  double rotation_sigma_rad = 0.02;   ///< Uncertainty of the initial rotation, rad.
+};
+
+/// What a frontend may ask of and tell the estimator while it works.
+class EstimatorContext {
+ public:
+  virtual ~EstimatorContext() = default;
+  /// Best current estimate of the state at `stamp`: keyframes (and the frames between them)
+  /// for the past, the motion model beyond the newest keyframe; nullopt before initialization.
+  virtual std::optional<core::NavState> PredictState(core::Timestamp stamp) const = 0;
+  /// True when the world is gravity-aligned (an IMU frontend runs).
+  virtual bool GravityAligned() const = 0;
+  /// Asks for a keyframe at `stamp`; the estimator's keyframe policy decides.
+  virtual void ProposeKeyframe(core::Timestamp stamp) = 0;
+  /// Reports the frontend's own odometry of the body at a frame (for per-frame outputs).
+  virtual void ReportFramePose(core::Timestamp stamp, const core::SE3& T_odom_body) = 0;
+  /// Hands the graph a relative-pose measurement between two keyframe stamps.
+  virtual void AddRelativePose(const core::RelativePoseConstraint& c) = 0;
+  /// Hands the graph a geo-frame position (the estimator brackets it with keyframes).
+  virtual void AddPosition(const core::PositionConstraint& c) = 0;
+  /// Hands the graph a preintegrated IMU interval between two keyframe stamps.
+  virtual void AddImu(const core::ImuConstraint& c) = 0;
+  /// Sets (or resets) the world-to-geo alignment; the backend estimates it from then on.
+  virtual void SetGeoAlignment(const GeoAlignment& alignment) = 0;
+  /// The current alignment estimate; nullopt until a frontend set one.
+  virtual std::optional<GeoAlignment> CurrentGeoAlignment() const = 0;
+  /// Declares the WGS84 origin of the geo-frame (ENU), for geodetic outputs.
+  virtual void SetGeoOrigin(const core::Geodetic& origin) = 0;
+  /// The run's logger.
+  virtual core::Logger& log() = 0;
+};
+
+/// A named frontend.
+class Frontend {
+ public:
+  virtual ~Frontend() = default;
+  /// The registered name ("imu", "gnss", "lidar", "visual", "odometry", ...).
+  virtual std::string name() const = 0;
+  /// Consumes one measurement of the stream; kinds it does not use are ignored.
+  virtual void Consume(const core::Measurement& m, EstimatorContext& ctx) = 0;
+  /// True once the frontend can contribute to the first keyframe (IMU: attitude known).
+  virtual bool ReadyToStart() const { return true; }
+  /// The initial state a frontend knows (IMU: gravity-aligned attitude, biases); else nullopt.
+  virtual std::optional<core::NavState> InitialState() const { return std::nullopt; }
+  /// The estimator created a keyframe at `stamp` after `previous` (nullopt for the first);
+  /// constraints between the two go out now, through `ctx`.
+  virtual void OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
+                          EstimatorContext& ctx) {
+    (void)previous;
+    (void)stamp;
+    (void)ctx;
+  }
+  /// The window was optimized: its keyframe states, oldest first.
+  virtual void OnOptimized(const std::vector<core::NavState>& window, EstimatorContext& ctx) {
+    (void)window;
+    (void)ctx;
+  }
+  /// A motion model: `from` propagated to `stamp` (IMU); nullopt when not a motion model.
+  virtual std::optional<core::NavState> Propagate(const core::NavState& from,
+                                                  core::Timestamp stamp) const {
+    (void)from;
+    (void)stamp;
+    return std::nullopt;
+  }
+  /// Counters for the run summary (accepted, rejected, ...).
+  virtual std::map<std::string, double> Diagnostics() const { return {}; }
+};
+
+}  // namespace fieldslam::frontends

@@ -1,0 +1,112 @@
+#include "frontends/imu/imu_frontend.hpp"
+
+#include <limits>
+
+#include "frontends/imu/static_initializer.hpp"
+
+namespace fieldslam::frontends::imu {
+
+ImuFrontend::ImuFrontend(const ImuOptions& options, double init_search_s)
+    : options_(options), init_search_s_(init_search_s), preintegrator_(options) {}
+
+void ImuFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
+  const auto* sample = std::get_if<core::ImuSample>(&m);
+  if (sample == nullptr) return;
+  counts_["samples"] += 1.0;
+  if (started_) {
+    const SampleStatus status = preintegrator_.Integrate(*sample);
+    if (status == SampleStatus::kSkippedNonFinite || status == SampleStatus::kSkippedNonIncreasing) {
+      counts_["skipped"] += 1.0;
+      ctx.log().Warn(std::string("imu: sample at t=") +
+                     std::to_string(static_cast<double>(sample->stamp_ns) * 1e-9) +
+                     " s skipped (" + ToString(status) + ")");
+    }
+    return;
+  }
+  if (!sample->gyro.allFinite() || !sample->accel.allFinite()) {
+    counts_["skipped"] += 1.0;
+    return;
+  }
+  init_samples_.push_back(*sample);
+  if (!initial_) TryInitialize(ctx);
+}
+
+void ImuFrontend::TryInitialize(EstimatorContext& ctx) {
+  const core::Timestamp first = init_samples_.front().stamp_ns;
+  const core::Timestamp last = init_samples_.back().stamp_ns;
+  const auto window_ns = static_cast<core::Timestamp>(options_.static_init_window_s * 1e9);
+  if (last - first < window_ns) return;
+  // Slide: keep only the latest window.
+  std::vector<core::ImuSample> window;
+  for (const auto& s : init_samples_)
+    if (s.stamp_ns >= last - window_ns) window.push_back(s);
+  StaticInitResult r = StaticInitializer(options_).Initialize(window);
+  const bool give_up = static_cast<double>(last - init_samples_.front().stamp_ns) * 1e-9 >= init_search_s_;
+  if (!r.success && give_up) {
+    ImuOptions relaxed = options_;
+    relaxed.static_init_max_gyro_std = std::numeric_limits<double>::max();
+    relaxed.static_init_max_accel_std = std::numeric_limits<double>::max();
+    r = StaticInitializer(relaxed).Initialize(window);
+    if (r.success) {
+      ctx.log().Warn("imu: no still window in the first " + std::to_string(init_search_s_) +
+                     " s; attitude from the mean specific force, gyro bias and velocity zero");
+      r.bias = core::ImuBias{};
+    }
+  }
+  if (!r.success) return;
+  core::NavState s;
+  s.stamp_ns = r.end_ns;
+  s.T_world_body = core::SE3(r.R_world_body, Eigen::Vector3d::Zero());
+  s.gyro_bias = r.bias.gyro;
+  s.accel_bias = r.bias.accel;
+  initial_ = s;
+  bias_ = r.bias;
+  counts_["static_init"] = give_up ? 0.0 : 1.0;
+}
+
+void ImuFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
+                             EstimatorContext& ctx) {
+  if (!started_) {
+    preintegrator_.Reset(stamp, bias_);
+    for (const auto& s : init_samples_) preintegrator_.Integrate(s);
+    init_samples_.clear();
+    started_ = true;
+    return;
+  }
+  (void)previous;
+  preintegrator_.IntegrateTo(stamp);
+  core::ImuConstraint c;
+  c.preintegrated = preintegrator_.result();
+  if (c.preintegrated.num_gaps > 0) counts_["gaps"] += c.preintegrated.num_gaps;
+  ctx.AddImu(c);
+  preintegrator_.Reset(stamp, bias_);
+}
+
+void ImuFrontend::OnOptimized(const std::vector<core::NavState>& window, EstimatorContext& ctx) {
+  (void)ctx;
+  if (window.empty()) return;
+  bias_.gyro = window.back().gyro_bias;
+  bias_.accel = window.back().accel_bias;
+}
+
+std::optional<core::NavState> ImuFrontend::Propagate(const core::NavState& from,
+                                                     core::Timestamp stamp) const {
+  if (!started_ || from.stamp_ns != preintegrator_.result().start_ns || stamp < from.stamp_ns)
+    return std::nullopt;
+  ImuPreintegrator p = preintegrator_;
+  p.IntegrateTo(stamp);
+  const core::PreintegratedImu& d = p.result();
+  const core::ImuBias b{from.gyro_bias, from.accel_bias};
+  const Eigen::Quaterniond& R_i = from.T_world_body.rotation;
+  const Eigen::Vector3d& g = d.gravity_world;
+  const double dt = d.dt_s;
+  core::NavState s = from;
+  s.stamp_ns = stamp;
+  s.T_world_body.rotation = (R_i * d.CorrectedDeltaRotation(b.gyro)).normalized();
+  s.v_world = from.v_world + g * dt + R_i * d.CorrectedDeltaVelocity(b);
+  s.T_world_body.translation = from.T_world_body.translation + from.v_world * dt +
+                               0.5 * g * dt * dt + R_i * d.CorrectedDeltaPosition(b);
+  return s;
+}
+
+}  // namespace fieldslam::frontends::imu

@@ -1,0 +1,50 @@
+#pragma once
+/// The IMU frontend: static (or, failing that, mean-force) attitude initialization, one
+/// preintegrated interval per keyframe pair, and IMU propagation as the estimator's motion
+/// model. Body = IMU frame; the world is gravity-aligned (z up, gravity (0, 0, -|g|)).
+///
+/// Initialization looks for a still window (StaticInitializer) over the first
+/// `init_search_s` seconds, sliding the window; when none is found it uses the mean specific
+/// force of the latest window as gravity (with a warning: the platform was moving, so the
+/// tilt is rough and the velocity is assumed zero).
+
+#include <deque>
+#include <map>
+#include <optional>
+
+#include "frontends/frontend.hpp"
+#include "frontends/imu/imu_options.hpp"
+#include "frontends/imu/imu_preintegrator.hpp"
+
+namespace fieldslam::frontends::imu {
+
+/// IMU samples -> ImuConstraints between keyframes, attitude init, propagation.
+class ImuFrontend final : public Frontend {
+ public:
+  explicit ImuFrontend(const ImuOptions& options, double init_search_s = 5.0);
+
+  std::string name() const override { return "imu"; }
+  void Consume(const core::Measurement& m, EstimatorContext& ctx) override;
+  bool ReadyToStart() const override { return initial_.has_value(); }
+  std::optional<core::NavState> InitialState() const override { return initial_; }
+  void OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
+                  EstimatorContext& ctx) override;
+  void OnOptimized(const std::vector<core::NavState>& window, EstimatorContext& ctx) override;
+  std::optional<core::NavState> Propagate(const core::NavState& from,
+                                          core::Timestamp stamp) const override;
+  std::map<std::string, double> Diagnostics() const override { return counts_; }
+
+ private:
+  void TryInitialize(EstimatorContext& ctx);
+
+  ImuOptions options_;
+  double init_search_s_;
+  std::vector<core::ImuSample> init_samples_;  // before the first keyframe
+  std::optional<core::NavState> initial_;
+  ImuPreintegrator preintegrator_;
+  bool started_ = false;  // the preintegrator runs from the newest keyframe
+  core::ImuBias bias_;
+  std::map<std::string, double> counts_;
+};
+
+}  // namespace fieldslam::frontends::imu
