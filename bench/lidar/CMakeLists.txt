@@ -1,2 +1,2 @@
 fieldslam_add_bench(lidar_odometry_bench SOURCES lidar_odometry_bench.cpp
-                    LIBS fieldslam::frontends_lidar)
+                    LIBS fieldslam::frontends_lidar fieldslam::io)

@@ -10,39 +10,28 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
+#include <filesystem>
 #include <string>
 #include <vector>
 
 #include "frontends/lidar/lidar_odometry.hpp"
+#include "io/dataset.hpp"
 
 namespace {
 
-using fieldslam::core::LidarPoint;
 using fieldslam::core::LidarScan;
 using fieldslam::frontends::lidar::LidarOdometry;
 using fieldslam::frontends::lidar::LidarOdometryOptions;
 
+// The six scans through io's scan-folder source (file order, 10 Hz index stamps); none when
+// the shared data is absent.
 std::vector<LidarScan> LoadKitti() {
   std::vector<LidarScan> scans;
-  for (int k = 0; k < 6; ++k) {
-    char name[256];
-    std::snprintf(name, sizeof(name), "%s/kitti_scans/%06d.bin", FIELDSLAM_SHARED_DATA_DIR, k);
-    std::ifstream in(name, std::ios::binary | std::ios::ate);
-    if (!in) continue;
-    const std::size_t size = static_cast<std::size_t>(in.tellg());
-    in.seekg(0);
-    std::vector<float> v(size / sizeof(float));
-    in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(size));
-    LidarScan scan;
-    scan.stamp_ns = k * 103'000'000LL;
-    for (std::size_t i = 0; i + 3 < v.size(); i += 4) {
-      LidarPoint p;
-      p.position = Eigen::Vector3f(v[i], v[i + 1], v[i + 2]);
-      p.intensity = v[i + 3];
-      scan.points.push_back(p);
-    }
-    scans.push_back(std::move(scan));
+  const std::string dir = std::string(FIELDSLAM_SHARED_DATA_DIR) + "/kitti_scans";
+  if (!std::filesystem::is_directory(dir)) return scans;
+  auto source = fieldslam::io::OpenDataset(dir);
+  while (auto m = source->Next()) {
+    scans.push_back(*std::get<std::shared_ptr<const LidarScan>>(*m));
   }
   return scans;
 }
