@@ -1,8 +1,11 @@
 #pragma once
-/// ORB features spread over the image: cv::ORB detects num_features * oversampling candidates
-/// (FAST on every pyramid level, Harris-ranked), grid bucketing keeps the strongest ones of
-/// every cell up to an equal share, and the rest of the budget goes to the strongest remaining
-/// (so weak-texture regions still get features when strong corners cluster elsewhere).
+/// ORB features spread over the image (the grid bucketing of ORB-SLAM2's ORBextractor, without
+/// its quadtree): FAST corners on every pyramid level (fast_threshold, retried at
+/// min_fast_threshold in cells that found none), an equal share of the budget for every
+/// cell_size_px cell taken by FAST score, the rest of the budget to the strongest remaining
+/// corners; orientation by intensity centroid (Rublee et al. 2011) and the rBRIEF descriptors of
+/// cv::ORB (compute on the given keypoints). cv::ORB's own detector keeps the globally strongest
+/// corners, which cluster on foliage and leave roads and walls empty.
 
 #include <array>
 #include <cstdint>
@@ -53,6 +56,7 @@ class OrbExtractor {
   FeatureOptions options_;
   cv::Ptr<cv::ORB> orb_;
   std::vector<double> level_scale_;
+  std::vector<int> umax_;  // Half-widths of the circular orientation patch per row.
 };
 
 }  // namespace fieldslam::frontends::visual

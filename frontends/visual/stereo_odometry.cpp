@@ -22,6 +22,11 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+FeatureOptions RightFeatureOptions(FeatureOptions options) {
+  options.num_features = static_cast<int>(std::lround(options.num_features * options.right_factor));
+  return options;
+}
+
 }  // namespace
 
 struct StereoOdometry::FrameData {
@@ -37,6 +42,7 @@ StereoOdometry::StereoOdometry(const core::StereoCalibration& calibration,
       logger_(logger ? std::move(logger) : core::NullLogger()),
       rectifier_(calibration),
       extractor_(options.features),
+      right_extractor_(RightFeatureOptions(options.features)),
       matcher_(options.stereo, rectifier_.camera(), extractor_),
       map_(options.map) {}
 
@@ -103,7 +109,7 @@ VisualOdometryResult StereoOdometry::Track(const core::StereoFrame& frame,
   diag.rectify_ms = MsSince(t);
   t = Clock::now();
   data.left = extractor_.Extract(data.pair.left);
-  data.right = extractor_.Extract(data.pair.right);
+  data.right = right_extractor_.Extract(data.pair.right);
   diag.features_ms = MsSince(t);
   t = Clock::now();
   data.stereo = matcher_.Match(data.left, data.right, data.pair.left, data.pair.right);

@@ -74,6 +74,7 @@ class StereoOdometry {
   core::LoggerPtr logger_;
   StereoRectifier rectifier_;
   OrbExtractor extractor_;
+  OrbExtractor right_extractor_;
   StereoMatcher matcher_;
   LandmarkMap map_;
 

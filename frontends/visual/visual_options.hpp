@@ -11,25 +11,30 @@ namespace fieldslam::frontends::visual {
 /// ORB extraction with grid bucketing.
 struct FeatureOptions {
   int num_features = 1000;      ///< Keypoints kept per image after bucketing, count.
-  int oversampling = 3;         ///< ORB detects num_features * oversampling before bucketing.
+  double right_factor = 1.0;    ///< The right image keeps right_factor * num_features, ratio.
   int num_levels = 4;           ///< Pyramid levels, count.
   double scale_factor = 1.2;    ///< Pyramid scale between levels, ratio.
-  int fast_threshold = 12;      ///< FAST intensity threshold, grey levels.
+  int fast_threshold = 20;      ///< FAST intensity threshold, grey levels.
+  int min_fast_threshold = 7;   ///< FAST threshold retried in cells without corners, grey levels.
   int edge_threshold = 19;      ///< Border without features, pixels (ORB patch 31 needs >= 16).
-  int cell_size_px = 48;        ///< Side of a bucketing cell, pixels.
+  int cell_size_px = 40;        ///< Side of a bucketing cell, pixels.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("num_features", num_features,
             core::Spec("", "keypoints kept per image after grid bucketing").Range(50, 20000));
-    v.Field("oversampling", oversampling,
-            core::Spec("", "ORB detects num_features * oversampling candidates before "
-                           "bucketing keeps the strongest of every cell")
-                .Range(1, 10));
+    v.Field("right_factor", right_factor,
+            core::Spec("", "the right image keeps right_factor * num_features keypoints, so the "
+                           "left ones find their partners after bucketing chose differently")
+                .Range(1.0, 5.0));
     v.Field("num_levels", num_levels, core::Spec("", "ORB pyramid levels").Range(1, 12));
     v.Field("scale_factor", scale_factor,
             core::Spec("", "scale between pyramid levels").Range(1.05, 2.0));
     v.Field("fast_threshold", fast_threshold,
             core::Spec("grey levels", "FAST corner threshold").Range(1, 100));
+    v.Field("min_fast_threshold", min_fast_threshold,
+            core::Spec("grey levels", "FAST threshold retried in cells that found no corner "
+                                      "(weak texture); 0 = no retry")
+                .Range(0, 100));
     v.Field("edge_threshold", edge_threshold,
             core::Spec("px", "image border without features").Range(16, 100));
     v.Field("cell_size_px", cell_size_px,
@@ -41,7 +46,7 @@ struct FeatureOptions {
 /// Left-right matching on rectified images and triangulation.
 struct StereoMatchOptions {
   double row_band_px = 2.0;       ///< |v_left - v_right| allowed at pyramid level 0, pixels.
-  int max_hamming = 60;           ///< Largest accepted descriptor distance, bits of 256.
+  int max_hamming = 75;           ///< Largest accepted descriptor distance, bits of 256.
   double ratio = 0.85;            ///< Best distance < ratio * second best (Lowe's test).
   int subpixel_half_window = 5;   ///< SAD patch half size for subpixel disparity, pixels.
   int subpixel_search_px = 3;     ///< SAD search +- around the matched column, pixels.

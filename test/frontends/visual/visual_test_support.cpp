@@ -1,5 +1,6 @@
 #include "test/frontends/visual/visual_test_support.hpp"
 
+#include <cstdlib>
 #include <variant>
 
 #include "eval/alignment.hpp"
@@ -42,6 +43,12 @@ StereoSequence LoadEuroc(const std::string& path) {
   Collect(*source, &out);
   out.calibration = *io::ReadEurocCalibration(io::FindEurocLayout(path)).stereo;
   return out;
+}
+
+VisualOdometryOptions DefaultOptions() {
+  const char* path = std::getenv("FIELDSLAM_VISUAL_OPTIONS");
+  if (path == nullptr || *path == '\0') return {};
+  return core::LoadConfigFile<VisualOdometryOptions>(path);
 }
 
 std::vector<VisualOdometryResult> Run(const StereoSequence& sequence,

@@ -23,9 +23,13 @@ StereoSequence LoadKitti(const std::string& path, const std::string& sequence);
 /// EuRoC mav0 below `path` (io::OpenEuroc, stereo only).
 StereoSequence LoadEuroc(const std::string& path);
 
+/// The default options, or those of the YAML file named by FIELDSLAM_VISUAL_OPTIONS (top-level
+/// keys of the `visual:` section), for trying settings without rebuilding.
+VisualOdometryOptions DefaultOptions();
+
 /// Runs a fresh odometry over the frames.
 std::vector<VisualOdometryResult> Run(const StereoSequence& sequence,
-                                      const VisualOdometryOptions& options = {});
+                                      const VisualOdometryOptions& options = DefaultOptions());
 
 /// Figures of an estimate against its reference (equal length, associated by index).
 struct TrajectoryScore {
