@@ -15,6 +15,7 @@ struct WindowOptions {
   int max_iterations = 10;                   ///< Levenberg-Marquardt iterations per solve.
   double max_solver_time_s = 0.2;            ///< Time budget of one window solve, s.
   int num_threads = 1;                       ///< Ceres threads (1 keeps runs bit-identical).
+  double function_tolerance = 1e-6;          ///< Stop when the cost changes less (relative).
   bool final_batch = true;                   ///< After the stream, solve all keyframes at once.
   int batch_max_iterations = 50;             ///< Iterations of the final batch solve.
   std::string gnss_loss = "huber";           ///< Robust loss of GNSS residuals.
@@ -35,6 +36,9 @@ struct WindowOptions {
             core::Spec("s", "time budget of one window solve").Min(1e-4));
     v.Field("num_threads", num_threads,
             core::Spec("", "Ceres threads; 1 keeps two runs bit-identical").Range(1, 256));
+    v.Field("function_tolerance", function_tolerance,
+            core::Spec("", "a solve stops when the relative cost change falls below this")
+                .Range(0.0, 1.0));
     v.Field("final_batch", final_batch,
             core::Spec("", "after the stream, re-solve all keyframes and factors at once "
                            "(SuiteSparse); the written trajectory is the batch result"));

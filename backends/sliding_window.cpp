@@ -121,6 +121,9 @@ SolveReport SlidingWindow::Solve(int max_iterations) {
   solver_options.max_num_iterations = max_iterations > 0 ? max_iterations : options_.max_iterations;
   solver_options.max_solver_time_in_seconds = options_.max_solver_time_s;
   solver_options.num_threads = options_.num_threads;
+  solver_options.function_tolerance = options_.function_tolerance;
+  solver_options.gradient_tolerance = 1e-4 * options_.function_tolerance;
+  solver_options.parameter_tolerance = 1e-2 * options_.function_tolerance;
   solver_options.logging_type = ceres::SILENT;
   solver_options.minimizer_progress_to_stdout = false;
   if (max_iterations > 0) solver_options.max_solver_time_in_seconds = 1e6;

@@ -1,0 +1,142 @@
+// Simulated flights: IMU + GNSS fusion against GNSS alone, and through a 30 s GNSS outage
+// (issue 6). The flight is configs/sim_canal_small.yaml (a 270 m canal, there and back) with
+// the simulator's default IMU and GNSS; LiDAR and camera are off.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "backends/estimator.hpp"
+#include "backends/frontend_registry.hpp"
+#include "core/geodesy.hpp"
+#include "eval/evaluate.hpp"
+#include "io/dataset.hpp"
+#include "io/trajectory_io.hpp"
+#include "sim/dataset.hpp"
+#include "sim/sim_options.hpp"
+
+namespace fieldslam {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Flight {
+  std::string dir;
+  sim::SimOptions options;
+  io::TrajectoryTable gt;
+};
+
+const Flight& GetFlight() {
+  static const Flight flight = [] {
+    Flight f;
+    f.options = sim::LoadSimOptions(std::string(FIELDSLAM_TEST_SOURCE_DIR) +
+                                    "/../configs/sim_canal_small.yaml");
+    f.options.duration_s = 120.0;
+    f.options.lidar.enabled = false;
+    f.options.camera.enabled = false;
+    f.dir = (fs::current_path() / "sim_imu_gnss_flight").string();
+    fs::remove_all(f.dir);
+    sim::GenerateDataset(f.options, f.dir);
+    f.gt = io::ReadTum(f.dir + "/groundtruth.tum");
+    return f;
+  }();
+  return flight;
+}
+
+struct RunResult {
+  core::Trajectory trajectory;
+  std::vector<core::GnssFix> fixes;
+  std::size_t rejected = 0;
+};
+
+/// Runs imu + gnss over the flight; fixes with stamps in [outage_from, outage_to) are dropped.
+RunResult RunFlight(const Flight& f, double outage_from_s, double outage_to_s) {
+  backends::EstimatorOptions eo;
+  eo.frontends = {"imu", "gnss"};
+  backends::WindowOptions wo;
+  backends::FrontendSetup setup;
+  setup.load_section = [](const std::string& section, const core::VisitFn& visit) {
+    if (section == "gnss") {
+      core::LoadYamlText("lever_arm_m: [0.0, 0.0, 0.15]", "test", {}, visit);
+    }
+  };
+  auto log = std::make_shared<core::MemoryLogger>();
+  backends::Estimator estimator(
+      eo, wo, backends::DefaultFrontendRegistry().CreateAll(eo.frontends, setup), log);
+  io::DatasetOptions dataset;
+  auto source = io::OpenDataset(f.dir, dataset);
+  RunResult r;
+  const core::Timestamp t0 = f.options.start_time_ns;
+  while (auto m = source->Next()) {
+    if (const auto* fix = std::get_if<core::GnssFix>(&*m)) {
+      const double t = static_cast<double>(fix->stamp_ns - t0) * 1e-9;
+      if (t >= outage_from_s && t < outage_to_s) continue;
+      r.fixes.push_back(*fix);
+    }
+    estimator.Feed(*m);
+  }
+  estimator.Finish();
+  r.trajectory = estimator.Trajectory();
+  return r;
+}
+
+/// Per-pose translation errors after SE3 alignment, with their times since t0.
+eval::EvalResult Ape(const Flight& f, const core::Trajectory& est) {
+  eval::EvalOptions o;
+  o.alignment.mode = eval::AlignmentMode::kSE3;
+  o.association.max_diff_s = 0.01;
+  return eval::Evaluate(f.gt, io::FromTrajectory(est, "estimate"), o);
+}
+
+/// GNSS alone: antenna fixes in the simulator's ENU against the true antenna position.
+double GnssAloneRmse(const Flight& f, const std::vector<core::GnssFix>& fixes) {
+  const core::LocalEnuFrame enu({f.options.origin.latitude_deg, f.options.origin.longitude_deg,
+                                 f.options.origin.altitude_m});
+  const core::Trajectory gt = f.gt.ToTrajectory();
+  double sse = 0.0;
+  std::size_t n = 0;
+  for (const auto& fix : fixes) {
+    auto hi = std::lower_bound(gt.begin(), gt.end(), fix.stamp_ns,
+                               [](const core::StampedPose& p, core::Timestamp t) { return p.stamp_ns < t; });
+    if (hi == gt.begin() || hi == gt.end()) continue;
+    auto lo = std::prev(hi);
+    const double s = static_cast<double>(fix.stamp_ns - lo->stamp_ns) /
+                     static_cast<double>(hi->stamp_ns - lo->stamp_ns);
+    const core::SE3 T = core::Interpolate(lo->T_world_body, hi->T_world_body, s);
+    const Eigen::Vector3d antenna = T * Eigen::Vector3d(0.0, 0.0, 0.15);
+    sse += (enu.ToEnu({fix.latitude_deg, fix.longitude_deg, fix.altitude_m}) - antenna).squaredNorm();
+    ++n;
+  }
+  return std::sqrt(sse / static_cast<double>(n));
+}
+
+TEST(SimImuGnss, FusionBeatsGnssAlone) {
+  const Flight& f = GetFlight();
+  const RunResult r = RunFlight(f, -1.0, -1.0);
+  const eval::EvalResult ape = Ape(f, r.trajectory);
+  const double gnss = GnssAloneRmse(f, r.fixes);
+  std::printf("sim canal 120 s: IMU+GNSS APE %.3f m (%zu keyframes), GNSS alone %.3f m RMSE\n",
+              ape.stats.rmse, r.trajectory.size(), gnss);
+  EXPECT_LT(ape.stats.rmse, gnss);
+}
+
+TEST(SimImuGnss, StaysBoundedThroughA30sOutage) {
+  const Flight& f = GetFlight();
+  const double from = 50.0, to = 80.0;
+  const RunResult r = RunFlight(f, from, to);
+  const eval::EvalResult ape = Ape(f, r.trajectory);
+  double before = 0.0, during = 0.0, after = 0.0;
+  for (std::size_t i = 0; i < ape.errors.size(); ++i) {
+    const double t = ape.error_times_s[i];
+    double& bucket = t < from ? before : (t < to ? during : after);
+    bucket = std::max(bucket, ape.errors[i]);
+  }
+  std::printf("sim canal, GNSS outage %.0f-%.0f s: APE %.3f m; max error before %.3f m, during "
+              "%.3f m, after %.3f m\n",
+              from, to, ape.stats.rmse, before, during, after);
+  EXPECT_LT(during, 5.0);
+  EXPECT_LT(after, 2.0);
+}
+
+}  // namespace
+}  // namespace fieldslam
