@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 
 #include "backends/estimator.hpp"
 #include "backends/frontend_registry.hpp"
@@ -46,11 +47,17 @@ const Flight& GetFlight() {
 struct RunResult {
   core::Trajectory trajectory;
   std::vector<core::GnssFix> fixes;
-  std::size_t rejected = 0;
+  std::shared_ptr<core::MemoryLogger> log;
+  std::size_t published = 0;     // PoseBus updates seen by a subscriber
+  int max_revision = 0;          // highest revision among them
 };
 
+/// Called after each real fix is fed; may feed more (bad) measurements.
+using Injector = std::function<void(const core::GnssFix&, backends::Estimator&)>;
+
 /// Runs imu + gnss over the flight; fixes with stamps in [outage_from, outage_to) are dropped.
-RunResult RunFlight(const Flight& f, double outage_from_s, double outage_to_s) {
+RunResult RunFlight(const Flight& f, double outage_from_s, double outage_to_s,
+                    const Injector& inject = {}) {
   backends::EstimatorOptions eo;
   eo.frontends = {"imu", "gnss"};
   backends::WindowOptions wo;
@@ -66,6 +73,8 @@ RunResult RunFlight(const Flight& f, double outage_from_s, double outage_to_s) {
   io::DatasetOptions dataset;
   auto source = io::OpenDataset(f.dir, dataset);
   RunResult r;
+  r.log = log;
+  auto subscription = estimator.pose_bus().Subscribe();
   const core::Timestamp t0 = f.options.start_time_ns;
   while (auto m = source->Next()) {
     if (const auto* fix = std::get_if<core::GnssFix>(&*m)) {
@@ -74,9 +83,15 @@ RunResult RunFlight(const Flight& f, double outage_from_s, double outage_to_s) {
       r.fixes.push_back(*fix);
     }
     estimator.Feed(*m);
+    if (const auto* fix = std::get_if<core::GnssFix>(&*m); fix && inject) inject(*fix, estimator);
   }
   estimator.Finish();
   r.trajectory = estimator.Trajectory();
+  for (const auto& p : subscription->Poll()) {
+    ++r.published;
+    r.max_revision = std::max(r.max_revision, p.revision);
+  }
+  EXPECT_TRUE(subscription->Done());
   return r;
 }
 
@@ -136,6 +151,57 @@ TEST(SimImuGnss, StaysBoundedThroughA30sOutage) {
               from, to, ape.stats.rmse, before, during, after);
   EXPECT_LT(during, 5.0);
   EXPECT_LT(after, 2.0);
+}
+
+TEST(SimImuGnss, TwoRunsGiveIdenticalTrajectories) {
+  const Flight& f = GetFlight();
+  const RunResult a = RunFlight(f, -1.0, -1.0);
+  const RunResult b = RunFlight(f, -1.0, -1.0);
+  ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
+  for (std::size_t i = 0; i < a.trajectory.size(); ++i) {
+    EXPECT_EQ(a.trajectory[i].stamp_ns, b.trajectory[i].stamp_ns);
+    EXPECT_EQ(a.trajectory[i].T_world_body.translation, b.trajectory[i].T_world_body.translation);
+    EXPECT_EQ(a.trajectory[i].T_world_body.rotation.coeffs(),
+              b.trajectory[i].T_world_body.rotation.coeffs());
+  }
+  // The PoseBus: every keyframe reached the subscriber; corrections came as new revisions.
+  EXPECT_GE(a.published, a.trajectory.size());
+  EXPECT_GT(a.max_revision, 0);
+}
+
+TEST(SimImuGnss, BadFixesAreRejectedWithAReasonAndTheRunGoesOn) {
+  const Flight& f = GetFlight();
+  int n = 0;
+  const Injector inject = [&n](const core::GnssFix& fix, backends::Estimator& e) {
+    ++n;
+    core::GnssFix bad = fix;
+    bad.stamp_ns += 1'000'000;  // 1 ms after the real fix
+    if (n == 100) {
+      bad.latitude_deg = std::nan("");
+      e.Feed(bad);
+    } else if (n == 150) {
+      bad.horizontal_accuracy_m = 1e7;
+      e.Feed(bad);
+    } else if (n == 200) {
+      bad.latitude_deg += 10000.0 / 6.371e6 * 180.0 / M_PI;  // 10 km north
+      e.Feed(bad);
+    } else if (n == 250) {
+      bad.stamp_ns -= 2'000'000'000;  // 2 s in the past
+      e.Feed(bad);
+    }
+  };
+  const RunResult clean = RunFlight(f, -1.0, -1.0);
+  const RunResult r = RunFlight(f, -1.0, -1.0, inject);
+  std::string all;
+  for (const auto& rec : r.log->records()) all += rec.message + "\n";
+  EXPECT_NE(all.find("non-finite"), std::string::npos) << all;
+  EXPECT_NE(all.find("accuracy"), std::string::npos) << all;
+  EXPECT_NE(all.find("chi-square"), std::string::npos) << all;
+  EXPECT_NE(all.find("older than the newest"), std::string::npos) << all;
+  const double ape_clean = Ape(f, clean.trajectory).stats.rmse;
+  const double ape = Ape(f, r.trajectory).stats.rmse;
+  std::printf("with bad fixes: APE %.3f m (clean %.3f m)\n", ape, ape_clean);
+  EXPECT_LT(ape, ape_clean * 1.2 + 0.02);
 }
 
 }  // namespace
