@@ -7,11 +7,12 @@ function(fieldslam_add_bench name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} benchmark::benchmark)
   target_compile_definitions(${name} PRIVATE
-    FIELDSLAM_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+    FIELDSLAM_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+    FIELDSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   fieldslam_set_warnings(${name})
 endfunction()
 
-foreach(area eval imu lidar sim visual)
+foreach(area backends eval imu lidar sim visual)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()
