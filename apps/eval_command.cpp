@@ -1,5 +1,7 @@
-// `fieldslam eval`: evo-compatible APE/RPE, KITTI drift and reports. Thin: parse, call eval/,
+// `fieldslam eval`: evo-compatible APE/RPE, KITTI drift, reports, evo's former rpe-for-each,
+// and the seed papers' segmentation score and DSM profile comparison. Thin: parse, call eval/,
 // print, write files. Inconsistent options are usage errors (exit code 2).
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -12,6 +14,9 @@
 #include "eval/evo_cli.hpp"
 #include "eval/kitti_drift.hpp"
 #include "eval/report.hpp"
+#include "eval/rpe_for_each.hpp"
+#include "eval/seed_inputs.hpp"
+#include "io/rosbag_io.hpp"
 
 namespace fieldslam::apps {
 
@@ -180,6 +185,188 @@ void AddReport(CLI::App& eval_cmd, Console& console) {
   });
 }
 
+void AddRpeForEach(CLI::App& eval_cmd, Console& console) {
+  CLI::App* cmd = eval_cmd.add_subcommand(
+      "rpe-for-each",
+      "Mean RPE for each of several sub-sequence sizes, as evo's former evo_rpe-for-each "
+      "(pairs of every path length / angle / speed bin chosen on the reference)");
+  struct Opts {
+    std::string format;
+    std::vector<std::string> inputs;
+    std::string relation = "trans_part";
+    std::string mode = "path";
+    std::vector<double> bins;
+    std::vector<double> tols;
+    bool align = false;
+    bool correct_scale = false;
+    double t_max_diff = 0.01;
+    double t_offset = 0.0;
+    std::string save;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("format", o->format, "tum, kitti, euroc or bag")
+      ->required()
+      ->check(CLI::IsMember({"tum", "kitti", "euroc", "bag"}));
+  cmd->add_option("inputs", o->inputs,
+                  "REF EST (bag: BAG REF_TOPIC EST_TOPIC, geometry_msgs/PoseStamped topics)")
+      ->required();
+  cmd->add_option("-r,--pose_relation", o->relation, "trans_part, angle_deg or angle_rad")
+      ->check(CLI::IsMember({"trans_part", "angle_deg", "angle_rad"}));
+  cmd->add_option("-m,--mode", o->mode, "Sub-sequence measure: path (m, default), angle (deg), "
+                                        "speed (m/s), angular_speed (deg/s)")
+      ->check(CLI::IsMember({"path", "angle", "speed", "angular_speed"}));
+  cmd->add_option("-b,--bins", o->bins, "Sub-sequence sizes, e.g. -b 10 20 30 40 50")->required();
+  cmd->add_option("-t,--tols", o->tols, "Relative tolerance per bin, e.g. -t 0.1 0.1 0.1 0.1 0.1")
+      ->required();
+  cmd->add_flag("-a,--align", o->align, "SE(3) Umeyama alignment (implied for euroc, as in evo)");
+  cmd->add_flag("-s,--correct_scale", o->correct_scale, "Scale correction (Sim(3) with -a)");
+  cmd->add_option("--t_max_diff", o->t_max_diff, "Association window, s (default 0.01)");
+  cmd->add_option("--t_offset", o->t_offset, "Offset added to estimate stamps, s");
+  cmd->add_option("--save_results", o->save, "Write the per-bin results to this JSON file");
+  cmd->callback([&console, o] {
+    const std::size_t want = o->format == "bag" ? 3 : 2;
+    if (o->inputs.size() != want) {
+      throw CLI::ValidationError(o->format == "bag"
+                                     ? "rpe-for-each bag takes BAG REF_TOPIC EST_TOPIC"
+                                     : "rpe-for-each " + o->format + " takes REF EST");
+    }
+    if (o->bins.size() != o->tols.size()) {
+      throw CLI::ValidationError("--bins and --tols: give as many of one as of the other (" +
+                                 std::to_string(o->bins.size()) + " bins, " +
+                                 std::to_string(o->tols.size()) + " tolerances)");
+    }
+    eval::RpeForEachOptions options;
+    AsUsage([&] {
+      options.relation = eval::ParsePoseRelation(o->relation);
+      options.mode = eval::ParseSubsequenceMode(o->mode);
+      return 0;
+    });
+    options.bins = o->bins;
+    options.rel_tols = o->tols;
+    bool align = o->align;
+    if (o->format == "euroc" && !align) {
+      align = true;
+      console.Log(core::LogLevel::kInfo,
+                  "forcing trajectory alignment (EuRoC ground truth is in the IMU frame)");
+    }
+    options.alignment = align ? (o->correct_scale ? eval::AlignmentMode::kSim3
+                                                  : eval::AlignmentMode::kSE3)
+                              : (o->correct_scale ? eval::AlignmentMode::kScaleOnly
+                                                  : eval::AlignmentMode::kNone);
+    options.association.max_diff_s = o->t_max_diff;
+    options.association.offset_s = o->t_offset;
+    options.association.by_index = o->format == "kitti";
+    std::pair<io::TrajectoryTable, io::TrajectoryTable> inputs;
+    if (o->format == "bag") {
+      inputs.first = io::ReadBagTrajectory(o->inputs[0], o->inputs[1], console.logger());
+      inputs.second = io::ReadBagTrajectory(o->inputs[0], o->inputs[2], console.logger());
+    } else {
+      eval::EvoCliOptions files;
+      files.format = o->format;
+      files.ref_path = o->inputs[0];
+      files.est_path = o->inputs[1];
+      inputs = eval::LoadEvoInputs(files, console.logger());
+    }
+    const eval::RpeForEachResult r = AsUsage([&] {
+      return eval::EvaluateRpeForEach(inputs.first, inputs.second, options, console.logger());
+    });
+    PrintLines(console, eval::FormatRpeForEach(r));
+    if (!o->save.empty()) {
+      core::WriteFileAtomically(o->save, eval::RpeForEachToJson(r));
+      console.Log(core::LogLevel::kInfo, "results saved to " + o->save);
+    }
+  });
+}
+
+void AddSegScore(CLI::App& eval_cmd, Console& console) {
+  CLI::App* cmd = eval_cmd.add_subcommand(
+      "segscore",
+      "Segmentation accuracy score 1/N sum(100 - |GT - RT| / GT * 100) (%) of width/height "
+      "series (CSV with a header row; rows paired in order)");
+  struct Opts {
+    std::string gt;
+    std::string est;
+    std::vector<std::string> columns;
+    std::string save;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("gt_csv", o->gt, "Ground-truth series (CSV, header row)")->required();
+  cmd->add_option("est_csv", o->est, "Recovered series (CSV, same columns and rows)")
+      ->required();
+  cmd->add_option("--column", o->columns,
+                  "Column to score (repeatable; default: width and height, those present)");
+  cmd->add_option("--save_results", o->save, "Write the scores to this JSON file");
+  cmd->callback([&console, o] {
+    const io::CsvTable gt = io::ReadCsvTable(o->gt);
+    const io::CsvTable est = io::ReadCsvTable(o->est);
+    const std::vector<std::string> columns =
+        o->columns.empty() ? eval::DefaultSeriesColumns(gt, est) : o->columns;
+    std::vector<eval::SeriesScore> scores;
+    char buf[200];
+    for (const auto& c : columns) {
+      scores.push_back(eval::ScoreSeries(gt, est, c));
+      const auto& s = scores.back();
+      std::snprintf(buf, sizeof(buf),
+                    "segmentation accuracy score (%s): %.3f %%  (N = %zu, mean |GT - RT| %.4g, "
+                    "max %.4g)",
+                    c.c_str(), s.score_percent, s.count, s.mean_abs_error, s.max_abs_error);
+      console.Out(buf);
+    }
+    if (!o->save.empty()) {
+      core::WriteFileAtomically(o->save, eval::SeriesScoresToJson(o->gt, o->est, scores));
+      console.Log(core::LogLevel::kInfo, "results saved to " + o->save);
+    }
+  });
+}
+
+void AddDsm(CLI::App& eval_cmd, Console& console) {
+  CLI::App* cmd = eval_cmd.add_subcommand(
+      "dsm",
+      "RMSE, bias and Pearson r of elevation raster B against A along profiles (DSM vs DSM; "
+      "ESRI ASCII grids, bilinear sampling, no-data cells skipped)");
+  struct Opts {
+    std::string a;
+    std::string b;
+    std::vector<std::string> profiles;
+    double step = 0.5;
+    std::string save;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("raster_a", o->a, "Reference elevation raster (.asc)")->required();
+  cmd->add_option("raster_b", o->b, "Compared elevation raster (.asc)")->required();
+  cmd->add_option("--profile", o->profiles,
+                  "Profile polyline [NAME:]x0,y0,x1,y1[,x2,y2...] in map units (repeatable)")
+      ->required();
+  cmd->add_option("--step", o->step, "Sampling step along the profiles, m (default 0.5)");
+  cmd->add_option("--save_results", o->save, "Write the comparison to this JSON file");
+  cmd->callback([&console, o] {
+    std::vector<eval::Profile> profiles;
+    AsUsage([&] {
+      for (std::size_t k = 0; k < o->profiles.size(); ++k) {
+        profiles.push_back(eval::ParseProfile(o->profiles[k], o->step, k));
+      }
+      return 0;
+    });
+    const eval::ElevationRaster a = eval::RasterFromGrid(io::ReadEsriAsciiGrid(o->a));
+    const eval::ElevationRaster b = eval::RasterFromGrid(io::ReadEsriAsciiGrid(o->b));
+    const auto results = eval::CompareRastersAlongProfiles(a, b, profiles);
+    char buf[200];
+    for (const auto& r : results) {
+      const std::string pearson =
+          r.pearson ? core::FormatDouble(std::round(*r.pearson * 1e4) / 1e4)
+                    : std::string("n/a (a profile is constant)");
+      std::snprintf(buf, sizeof(buf), "%s: rmse %.4f m, bias %+.4f m, pearson %s (%zu samples)",
+                    r.name.c_str(), r.rmse_m, r.bias_m, pearson.c_str(), r.samples);
+      console.Out(buf);
+    }
+    if (!o->save.empty()) {
+      core::WriteFileAtomically(o->save,
+                                eval::ProfileComparisonsToJson(o->a, o->b, profiles, results));
+      console.Log(core::LogLevel::kInfo, "results saved to " + o->save);
+    }
+  });
+}
+
 }  // namespace
 
 void AddEvalCommand(CLI::App& app, Console& console) {
@@ -191,6 +378,9 @@ void AddEvalCommand(CLI::App& app, Console& console) {
   AddApeRpe(*cmd, console, eval::Metric::kRpe);
   AddKitti(*cmd, console);
   AddReport(*cmd, console);
+  AddRpeForEach(*cmd, console);
+  AddSegScore(*cmd, console);
+  AddDsm(*cmd, console);
 }
 
 }  // namespace fieldslam::apps

@@ -128,9 +128,12 @@ std::vector<IdPair> SpeedPairs(const std::vector<Pose34>& poses,
 /// Old evo's PoseRelation values, which its title used.
 const char* OldRelationName(PoseRelation r) {
   switch (r) {
-    case PoseRelation::kAngleDeg: return "rotation angle in degrees";
-    case PoseRelation::kAngleRad: return "rotation angle in radians";
-    default: return "translation part";
+    case PoseRelation::kAngleDeg:
+      return "rotation angle in degrees";
+    case PoseRelation::kAngleRad:
+      return "rotation angle in radians";
+    default:
+      return "translation part";
   }
 }
 
@@ -138,10 +141,14 @@ std::string Title(const RpeForEachOptions& o) {
   std::string t = std::string("mean RPE w.r.t. ") + OldRelationName(o.relation) +
                   "\nfor different " + ToString(o.mode) + " sub-sequences";
   switch (o.alignment) {
-    case AlignmentMode::kSE3: return t + "\n(with SE(3) Umeyama alignment)";
-    case AlignmentMode::kSim3: return t + "\n(with Sim(3) Umeyama alignment)";
-    case AlignmentMode::kScaleOnly: return t + "\n(scale corrected)";
-    default: return t + "\n(not aligned)";
+    case AlignmentMode::kSE3:
+      return t + "\n(with SE(3) Umeyama alignment)";
+    case AlignmentMode::kSim3:
+      return t + "\n(with Sim(3) Umeyama alignment)";
+    case AlignmentMode::kScaleOnly:
+      return t + "\n(scale corrected)";
+    default:
+      return t + "\n(not aligned)";
   }
 }
 
@@ -172,20 +179,28 @@ json StatsJson(const Statistics& s) {
 
 const char* ToString(SubsequenceMode mode) {
   switch (mode) {
-    case SubsequenceMode::kPath: return "path";
-    case SubsequenceMode::kAngle: return "angle";
-    case SubsequenceMode::kSpeed: return "speed";
-    case SubsequenceMode::kAngularSpeed: return "angular_speed";
+    case SubsequenceMode::kPath:
+      return "path";
+    case SubsequenceMode::kAngle:
+      return "angle";
+    case SubsequenceMode::kSpeed:
+      return "speed";
+    case SubsequenceMode::kAngularSpeed:
+      return "angular_speed";
   }
   return "?";
 }
 
 const char* BinUnit(SubsequenceMode mode) {
   switch (mode) {
-    case SubsequenceMode::kPath: return "m";
-    case SubsequenceMode::kAngle: return "deg";
-    case SubsequenceMode::kSpeed: return "m/s";
-    case SubsequenceMode::kAngularSpeed: return "deg/s";
+    case SubsequenceMode::kPath:
+      return "m";
+    case SubsequenceMode::kAngle:
+      return "deg";
+    case SubsequenceMode::kSpeed:
+      return "m/s";
+    case SubsequenceMode::kAngularSpeed:
+      return "deg/s";
   }
   return "?";
 }
@@ -220,13 +235,12 @@ Association AssociateTwoPass(const std::vector<double>& ref_stamps_s,
   MatchingTimeIndices(shorter, longer, options.max_diff_s, long_offset, kept, long_ids);
   std::vector<double> selected(long_ids.size());
   for (std::size_t k = 0; k < long_ids.size(); ++k) selected[k] = longer[long_ids[k]];
-  MatchingTimeIndices(selected, shorter, options.max_diff_s, -long_offset, selected_ids,
-                      short_ids);
+  MatchingTimeIndices(selected, shorter, options.max_diff_s, -long_offset, selected_ids, short_ids);
   if (selected_ids.empty()) {
     core::ThrowInput("", std::nullopt,
                      "no matching time stamps between reference and estimate (t_max_diff " +
-                         PyFloat(options.max_diff_s) + " s, t_offset " +
-                         PyFloat(options.offset_s) + " s)");
+                         PyFloat(options.max_diff_s) + " s, t_offset " + PyFloat(options.offset_s) +
+                         " s)");
   }
   Association a;
   a.max_diff_s = options.max_diff_s;
@@ -247,27 +261,31 @@ std::vector<IdPair> SubsequencePairs(const std::vector<Pose34>& poses,
                                      double bin, double tol) {
   if ((mode == SubsequenceMode::kSpeed || mode == SubsequenceMode::kAngularSpeed) &&
       stamps_s.size() != poses.size()) {
-    core::ThrowInvalidArgument(std::string("time stamps are required for mode ") +
-                               ToString(mode));
+    core::ThrowInvalidArgument(std::string("time stamps are required for mode ") + ToString(mode));
   }
   switch (mode) {
-    case SubsequenceMode::kPath: return PathPairs(poses, bin, tol);
-    case SubsequenceMode::kAngle: return AnglePairs(poses, bin);
-    case SubsequenceMode::kSpeed: return SpeedPairs(poses, stamps_s, false, bin, tol);
-    case SubsequenceMode::kAngularSpeed: return SpeedPairs(poses, stamps_s, true, bin, tol);
+    case SubsequenceMode::kPath:
+      return PathPairs(poses, bin, tol);
+    case SubsequenceMode::kAngle:
+      return AnglePairs(poses, bin);
+    case SubsequenceMode::kSpeed:
+      return SpeedPairs(poses, stamps_s, false, bin, tol);
+    case SubsequenceMode::kAngularSpeed:
+      return SpeedPairs(poses, stamps_s, true, bin, tol);
   }
   return {};
 }
 
-RpeForEachResult EvaluateRpeForEach(const io::TrajectoryTable& ref,
-                                    const io::TrajectoryTable& est,
+RpeForEachResult EvaluateRpeForEach(const io::TrajectoryTable& ref, const io::TrajectoryTable& est,
                                     const RpeForEachOptions& options,
                                     const core::LoggerPtr& logger) {
   const auto& o = options;
   if (o.bins.empty() || o.bins.size() != o.rel_tols.size()) {
-    core::ThrowInvalidArgument("bins and tolerances must be given, as many of one as of the "
-                               "other (got " + std::to_string(o.bins.size()) + " bins, " +
-                               std::to_string(o.rel_tols.size()) + " tolerances)");
+    core::ThrowInvalidArgument(
+        "bins and tolerances must be given, as many of one as of the "
+        "other (got " +
+        std::to_string(o.bins.size()) + " bins, " + std::to_string(o.rel_tols.size()) +
+        " tolerances)");
   }
   for (std::size_t k = 0; k < o.bins.size(); ++k) {
     if (!(o.bins[k] > 0.0) || !std::isfinite(o.bins[k]) || !(o.rel_tols[k] >= 0.0) ||
@@ -317,8 +335,8 @@ RpeForEachResult EvaluateRpeForEach(const io::TrajectoryTable& ref,
     std::vector<double> errors(pairs.size());
     for (std::size_t k = 0; k < pairs.size(); ++k) {
       const auto [i, j] = pairs[k];
-      const Pose34 E = Relative(Relative(ref_poses[i], ref_poses[j]),
-                                Relative(est_poses[i], est_poses[j]));
+      const Pose34 E =
+          Relative(Relative(ref_poses[i], ref_poses[j]), Relative(est_poses[i], est_poses[j]));
       if (o.relation == PoseRelation::kTranslation) {
         errors[k] = E.col(3).norm();
       } else {
@@ -363,8 +381,8 @@ std::string RpeForEachToJson(const RpeForEachResult& r) {
   for (const auto& b : r.bins) {
     stats[PyFloat(b.bin)] = b.stats.mean;
     bins.push_back(b.bin);
-    per_bin.push_back({{"bin", b.bin}, {"tol", b.tol}, {"pairs", b.pairs},
-                       {"stats", StatsJson(b.stats)}});
+    per_bin.push_back(
+        {{"bin", b.bin}, {"tol", b.tol}, {"pairs", b.pairs}, {"stats", StatsJson(b.stats)}});
   }
   j["stats"] = stats;
   j["error_array"] = r.Means();

@@ -150,8 +150,9 @@ void AddConnection(const ByteReader& r, const std::string& bytes, const Record& 
 BagIndex IndexBag(const std::string& path, const std::string& bytes) {
   const ByteReader r(path, bytes);
   if (bytes.compare(0, kMagicSize, kMagic) != 0) {
-    core::ThrowInputAtByte(path, 0, "not a ROS 1 bag of format 2.0 (expected the first line "
-                                    "'#ROSBAG V2.0')");
+    core::ThrowInputAtByte(path, 0,
+                           "not a ROS 1 bag of format 2.0 (expected the first line "
+                           "'#ROSBAG V2.0')");
   }
   BagIndex index;
   std::size_t at = kMagicSize;
@@ -265,7 +266,7 @@ TrajectoryTable ReadBagTrajectory(const std::string& path, const std::string& to
     const std::uint64_t sec = r.U32(m.data + 4);
     const std::uint64_t nsec = r.U32(m.data + 8);
     std::size_t at = m.data + 16 + r.U32(m.data + 12);  // after frame_id
-    if (*child) at += 4 + r.U32(at);                     // after child_frame_id
+    if (*child) at += 4 + r.U32(at);                    // after child_frame_id
     if (at + 56 > m.data + m.size) {
       core::ThrowInputAtByte(path, at_byte, "message too short for a " + type);
     }

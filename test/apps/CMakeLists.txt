@@ -54,3 +54,81 @@ fieldslam_cli_test(embed_example_usage 2 "usage:" $<TARGET_FILE:fieldslam_embed_
 # The Quick start's main job.
 fieldslam_cli_test(demo 0 "report: .*report.html"
                    $<TARGET_FILE:fieldslam> demo --out ${CMAKE_CURRENT_BINARY_DIR}/demo)
+
+# fieldslam eval: the seed metrics on small fixtures (scores worked out in est_sections.csv)
+# and evo's former rpe-for-each on evo's example bag (its stored means, to 6 decimals).
+set(EVAL_FIXTURES ${FIXTURES}/eval)
+fieldslam_cli_test(eval_segscore 0 "score \\(width\\): 96\\.500 %  \\(N = 4"
+                   $<TARGET_FILE:fieldslam> eval segscore ${EVAL_FIXTURES}/gt_sections.csv
+                   ${EVAL_FIXTURES}/est_sections.csv
+                   --save_results ${CMAKE_CURRENT_BINARY_DIR}/segscore.json)
+fieldslam_cli_test(eval_segscore_column 0 "score \\(height\\): 93\\.750 %"
+                   $<TARGET_FILE:fieldslam> eval segscore ${EVAL_FIXTURES}/gt_sections.csv
+                   ${EVAL_FIXTURES}/est_sections.csv --column height)
+fieldslam_cli_test(eval_segscore_lengths 4 "est_short.csv: has 3 rows but the ground truth .*has 4"
+                   $<TARGET_FILE:fieldslam> eval segscore ${EVAL_FIXTURES}/gt_sections.csv
+                   ${EVAL_FIXTURES}/est_short.csv)
+fieldslam_cli_test(eval_segscore_zero_gt 4 "gt_zero.csv:3:2: 'width': ground truth must be > 0"
+                   $<TARGET_FILE:fieldslam> eval segscore ${EVAL_FIXTURES}/gt_zero.csv
+                   ${EVAL_FIXTURES}/est_sections.csv)
+fieldslam_cli_test(eval_segscore_nan 4 "est_nan.csv:4:2: 'width': expected a finite number, found 'nan'"
+                   $<TARGET_FILE:fieldslam> eval segscore ${EVAL_FIXTURES}/gt_sections.csv
+                   ${EVAL_FIXTURES}/est_nan.csv)
+fieldslam_cli_test(eval_segscore_unknown_column 4 "no column 'widht' \\(did you mean 'width'\\?\\)"
+                   $<TARGET_FILE:fieldslam> eval segscore ${EVAL_FIXTURES}/gt_sections.csv
+                   ${EVAL_FIXTURES}/est_sections.csv --column widht)
+fieldslam_cli_test(eval_dsm 0 "top: rmse 0\\.2500 m, bias \\+0\\.2500 m, pearson 1 \\(9 samples\\)"
+                   $<TARGET_FILE:fieldslam> eval dsm ${EVAL_FIXTURES}/dsm_a.asc
+                   ${EVAL_FIXTURES}/dsm_b.asc --profile top:0.5,3.5,4.5,3.5
+                   --profile bottom:0.5,0.5,4.5,0.5
+                   --save_results ${CMAKE_CURRENT_BINARY_DIR}/dsm.json)
+fieldslam_cli_test(eval_dsm_constant 0 "bottom: rmse 0\\.0000 m.*pearson n/a \\(a profile is constant\\)"
+                   $<TARGET_FILE:fieldslam> eval dsm ${EVAL_FIXTURES}/dsm_a.asc
+                   ${EVAL_FIXTURES}/dsm_b.asc --profile bottom:0.5,0.5,4.5,0.5)
+fieldslam_cli_test(eval_dsm_no_overlap 4 "fewer than 2 samples where both rasters have data"
+                   $<TARGET_FILE:fieldslam> eval dsm ${EVAL_FIXTURES}/dsm_a.asc
+                   ${EVAL_FIXTURES}/dsm_b.asc --profile 10,10,20,20)
+fieldslam_cli_test(eval_dsm_truncated 4 "dsm_truncated.asc:8: found 14 values, expected nrows x ncols = 20"
+                   $<TARGET_FILE:fieldslam> eval dsm ${EVAL_FIXTURES}/dsm_a.asc
+                   ${EVAL_FIXTURES}/dsm_truncated.asc --profile 0.5,3.5,4.5,3.5)
+fieldslam_cli_test(eval_dsm_bad_profile 2 "expected x0,y0,x1,y1"
+                   $<TARGET_FILE:fieldslam> eval dsm ${EVAL_FIXTURES}/dsm_a.asc
+                   ${EVAL_FIXTURES}/dsm_b.asc --profile 0.5,3.5,4.5)
+if(EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/evo_test/ROS_example.bag)
+  fieldslam_cli_test(eval_rpe_for_each_bag 0 "10\\.0\\(m\\).1\\.162996.\\(2436 pairs\\)"
+                     $<TARGET_FILE:fieldslam> eval rpe-for-each bag
+                     ${FIELDSLAM_SHARED_DATA_DIR}/evo_test/ROS_example.bag groundtruth ORB-SLAM
+                     -b 10 20 30 40 50 -t 0.1 0.1 0.1 0.1 0.1)
+  fieldslam_cli_test(eval_rpe_for_each_bag_sptam 0 "50\\.0\\(m\\).4\\.535536"
+                     $<TARGET_FILE:fieldslam> eval rpe-for-each bag
+                     ${FIELDSLAM_SHARED_DATA_DIR}/evo_test/ROS_example.bag groundtruth S-PTAM
+                     -b 10 50 -t 0.1 0.1 --save_results ${CMAKE_CURRENT_BINARY_DIR}/for_each.json)
+  fieldslam_cli_test(eval_rpe_for_each_topic 4 "no topic 'odom' in the bag. its topics: groundtruth"
+                     $<TARGET_FILE:fieldslam> eval rpe-for-each bag
+                     ${FIELDSLAM_SHARED_DATA_DIR}/evo_test/ROS_example.bag groundtruth odom
+                     -b 10 -t 0.1)
+endif()
+fieldslam_cli_test(eval_rpe_for_each_counts 2 "as many of one as of the other"
+                   $<TARGET_FILE:fieldslam> eval rpe-for-each tum ref.tum est.tum -b 10 20 -t 0.1)
+
+# fieldslam run end to end: a 40 s simulated canal flight (IMU + GNSS) through
+# configs/sim_imu_gnss.yaml; every output file, an APE line.
+add_test(NAME apps.run_sim_imu_gnss
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_sim.sh $<TARGET_FILE:fieldslam>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/run_sim)
+set_tests_properties(apps.run_sim_imu_gnss PROPERTIES TIMEOUT 600)
+# Bad input to fieldslam run: a missing dataset or config names the path; an unknown frontend
+# is a config error naming the known ones (checked before the dataset is opened).
+fieldslam_cli_test(run_missing_dataset 5 "/nonexistent/sim_flight"
+                   $<TARGET_FILE:fieldslam> run --config ${PROJECT_SOURCE_DIR}/configs/sim_imu_gnss.yaml
+                   --dataset /nonexistent/sim_flight --out ${CMAKE_CURRENT_BINARY_DIR}/run_missing)
+fieldslam_cli_test(run_missing_config 5 "/nonexistent/run.yaml"
+                   $<TARGET_FILE:fieldslam> run --config /nonexistent/run.yaml
+                   --dataset /nonexistent/sim_flight --out ${CMAKE_CURRENT_BINARY_DIR}/run_missing)
+fieldslam_cli_test(run_unknown_frontend 3 "estimator.frontends.*unknown frontend 'foo' \\(known: .*gnss.*imu"
+                   $<TARGET_FILE:fieldslam> run --config ${PROJECT_SOURCE_DIR}/configs/sim_imu_gnss.yaml
+                   --set estimator.frontends=[foo]
+                   --dataset /nonexistent/sim_flight --out ${CMAKE_CURRENT_BINARY_DIR}/run_missing)
+fieldslam_cli_test(run_no_dataset_option 2 "--dataset is required"
+                   $<TARGET_FILE:fieldslam> run --config ${PROJECT_SOURCE_DIR}/configs/sim_imu_gnss.yaml
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/run_missing)

@@ -234,14 +234,13 @@ TEST(EvoReference, EveryResultZipMatchesEvo) {
     const auto zip = ReadStoredZip(dir + "/" + zip_name);
     const auto info = nlohmann::json::parse(zip.at("info.json"));
     if (kind == "ape" || kind == "rpe") {
-      // Produced by evo's res_demo on the KITTI 00 files: APE translation with SE(3)
-      // alignment (info.json: "(with SE(3) Umeyama alignment)"); RPE translation, delta 10 m,
-      // consecutive pairs, not aligned.
+      // The KITTI 00 pairs (SOURCE.md): APE translation with SE(3) alignment (info.json:
+      // "(with SE(3) Umeyama alignment)"); RPE translation, delta 10 m, consecutive pairs, not
+      // aligned.
       ASSERT_TRUE(kitti_est.count(name)) << "no KITTI estimate known for " << name;
-      const std::string cmd =
-          kind == "ape" ? "evo_ape kitti KITTI_00_gt.txt " + kitti_est.at(name) + " -r trans_part -a"
-                        : "evo_rpe kitti KITTI_00_gt.txt " + kitti_est.at(name) +
-                              " -r trans_part -d 10 -u m";
+      const std::string files = "kitti KITTI_00_gt.txt " + kitti_est.at(name);
+      const std::string cmd = kind == "ape" ? "evo_ape " + files + " -r trans_part -a"
+                                            : "evo_rpe " + files + " -r trans_part -d 10 -u m";
       const EvalResult r = RunEvoCommand(cmd, cache);
       ExpectArraysMatch(r.errors, ParseNpy(zip.at("error_array.npz")), stem);
       ++checked;
