@@ -6,12 +6,14 @@
 // run, which only bootstraps the map, included).
 //
 //   visual_odometry_bench [--runs=N]  (then the Google Benchmark registrations run as usual)
+//   FIELDSLAM_VISUAL_OPTIONS=file.yaml visual_odometry_bench  (other settings)
 #include <benchmark/benchmark.h>
 #include <time.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <opencv2/core/utility.hpp>
 #include <string>
@@ -75,6 +77,14 @@ Sequence LoadKitti() {
   return s;
 }
 
+// The default options, or the YAML file (keys of the `visual:` section) named by
+// FIELDSLAM_VISUAL_OPTIONS, for timing other settings without rebuilding.
+VisualOdometryOptions Options() {
+  const char* path = std::getenv("FIELDSLAM_VISUAL_OPTIONS");
+  if (path == nullptr || *path == '\0') return {};
+  return fieldslam::core::LoadConfigFile<VisualOdometryOptions>(path);
+}
+
 double ThreadCpuMs() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
@@ -96,7 +106,7 @@ void Report(const Sequence& s, int runs) {
   std::vector<double> wall, cpu, rectify, features, stereo, tracking, map;
   int lost = 0;
   for (int run = 0; run < runs; ++run) {
-    StereoOdometry odometry(s.calibration, VisualOdometryOptions{});
+    StereoOdometry odometry(s.calibration, Options());
     for (const auto& frame : s.frames) {
       const double c0 = ThreadCpuMs();
       const auto t0 = std::chrono::steady_clock::now();
@@ -125,7 +135,7 @@ void BM_EurocFrame(benchmark::State& state) {
     state.SkipWithError("shared data missing");
     return;
   }
-  StereoOdometry odometry(s.calibration, VisualOdometryOptions{});
+  StereoOdometry odometry(s.calibration, Options());
   std::size_t k = 0;
   fieldslam::core::StereoFrame frame = s.frames.front();
   for (auto _ : state) {
