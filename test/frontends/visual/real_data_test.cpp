@@ -2,6 +2,7 @@
 // (APE, per-frame RPE), the EuRoC V1_01 excerpt where the drone stands still (drift).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 
 #include "io/trajectory_io.hpp"
@@ -68,12 +69,21 @@ TEST(RealData, EurocStaticStereoStaysNearTheStart) {
                 r.diagnostics.inliers, r.diagnostics.inlier_ratio,
                 1e3 * r.T_world_camera.translation.norm(), r.is_keyframe ? 1 : 0, r.note.c_str());
   }
+  // How still the drone is, from the ground truth over the excerpt (TUM, Vicon body frame).
+  const auto gt = io::ReadTum(
+      fieldslam::test::SharedDataPath("euroc_v101_excerpt/groundtruth_tum.txt"));
+  double gt_motion = 0.0;
+  for (std::size_t i = 0; i < gt.size(); ++i) {
+    gt_motion = std::max(gt_motion, (gt.position(i) - gt.position(0)).norm());
+  }
+  std::printf("ground truth: %zu poses, largest displacement from the first %.1f mm\n",
+              gt.size(), 1e3 * gt_motion);
   const double final_drift = results.back().T_world_camera.translation.norm();
   std::printf("EuRoC V1_01 excerpt (40 frames, 2 s, still): final drift %.1f mm, max %.1f mm, "
               "max rotation %.3f deg, %d of %zu frames tracked\n",
               1e3 * final_drift, 1e3 * max_drift, max_angle, ok, results.size());
   EXPECT_EQ(ok, 39);
-  EXPECT_LE(max_drift, 0.02);
+  EXPECT_LE(max_drift, 0.02);  // Ground truth moves < 3 mm; stereo noise, not motion, is left.
   EXPECT_LE(max_angle, 0.5);
 }
 
