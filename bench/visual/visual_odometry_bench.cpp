@@ -139,12 +139,12 @@ void BM_EurocFrame(benchmark::State& state) {
   std::size_t k = 0;
   fieldslam::core::StereoFrame frame = s.frames.front();
   for (auto _ : state) {
-    // Stamps keep increasing while the images cycle through the excerpt.
+    // The excerpt is still, so cycling its images keeps a valid motion; stamps keep increasing.
+    state.PauseTiming();
     const auto& src = s.frames[k % s.frames.size()];
     frame.left = src.left;
     frame.right = src.right;
     frame.stamp_ns = s.frames.front().stamp_ns + static_cast<std::int64_t>(k) * 50'000'000LL;
-    state.PauseTiming();
     state.ResumeTiming();
     benchmark::DoNotOptimize(odometry.Track(frame));
     ++k;
