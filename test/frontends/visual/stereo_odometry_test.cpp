@@ -119,13 +119,18 @@ TEST_F(Kitti06, BlackAndNoiseFramesAreLostAndTheNextFrameRecovers) {
   frames[12].left = Noise(w, h, 1);
   frames[12].right = Noise(w, h, 2);
   StereoOdometry odometry(sequence_.calibration);
-  double max_error = 0.0;
+  StereoOdometry clean(sequence_.calibration);  // The same frames without the bad ones.
+  double max_error = 0.0, max_clean_error = 0.0;
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const auto r = odometry.Track(frames[i]);
     const double error = (r.T_world_camera.translation - Truth(i).translation).norm();
+    const double clean_error =
+        (clean.Track(sequence_.frames[i]).T_world_camera.translation - Truth(i).translation)
+            .norm();
     max_error = std::max(max_error, error);
-    std::printf("frame %2zu %-13s error %.3f m  %s\n", i, ToString(r.status), error,
-                r.note.c_str());
+    max_clean_error = std::max(max_clean_error, clean_error);
+    std::printf("frame %2zu %-13s error %.3f m (clean run %.3f m)  %s\n", i, ToString(r.status),
+                error, clean_error, r.note.c_str());
     if (i == 0) {
       EXPECT_EQ(r.status, TrackingStatus::kInitialized);
     } else if (i == 6 || i == 12) {
@@ -145,7 +150,9 @@ TEST_F(Kitti06, BlackAndNoiseFramesAreLostAndTheNextFrameRecovers) {
   }
   // Bridging by constant velocity keeps the trajectory within a few decimetres of the truth
   // over the 20 frames (24 m) despite two unmeasured frame pairs.
-  std::printf("largest position error over 21 frames with two bad frames: %.3f m\n", max_error);
+  std::printf("largest position error over 21 frames with two bad frames: %.3f m (clean run "
+              "%.3f m)\n",
+              max_error, max_clean_error);
   EXPECT_LT(max_error, 0.5);
 }
 

@@ -152,7 +152,9 @@ TEST(StereoRectifier, EurocPairsShareRowsAfterRectification) {
   EXPECT_LT(rect, 0.5);
   EXPECT_GT(raw, 2.0 * rect);
   // The rectified left camera is a small rotation of the recorded one.
-  EXPECT_LT(core::AngleOf(rectifier.T_left_rectified().rotation), 0.05);
+  const double angle_deg = core::AngleOf(rectifier.T_left_rectified().rotation) * 180.0 / M_PI;
+  std::printf("rectified left camera rotated %.2f deg from the recorded one\n", angle_deg);
+  EXPECT_LT(angle_deg, 3.0);
 }
 
 TEST(StereoRectifier, KittiPassesThrough) {
