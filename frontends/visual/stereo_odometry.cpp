@@ -29,6 +29,22 @@ FeatureOptions RightFeatureOptions(FeatureOptions options) {
 
 }  // namespace
 
+const char* ToString(TrackingStatus status) {
+  switch (status) {
+    case TrackingStatus::kInitialized:
+      return "initialized";
+    case TrackingStatus::kOk:
+      return "ok";
+    case TrackingStatus::kLost:
+      return "lost";
+    case TrackingStatus::kReinitialized:
+      return "reinitialized";
+    case TrackingStatus::kSkipped:
+      return "skipped";
+  }
+  return "skipped";
+}
+
 struct StereoOdometry::FrameData {
   RectifiedPair pair;
   ImageFeatures left;
