@@ -39,10 +39,28 @@ std::string Short(double v) {
   return b;
 }
 
-/// A 2-D plot area mapping data to SVG pixels.
+/// Tick positions at a 1-2-5 step giving about `target` ticks over [lo, hi].
+std::vector<double> NiceTicks(double lo, double hi, int target) {
+  const double raw = (hi - lo) / target;
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  double step = mag;
+  for (double m : {1.0, 2.0, 5.0, 10.0}) {
+    step = m * mag;
+    if (step >= raw) break;
+  }
+  std::vector<double> ticks;
+  for (double t = std::ceil(lo / step) * step; t <= hi + 1e-9 * step; t += step) {
+    ticks.push_back(std::abs(t) < 1e-12 * step ? 0.0 : t);
+  }
+  return ticks;
+}
+
+/// A 2-D plot area mapping data to SVG pixels, with gridded, labelled axes.
 class Plot {
  public:
-  Plot(double w, double h, bool equal_aspect) : w_(w), h_(h), equal_(equal_aspect) {}
+  /// `right` is the right margin in pixels (room for a colour bar).
+  Plot(double w, double h, bool equal_aspect, double right = 16.0)
+      : w_(w), h_(h), right_(right), equal_(equal_aspect) {}
   void Extend(double x, double y) {
     if (!std::isfinite(x) || !std::isfinite(y)) return;
     x0_ = std::min(x0_, x);
@@ -55,30 +73,59 @@ class Plot {
     if (!(y1_ >= y0_)) y0_ = 0, y1_ = 1;
     if (x1_ - x0_ < 1e-9) x0_ -= 0.5, x1_ += 0.5;
     if (y1_ - y0_ < 1e-9) y0_ -= 0.5, y1_ += 0.5;
-    sx_ = (w_ - 2 * kM) / (x1_ - x0_);
-    sy_ = (h_ - 2 * kM) / (y1_ - y0_);
-    if (equal_) sx_ = sy_ = std::min(sx_, sy_);
+    const double pad_x = 0.03 * (x1_ - x0_), pad_y = 0.05 * (y1_ - y0_);
+    x0_ -= equal_ ? pad_x : 0.0;
+    x1_ += equal_ ? pad_x : 0.0;
+    y0_ -= pad_y;
+    y1_ += pad_y;
+    if (equal_) {
+      // A flat trajectory gets a lower figure (the given height is the largest).
+      const double fit = PlotWidth() * (y1_ - y0_) / (x1_ - x0_) + kTop + kBottom;
+      h_ = std::clamp(fit, 260.0, h_);
+    }
+    sx_ = PlotWidth() / (x1_ - x0_);
+    sy_ = PlotHeight() / (y1_ - y0_);
+    if (equal_) {
+      // One scale for both axes; the shorter data extent is centred and the visible range
+      // widened to the full plot area, so the axis labels stay true.
+      sx_ = sy_ = std::min(sx_, sy_);
+      const double cx = 0.5 * (x0_ + x1_), cy = 0.5 * (y0_ + y1_);
+      x0_ = cx - 0.5 * PlotWidth() / sx_;
+      x1_ = cx + 0.5 * PlotWidth() / sx_;
+      y0_ = cy - 0.5 * PlotHeight() / sy_;
+      y1_ = cy + 0.5 * PlotHeight() / sy_;
+    }
   }
-  double X(double x) const { return kM + (x - x0_) * sx_; }
-  double Y(double y) const { return h_ - kM - (y - y0_) * sy_; }
+  double X(double x) const { return kLeft + (x - x0_) * sx_; }
+  double Y(double y) const { return h_ - kBottom - (y - y0_) * sy_; }
   std::string Open(const std::string& title, const std::string& xlabel,
                    const std::string& ylabel) const {
     std::string s = "<figure><figcaption>" + Escape(title) + "</figcaption><svg width=\"" +
                     Num(w_, 0) + "\" height=\"" + Num(h_, 0) + "\" viewBox=\"0 0 " + Num(w_, 0) +
-                    " " + Num(h_, 0) + "\" xmlns=\"http://www.w3.org/2000/svg\">";
-    s += "<rect x=\"" + Num(kM) + "\" y=\"" + Num(kM) + "\" width=\"" + Num(w_ - 2 * kM) +
-         "\" height=\"" + Num(h_ - 2 * kM) + "\" fill=\"none\" stroke=\"#999\"/>";
-    s += Text(kM, h_ - kM + 16, Short(x0_), "start") +
-         Text(w_ - kM, h_ - kM + 16, Short(x1_), "end") +
-         Text(kM - 4, h_ - kM, Short(y0_), "end") + Text(kM - 4, kM + 10, Short(y1_), "end");
-    s += Text(w_ / 2, h_ - 8, xlabel, "middle") +
-         "<text x=\"14\" y=\"" + Num(h_ / 2) + "\" transform=\"rotate(-90 14 " + Num(h_ / 2) +
-         ")\" text-anchor=\"middle\">" + Escape(ylabel) + "</text>";
+                    " " + Num(h_, 0) + "\">";
+    for (double t : NiceTicks(x0_, x1_, 6)) {
+      s += Line(X(t), kTop, X(t), h_ - kBottom, "#e4e4e4") +
+           Text(X(t), h_ - kBottom + 14, Short(t), "middle");
+    }
+    for (double t : NiceTicks(y0_, y1_, 6)) {
+      s += Line(kLeft, Y(t), w_ - right_, Y(t), "#e4e4e4") +
+           Text(kLeft - 4, Y(t) + 4, Short(t), "end");
+    }
+    s += "<rect x=\"" + Num(kLeft) + "\" y=\"" + Num(kTop) + "\" width=\"" + Num(PlotWidth()) +
+         "\" height=\"" + Num(PlotHeight()) + "\" fill=\"none\" stroke=\"#999\"/>";
+    s += Text(kLeft + PlotWidth() / 2, h_ - 6, xlabel, "middle") +
+         "<text x=\"14\" y=\"" + Num(kTop + PlotHeight() / 2) + "\" transform=\"rotate(-90 14 " +
+         Num(kTop + PlotHeight() / 2) + ")\" text-anchor=\"middle\">" + Escape(ylabel) +
+         "</text>";
     return s;
   }
   static std::string Text(double x, double y, const std::string& t, const char* anchor) {
     return "<text x=\"" + Num(x) + "\" y=\"" + Num(y) + "\" text-anchor=\"" + anchor + "\">" +
            Escape(t) + "</text>";
+  }
+  static std::string Line(double x1, double y1, double x2, double y2, const char* color) {
+    return "<line x1=\"" + Num(x1, 1) + "\" y1=\"" + Num(y1, 1) + "\" x2=\"" + Num(x2, 1) +
+           "\" y2=\"" + Num(y2, 1) + "\" stroke=\"" + color + "\"/>";
   }
   std::string Polyline(const std::vector<double>& xs, const std::vector<double>& ys,
                        const char* color, double width = 1.5) const {
@@ -92,14 +139,34 @@ class Plot {
     return s + "\"/>";
   }
   double width() const { return w_; }
+  double top() const { return kTop; }
+  double bottom() const { return h_ - kBottom; }
 
  private:
-  static constexpr double kM = 48.0;
-  double w_, h_;
+  static constexpr double kLeft = 64.0, kTop = 10.0, kBottom = 40.0;
+  double PlotWidth() const { return w_ - kLeft - right_; }
+  double PlotHeight() const { return h_ - kTop - kBottom; }
+  double w_, h_, right_;
   bool equal_;
   double x0_ = INFINITY, x1_ = -INFINITY, y0_ = INFINITY, y1_ = -INFINITY;
   double sx_ = 1, sy_ = 1;
 };
+
+/// The horizontal plane of a trajectory: the two axes of largest extent, in x, y, z order
+/// (x-y for ENU worlds, x-z for KITTI's camera frame with y down).
+std::pair<int, int> TopPlane(const std::vector<Eigen::Vector3d>& positions) {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
+  for (const auto& q : positions) {
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  const Eigen::Vector3d extent = positions.empty() ? Eigen::Vector3d(1, 1, 0) : hi - lo;
+  int drop = 2;
+  for (int a = 0; a < 2; ++a) {
+    if (extent(a) < extent(drop)) drop = a;
+  }
+  return drop == 0 ? std::pair{1, 2} : drop == 1 ? std::pair{0, 2} : std::pair{0, 1};
+}
 
 std::string Legend(const std::vector<std::pair<std::string, const char*>>& items) {
   std::string s = "<p class=\"legend\">";
@@ -130,28 +197,37 @@ std::vector<double> TimeAxis(const EvalResult& r, std::string& label) {
     label = "time from start (s)";
     return r.error_times_s;
   }
+  if (r.error_distances_m.size() == r.errors.size()) {
+    label = "distance along the reference (m)";
+    return r.error_distances_m;
+  }
   label = "index";
   std::vector<double> x(r.errors.size());
   for (std::size_t i = 0; i < x.size(); ++i) x[i] = static_cast<double>(i);
   return x;
 }
 
+const char* kAxisName[3] = {"x", "y", "z"};
+
 std::string TopView(const Report& report) {
-  Plot p(720, 480, true);
+  Plot p(900, 560, true);
   const auto& first = report.estimates.front().ape;
-  for (const auto& q : first.ref_positions) p.Extend(q.x(), q.y());
+  const auto [u, v] = TopPlane(first.ref_positions);
+  for (const auto& q : first.ref_positions) p.Extend(q(u), q(v));
   for (const auto& e : report.estimates) {
-    for (const auto& q : e.ape.est_positions) p.Extend(q.x(), q.y());
+    for (const auto& q : e.ape.est_positions) p.Extend(q(u), q(v));
   }
   p.Finish();
-  std::string s = p.Open("Top view (x-y), estimate aligned as in APE", "x (m)", "y (m)");
-  auto xy = [](const std::vector<Eigen::Vector3d>& v, std::vector<double>& xs,
-               std::vector<double>& ys) {
+  std::string s = p.Open(std::string("Top view (") + kAxisName[u] + "-" + kAxisName[v] +
+                             "), estimate aligned as in APE",
+                         std::string(kAxisName[u]) + " (m)", std::string(kAxisName[v]) + " (m)");
+  auto xy = [u = u, v = v](const std::vector<Eigen::Vector3d>& w, std::vector<double>& xs,
+                           std::vector<double>& ys) {
     xs.clear();
     ys.clear();
-    for (const auto& q : v) {
-      xs.push_back(q.x());
-      ys.push_back(q.y());
+    for (const auto& q : w) {
+      xs.push_back(q(u));
+      ys.push_back(q(v));
     }
   };
   std::vector<double> xs, ys;
@@ -167,7 +243,7 @@ std::string TopView(const Report& report) {
 }
 
 std::string ErrorOverTime(const Report& report, bool rpe) {
-  Plot p(720, 300, false);
+  Plot p(900, 300, false);
   std::string xlabel;
   bool any = false;
   for (const auto& e : report.estimates) {
@@ -197,7 +273,7 @@ std::string ErrorOverTime(const Report& report, bool rpe) {
 }
 
 std::string PerAxis(const EstimateReport& e) {
-  Plot p(720, 300, false);
+  Plot p(900, 300, false);
   std::string xlabel;
   const auto t = TimeAxis(e.ape, xlabel);
   std::vector<double> d[3];
@@ -221,17 +297,18 @@ std::string PerAxis(const EstimateReport& e) {
 }
 
 std::string ColoredPath(const EstimateReport& e) {
-  Plot p(720, 480, true);
-  for (const auto& q : e.ape.ref_positions) p.Extend(q.x(), q.y());
-  for (const auto& q : e.ape.est_positions) p.Extend(q.x(), q.y());
+  Plot p(900, 560, true, 96.0);
+  const auto [u, v] = TopPlane(e.ape.ref_positions);
+  for (const auto& q : e.ape.ref_positions) p.Extend(q(u), q(v));
+  for (const auto& q : e.ape.est_positions) p.Extend(q(u), q(v));
   p.Finish();
   std::string s = p.Open("Estimate " + e.label + " coloured by APE (" +
-                             (e.ape.unit.empty() ? "-" : e.ape.unit) + ")",
-                         "x (m)", "y (m)");
+                             (e.ape.unit.empty() ? "-" : e.ape.unit) + "), reference in grey",
+                         std::string(kAxisName[u]) + " (m)", std::string(kAxisName[v]) + " (m)");
   std::vector<double> xs, ys;
   for (const auto& q : e.ape.ref_positions) {
-    xs.push_back(q.x());
-    ys.push_back(q.y());
+    xs.push_back(q(u));
+    ys.push_back(q(v));
   }
   s += p.Polyline(xs, ys, "#bbb", 1.0);
   const double lo = e.ape.stats.min;
@@ -240,16 +317,21 @@ std::string ColoredPath(const EstimateReport& e) {
   const std::size_t step = std::max<std::size_t>(1, pos.size() / kMaxPoints);
   for (std::size_t i = 0; i + step < pos.size(); i += step) {
     const double t = hi > lo ? (e.ape.errors[i] - lo) / (hi - lo) : 0.0;
-    s += "<line x1=\"" + Num(p.X(pos[i].x()), 1) + "\" y1=\"" + Num(p.Y(pos[i].y()), 1) +
-         "\" x2=\"" + Num(p.X(pos[i + step].x()), 1) + "\" y2=\"" +
-         Num(p.Y(pos[i + step].y()), 1) + "\" stroke=\"" + Ramp(t) + "\" stroke-width=\"3\"/>";
+    s += "<line x1=\"" + Num(p.X(pos[i](u)), 1) + "\" y1=\"" + Num(p.Y(pos[i](v)), 1) +
+         "\" x2=\"" + Num(p.X(pos[i + step](u)), 1) + "\" y2=\"" +
+         Num(p.Y(pos[i + step](v)), 1) + "\" stroke=\"" + Ramp(t) + "\" stroke-width=\"3\"/>";
   }
-  for (int k = 0; k < 10; ++k) {  // colour bar
-    s += "<rect x=\"" + Num(p.width() - 40) + "\" y=\"" + Num(60 + (9 - k) * 20) +
-         "\" width=\"14\" height=\"20\" fill=\"" + Ramp(k / 9.0) + "\"/>";
+  // Colour bar in the right margin: max at the top, min at the bottom.
+  const double bar_x = p.width() - 80, bar_top = p.top() + 20;
+  const double bar_h = std::min(20.0, (p.bottom() - bar_top) / 10.0);
+  for (int k = 0; k < 10; ++k) {
+    s += "<rect x=\"" + Num(bar_x) + "\" y=\"" + Num(bar_top + (9 - k) * bar_h) +
+         "\" width=\"14\" height=\"" + Num(bar_h) + "\" fill=\"" + Ramp(k / 9.0) + "\"/>";
   }
-  s += Plot::Text(p.width() - 44, 74, Short(hi), "end") +
-       Plot::Text(p.width() - 44, 256, Short(lo), "end");
+  const std::string unit = e.ape.unit.empty() ? "" : " " + e.ape.unit;
+  s += Plot::Text(bar_x + 18, bar_top + 10, Short(hi) + unit, "start") +
+       Plot::Text(bar_x + 18, bar_top + 10 * bar_h, Short(lo) + unit, "start") +
+       Plot::Text(bar_x, bar_top - 6, "APE", "start");
   return s + "</svg></figure>";
 }
 
@@ -266,10 +348,10 @@ std::string ReportToHtml(const Report& report) {
   std::string h =
       "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" +
       Escape(report.title) +
-      "</title><style>body{font-family:sans-serif;max-width:760px;margin:2em auto;color:#222}"
+      "</title><style>body{font-family:sans-serif;max-width:980px;margin:2em auto;color:#222}"
       "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:3px 8px;"
-      "text-align:right}td:first-child,th:first-child{text-align:left}figure{margin:1.5em 0}"
-      "figcaption{font-weight:bold;margin-bottom:.3em}svg text{font-size:11px;fill:#333}"
+      "text-align:right}td{white-space:nowrap}td:first-child,th:first-child{text-align:left}"
+      "figure{margin:1.5em 0}figcaption{font-weight:bold;margin-bottom:.3em}svg text{font-size:11px;fill:#333}"
       ".legend{font-size:13px}.warn{color:#a00}</style></head><body>\n<h1>" +
       Escape(report.title) + "</h1>\n<p>Reference: <code>" + Escape(report.reference) +
       "</code></p>\n";
@@ -285,12 +367,12 @@ std::string ReportToHtml(const Report& report) {
     }
   }
   h += "</table><table><tr><th>estimate</th><th>alignment</th><th>scale</th>"
-       "<th>RMSE x / y / z / mean (m)</th><th>KITTI drift t (%)</th>"
-       "<th>r (deg/100 m)</th></tr>";
+       "<th>RMSE x (m)</th><th>y (m)</th><th>z (m)</th><th>mean (m)</th>"
+       "<th>KITTI drift t (%)</th><th>r (deg/100 m)</th></tr>";
   for (const auto& e : report.estimates) {
     h += "<tr><td>" + Escape(e.label) + "</td><td>" + ToString(e.ape.alignment.mode) +
          "</td><td>" + Short(e.ape.alignment.scale) + "</td><td>" + Short(e.axis_rmse.x) +
-         " / " + Short(e.axis_rmse.y) + " / " + Short(e.axis_rmse.z) + " / " +
+         "</td><td>" + Short(e.axis_rmse.y) + "</td><td>" + Short(e.axis_rmse.z) + "</td><td>" +
          Short(e.axis_rmse.mean) + "</td><td>" +
          (e.drift ? Num(e.drift->t_drift_percent, 3) : "-") + "</td><td>" +
          (e.drift ? Num(e.drift->r_drift_deg_per_100m, 3) : "-") + "</td></tr>";
