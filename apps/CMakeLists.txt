@@ -6,6 +6,8 @@ add_executable(fieldslam
   dataset_command.cpp
   demo_command.cpp
   eval_command.cpp
+  run_command.cpp
+  run_outputs.cpp
   simulate_command.cpp)
 target_include_directories(fieldslam PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(fieldslam PRIVATE fieldslam::core fieldslam::io fieldslam::eval

@@ -4,9 +4,13 @@
 /// A subcommand reads only its own sections (core::LoadYamlSection); `fieldslam config
 /// --check` reads them all strictly.
 
+#include "apps/run_options.hpp"
+#include "backends/backend_options.hpp"
 #include "core/config.hpp"
+#include "frontends/gnss/gnss_options.hpp"
 #include "frontends/imu/imu_options.hpp"
 #include "frontends/lidar/lidar_odometry.hpp"
+#include "frontends/odometry/odometry_frontend.hpp"
 #include "io/dataset.hpp"
 #include "sim/sim_options.hpp"
 
@@ -18,14 +22,24 @@ inline constexpr const char* kConfigHeader = "fieldslam configuration (YAML; key
 /// Every section a fieldslam config file may hold.
 struct AppConfig {
   io::DatasetOptions dataset;                  ///< Which dataset layout to read and how.
+  backends::EstimatorOptions estimator;        ///< Frontends to run, keyframe policy, priors.
+  backends::WindowOptions backend;             ///< Sliding window, solver, final batch.
   frontends::imu::ImuOptions imu;              ///< IMU noise, preintegration, initialization.
+  frontends::gnss::GnssOptions gnss;           ///< GNSS weighting, gating, alignment, clock.
+  frontends::odometry::OdometryOptions odometry;  ///< Noise of an external odometry.
   frontends::lidar::LidarOdometryOptions lidar;  ///< LiDAR preprocessing and registration.
+  RunOptions run;                              ///< Outputs of `fieldslam run`.
   sim::SimOptions sim;                         ///< The simulator (fieldslam simulate).
 
   void Visit(core::ConfigVisitor& v) {
     v.Section("dataset", dataset, "dataset reader: layout, sensors to read, time window");
+    v.Section("estimator", estimator, "estimator: frontends to run, keyframe policy, priors");
+    v.Section("backend", backend, "sliding window: size, solver, marginalization, final batch");
     v.Section("imu", imu, "IMU noise model, preintegration and initialization");
+    v.Section("gnss", gnss, "GNSS frontend: weighting, gating, world-to-geo alignment, clock");
+    v.Section("odometry", odometry, "external odometry as relative poses: noise model");
     v.Section("lidar", lidar, "LiDAR frontend: preprocessing, scan-to-map registration");
+    v.Section("run", run, "fieldslam run: evaluation against ground truth");
     v.Section("sim", sim, "simulator: world, trajectory and sensor models");
   }
 };

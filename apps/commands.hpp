@@ -21,6 +21,8 @@ void AddDatasetCommand(CLI::App& app, Console& console);
 void AddEvalCommand(CLI::App& app, Console& console);
 /// `fieldslam demo`: the main job on an embedded default, no download needed.
 void AddDemoCommand(CLI::App& app, Console& console);
+/// `fieldslam run`: the estimator over a dataset, trajectories and reports into a folder.
+void AddRunCommand(CLI::App& app, Console& console);
 /// `fieldslam simulate`: write a synthetic dataset with ground truth (sim/).
 void AddSimulateCommand(CLI::App& app, Console& console);
 

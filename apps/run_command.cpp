@@ -1,0 +1,303 @@
+// `fieldslam run --config C --dataset D --out O [--set key=value ...]`: runs the estimator of
+// the config's frontends over a dataset and writes the trajectories, the resolved config,
+// timing, diagnostics, the evaluation against ground truth and the log into O/
+// (apps/run_outputs.hpp lists the files).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "apps/app_config.hpp"
+#include "apps/commands.hpp"
+#include "apps/run_outputs.hpp"
+#include "backends/estimator.hpp"
+#include "backends/frontend_registry.hpp"
+#include "core/atomic_file.hpp"
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "io/dataset.hpp"
+
+namespace fieldslam::apps {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+struct RunArgs {
+  std::string config;
+  std::string dataset;
+  std::string out;
+  std::vector<std::string> sets;
+};
+
+std::string Fixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
+  return buf;
+}
+
+std::string Join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& s : items) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+void Add(backends::ModuleTiming& t, double ms) {
+  ++t.count;
+  t.total_ms += ms;
+  t.max_ms = std::max(t.max_ms, ms);
+}
+
+/// Config errors before any data is touched: every name of estimator.frontends registered.
+void CheckFrontendNames(const backends::FrontendRegistry& registry,
+                        const std::vector<std::string>& names, const std::string& config) {
+  const auto known = registry.Names();
+  for (const auto& name : names) {
+    if (known.count(name)) continue;
+    std::string list;
+    for (const auto& [n, doc] : known) list += (list.empty() ? "" : ", ") + n;
+    core::ErrorLocation loc;
+    loc.file = config;
+    loc.key = "estimator.frontends";
+    throw core::Error(core::ErrorKind::kConfig, loc,
+                      "unknown frontend '" + name + "' (known: " + list + ")");
+  }
+  if (names.empty()) {
+    core::ErrorLocation loc;
+    loc.file = config;
+    loc.key = "estimator.frontends";
+    throw core::Error(core::ErrorKind::kConfig, loc, "no frontend to run");
+  }
+}
+
+/// Streams the dataset through the estimator, timing the reading and the estimating.
+void Estimate(const RunArgs& args, RunRecord& r, backends::Estimator& estimator,
+              const core::LoggerPtr& log, Console& console) {
+  const auto start = Clock::now();
+  auto source = io::OpenDataset(args.dataset, r.config.dataset, log);
+  std::vector<core::Timestamp> stereo, lidar;
+  std::map<std::string, backends::ModuleTiming> reading;
+  std::uint64_t n = 0;
+  {
+    Progress progress(console, "run " + r.info.format, source->SizeHint(), "measurements");
+    for (;;) {
+      const auto t0 = Clock::now();
+      auto m = source->Next();
+      const double read_s = SecondsSince(t0);
+      r.read_s += read_s;
+      if (!m) break;
+      const std::string kind = core::KindOf(*m);
+      Add(reading[kind], read_s * 1e3);
+      ++r.measurements[kind];
+      const core::Timestamp stamp = core::StampOf(*m);
+      if (!r.first_stamp_ns) r.first_stamp_ns = stamp;
+      r.last_stamp_ns = stamp;
+      if (std::holds_alternative<std::shared_ptr<const core::StereoFrame>>(*m)) {
+        stereo.push_back(stamp);
+      } else if (std::holds_alternative<std::shared_ptr<const core::LidarScan>>(*m)) {
+        lidar.push_back(stamp);
+      }
+      const auto t1 = Clock::now();
+      estimator.Feed(*m);
+      r.feed_s += SecondsSince(t1);
+      progress.Update(++n);
+    }
+    progress.Finish();
+  }
+  const auto t2 = Clock::now();
+  estimator.Finish();
+  r.finish_s = SecondsSince(t2);
+  r.wall_s = SecondsSince(start);
+
+  r.frame_stamps = stereo.empty() ? lidar : stereo;
+  r.trajectory = estimator.Trajectory();
+  r.keyframes = estimator.Keyframes().size();
+  r.geo_alignment = estimator.geo_alignment();
+  r.geo_origin = estimator.geo_origin();
+  r.timing = estimator.timing();
+  r.timing["dataset"] = reading;
+  r.diagnostics = estimator.Diagnostics();
+}
+
+void PrintSummary(const RunRecord& r, const std::optional<eval::EstimateReport>& evaluation,
+                  const std::vector<std::string>& written, const std::string& out,
+                  Console& console) {
+  std::size_t total = 0;
+  for (const auto& [kind, count] : r.measurements) total += count;
+  const double stream_s = r.first_stamp_ns ? core::ToSeconds(*r.last_stamp_ns - *r.first_stamp_ns)
+                                           : 0.0;
+  console.Out("fieldslam run: " + r.dataset_path + " (" + r.info.format + "), frontends " +
+              Join(r.config.estimator.frontends));
+  console.Out("  " + std::to_string(total) + " measurements, " + Fixed(stream_s, 1) +
+              " s of data in " + Fixed(r.wall_s, 2) + " s (" +
+              Fixed(r.wall_s > 0 ? stream_s / r.wall_s : 0.0, 1) + "x real time, " +
+              Fixed(r.wall_s > 0 ? static_cast<double>(total) / r.wall_s : 0.0, 0) + " Hz)");
+  console.Out("  " + std::to_string(r.keyframes) + " keyframes, " +
+              std::to_string(r.trajectory.size()) + " poses in trajectory.tum");
+  if (r.geo_alignment) {
+    std::string line = "  georeferenced: clock offset " + Fixed(r.geo_alignment->time_offset_s, 3) +
+                       " s";
+    if (r.geo_origin) {
+      line += ", ENU origin " + Fixed(r.geo_origin->latitude_deg, 7) + " deg, " +
+              Fixed(r.geo_origin->longitude_deg, 7) + " deg, " +
+              Fixed(r.geo_origin->altitude_m, 2) + " m";
+    } else {
+      line += " (local metric GNSS frame, no WGS84 origin)";
+    }
+    console.Out(line);
+  } else if (!r.info.has_gnss) {
+    // nothing to say: no GNSS in the data
+  } else {
+    console.Out("  not georeferenced (no GNSS alignment was made)");
+  }
+  if (evaluation) {
+    const auto& e = *evaluation;
+    console.Out("  APE (SE(3)-aligned) rmse " + Fixed(e.ape.stats.rmse, 3) + " m, mean " +
+                Fixed(e.ape.stats.mean, 3) + " m, max " + Fixed(e.ape.stats.max, 3) + " m (" +
+                std::to_string(e.ape.stats.count) + " poses vs " + r.info.ground_truth_path + ")");
+    if (e.rpe) {
+      const auto& o = e.rpe->options.rpe;
+      console.Out("  RPE over " + Fixed(o.delta, o.unit == eval::DeltaUnit::kMeters ? 1 : 0) +
+                  (o.unit == eval::DeltaUnit::kMeters ? " m" : " frame") + ": rmse " +
+                  Fixed(e.rpe->stats.rmse, 3) + " m (" + std::to_string(e.rpe->stats.count) +
+                  " pairs)");
+    }
+  } else if (r.info.ground_truth_path.empty()) {
+    console.Out("  no ground truth in the dataset: not evaluated");
+  }
+  std::string names;
+  for (const auto& w : written) {
+    names += (names.empty() ? "" : ", ") + std::filesystem::path(w).filename().string();
+  }
+  console.Out("  wrote " + out + "/: " + names);
+}
+
+void Run(const RunArgs& args, Console& console) {
+  const auto start = Clock::now();
+  std::vector<core::ConfigOverride> overrides;
+  for (const auto& s : args.sets) overrides.push_back(core::ParseOverride(s));
+  RunRecord r;
+  r.config_path = args.config;
+  r.dataset_path = args.dataset;
+  core::LoadYamlFile(args.config, overrides, core::VisitOf(r.config));
+  const backends::FrontendRegistry registry = backends::DefaultFrontendRegistry();
+  CheckFrontendNames(registry, r.config.estimator.frontends, args.config);
+  r.info = io::InspectDataset(args.dataset, r.config.dataset);
+
+  auto log = std::make_shared<RunLog>(console.logger());
+  backends::FrontendSetup setup;
+  setup.load_section = [&args, &overrides](const std::string& section,
+                                           const core::VisitFn& visit) {
+    core::LoadYamlSection(args.config, section, overrides, visit);
+  };
+  setup.calibration = r.info.calibration;
+  setup.logger = log;
+  backends::Estimator estimator(
+      r.config.estimator, r.config.backend,
+      registry.CreateAll(r.config.estimator.frontends, setup), log);
+
+  const std::filesystem::path out(args.out);
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) {
+    core::ErrorLocation loc;
+    loc.file = args.out;
+    throw core::Error(core::ErrorKind::kIo, loc, "cannot create the output folder: " + ec.message());
+  }
+  log->Info("fieldslam run --config " + args.config + " --dataset " + args.dataset + " --out " +
+            args.out + (args.sets.empty() ? "" : " --set " + Join(args.sets)));
+  log->Info("dataset " + r.info.path + " (" + r.info.format + "), frontends " +
+            Join(r.config.estimator.frontends));
+  const std::string log_path = (out / "run.log").string();
+  try {
+    std::vector<std::string> written;
+    const std::string config_path = (out / "config.yaml").string();
+    core::WriteFileAtomically(
+        config_path, core::WriteYaml(core::VisitOf(r.config),
+                                     std::string(kConfigHeader) + "\nresolved by fieldslam run "
+                                     "from " + args.config));
+    written.push_back(config_path);
+
+    Estimate(args, r, estimator, log, console);
+
+    if (!r.trajectory.empty()) {
+      const auto paths = WriteTrajectories(out, r, *log);
+      written.insert(written.end(), paths.begin(), paths.end());
+    }
+    const auto evaluation = EvaluateRun(out, r, *log);
+    if (evaluation) {
+      for (const char* name : {"report.json", "report.md", "report.html"}) {
+        written.push_back((out / name).string());
+      }
+    }
+    const std::string diagnostics = (out / "diagnostics.json").string();
+    core::WriteFileAtomically(diagnostics, DiagnosticsJson(r, log->warnings()));
+    const std::string timing = (out / "timing.json").string();
+    core::WriteFileAtomically(timing, TimingJson(r));
+    written.push_back(diagnostics);
+    written.push_back(timing);
+    written.push_back(log_path);
+    if (r.trajectory.empty()) {
+      throw core::Error(core::ErrorKind::kInput, core::ErrorLocation{},
+                        "the estimator produced no pose from " + args.dataset + " (frontends " +
+                            Join(r.config.estimator.frontends) +
+                            "; diagnostics.json has their counters)");
+    }
+    log->Info("run finished in " + Fixed(SecondsSince(start), 2) + " s");
+    log->Save(log_path);
+    PrintSummary(r, evaluation, written, args.out, console);
+  } catch (...) {
+    // The log of a failed run is complete up to the failure: keep it, then fail with the
+    // original error.
+    try {
+      log->Save(log_path);
+    } catch (const core::Error&) {
+    }
+    throw;
+  }
+}
+
+}  // namespace
+
+void AddRunCommand(CLI::App& app, Console& console) {
+  auto args = std::make_shared<RunArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "run",
+      "Run the estimator over a dataset (the config's frontends: imu, gnss, odometry, ...) and "
+      "write the trajectory (TUM, KITTI, ENU, WGS84, UTM), the resolved config, timing, "
+      "diagnostics and, with ground truth, the APE/RPE report into the output folder");
+  cmd->add_option("-c,--config", args->config, "Experiment YAML (e.g. configs/sim_imu_gnss.yaml)")
+      ->required();
+  cmd->add_option("-d,--dataset", args->dataset,
+                  "Dataset folder: EuRoC/ASL mav0 (or its parent; also simulated datasets), a "
+                  "KITTI sequence, or a scan folder")
+      ->required();
+  cmd->add_option("-o,--out", args->out, "Output folder (created; files are replaced)")
+      ->required();
+  cmd->add_option("--set", args->sets,
+                  "Override one option, key=value with the full key, e.g. "
+                  "--set backend.window_size=20 (repeatable; applied after the file)");
+  cmd->footer(
+      "Outputs in --out: trajectory.tum (stamp_s tx ty tz qx qy qz qw, T_world_body); "
+      "trajectory_kitti.txt (KITTI datasets, one 3x4 row per frame); trajectory_enu.tum, "
+      "trajectory_wgs84.csv, trajectory_utm.csv (georeferenced runs); config.yaml; "
+      "timing.json; diagnostics.json; report.json/md/html (with ground truth); run.log.\n"
+      "Example:\n"
+      "  fieldslam simulate --config configs/sim_canal_small.yaml --out /tmp/canal \\\n"
+      "      --set sim.lidar.enabled=false --set sim.camera.enabled=false\n"
+      "  fieldslam run --config configs/sim_imu_gnss.yaml --dataset /tmp/canal --out /tmp/run\n"
+      "Exit codes: 0 ok, 2 bad command line, 3 config error (unknown key or frontend), 4 bad "
+      "input data, 5 config or dataset not found, 6 read/write failure.");
+  cmd->callback([args, &console] { Run(*args, console); });
+}
+
+}  // namespace fieldslam::apps
