@@ -32,9 +32,9 @@ void ImageFeatures::Near(double u, double v, double radius, std::vector<int>* ou
 }
 
 OrbExtractor::OrbExtractor(const FeatureOptions& options) : options_(options) {
-  orb_ = cv::ORB::create(options.num_features, static_cast<float>(options.scale_factor),
-                         options.num_levels, options.edge_threshold, 0, 2, cv::ORB::HARRIS_SCORE,
-                         2 * kHalfPatch + 1, options.fast_threshold);
+  orb_ = cv::ORB::create(options.num_features, static_cast<float>(options.scale_factor), 1,
+                         options.edge_threshold, 0, 2, cv::ORB::HARRIS_SCORE, 2 * kHalfPatch + 1,
+                         options.fast_threshold);
   level_scale_.resize(static_cast<std::size_t>(options.num_levels));
   for (int i = 0; i < options.num_levels; ++i) {
     level_scale_[static_cast<std::size_t>(i)] = std::pow(options.scale_factor, i);
@@ -178,13 +178,35 @@ ImageFeatures OrbExtractor::Extract(const cv::Mat& image) const {
     keypoints.push_back(k);
   }
 
+  // Descriptors level by level on our own pyramid images (a one-level cv::ORB: no second
+  // pyramid), keypoints in that level's pixels; compute() drops none (they are inside the border).
+  f.keypoints.reserve(keypoints.size());
+  f.descriptors.reserve(keypoints.size());
+  std::vector<cv::KeyPoint> level_keypoints;
   cv::Mat descriptors;
-  if (!keypoints.empty()) orb_->compute(image, keypoints, descriptors);
-  f.keypoints = std::move(keypoints);  // compute() keeps the order and drops none (border).
-  f.descriptors.resize(f.keypoints.size());
-  for (int i = 0; i < static_cast<int>(f.keypoints.size()); ++i) {
-    std::memcpy(f.descriptors[static_cast<std::size_t>(i)].data(),
-                descriptors.ptr<std::uint8_t>(i), sizeof(Descriptor));
+  for (int l = 0; l < levels; ++l) {
+    const float s = static_cast<float>(level_scale_[static_cast<std::size_t>(l)]);
+    level_keypoints.clear();
+    for (const auto& k : keypoints) {
+      if (k.octave != l) continue;
+      cv::KeyPoint kl = k;
+      kl.pt *= 1.0f / s;
+      kl.octave = 0;
+      kl.size = static_cast<float>(2 * kHalfPatch + 1);
+      level_keypoints.push_back(kl);
+    }
+    if (level_keypoints.empty()) continue;
+    orb_->compute(pyramid[static_cast<std::size_t>(l)], level_keypoints, descriptors);
+    for (int i = 0; i < static_cast<int>(level_keypoints.size()); ++i) {
+      cv::KeyPoint k = level_keypoints[static_cast<std::size_t>(i)];
+      k.pt *= s;
+      k.octave = l;
+      k.size = static_cast<float>(2 * kHalfPatch + 1) * s;
+      f.keypoints.push_back(k);
+      Descriptor d;
+      std::memcpy(d.data(), descriptors.ptr<std::uint8_t>(i), sizeof(Descriptor));
+      f.descriptors.push_back(d);
+    }
   }
   f.grid_cols = std::max(1, (image.cols + f.grid_cell_px - 1) / f.grid_cell_px);
   f.grid_rows = std::max(1, (image.rows + f.grid_cell_px - 1) / f.grid_cell_px);

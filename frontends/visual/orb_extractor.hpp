@@ -4,8 +4,9 @@
 /// min_fast_threshold in cells that found none), an equal share of the budget for every
 /// cell_size_px cell taken by FAST score, the rest of the budget to the strongest remaining
 /// corners; orientation by intensity centroid (Rublee et al. 2011) and the rBRIEF descriptors of
-/// cv::ORB (compute on the given keypoints). cv::ORB's own detector keeps the globally strongest
-/// corners, which cluster on foliage and leave roads and walls empty.
+/// cv::ORB, computed level by level on the same pyramid images (a one-level cv::ORB, so the
+/// pyramid is built once). cv::ORB's own detector keeps the globally strongest corners, which
+/// cluster on foliage and leave roads and walls empty.
 
 #include <array>
 #include <cstdint>
@@ -54,7 +55,7 @@ class OrbExtractor {
 
  private:
   FeatureOptions options_;
-  cv::Ptr<cv::ORB> orb_;
+  cv::Ptr<cv::ORB> orb_;  // One level: describes keypoints of one pyramid image.
   std::vector<double> level_scale_;
   std::vector<int> umax_;  // Half-widths of the circular orientation patch per row.
 };
