@@ -49,7 +49,7 @@ class StereoOdometry {
   const RectifiedCamera& camera() const { return rectifier_.camera(); }
   /// Maps rectified-left-camera points into the recorded left camera (identity if rectified).
   const core::SE3& T_left_rectified() const { return rectifier_.T_left_rectified(); }
-  /// The local map (rectified world frame: T_world_rectified * p).
+  /// The local map; positions in the rectified world: p_world = T_left_rectified() * p.
   const LandmarkMap& map() const { return map_; }
   /// The options in use.
   const VisualOdometryOptions& options() const { return options_; }
