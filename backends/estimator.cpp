@@ -269,7 +269,10 @@ void Estimator::CreateKeyframe(core::Timestamp stamp) {
     impl_->archive.push_back(prior);
     if (gravity_aligned_) {
       Eigen::Matrix<double, 9, 1> sigmas;
-      sigmas << Eigen::Vector3d::Constant(options_.initial_velocity_sigma_mps),
+      double velocity_sigma = options_.initial_velocity_sigma_mps;
+      for (const auto& f : frontends_)
+        if (f->InitialState()) velocity_sigma = std::max(velocity_sigma, f->InitialVelocitySigma());
+      sigmas << Eigen::Vector3d::Constant(velocity_sigma),
           Eigen::Vector3d::Constant(options_.initial_gyro_bias_sigma),
           Eigen::Vector3d::Constant(options_.initial_accel_bias_sigma);
       WindowFactor sb = MakeSpeedBiasPrior(id, state, sigmas);

@@ -5,6 +5,7 @@
 #include "core/error.hpp"
 #include "frontends/gnss/gnss_frontend.hpp"
 #include "frontends/imu/imu_frontend.hpp"
+#include "frontends/lidar/lidar_frontend.hpp"
 #include "frontends/odometry/odometry_frontend.hpp"
 
 namespace fieldslam::backends {
@@ -57,6 +58,9 @@ FrontendRegistry DefaultFrontendRegistry() {
   r.Register("gnss", "GNSS fixes: ENU, accuracy weighting, gating, alignment, clock offset",
              [](const FrontendSetup& s) {
                frontends::gnss::GnssOptions o;
+               // The antenna lever arm of the dataset's calibration unless the config sets one.
+               if (auto T = s.calibration.BodySensor("gnss0"))
+                 o.lever_arm_m = {T->translation.x(), T->translation.y(), T->translation.z()};
                s.load_section("gnss", core::VisitOf(o));
                return std::make_unique<frontends::gnss::GnssFrontend>(o);
              });
@@ -65,6 +69,22 @@ FrontendRegistry DefaultFrontendRegistry() {
                frontends::odometry::OdometryOptions o;
                s.load_section("odometry", core::VisitOf(o));
                return std::make_unique<frontends::odometry::OdometryFrontend>(o);
+             });
+  r.Register("lidar", "scan-to-map LiDAR odometry as relative poses with registration information",
+             [](const FrontendSetup& s) {
+               frontends::lidar::LidarOdometryOptions o;
+               s.load_section("lidar", core::VisitOf(o));
+               frontends::lidar::LidarFrontendOptions b;
+               s.load_section("lidar_backend", core::VisitOf(b));
+               core::SE3 T_body_lidar;
+               for (const char* name : {"velodyne", "lidar0", "lidar", "os1", "ouster"}) {
+                 if (auto T = s.calibration.BodySensor(name)) {
+                   T_body_lidar = *T;
+                   break;
+                 }
+               }
+               return std::make_unique<frontends::lidar::LidarFrontend>(o, b, T_body_lidar,
+                                                                         s.logger);
              });
   return r;
 }

@@ -73,6 +73,9 @@ class Frontend {
   virtual bool ReadyToStart() const { return true; }
   /// The initial state a frontend knows (IMU: gravity-aligned attitude, biases); else nullopt.
   virtual std::optional<core::NavState> InitialState() const { return std::nullopt; }
+  /// How well InitialState's velocity is known, m/s (IMU: small after a still start, large
+  /// when it had to start while moving).
+  virtual double InitialVelocitySigma() const { return 0.1; }
   /// The estimator created a keyframe at `stamp` after `previous` (nullopt for the first);
   /// constraints between the two go out now, through `ctx`.
   virtual void OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,

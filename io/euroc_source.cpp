@@ -346,6 +346,8 @@ EurocLayout FindEurocLayout(const std::string& path, const EurocSensorNames& nam
   l.lidar_csv = FileIfExists(mav0 / names.lidar / "data.csv");
   l.lidar_data_dir = (mav0 / names.lidar / "data").string();
   l.gnss_csv = FileIfExists(mav0 / names.gnss / "data.csv");
+  l.lidar_yaml = FileIfExists(mav0 / names.lidar / "sensor.yaml");
+  l.gnss_yaml = FileIfExists(mav0 / names.gnss / "sensor.yaml");
   return l;
 }
 
@@ -384,6 +386,14 @@ core::SensorRigCalibration ReadEurocCalibration(const EurocLayout& layout,
       rig.imu = noise;
       rig.T_body_sensor[names.imu] = ReadTBS(layout.imu_yaml, root).value_or(core::SE3());
     });
+  // LiDAR and GNSS antenna extrinsics of the simulator's datasets (T_BS of their sensor.yaml).
+  for (const auto& [yaml, name] : {std::pair{layout.lidar_yaml, names.lidar},
+                                   std::pair{layout.gnss_yaml, names.gnss}}) {
+    if (yaml.empty()) continue;
+    GuardYaml(yaml, [&, yaml = yaml, name = name] {
+      if (auto T = ReadTBS(yaml, LoadSensorYaml(yaml))) rig.T_body_sensor[name] = *T;
+    });
+  }
   std::optional<CameraYaml> left, right;
   if (!layout.left_yaml.empty()) {
     left = GuardYaml(layout.left_yaml, [&] { return ReadCameraYaml(layout.left_yaml); });

@@ -36,6 +36,8 @@ struct EurocLayout {
   std::string lidar_csv;         ///< <lidar>/data.csv (simulator datasets).
   std::string lidar_data_dir;    ///< <lidar>/data.
   std::string gnss_csv;          ///< <gnss>/data.csv (simulator datasets).
+  std::string lidar_yaml;        ///< <lidar>/sensor.yaml (T_BS), when present.
+  std::string gnss_yaml;         ///< <gnss>/sensor.yaml (T_BS translation = lever arm).
 };
 
 /// Folder names of the sensors inside mav0.

@@ -51,6 +51,7 @@ void ImuFrontend::TryInitialize(EstimatorContext& ctx) {
       ctx.log().Warn("imu: no still window in the first " + std::to_string(init_search_s_) +
                      " s; attitude from the mean specific force, gyro bias and velocity zero");
       r.bias = core::ImuBias{};
+      still_start_ = false;
     }
   }
   if (!r.success) return;

@@ -6,7 +6,7 @@
 /// Initialization looks for a still window (StaticInitializer) over the first
 /// `init_search_s` seconds, sliding the window; when none is found it uses the mean specific
 /// force of the latest window as gravity (with a warning: the platform was moving, so the
-/// tilt is rough and the velocity is assumed zero).
+/// tilt is rough and the velocity unknown: its prior is then wide, InitialVelocitySigma).
 
 #include <deque>
 #include <map>
@@ -21,12 +21,13 @@ namespace fieldslam::frontends::imu {
 /// IMU samples -> ImuConstraints between keyframes, attitude init, propagation.
 class ImuFrontend final : public Frontend {
  public:
-  explicit ImuFrontend(const ImuOptions& options, double init_search_s = 5.0);
+  explicit ImuFrontend(const ImuOptions& options, double init_search_s = 1.5);
 
   std::string name() const override { return "imu"; }
   void Consume(const core::Measurement& m, EstimatorContext& ctx) override;
   bool ReadyToStart() const override { return initial_.has_value(); }
   std::optional<core::NavState> InitialState() const override { return initial_; }
+  double InitialVelocitySigma() const override { return still_start_ ? 0.1 : 20.0; }
   void OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
                   EstimatorContext& ctx) override;
   void OnOptimized(const std::vector<core::NavState>& window, EstimatorContext& ctx) override;
@@ -43,6 +44,7 @@ class ImuFrontend final : public Frontend {
   std::optional<core::NavState> initial_;
   ImuPreintegrator preintegrator_;
   bool started_ = false;  // the preintegrator runs from the newest keyframe
+  bool still_start_ = true;  // the attitude came from a still window
   core::ImuBias bias_;
   std::map<std::string, double> counts_;
 };

@@ -1,6 +1,7 @@
 # LiDAR frontend: preprocessing, voxel local map, scan-to-map ICP, odometry (issue 7).
 fieldslam_add_library(frontends_lidar SOURCES
   degeneracy.cpp
+  lidar_frontend.cpp
   lidar_odometry.cpp
   local_map.cpp
   preprocessor.cpp

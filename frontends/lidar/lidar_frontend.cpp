@@ -1,0 +1,125 @@
+#include "frontends/lidar/lidar_frontend.hpp"
+
+#include <sstream>
+
+namespace fieldslam::frontends::lidar {
+
+namespace {
+
+/// blockdiag(A, A) M blockdiag(A, A)^T for the two 3x3 halves of a 6x6 tangent.
+core::Matrix6d Rotate(const core::Matrix6d& M, const Eigen::Matrix3d& A) {
+  core::Matrix6d B = core::Matrix6d::Zero();
+  B.topLeftCorner<3, 3>() = A;
+  B.bottomRightCorner<3, 3>() = A;
+  return B * M * B.transpose();
+}
+
+/// Keeps only the components of `info` along the well-constrained eigen-directions.
+core::Matrix6d ProjectWellConstrained(const core::Matrix6d& info, const DegeneracyReport& d,
+                                      const LidarFrontendOptions& o, bool* degenerate) {
+  core::Matrix6d P = core::Matrix6d::Zero();
+  core::Matrix6d weak = core::Matrix6d::Zero();
+  const double st = o.degenerate_translation_sigma_m;
+  const double sr = o.degenerate_rotation_sigma_deg * M_PI / 180.0;
+  *degenerate = false;
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Vector3d ut = d.translation_directions.col(i);
+    const Eigen::Vector3d ur = d.rotation_directions.col(i);
+    if (d.translation_well_constrained[static_cast<std::size_t>(i)]) {
+      P.topLeftCorner<3, 3>() += ut * ut.transpose();
+    } else {
+      weak.topLeftCorner<3, 3>() += ut * ut.transpose() / (st * st);
+      *degenerate = true;
+    }
+    if (d.rotation_well_constrained[static_cast<std::size_t>(i)]) {
+      P.bottomRightCorner<3, 3>() += ur * ur.transpose();
+    } else {
+      weak.bottomRightCorner<3, 3>() += ur * ur.transpose() / (sr * sr);
+      *degenerate = true;
+    }
+  }
+  return P * info * P + weak;
+}
+
+std::string Seconds(core::Timestamp ns) {
+  std::ostringstream s;
+  s.precision(3);
+  s << std::fixed << static_cast<double>(ns) * 1e-9;
+  return s.str();
+}
+
+}  // namespace
+
+LidarFrontend::LidarFrontend(const LidarOdometryOptions& odometry,
+                             const LidarFrontendOptions& options, const core::SE3& T_body_lidar,
+                             core::LoggerPtr logger)
+    : odometry_(odometry, std::move(logger)), options_(options), T_body_lidar_(T_body_lidar) {}
+
+void LidarFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
+  const auto* scan_ptr = std::get_if<std::shared_ptr<const core::LidarScan>>(&m);
+  if (scan_ptr == nullptr || *scan_ptr == nullptr) return;
+  const core::LidarScan& scan = **scan_ptr;
+  counts_["scans"] += 1.0;
+  std::optional<core::SE3> prediction;
+  if (options_.use_imu_prediction && ctx.GravityAligned() && last_stamp_) {
+    const auto a = ctx.PredictState(*last_stamp_);
+    const auto b = ctx.PredictState(scan.stamp_ns);
+    if (a && b) {
+      const core::SE3 T_body = a->T_world_body.Inverse() * b->T_world_body;
+      prediction = T_body_lidar_.Inverse() * T_body * T_body_lidar_;
+    }
+  }
+  const OdometryResult r = odometry_.RegisterScan(scan, prediction);
+  if (r.status == ScanStatus::kSkipped) {
+    counts_["skipped"] += 1.0;
+    return;
+  }
+  if (r.status == ScanStatus::kPoorFit) counts_["poor_fits"] += 1.0;
+  if (r.status == ScanStatus::kRecovered) counts_["recovered"] += 1.0;
+  last_stamp_ = scan.stamp_ns;
+  Frame f;
+  f.T_odom_body = T_body_lidar_ * r.T_map_scan * T_body_lidar_.Inverse();
+  // Hessian tangent: (rho, phi) in the LiDAR frame -> the body frame.
+  const core::Matrix6d H = r.registration.hessian /
+                           (options_.point_sigma_m * options_.point_sigma_m *
+                            options_.information_inflation);
+  bool degenerate = false;
+  const core::Matrix6d projected = ProjectWellConstrained(H, r.registration.degeneracy, options_, &degenerate);
+  f.information = Rotate(projected, T_body_lidar_.rotation.toRotationMatrix());
+  f.degenerate = degenerate;
+  if (r.status == ScanStatus::kFirst) f.information.setZero();
+  if (degenerate != was_degenerate_) {
+    ctx.log().Warn(std::string("lidar: scan at t=") + Seconds(scan.stamp_ns) + " s " +
+                   (degenerate ? "is degenerate; the LiDAR constrains only its well-constrained "
+                                 "directions"
+                               : "is well constrained again"));
+    was_degenerate_ = degenerate;
+  }
+  if (degenerate) counts_["degenerate_scans"] += 1.0;
+  frames_[scan.stamp_ns] = f;
+  ctx.ReportFramePose(scan.stamp_ns, f.T_odom_body);
+  ctx.ProposeKeyframe(scan.stamp_ns);
+}
+
+void LidarFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
+                               EstimatorContext& ctx) {
+  if (!previous) return;
+  const auto a = frames_.find(*previous);
+  const auto b = frames_.find(stamp);
+  if (a == frames_.end() || b == frames_.end()) return;  // keyframe not at a scan (IMU forced)
+  core::RelativePoseConstraint c;
+  c.from_ns = *previous;
+  c.to_ns = stamp;
+  c.T_from_to = a->second.T_odom_body.Inverse() * b->second.T_odom_body;
+  c.source = "lidar";
+  // rho of b's registration is in b's frame; the factor's translation residual is in a's, its
+  // rotation residual Log(q_meas^-1 q_a^-1 q_b) is on the right of b: B = diag(R_ab, I).
+  core::Matrix6d B = core::Matrix6d::Identity();
+  B.topLeftCorner<3, 3>() = c.T_from_to.rotation.toRotationMatrix();
+  c.information = B * b->second.information * B.transpose();
+  if (c.information.isZero(0.0)) return;
+  ctx.AddRelativePose(c);
+  frames_.erase(frames_.begin(), frames_.find(*previous));
+}
+
+}  // namespace fieldslam::frontends::lidar

@@ -1,0 +1,84 @@
+#pragma once
+/// The LiDAR frontend of the estimator: LidarOdometry (scan-to-map) per scan, and per keyframe
+/// pair the relative pose with the registration's information.
+///
+/// Frames: the estimator's body frame; the LiDAR is at T_body_lidar (calibration). Per scan,
+/// the prediction is the estimator's motion model (IMU propagation when an IMU runs, mapped
+/// into the LiDAR frame), else LidarOdometry's constant velocity. The odometry
+/// T_odom_body = T_body_lidar T_map_scan T_body_lidar^-1 is reported as the frame pose.
+///
+/// Information of the relative pose a -> b handed to the graph: the point-to-plane Hessian H of
+/// b's registration (tangent (rho, phi) on the right, 1/m^2; registration.hpp) divided by the
+/// point noise sigma^2 and by `information_inflation` (neighbouring point residuals are not
+/// independent: without it a scan of thousands of planes claims millimetres), expressed in the
+/// factor's tangent [dt in a, dphi] by rotating rho into a, and projected onto the
+/// well-constrained directions of the degeneracy report: along a degenerate direction (a canal
+/// or corridor axis, the plane of an open field) the LiDAR keeps only a weak configured sigma
+/// (so the IMU or GNSS decide there, and a LiDAR-only run is still held), and the log says so.
+
+#include <map>
+#include <optional>
+
+#include "core/se3.hpp"
+#include "frontends/frontend.hpp"
+#include "frontends/lidar/lidar_odometry.hpp"
+
+namespace fieldslam::frontends::lidar {
+
+/// How the registration becomes a measurement for the graph (`lidar_backend:` section).
+struct LidarFrontendOptions {
+  double point_sigma_m = 0.05;          ///< Noise of one point-to-plane residual, m.
+  double information_inflation = 100.0;  ///< Divides the information (correlated residuals).
+  bool use_imu_prediction = true;       ///< Predict with the IMU when one runs.
+  double degenerate_translation_sigma_m = 1.0;  ///< Left along a degenerate translation, m.
+  double degenerate_rotation_sigma_deg = 5.0;   ///< Left about a degenerate axis, deg.
+
+  void Visit(core::ConfigVisitor& v) {
+    v.Field("point_sigma_m", point_sigma_m,
+            core::Spec("m", "noise of one point-to-plane residual").Min(1e-4));
+    v.Field("information_inflation", information_inflation,
+            core::Spec("", "the registration information is divided by this "
+                           "(neighbouring residuals are correlated)")
+                .Min(1.0));
+    v.Field("degenerate_translation_sigma_m", degenerate_translation_sigma_m,
+            core::Spec("m", "weak 1-sigma kept along a degenerate translation direction "
+                            "(the IMU or GNSS decide there)")
+                .Min(1e-3));
+    v.Field("degenerate_rotation_sigma_deg", degenerate_rotation_sigma_deg,
+            core::Spec("deg", "weak 1-sigma kept about a degenerate rotation axis").Min(1e-3));
+    v.Field("use_imu_prediction", use_imu_prediction,
+            core::Spec("", "start each registration from the IMU propagation when an IMU runs"));
+  }
+};
+
+/// LidarScans -> relative poses between keyframes (scan-to-map odometry).
+class LidarFrontend final : public Frontend {
+ public:
+  LidarFrontend(const LidarOdometryOptions& odometry, const LidarFrontendOptions& options,
+                const core::SE3& T_body_lidar, core::LoggerPtr logger);
+
+  std::string name() const override { return "lidar"; }
+  void Consume(const core::Measurement& m, EstimatorContext& ctx) override;
+  void OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
+                  EstimatorContext& ctx) override;
+  std::map<std::string, double> Diagnostics() const override { return counts_; }
+  /// The local map (LiDAR odometry frame), for export.
+  std::vector<Eigen::Vector3d> MapPoints() const { return odometry_.MapPoints(); }
+
+ private:
+  struct Frame {
+    core::SE3 T_odom_body;
+    core::Matrix6d information = core::Matrix6d::Zero();  // [rho (body), phi], scaled
+    bool degenerate = false;
+  };
+
+  LidarOdometry odometry_;
+  LidarFrontendOptions options_;
+  core::SE3 T_body_lidar_;
+  std::map<core::Timestamp, Frame> frames_;
+  std::optional<core::Timestamp> last_stamp_;
+  std::map<std::string, double> counts_;
+  bool was_degenerate_ = false;
+};
+
+}  // namespace fieldslam::frontends::lidar

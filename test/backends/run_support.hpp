@@ -1,0 +1,53 @@
+#pragma once
+// Runs the estimator over a dataset folder with a config file, as `fieldslam run` does, for the
+// backend tests (header-only test support).
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "backends/estimator.hpp"
+#include "backends/frontend_registry.hpp"
+#include "core/config.hpp"
+#include "io/dataset.hpp"
+
+namespace fieldslam::test {
+
+/// What a run leaves behind.
+struct ConfigRun {
+  core::Trajectory trajectory;
+  std::vector<backends::KeyframeRecord> keyframes;
+  std::shared_ptr<core::MemoryLogger> log = std::make_shared<core::MemoryLogger>();
+  std::map<std::string, std::map<std::string, double>> diagnostics;
+  std::map<std::string, std::map<std::string, backends::ModuleTiming>> timing;
+};
+
+/// Runs `config` (+ overrides) on `dataset`; `keep` may drop measurements (return false).
+inline ConfigRun RunConfig(const std::string& config, const std::string& dataset,
+                           const std::vector<core::ConfigOverride>& overrides = {},
+                           const std::function<bool(const core::Measurement&)>& keep = {}) {
+  ConfigRun run;
+  const auto eo = core::LoadConfigSection<backends::EstimatorOptions>(config, "estimator", overrides);
+  const auto wo = core::LoadConfigSection<backends::WindowOptions>(config, "backend", overrides);
+  const auto dataset_options = core::LoadConfigSection<io::DatasetOptions>(config, "dataset", overrides);
+  backends::FrontendSetup setup;
+  setup.load_section = [&](const std::string& section, const core::VisitFn& visit) {
+    core::LoadYamlSection(config, section, overrides, visit);
+  };
+  setup.calibration = io::InspectDataset(dataset, dataset_options).calibration;
+  setup.logger = run.log;
+  backends::Estimator estimator(
+      eo, wo, backends::DefaultFrontendRegistry().CreateAll(eo.frontends, setup), run.log);
+  auto source = io::OpenDataset(dataset, dataset_options, run.log);
+  while (auto m = source->Next()) {
+    if (keep && !keep(*m)) continue;
+    estimator.Feed(*m);
+  }
+  estimator.Finish();
+  run.trajectory = estimator.Trajectory();
+  run.keyframes = estimator.Keyframes();
+  run.diagnostics = estimator.Diagnostics();
+  run.timing = estimator.timing();
+  return run;
+}
+
+}  // namespace fieldslam::test
