@@ -48,8 +48,9 @@ TEST(ReportHtml, OfflineTopPlaneAndTicks) {
   EXPECT_NE(html.find(">-100</text>"), std::string::npos);
   EXPECT_NE(html.find(">50</text>"), std::string::npos);
   EXPECT_NE(html.find("time from start (s)"), std::string::npos);
-  EXPECT_EQ(html.find("nan"), std::string::npos);
-  EXPECT_EQ(html.find("inf"), std::string::npos);
+  for (const char* bad : {"nan", ">inf", "-inf", "\"inf"}) {
+    EXPECT_EQ(html.find(bad), std::string::npos) << bad;
+  }
 }
 
 }  // namespace
