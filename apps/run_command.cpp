@@ -79,6 +79,22 @@ void CheckFrontendNames(const backends::FrontendRegistry& registry,
   }
 }
 
+/// Removes the files an earlier run into the same folder wrote and this one did not (e.g.
+/// trajectory_wgs84.csv of a georeferenced run), so the folder describes one run only.
+void RemoveStaleOutputs(const std::filesystem::path& out, const std::vector<std::string>& written,
+                        core::Logger& log) {
+  for (const char* name :
+       {"trajectory.tum", "trajectory_kitti.txt", "trajectory_enu.tum", "trajectory_wgs84.csv",
+        "trajectory_utm.csv", "report.json", "report.md", "report.html"}) {
+    const std::filesystem::path path = out / name;
+    if (std::find(written.begin(), written.end(), path.string()) != written.end()) continue;
+    std::error_code ec;
+    if (std::filesystem::remove(path, ec)) {
+      log.Info("removed " + path.string() + " of an earlier run (not produced by this one)");
+    }
+  }
+}
+
 /// Streams the dataset through the estimator, timing the reading and the estimating.
 void Estimate(const RunArgs& args, RunRecord& r, backends::Estimator& estimator,
               const core::LoggerPtr& log, Console& console) {
@@ -133,8 +149,8 @@ void PrintSummary(const RunRecord& r, const std::optional<eval::EstimateReport>&
                   Console& console) {
   std::size_t total = 0;
   for (const auto& [kind, count] : r.measurements) total += count;
-  const double stream_s = r.first_stamp_ns ? core::ToSeconds(*r.last_stamp_ns - *r.first_stamp_ns)
-                                           : 0.0;
+  const double stream_s =
+      r.first_stamp_ns ? core::ToSeconds(*r.last_stamp_ns - *r.first_stamp_ns) : 0.0;
   console.Out("fieldslam run: " + r.dataset_path + " (" + r.info.format + "), frontends " +
               Join(r.config.estimator.frontends));
   console.Out("  " + std::to_string(total) + " measurements, " + Fixed(stream_s, 1) +
@@ -144,8 +160,8 @@ void PrintSummary(const RunRecord& r, const std::optional<eval::EstimateReport>&
   console.Out("  " + std::to_string(r.keyframes) + " keyframes, " +
               std::to_string(r.trajectory.size()) + " poses in trajectory.tum");
   if (r.geo_alignment) {
-    std::string line = "  georeferenced: clock offset " + Fixed(r.geo_alignment->time_offset_s, 3) +
-                       " s";
+    std::string line =
+        "  georeferenced: clock offset " + Fixed(r.geo_alignment->time_offset_s, 3) + " s";
     if (r.geo_origin) {
       line += ", ENU origin " + Fixed(r.geo_origin->latitude_deg, 7) + " deg, " +
               Fixed(r.geo_origin->longitude_deg, 7) + " deg, " +
@@ -195,15 +211,13 @@ void Run(const RunArgs& args, Console& console) {
 
   auto log = std::make_shared<RunLog>(console.logger());
   backends::FrontendSetup setup;
-  setup.load_section = [&args, &overrides](const std::string& section,
-                                           const core::VisitFn& visit) {
+  setup.load_section = [&args, &overrides](const std::string& section, const core::VisitFn& visit) {
     core::LoadYamlSection(args.config, section, overrides, visit);
   };
   setup.calibration = r.info.calibration;
   setup.logger = log;
-  backends::Estimator estimator(
-      r.config.estimator, r.config.backend,
-      registry.CreateAll(r.config.estimator.frontends, setup), log);
+  backends::Estimator estimator(r.config.estimator, r.config.backend,
+                                registry.CreateAll(r.config.estimator.frontends, setup), log);
 
   const std::filesystem::path out(args.out);
   std::error_code ec;
@@ -211,7 +225,8 @@ void Run(const RunArgs& args, Console& console) {
   if (ec) {
     core::ErrorLocation loc;
     loc.file = args.out;
-    throw core::Error(core::ErrorKind::kIo, loc, "cannot create the output folder: " + ec.message());
+    throw core::Error(core::ErrorKind::kIo, loc,
+                      "cannot create the output folder: " + ec.message());
   }
   log->Info("fieldslam run --config " + args.config + " --dataset " + args.dataset + " --out " +
             args.out + (args.sets.empty() ? "" : " --set " + Join(args.sets)));
@@ -222,9 +237,10 @@ void Run(const RunArgs& args, Console& console) {
     std::vector<std::string> written;
     const std::string config_path = (out / "config.yaml").string();
     core::WriteFileAtomically(
-        config_path, core::WriteYaml(core::VisitOf(r.config),
-                                     std::string(kConfigHeader) + "\nresolved by fieldslam run "
-                                     "from " + args.config));
+        config_path, core::WriteYaml(core::VisitOf(r.config), std::string(kConfigHeader) +
+                                                                  "\nresolved by fieldslam run "
+                                                                  "from " +
+                                                                  args.config));
     written.push_back(config_path);
 
     Estimate(args, r, estimator, log, console);
@@ -252,6 +268,7 @@ void Run(const RunArgs& args, Console& console) {
                             Join(r.config.estimator.frontends) +
                             "; diagnostics.json has their counters)");
     }
+    RemoveStaleOutputs(out, written, *log);
     log->Info("run finished in " + Fixed(SecondsSince(start), 2) + " s");
     log->Save(log_path);
     PrintSummary(r, evaluation, written, args.out, console);
@@ -281,8 +298,7 @@ void AddRunCommand(CLI::App& app, Console& console) {
                   "Dataset folder: EuRoC/ASL mav0 (or its parent; also simulated datasets), a "
                   "KITTI sequence, or a scan folder")
       ->required();
-  cmd->add_option("-o,--out", args->out, "Output folder (created; files are replaced)")
-      ->required();
+  cmd->add_option("-o,--out", args->out, "Output folder (created; files are replaced)")->required();
   cmd->add_option("--set", args->sets,
                   "Override one option, key=value with the full key, e.g. "
                   "--set backend.window_size=20 (repeatable; applied after the file)");

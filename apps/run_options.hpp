@@ -13,12 +13,14 @@ struct RunOptions {
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("rpe_delta_m", rpe_delta_m,
-            core::Spec("m", "RPE pair distance along the path (paths shorter than twice this "
-                            "use consecutive poses)")
+            core::Spec("m",
+                       "RPE pair distance along the path (paths shorter than twice this "
+                       "use consecutive poses)")
                 .Min(1e-3));
     v.Field("max_time_diff_s", max_time_diff_s,
-            core::Spec("s", "largest |t_ref - t_est| of an associated pose pair (evo "
-                            "--t_max_diff)")
+            core::Spec("s",
+                       "largest |t_ref - t_est| of an associated pose pair (evo "
+                       "--t_max_diff)")
                 .Min(0.0));
   }
 };

@@ -125,8 +125,8 @@ core::Trajectory SampleTrajectory(const core::Trajectory& trajectory,
       out.push_back({t, trajectory.front().T_world_body});
     } else {
       const auto lo = hi - 1;
-      const double s = static_cast<double>(t - lo->stamp_ns) /
-                       static_cast<double>(hi->stamp_ns - lo->stamp_ns);
+      const double s =
+          static_cast<double>(t - lo->stamp_ns) / static_cast<double>(hi->stamp_ns - lo->stamp_ns);
       out.push_back({t, core::Interpolate(lo->T_world_body, hi->T_world_body, s)});
     }
   }
@@ -144,8 +144,9 @@ std::vector<std::string> WriteTrajectories(const std::filesystem::path& out, con
   if (r.info.format == "kitti") {
     const std::string kitti = (out / "trajectory_kitti.txt").string();
     if (r.frame_stamps.empty()) {
-      logger.Warn("no stereo frames or LiDAR scans in the stream: trajectory_kitti.txt not "
-                  "written (enable dataset.stereo or dataset.lidar)");
+      logger.Warn(
+          "no stereo frames or LiDAR scans in the stream: trajectory_kitti.txt not "
+          "written (enable dataset.stereo or dataset.lidar)");
     } else {
       io::WriteKitti(kitti, KittiTable(r, logger));
       written.push_back(kitti);
@@ -274,9 +275,7 @@ io::TrajectoryTable ReadGroundTruth(const RunRecord& r, core::Logger& logger,
 class Forward : public core::Logger {
  public:
   explicit Forward(core::Logger& to) : to_(to) {}
-  void Write(core::LogLevel level, std::string_view message) override {
-    to_.Write(level, message);
-  }
+  void Write(core::LogLevel level, std::string_view message) override { to_.Write(level, message); }
 
  private:
   core::Logger& to_;
@@ -295,10 +294,10 @@ std::optional<eval::EstimateReport> EvaluateRun(const std::filesystem::path& out
     io::TrajectoryTable est = r.info.format == "kitti" && !r.frame_stamps.empty()
                                   ? KittiTable(r, *core::NullLogger())
                                   : io::FromTrajectory(r.trajectory, "trajectory.tum");
-    est.source = (out / (r.info.format == "kitti" && !r.frame_stamps.empty()
-                             ? "trajectory_kitti.txt"
-                             : "trajectory.tum"))
-                     .string();
+    est.source =
+        (out / (r.info.format == "kitti" && !r.frame_stamps.empty() ? "trajectory_kitti.txt"
+                                                                    : "trajectory.tum"))
+            .string();
     eval::ReportOptions ro;
     ro.ape.association.max_diff_s = r.config.run.max_time_diff_s;
     ro.ape.alignment.mode = eval::AlignmentMode::kSE3;

@@ -53,12 +53,12 @@ class RunLog : public core::Logger {
 
 /// Everything a finished run hands to the writers.
 struct RunRecord {
-  std::string config_path;                 ///< --config.
-  std::string dataset_path;                ///< --dataset.
-  io::DatasetInfo info;                    ///< What the dataset holds.
-  AppConfig config;                        ///< The resolved configuration.
-  core::Trajectory trajectory;             ///< Estimator::Trajectory().
-  std::size_t keyframes = 0;               ///< Keyframes made.
+  std::string config_path;                    ///< --config.
+  std::string dataset_path;                   ///< --dataset.
+  io::DatasetInfo info;                       ///< What the dataset holds.
+  AppConfig config;                           ///< The resolved configuration.
+  core::Trajectory trajectory;                ///< Estimator::Trajectory().
+  std::size_t keyframes = 0;                  ///< Keyframes made.
   std::vector<core::Timestamp> frame_stamps;  ///< Input frames (stereo, else LiDAR), in order.
   std::optional<frontends::GeoAlignment> geo_alignment;  ///< World-to-geo, when aligned.
   std::optional<core::Geodetic> geo_origin;              ///< WGS84 origin of the geo-frame.
@@ -68,7 +68,7 @@ struct RunRecord {
   std::map<std::string, std::size_t> measurements;  ///< Measurements of the stream per kind.
   std::optional<core::Timestamp> first_stamp_ns;    ///< First stamp of the stream.
   std::optional<core::Timestamp> last_stamp_ns;     ///< Last stamp of the stream.
-  double read_s = 0.0;    ///< Wall time spent reading the dataset, s.
+  double read_s = 0.0;                              ///< Wall time spent reading the dataset, s.
   double feed_s = 0.0;    ///< Wall time of Estimator::Feed over the stream (reading excluded), s.
   double finish_s = 0.0;  ///< Wall time of Estimator::Finish (final batch), s.
   double wall_s = 0.0;    ///< Wall time of reading and estimating, s.
