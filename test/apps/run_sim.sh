@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # run_sim.sh FIELDSLAM SOURCE_DIR WORK_DIR: end-to-end `fieldslam run` on a small simulated
 # flight (configs/sim_canal_small.yaml, 40 s, IMU + GNSS only) with configs/sim_imu_gnss.yaml.
-# Passes when the run exits 0, prints an APE line and writes every output file.
+# Passes when the run exits 0, prints an APE line and writes every output file, and a second
+# run from the written config.yaml reproduces trajectory.tum exactly.
 set -u
 bin="$1"; src="$2"; work="$3"
 rm -rf "$work"; mkdir -p "$work"
@@ -34,6 +35,10 @@ rows=$(($(wc -l < "$work/run/trajectory_wgs84.csv") - 1))
 [ "$poses" -eq "$rows" ] || fail "$poses TUM poses but $rows WGS84 rows"
 grep -q '"peak_rss_mib"' "$work/run/timing.json" || fail "timing.json lacks peak_rss_mib"
 grep -q '"ms_per_item"' "$work/run/timing.json" || fail "timing.json lacks ms_per_item"
-# The resolved config loads strictly again.
+# The resolved config loads strictly again, and running from it gives the same trajectory bit
+# for bit (deterministic runs, issue 6).
 "$bin" config --check "$work/run/config.yaml" > /dev/null 2>&1 || fail "config.yaml does not load"
+"$bin" --quiet run --config "$work/run/config.yaml" --dataset "$work/dataset" --out "$work/again" \
+  > "$work/again.out" 2>&1 || { cat "$work/again.out"; fail "second run failed"; }
+cmp -s "$work/run/trajectory.tum" "$work/again/trajectory.tum" || fail "second run differs"
 exit 0
