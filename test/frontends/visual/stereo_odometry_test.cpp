@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/core.hpp>
+#include <opencv2/core/utility.hpp>
 
 #include "core/config.hpp"
 #include "core/error.hpp"
@@ -72,6 +73,21 @@ TEST(StereoOdometry, SkipsUnusableFramesWithAReason) {
   EXPECT_NE(r.note.find("0 stereo points"), std::string::npos) << r.note;
   EXPECT_TRUE(r.information.isZero());
   EXPECT_EQ(r.diagnostics.features_left, 0);
+}
+
+TEST(StereoOdometry, LeavesOpenCvThreadsToTheApplication) {
+  const int before = cv::getNumThreads();
+  cv::setNumThreads(3);
+  VisualOdometryOptions options;
+  options.opencv_threads = 1;
+  StereoOdometry odometry(SmallRig(), options);
+  core::StereoFrame frame;
+  frame.left = frame.right = Filled(320, 240, 0);
+  odometry.Track(frame);
+  EXPECT_EQ(cv::getNumThreads(), 3);  // Neither the constructor nor Track() changed it.
+  ApplyOpenCvThreads(options);        // The application's call.
+  EXPECT_EQ(cv::getNumThreads(), 1);
+  cv::setNumThreads(before);
 }
 
 TEST(StereoOdometry, OptionsLoadFromAVisualSection) {
