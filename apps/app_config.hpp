@@ -9,6 +9,7 @@
 #include "core/config.hpp"
 #include "frontends/gnss/gnss_options.hpp"
 #include "frontends/imu/imu_options.hpp"
+#include "frontends/lidar/lidar_frontend.hpp"
 #include "frontends/lidar/lidar_odometry.hpp"
 #include "frontends/odometry/odometry_frontend.hpp"
 #include "io/dataset.hpp"
@@ -21,15 +22,16 @@ inline constexpr const char* kConfigHeader = "fieldslam configuration (YAML; key
 
 /// Every section a fieldslam config file may hold.
 struct AppConfig {
-  io::DatasetOptions dataset;                  ///< Which dataset layout to read and how.
-  backends::EstimatorOptions estimator;        ///< Frontends to run, keyframe policy, priors.
-  backends::WindowOptions backend;             ///< Sliding window, solver, final batch.
-  frontends::imu::ImuOptions imu;              ///< IMU noise, preintegration, initialization.
-  frontends::gnss::GnssOptions gnss;           ///< GNSS weighting, gating, alignment, clock.
+  io::DatasetOptions dataset;                     ///< Which dataset layout to read and how.
+  backends::EstimatorOptions estimator;           ///< Frontends to run, keyframe policy, priors.
+  backends::WindowOptions backend;                ///< Sliding window, solver, final batch.
+  frontends::imu::ImuOptions imu;                 ///< IMU noise, preintegration, initialization.
+  frontends::gnss::GnssOptions gnss;              ///< GNSS weighting, gating, alignment, clock.
   frontends::odometry::OdometryOptions odometry;  ///< Noise of an external odometry.
-  frontends::lidar::LidarOdometryOptions lidar;  ///< LiDAR preprocessing and registration.
-  RunOptions run;                              ///< Outputs of `fieldslam run`.
-  sim::SimOptions sim;                         ///< The simulator (fieldslam simulate).
+  frontends::lidar::LidarOdometryOptions lidar;   ///< LiDAR preprocessing and registration.
+  frontends::lidar::LidarFrontendOptions lidar_backend;  ///< LiDAR poses as graph factors.
+  RunOptions run;                                        ///< Outputs of `fieldslam run`.
+  sim::SimOptions sim;                                   ///< The simulator (fieldslam simulate).
 
   void Visit(core::ConfigVisitor& v) {
     v.Section("dataset", dataset, "dataset reader: layout, sensors to read, time window");
@@ -39,6 +41,8 @@ struct AppConfig {
     v.Section("gnss", gnss, "GNSS frontend: weighting, gating, world-to-geo alignment, clock");
     v.Section("odometry", odometry, "external odometry as relative poses: noise model");
     v.Section("lidar", lidar, "LiDAR frontend: preprocessing, scan-to-map registration");
+    v.Section("lidar_backend", lidar_backend,
+              "LiDAR relative poses in the graph: information, degeneracy, IMU prediction");
     v.Section("run", run, "fieldslam run: evaluation against ground truth");
     v.Section("sim", sim, "simulator: world, trajectory and sensor models");
   }
