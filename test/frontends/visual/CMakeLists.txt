@@ -1,8 +1,9 @@
 fieldslam_add_test(frontends_visual_test
   SOURCES
     real_data_test.cpp
+    simulated_data_test.cpp
     stereo_matcher_test.cpp
     stereo_odometry_test.cpp
     stereo_rectifier_test.cpp
     visual_test_support.cpp
-  LIBS fieldslam::frontends_visual fieldslam::io fieldslam::eval)
+  LIBS fieldslam::frontends_visual fieldslam::io fieldslam::eval fieldslam::sim)
