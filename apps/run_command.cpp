@@ -289,7 +289,7 @@ void AddRunCommand(CLI::App& app, Console& console) {
   auto args = std::make_shared<RunArgs>();
   CLI::App* cmd = app.add_subcommand(
       "run",
-      "Run the estimator over a dataset (the config's frontends: imu, gnss, odometry, ...) and "
+      "Run the estimator over a dataset (the config's frontends: imu, gnss, lidar, odometry) and "
       "write the trajectory (TUM, KITTI, ENU, WGS84, UTM), the resolved config, timing, "
       "diagnostics and, with ground truth, the APE/RPE report into the output folder");
   cmd->add_option("-c,--config", args->config, "Experiment YAML (e.g. configs/sim_imu_gnss.yaml)")
@@ -312,7 +312,7 @@ void AddRunCommand(CLI::App& app, Console& console) {
       "      --set sim.lidar.enabled=false --set sim.camera.enabled=false\n"
       "  fieldslam run --config configs/sim_imu_gnss.yaml --dataset /tmp/canal --out /tmp/run\n"
       "Exit codes: 0 ok, 2 bad command line, 3 config error (unknown key or frontend), 4 bad "
-      "input data, 5 config or dataset not found, 6 read/write failure.");
+      "input data or no pose estimated, 5 config or dataset not found, 6 read/write failure.");
   cmd->callback([args, &console] { Run(*args, console); });
 }
 
