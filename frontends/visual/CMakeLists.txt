@@ -7,6 +7,7 @@ fieldslam_add_library(frontends_visual SOURCES
   stereo_matcher.cpp
   stereo_odometry.cpp
   stereo_rectifier.cpp
+  visual_frontend.cpp
   visual_options.cpp)
 target_link_libraries(fieldslam_frontends_visual
   PUBLIC fieldslam::core Eigen3::Eigen opencv_core opencv_features2d

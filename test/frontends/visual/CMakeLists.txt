@@ -5,5 +5,6 @@ fieldslam_add_test(frontends_visual_test
     stereo_matcher_test.cpp
     stereo_odometry_test.cpp
     stereo_rectifier_test.cpp
+    visual_frontend_test.cpp
     visual_test_support.cpp
   LIBS fieldslam::frontends_visual fieldslam::io fieldslam::eval fieldslam::sim)

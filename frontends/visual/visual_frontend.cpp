@@ -1,0 +1,92 @@
+#include "frontends/visual/visual_frontend.hpp"
+
+#include <Eigen/Cholesky>
+#include <variant>
+
+namespace fieldslam::frontends::visual {
+
+VisualFrontend::VisualFrontend(const core::StereoCalibration& calibration,
+                               const VisualOdometryOptions& odometry,
+                               const VisualFrontendOptions& options,
+                               const core::SE3& T_body_camera, core::LoggerPtr logger)
+    : odometry_(calibration, odometry, std::move(logger)),
+      options_(options),
+      T_body_camera_(T_body_camera) {}
+
+void VisualFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
+  const auto* frame_ptr = std::get_if<std::shared_ptr<const core::StereoFrame>>(&m);
+  if (frame_ptr == nullptr || *frame_ptr == nullptr) return;
+  const core::StereoFrame& frame = **frame_ptr;
+  counts_["frames"] += 1.0;
+  std::optional<core::SE3> prediction;
+  const auto last = last_stamp_ ? frames_.find(*last_stamp_) : frames_.end();
+  if (options_.use_imu_prediction && ctx.GravityAligned() && last != frames_.end()) {
+    const auto a = ctx.PredictState(*last_stamp_);
+    const auto b = ctx.PredictState(frame.stamp_ns);
+    if (a && b) {
+      const core::SE3 T_body = a->T_world_body.Inverse() * b->T_world_body;
+      prediction =
+          last->second.T_world_camera * (T_body_camera_.Inverse() * T_body * T_body_camera_);
+    }
+  }
+  const VisualOdometryResult r = odometry_.Track(frame, prediction);
+  counts_[ToString(r.status)] += 1.0;
+  if (r.status == TrackingStatus::kSkipped) return;
+  Frame f;
+  f.T_world_camera = r.T_world_camera;
+  if (r.status == TrackingStatus::kOk) {
+    const Eigen::LDLT<core::Matrix6d> ldlt(options_.information_scale * r.information);
+    if (ldlt.info() == Eigen::Success && ldlt.isPositive()) {
+      f.covariance = ldlt.solve(core::Matrix6d::Identity());
+      f.measured = f.covariance.allFinite();
+    }
+  }
+  last_stamp_ = frame.stamp_ns;
+  frames_[frame.stamp_ns] = f;
+  ctx.ReportFramePose(frame.stamp_ns,
+                      T_body_camera_ * r.T_world_camera * T_body_camera_.Inverse());
+  if (r.status == TrackingStatus::kOk) ctx.ProposeKeyframe(frame.stamp_ns);
+}
+
+void VisualFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
+                                EstimatorContext& ctx) {
+  if (!previous) return;
+  const auto a = frames_.find(*previous);
+  const auto b = frames_.find(stamp);
+  if (a == frames_.end() || b == frames_.end()) return;  // keyframe not at a stereo frame
+  // Compose the frame motions of (a, b] and their covariances on the right.
+  core::SE3 T_ab;
+  core::Matrix6d S = core::Matrix6d::Zero();
+  bool measured = true;
+  for (auto it = std::next(a); it != std::next(b) && measured; ++it) {
+    const auto prev = std::prev(it);
+    const core::SE3 T_rel = prev->second.T_world_camera.Inverse() * it->second.T_world_camera;
+    const core::Matrix6d Ad = T_rel.Inverse().Adjoint();
+    S = Ad * S * Ad.transpose() + it->second.covariance;
+    T_ab = T_ab * T_rel;
+    measured = it->second.measured;
+  }
+  frames_.erase(frames_.begin(), a);
+  if (!measured) {
+    counts_["unmeasured_keyframe_pairs"] += 1.0;
+    return;
+  }
+  core::RelativePoseConstraint c;
+  c.from_ns = *previous;
+  c.to_ns = stamp;
+  c.T_from_to = T_body_camera_ * T_ab * T_body_camera_.Inverse();
+  c.source = "visual";
+  // Camera tangent -> body tangent (Ad of T_body_camera) -> [dt in a, dphi]: diag(R_ab, I).
+  const core::Matrix6d Ad_bc = T_body_camera_.Adjoint();
+  core::Matrix6d B = core::Matrix6d::Identity();
+  B.topLeftCorner<3, 3>() = c.T_from_to.rotation.toRotationMatrix();
+  const core::Matrix6d S_factor = B * Ad_bc * S * Ad_bc.transpose() * B.transpose();
+  const Eigen::LDLT<core::Matrix6d> ldlt(S_factor);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return;
+  c.information = ldlt.solve(core::Matrix6d::Identity());
+  c.information = 0.5 * (c.information + c.information.transpose()).eval();
+  counts_["constraints"] += 1.0;
+  ctx.AddRelativePose(c);
+}
+
+}  // namespace fieldslam::frontends::visual

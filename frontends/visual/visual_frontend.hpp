@@ -1,0 +1,76 @@
+#pragma once
+/// The visual frontend of the estimator: StereoOdometry per stereo frame, and per keyframe pair
+/// the relative pose composed from the frame-to-frame measurements with its information.
+///
+/// Frames: the estimator's body frame; the left camera is at T_body_camera (calibration). Per
+/// frame the prediction is the estimator's motion model (IMU propagation when an IMU runs)
+/// mapped into the camera, else StereoOdometry's constant velocity. The odometry
+/// T_odom_body = T_body_camera T_world_camera T_body_camera^-1 is reported as the frame pose,
+/// and every tracked frame is proposed as a keyframe (the estimator's policy decides).
+///
+/// Information between keyframes a and b: the covariances S_k = (information_scale * I_k)^-1
+/// of the frame motions k in (a, b] (right perturbation, visual_types.hpp) are composed as
+///   S_ab = sum_k Ad(T_kb^-1) S_k Ad(T_kb^-1)^T,
+/// moved into the body frame with Ad(T_body_camera), and into the factor's tangent
+/// [dt in a, dphi] with diag(R_ab, I). A pair bridged by a lost or re-initialized frame (a
+/// prediction, not a measurement) gets no constraint.
+
+#include <map>
+#include <optional>
+
+#include "core/se3.hpp"
+#include "frontends/frontend.hpp"
+#include "frontends/visual/stereo_odometry.hpp"
+
+namespace fieldslam::frontends::visual {
+
+/// How the odometry becomes a measurement for the graph (`visual_backend:` section).
+struct VisualFrontendOptions {
+  /// Multiplies the information of every frame motion (landmark errors are correlated: on
+  /// KITTI 06 the raw information is about 2x optimistic in variance).
+  double information_scale = 0.5;
+  bool use_imu_prediction = true;  ///< Predict with the IMU when one runs.
+
+  void Visit(core::ConfigVisitor& v) {
+    v.Field("information_scale", information_scale,
+            core::Spec("", "multiplies the information of the visual relative poses "
+                           "(correlated landmark errors make it optimistic)")
+                .Range(1e-6, 1.0));
+    v.Field("use_imu_prediction", use_imu_prediction,
+            core::Spec("", "start each frame's tracking from the IMU propagation when an IMU "
+                           "runs"));
+  }
+};
+
+/// StereoFrames -> relative poses between keyframes (stereo visual odometry).
+class VisualFrontend final : public Frontend {
+ public:
+  /// Throws core::Error (kInput) for a bad stereo calibration.
+  VisualFrontend(const core::StereoCalibration& calibration,
+                 const VisualOdometryOptions& odometry, const VisualFrontendOptions& options,
+                 const core::SE3& T_body_camera, core::LoggerPtr logger);
+
+  std::string name() const override { return "visual"; }
+  void Consume(const core::Measurement& m, EstimatorContext& ctx) override;
+  void OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
+                  EstimatorContext& ctx) override;
+  std::map<std::string, double> Diagnostics() const override { return counts_; }
+  /// The odometry (its map, camera and options).
+  const StereoOdometry& odometry() const { return odometry_; }
+
+ private:
+  struct Frame {
+    core::SE3 T_world_camera;                            // Odometry pose of the camera.
+    core::Matrix6d covariance = core::Matrix6d::Zero();  // Of its motion from the previous.
+    bool measured = false;  // The motion from the previous frame was tracked.
+  };
+
+  StereoOdometry odometry_;
+  VisualFrontendOptions options_;
+  core::SE3 T_body_camera_;
+  std::map<core::Timestamp, Frame> frames_;
+  std::optional<core::Timestamp> last_stamp_;
+  std::map<std::string, double> counts_;
+};
+
+}  // namespace fieldslam::frontends::visual
