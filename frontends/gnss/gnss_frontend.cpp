@@ -152,6 +152,8 @@ void GnssFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
       counts_["accepted"] += 1.0;
     }
     counts_["reacquisitions"] += 1.0;
+    // The run's earlier fixes were counted as rejected when they came; they are accepted now.
+    counts_["rejected"] -= static_cast<double>(rejected_run_.size() - 1);
     last_accepted_ = rejected_run_.back();
     rejected_run_.clear();
     return;

@@ -21,7 +21,7 @@ namespace fieldslam::frontends::imu {
 /// IMU samples -> ImuConstraints between keyframes, attitude init, propagation.
 class ImuFrontend final : public Frontend {
  public:
-  explicit ImuFrontend(const ImuOptions& options, double init_search_s = 1.5);
+  explicit ImuFrontend(const ImuOptions& options, double init_search_s = 5.0);
 
   std::string name() const override { return "imu"; }
   void Consume(const core::Measurement& m, EstimatorContext& ctx) override;
