@@ -54,8 +54,7 @@ Sequence LoadEuroc() {
   options.imu = false;
   auto source = fieldslam::io::OpenEuroc(path, options);
   Collect(*source, &s);
-  s.calibration =
-      *fieldslam::io::ReadEurocCalibration(fieldslam::io::FindEurocLayout(path)).stereo;
+  s.calibration = *fieldslam::io::ReadEurocCalibration(fieldslam::io::FindEurocLayout(path)).stereo;
   return s;
 }
 
@@ -71,9 +70,9 @@ Sequence LoadKitti() {
   const auto layout = fieldslam::io::FindKittiLayout(path, "06");
   const int w = s.frames.empty() ? 0 : s.frames.front().left.width;
   const int h = s.frames.empty() ? 0 : s.frames.front().left.height;
-  s.calibration = *fieldslam::io::ToRigCalibration(
-                       fieldslam::io::ReadKittiCalibration(layout.calib_path), w, h)
-                       .stereo;
+  s.calibration =
+      *fieldslam::io::ToRigCalibration(fieldslam::io::ReadKittiCalibration(layout.calib_path), w, h)
+           .stereo;
   return s;
 }
 
@@ -122,11 +121,12 @@ void Report(const Sequence& s, int runs) {
       lost += r.status == fieldslam::frontends::visual::TrackingStatus::kLost ? 1 : 0;
     }
   }
-  std::printf("%s, %d runs x %zu frames, 1 thread: median %.2f ms/frame wall (CPU %.2f ms); "
-              "stages rectify %.2f, ORB both images %.2f, stereo %.2f, tracking %.2f, map %.2f "
-              "ms; lost frames %d\n",
-              s.name.c_str(), runs, s.frames.size(), Median(wall), Median(cpu), Median(rectify),
-              Median(features), Median(stereo), Median(tracking), Median(map), lost);
+  std::printf(
+      "%s, %d runs x %zu frames, 1 thread: median %.2f ms/frame wall (CPU %.2f ms); "
+      "stages rectify %.2f, ORB both images %.2f, stereo %.2f, tracking %.2f, map %.2f "
+      "ms; lost frames %d\n",
+      s.name.c_str(), runs, s.frames.size(), Median(wall), Median(cpu), Median(rectify),
+      Median(features), Median(stereo), Median(tracking), Median(map), lost);
 }
 
 void BM_EurocFrame(benchmark::State& state) {

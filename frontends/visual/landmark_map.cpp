@@ -111,8 +111,8 @@ ProjectionSearch SearchByProjection(const LandmarkMap& map, const core::SE3& T_c
   }
   for (int f = 0; f < static_cast<int>(features.size()); ++f) {
     if (owner[static_cast<std::size_t>(f)] >= 0) {
-      out.matches.push_back({owner[static_cast<std::size_t>(f)], f,
-                             owner_distance[static_cast<std::size_t>(f)]});
+      out.matches.push_back(
+          {owner[static_cast<std::size_t>(f)], f, owner_distance[static_cast<std::size_t>(f)]});
     }
   }
   return out;

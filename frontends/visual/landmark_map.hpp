@@ -18,19 +18,19 @@ namespace fieldslam::frontends::visual {
 
 /// One landmark of the local map.
 struct Landmark {
-  std::int64_t id = -1;                                 ///< Unique id.
-  Eigen::Vector3d p_world = Eigen::Vector3d::Zero();    ///< Position, m (rectified world).
+  std::int64_t id = -1;                                      ///< Unique id.
+  Eigen::Vector3d p_world = Eigen::Vector3d::Zero();         ///< Position, m (rectified world).
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();  ///< Of p_world, m^2.
-  Descriptor descriptor{};                              ///< Descriptor of the last match.
-  int octave = 0;                                       ///< Pyramid level of the last match.
-  std::int64_t anchor_keyframe_id = -1;                 ///< Keyframe that created it.
+  Descriptor descriptor{};                                   ///< Descriptor of the last match.
+  int octave = 0;                                            ///< Pyramid level of the last match.
+  std::int64_t anchor_keyframe_id = -1;                      ///< Keyframe that created it.
   Eigen::Quaterniond q_world_anchor = Eigen::Quaterniond::Identity();  ///< Anchor rotation.
   Eigen::Vector2d anchor_bearing = Eigen::Vector2d::Zero();  ///< (x/z, y/z) in the anchor.
-  double anchor_inverse_depth = 0.0;                    ///< 1/z in the anchor, 1/m.
-  std::int64_t created_frame = 0;                       ///< Frame number of creation.
-  std::int64_t last_seen_frame = 0;                     ///< Frame number of the last match.
-  int visible_count = 0;                                ///< Frames predicting it in view.
-  int found_count = 0;                                  ///< Frames matching it.
+  double anchor_inverse_depth = 0.0;                         ///< 1/z in the anchor, 1/m.
+  std::int64_t created_frame = 0;                            ///< Frame number of creation.
+  std::int64_t last_seen_frame = 0;                          ///< Frame number of the last match.
+  int visible_count = 0;                                     ///< Frames predicting it in view.
+  int found_count = 0;                                       ///< Frames matching it.
 };
 
 /// A landmark-to-feature match of the projection search.

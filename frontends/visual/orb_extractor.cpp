@@ -44,8 +44,8 @@ OrbExtractor::OrbExtractor(const FeatureOptions& options) : options_(options) {
   const int vmax = static_cast<int>(std::floor(kHalfPatch * std::sqrt(2.0) / 2 + 1));
   const int vmin = static_cast<int>(std::ceil(kHalfPatch * std::sqrt(2.0) / 2));
   for (int v = 0; v <= vmax; ++v) {
-    umax_[static_cast<std::size_t>(v)] =
-        static_cast<int>(std::lround(std::sqrt(static_cast<double>(kHalfPatch * kHalfPatch - v * v))));
+    umax_[static_cast<std::size_t>(v)] = static_cast<int>(
+        std::lround(std::sqrt(static_cast<double>(kHalfPatch * kHalfPatch - v * v))));
   }
   for (int v = kHalfPatch, v0 = 0; v >= vmin; --v) {
     while (umax_[static_cast<std::size_t>(v0)] == umax_[static_cast<std::size_t>(v0 + 1)]) ++v0;
@@ -73,8 +73,8 @@ ImageFeatures OrbExtractor::Extract(const cv::Mat& image) const {
     const double s = level_scale_[static_cast<std::size_t>(l)];
     const cv::Size size(static_cast<int>(std::lround(image.cols / s)),
                         static_cast<int>(std::lround(image.rows / s)));
-    cv::resize(pyramid[static_cast<std::size_t>(l - 1)], pyramid[static_cast<std::size_t>(l)],
-               size, 0, 0, cv::INTER_LINEAR);
+    cv::resize(pyramid[static_cast<std::size_t>(l - 1)], pyramid[static_cast<std::size_t>(l)], size,
+               0, 0, cv::INTER_LINEAR);
   }
   const int cell = options_.cell_size_px;
   const int cols = std::max(1, (image.cols + cell - 1) / cell);
@@ -118,8 +118,8 @@ ImageFeatures OrbExtractor::Extract(const cv::Mat& image) const {
         const int x1 = std::min(image.cols - edge + 3, (c + 1) * cell + 3);
         const int y1 = std::min(image.rows - edge + 3, (r + 1) * cell + 3);
         if (x1 - x0 < 7 || y1 - y0 < 7) continue;
-        cv::FAST(image(cv::Rect(x0, y0, x1 - x0, y1 - y0)), corners,
-                 options_.min_fast_threshold, true);
+        cv::FAST(image(cv::Rect(x0, y0, x1 - x0, y1 - y0)), corners, options_.min_fast_threshold,
+                 true);
         for (const auto& k : corners) add(k, 0, static_cast<float>(x0), static_cast<float>(y0));
       }
     }
@@ -141,8 +141,8 @@ ImageFeatures OrbExtractor::Extract(const cv::Mat& image) const {
     rest.insert(rest.end(), c.begin() + static_cast<std::ptrdiff_t>(n), c.end());
   }
   if (kept.size() > budget) {
-    std::partial_sort(kept.begin(), kept.begin() + static_cast<std::ptrdiff_t>(budget),
-                      kept.end(), stronger);
+    std::partial_sort(kept.begin(), kept.begin() + static_cast<std::ptrdiff_t>(budget), kept.end(),
+                      stronger);
     kept.resize(budget);
   } else if (kept.size() < budget && !rest.empty()) {
     const std::size_t n = std::min(budget - kept.size(), rest.size());

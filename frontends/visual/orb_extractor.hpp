@@ -29,14 +29,14 @@ inline int Hamming(const Descriptor& a, const Descriptor& b) {
 
 /// Keypoints of one image with their descriptors and a grid for radius searches.
 struct ImageFeatures {
-  std::vector<cv::KeyPoint> keypoints;   ///< Level-0 pixel positions, octave, response.
-  std::vector<Descriptor> descriptors;   ///< One per keypoint.
-  int width = 0;                         ///< Image width, pixels.
-  int height = 0;                        ///< Image height, pixels.
-  int grid_cell_px = 16;                 ///< Side of a search-grid cell, pixels.
-  int grid_cols = 0;                     ///< Search-grid columns.
-  int grid_rows = 0;                     ///< Search-grid rows.
-  std::vector<std::vector<int>> grid;    ///< Keypoint indices per cell, row-major.
+  std::vector<cv::KeyPoint> keypoints;  ///< Level-0 pixel positions, octave, response.
+  std::vector<Descriptor> descriptors;  ///< One per keypoint.
+  int width = 0;                        ///< Image width, pixels.
+  int height = 0;                       ///< Image height, pixels.
+  int grid_cell_px = 16;                ///< Side of a search-grid cell, pixels.
+  int grid_cols = 0;                    ///< Search-grid columns.
+  int grid_rows = 0;                    ///< Search-grid rows.
+  std::vector<std::vector<int>> grid;   ///< Keypoint indices per cell, row-major.
 
   std::size_t size() const { return keypoints.size(); }
   /// Indices of keypoints within `radius` pixels of (u, v).

@@ -183,19 +183,19 @@ PoseEstimate EstimatePose(const std::vector<PoseObservation>& observations,
                         static_cast<float>(o.p_world.z()));
     image.emplace_back(static_cast<float>(o.pixel.x()), static_cast<float>(o.pixel.y()));
   }
-  const cv::Mat K = (cv::Mat_<double>(3, 3) << camera.fx, 0.0, camera.cx, 0.0, camera.fy,
-                     camera.cy, 0.0, 0.0, 1.0);
+  const cv::Mat K = (cv::Mat_<double>(3, 3) << camera.fx, 0.0, camera.cx, 0.0, camera.fy, camera.cy,
+                     0.0, 0.0, 1.0);
   const core::SE3 T_cw = T_world_camera_guess.Inverse();
   const Eigen::AngleAxisd aa(T_cw.rotation);
   const Eigen::Vector3d rv = aa.angle() * aa.axis();
   cv::Mat rvec = (cv::Mat_<double>(3, 1) << rv.x(), rv.y(), rv.z());
-  cv::Mat tvec = (cv::Mat_<double>(3, 1) << T_cw.translation.x(), T_cw.translation.y(),
-                  T_cw.translation.z());
+  cv::Mat tvec =
+      (cv::Mat_<double>(3, 1) << T_cw.translation.x(), T_cw.translation.y(), T_cw.translation.z());
   std::vector<int> inliers;
-  const bool found = cv::solvePnPRansac(
-      object, image, K, cv::noArray(), rvec, tvec, true, options.ransac_iterations,
-      static_cast<float>(options.ransac_threshold_px), options.ransac_confidence, inliers,
-      cv::SOLVEPNP_ITERATIVE);
+  const bool found =
+      cv::solvePnPRansac(object, image, K, cv::noArray(), rvec, tvec, true,
+                         options.ransac_iterations, static_cast<float>(options.ransac_threshold_px),
+                         options.ransac_confidence, inliers, cv::SOLVEPNP_ITERATIVE);
   // OpenCV's final re-estimate on the inliers can leave the consensus (seen on near-planar,
   // static scenes), so both the RANSAC pose and the prediction are scored here on the left
   // pixels, and the refinement starts from the one with more inliers.

@@ -22,25 +22,25 @@ namespace fieldslam::frontends::visual {
 
 /// One landmark observed in the current frame.
 struct PoseObservation {
-  Eigen::Vector3d p_world = Eigen::Vector3d::Zero();  ///< Landmark, m (rectified world).
+  Eigen::Vector3d p_world = Eigen::Vector3d::Zero();     ///< Landmark, m (rectified world).
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  ///< Of p_world, m^2.
-  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();    ///< Observed left pixel (u, v), px.
-  double u_right = 0.0;     ///< Observed right column, px (when has_right).
-  bool has_right = false;   ///< The feature has a stereo match.
-  double sigma_px = 1.0;    ///< Pixel noise (1 sigma), px.
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();       ///< Observed left pixel (u, v), px.
+  double u_right = 0.0;    ///< Observed right column, px (when has_right).
+  bool has_right = false;  ///< The feature has a stereo match.
+  double sigma_px = 1.0;   ///< Pixel noise (1 sigma), px.
 };
 
 /// Outcome of the pose estimate.
 struct PoseEstimate {
-  bool ok = false;                        ///< RANSAC found a model and the refinement converged.
-  core::SE3 T_world_camera;               ///< Estimated pose (rectified camera in world).
+  bool ok = false;           ///< RANSAC found a model and the refinement converged.
+  core::SE3 T_world_camera;  ///< Estimated pose (rectified camera in world).
   core::Matrix6d information = core::Matrix6d::Zero();  ///< Of xi at the solution.
-  std::vector<char> inlier;               ///< Per observation.
-  int ransac_inliers = 0;                 ///< Inliers of the refinement's start pose.
-  bool started_from_ransac = false;       ///< The PnP-RANSAC pose beat the prediction.
-  int inliers = 0;                        ///< Inliers after the refinement.
-  int iterations = 0;                     ///< LM iterations over all rounds.
-  double rms_whitened = 0.0;              ///< RMS of sqrt(chi2) over inliers.
+  std::vector<char> inlier;                             ///< Per observation.
+  int ransac_inliers = 0;                               ///< Inliers of the refinement's start pose.
+  bool started_from_ransac = false;  ///< The PnP-RANSAC pose beat the prediction.
+  int inliers = 0;                   ///< Inliers after the refinement.
+  int iterations = 0;                ///< LM iterations over all rounds.
+  double rms_whitened = 0.0;         ///< RMS of sqrt(chi2) over inliers.
 };
 
 /// PnP-RANSAC from `T_world_camera_guess`, then the robust stereo refinement, started from the

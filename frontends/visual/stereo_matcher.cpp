@@ -129,8 +129,8 @@ StereoMatches StereoMatcher::Match(const ImageFeatures& left, const ImageFeature
       const double c2 = costs[static_cast<std::size_t>(best_k + search)];
       const double c3 = costs[static_cast<std::size_t>(best_k + search + 1)];
       const double curvature = c1 + c3 - 2.0 * c2;
-      const double delta = curvature > 0.0 ? std::clamp((c1 - c3) / (2.0 * curvature), -1.0, 1.0)
-                                           : 0.0;
+      const double delta =
+          curvature > 0.0 ? std::clamp((c1 - c3) / (2.0 * curvature), -1.0, 1.0) : 0.0;
       ul = iu;
       ur = ir + best_k + delta;
       cost[i] = static_cast<float>(c2);

@@ -25,9 +25,9 @@ namespace fieldslam::frontends::visual {
 
 /// Stereo information per left keypoint (index = left keypoint index).
 struct StereoMatches {
-  std::vector<double> u_right;               ///< Right column, pixels; NaN when unmatched.
-  std::vector<Eigen::Vector3d> points;       ///< Rectified left-camera point, m (unmatched: 0).
-  int count = 0;                             ///< Matched keypoints.
+  std::vector<double> u_right;          ///< Right column, pixels; NaN when unmatched.
+  std::vector<Eigen::Vector3d> points;  ///< Rectified left-camera point, m (unmatched: 0).
+  int count = 0;                        ///< Matched keypoints.
 
   /// True when left keypoint i has a stereo match.
   bool Has(std::size_t i) const { return !std::isnan(u_right[i]); }

@@ -112,8 +112,7 @@ VisualOdometryResult StereoOdometry::Track(const core::StereoFrame& frame,
     result.T_world_predicted = ToOutput(PredictRectified(frame.stamp_ns, predicted));
     result.T_world_camera = result.T_world_predicted;
     std::ostringstream s;
-    s << "visual: frame " << frame.index << " (stamp " << frame.stamp_ns << " ns) "
-      << result.note;
+    s << "visual: frame " << frame.index << " (stamp " << frame.stamp_ns << " ns) " << result.note;
     logger_->Warn(s.str());
     diag.total_ms = MsSince(t_start);
     return result;
@@ -191,8 +190,7 @@ VisualOdometryResult StereoOdometry::Track(const core::StereoFrame& frame,
   }
   if (result.status == TrackingStatus::kLost) {
     std::ostringstream s;
-    s << "visual: frame " << frame.index << " (stamp " << frame.stamp_ns << " ns) "
-      << result.note;
+    s << "visual: frame " << frame.index << " (stamp " << frame.stamp_ns << " ns) " << result.note;
     logger_->Warn(s.str());
   }
   if (started_) {
@@ -281,8 +279,8 @@ bool StereoOdometry::TrackMap(const FrameData& data, const core::SE3& T_wr_predi
   std::ostringstream note;
   if (diag.tracked_landmarks < opt.min_inliers) {
     note << "lost: " << diag.tracked_landmarks << " landmarks matched (" << diag.features_left
-         << " features, " << diag.projected_landmarks << " landmarks in view), "
-         << opt.min_inliers << " needed";
+         << " features, " << diag.projected_landmarks << " landmarks in view), " << opt.min_inliers
+         << " needed";
     result->note = note.str();
     return false;
   }
@@ -351,8 +349,8 @@ void StereoOdometry::UpdateMap(const FrameData& data, const core::SE3& T_wr,
     result->observations.push_back(Observe(data, m.feature, l));
     // Anchor bearing rotated into this frame: where the point would be without translation.
     const Eigen::Vector3d ray =
-        T_cw.rotation * (l.q_world_anchor * Eigen::Vector3d(l.anchor_bearing.x(),
-                                                            l.anchor_bearing.y(), 1.0));
+        T_cw.rotation *
+        (l.q_world_anchor * Eigen::Vector3d(l.anchor_bearing.x(), l.anchor_bearing.y(), 1.0));
     if (ray.z() > 1e-6) {
       const Eigen::Vector2d rotated(camera().fx * ray.x() / ray.z() + camera().cx,
                                     camera().fy * ray.y() / ray.z() + camera().cy);

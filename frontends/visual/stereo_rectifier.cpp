@@ -127,8 +127,7 @@ StereoRectifier::StereoRectifier(const core::StereoCalibration& calibration) {
   expected_width_ = l.width;
   expected_height_ = l.height;
   if (calibration.rectified) {
-    camera_ = {l.fx, l.fy, l.cx, l.cy, calibration.T_left_right.translation.x(), l.width,
-               l.height};
+    camera_ = {l.fx, l.fy, l.cx, l.cy, calibration.T_left_right.translation.x(), l.width, l.height};
     return;
   }
   remap_ = true;
@@ -153,8 +152,8 @@ StereoRectifier::StereoRectifier(const core::StereoCalibration& calibration) {
     cv::fisheye::initUndistortRectifyMap(K1, D1, R1, P1, size, CV_32FC1, lx, ly);
     cv::fisheye::initUndistortRectifyMap(K2, D2, R2, P2, size, CV_32FC1, rx, ry);
   } else {
-    cv::stereoRectify(K1, D1, K2, D2, size, R, T, R1, R2, P1, P2, Q, cv::CALIB_ZERO_DISPARITY,
-                      0.0, size);
+    cv::stereoRectify(K1, D1, K2, D2, size, R, T, R1, R2, P1, P2, Q, cv::CALIB_ZERO_DISPARITY, 0.0,
+                      size);
     cv::initUndistortRectifyMap(K1, D1, R1, P1, size, CV_32FC1, lx, ly);
     cv::initUndistortRectifyMap(K2, D2, R2, P2, size, CV_32FC1, rx, ry);
   }
@@ -185,8 +184,8 @@ std::string StereoRectifier::CheckFrame(const core::StereoFrame& frame) const {
       s << side << " image is empty";
     } else if (image.pixels.size() !=
                static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height)) {
-      s << side << " image holds " << image.pixels.size() << " pixels, not " << image.width
-        << "x" << image.height;
+      s << side << " image holds " << image.pixels.size() << " pixels, not " << image.width << "x"
+        << image.height;
     } else {
       return true;
     }
@@ -198,8 +197,8 @@ std::string StereoRectifier::CheckFrame(const core::StereoFrame& frame) const {
     return s.str();
   }
   if (frame.left.width != frame.right.width || frame.left.height != frame.right.height) {
-    s << "left image " << frame.left.width << "x" << frame.left.height
-      << " and right image " << frame.right.width << "x" << frame.right.height << " differ";
+    s << "left image " << frame.left.width << "x" << frame.left.height << " and right image "
+      << frame.right.width << "x" << frame.right.height << " differ";
     return s.str();
   }
   if (expected_width_ > 0 &&

@@ -62,7 +62,7 @@ class StereoRectifier {
   RectifiedCamera camera_;
   core::SE3 T_left_rectified_;
   bool remap_ = false;
-  int expected_width_ = 0;   // 0: any size (rectified rig without a recorded size).
+  int expected_width_ = 0;  // 0: any size (rectified rig without a recorded size).
   int expected_height_ = 0;
   cv::Mat map_left_x_, map_left_y_, map_right_x_, map_right_y_;  // CV_16SC2 + CV_16UC1.
 };

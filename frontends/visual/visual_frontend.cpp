@@ -7,8 +7,8 @@ namespace fieldslam::frontends::visual {
 
 VisualFrontend::VisualFrontend(const core::StereoCalibration& calibration,
                                const VisualOdometryOptions& odometry,
-                               const VisualFrontendOptions& options,
-                               const core::SE3& T_body_camera, core::LoggerPtr logger)
+                               const VisualFrontendOptions& options, const core::SE3& T_body_camera,
+                               core::LoggerPtr logger)
     : odometry_(calibration, odometry, std::move(logger)),
       options_(options),
       T_body_camera_(T_body_camera) {}
@@ -43,8 +43,7 @@ void VisualFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) 
   }
   last_stamp_ = frame.stamp_ns;
   frames_[frame.stamp_ns] = f;
-  ctx.ReportFramePose(frame.stamp_ns,
-                      T_body_camera_ * r.T_world_camera * T_body_camera_.Inverse());
+  ctx.ReportFramePose(frame.stamp_ns, T_body_camera_ * r.T_world_camera * T_body_camera_.Inverse());
   if (r.status == TrackingStatus::kOk) ctx.ProposeKeyframe(frame.stamp_ns);
 }
 

@@ -33,12 +33,14 @@ struct VisualFrontendOptions {
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("information_scale", information_scale,
-            core::Spec("", "multiplies the information of the visual relative poses "
-                           "(correlated landmark errors make it optimistic)")
+            core::Spec("",
+                       "multiplies the information of the visual relative poses "
+                       "(correlated landmark errors make it optimistic)")
                 .Range(1e-6, 1.0));
     v.Field("use_imu_prediction", use_imu_prediction,
-            core::Spec("", "start each frame's tracking from the IMU propagation when an IMU "
-                           "runs"));
+            core::Spec("",
+                       "start each frame's tracking from the IMU propagation when an IMU "
+                       "runs"));
   }
 };
 
@@ -46,9 +48,9 @@ struct VisualFrontendOptions {
 class VisualFrontend final : public Frontend {
  public:
   /// Throws core::Error (kInput) for a bad stereo calibration.
-  VisualFrontend(const core::StereoCalibration& calibration,
-                 const VisualOdometryOptions& odometry, const VisualFrontendOptions& options,
-                 const core::SE3& T_body_camera, core::LoggerPtr logger);
+  VisualFrontend(const core::StereoCalibration& calibration, const VisualOdometryOptions& odometry,
+                 const VisualFrontendOptions& options, const core::SE3& T_body_camera,
+                 core::LoggerPtr logger);
 
   std::string name() const override { return "visual"; }
   void Consume(const core::Measurement& m, EstimatorContext& ctx) override;

@@ -10,21 +10,22 @@ namespace fieldslam::frontends::visual {
 
 /// ORB extraction with grid bucketing.
 struct FeatureOptions {
-  int num_features = 1000;      ///< Keypoints kept per image after bucketing, count.
-  double right_factor = 1.0;    ///< The right image keeps right_factor * num_features, ratio.
-  int num_levels = 4;           ///< Pyramid levels, count.
-  double scale_factor = 1.2;    ///< Pyramid scale between levels, ratio.
-  int fast_threshold = 20;      ///< FAST intensity threshold, grey levels.
-  int min_fast_threshold = 7;   ///< FAST threshold retried in cells without corners, grey levels.
-  int edge_threshold = 19;      ///< Border without features, pixels (ORB patch 31 needs >= 16).
-  int cell_size_px = 40;        ///< Side of a bucketing cell, pixels.
+  int num_features = 1000;     ///< Keypoints kept per image after bucketing, count.
+  double right_factor = 1.0;   ///< The right image keeps right_factor * num_features, ratio.
+  int num_levels = 4;          ///< Pyramid levels, count.
+  double scale_factor = 1.2;   ///< Pyramid scale between levels, ratio.
+  int fast_threshold = 20;     ///< FAST intensity threshold, grey levels.
+  int min_fast_threshold = 7;  ///< FAST threshold retried in cells without corners, grey levels.
+  int edge_threshold = 19;     ///< Border without features, pixels (ORB patch 31 needs >= 16).
+  int cell_size_px = 40;       ///< Side of a bucketing cell, pixels.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("num_features", num_features,
             core::Spec("", "keypoints kept per image after grid bucketing").Range(50, 20000));
     v.Field("right_factor", right_factor,
-            core::Spec("", "the right image keeps right_factor * num_features keypoints, so the "
-                           "left ones find their partners after bucketing chose differently")
+            core::Spec("",
+                       "the right image keeps right_factor * num_features keypoints, so the "
+                       "left ones find their partners after bucketing chose differently")
                 .Range(1.0, 5.0));
     v.Field("num_levels", num_levels, core::Spec("", "ORB pyramid levels").Range(1, 12));
     v.Field("scale_factor", scale_factor,
@@ -32,8 +33,9 @@ struct FeatureOptions {
     v.Field("fast_threshold", fast_threshold,
             core::Spec("grey levels", "FAST corner threshold").Range(1, 100));
     v.Field("min_fast_threshold", min_fast_threshold,
-            core::Spec("grey levels", "FAST threshold retried in cells that found no corner "
-                                      "(weak texture); 0 = no retry")
+            core::Spec("grey levels",
+                       "FAST threshold retried in cells that found no corner "
+                       "(weak texture); 0 = no retry")
                 .Range(0, 100));
     v.Field("edge_threshold", edge_threshold,
             core::Spec("px", "image border without features").Range(16, 100));
@@ -96,15 +98,15 @@ struct TrackingOptions {
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("search_radius_px", search_radius_px,
-            core::Spec("px", "radius around a landmark's predicted pixel searched for its "
-                             "feature (scaled per level)")
+            core::Spec("px",
+                       "radius around a landmark's predicted pixel searched for its "
+                       "feature (scaled per level)")
                 .Range(1.0, 500.0));
     v.Field("wide_radius_px", wide_radius_px,
             core::Spec("px", "radius of the second search when the first finds too few")
                 .Range(1.0, 1000.0));
     v.Field("max_hamming", max_hamming,
-            core::Spec("bits", "largest accepted descriptor distance to a landmark")
-                .Range(1, 256));
+            core::Spec("bits", "largest accepted descriptor distance to a landmark").Range(1, 256));
     v.Field("ratio", ratio,
             core::Spec("", "best distance must be below ratio * second best").Range(0.1, 1.0));
     v.Field("ransac_threshold_px", ransac_threshold_px,
@@ -122,14 +124,15 @@ struct TrackingOptions {
     v.Field("refine_iterations", refine_iterations,
             core::Spec("", "Gauss-Newton iterations per refinement round").Range(1, 100));
     v.Field("outlier_chi2", outlier_chi2,
-            core::Spec("", "whitened squared error beyond which an observation is an outlier "
-                           "(7.815 = chi2 95 % of 3 dof)")
+            core::Spec("",
+                       "whitened squared error beyond which an observation is an outlier "
+                       "(7.815 = chi2 95 % of 3 dof)")
                 .Min(0.1));
     v.Field("min_inliers", min_inliers,
             core::Spec("", "fewer inliers mean tracking is lost").Range(4, 10000));
-    v.Field("min_inlier_ratio", min_inlier_ratio,
-            core::Spec("", "a smaller inlier / match ratio means tracking is lost")
-                .Range(0.0, 1.0));
+    v.Field(
+        "min_inlier_ratio", min_inlier_ratio,
+        core::Spec("", "a smaller inlier / match ratio means tracking is lost").Range(0.0, 1.0));
     v.Field("max_translation_m", max_translation_m,
             core::Spec("m", "a pose farther than this from the prediction is rejected as lost")
                 .Min(0.0));
@@ -152,24 +155,24 @@ struct MapOptions {
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("keyframe_tracked_ratio", keyframe_tracked_ratio,
-            core::Spec("", "a frame tracking fewer than this share of the last keyframe's "
-                           "landmarks becomes a keyframe")
+            core::Spec("",
+                       "a frame tracking fewer than this share of the last keyframe's "
+                       "landmarks becomes a keyframe")
                 .Range(0.0, 1.0));
     v.Field("keyframe_min_tracked", keyframe_min_tracked,
             core::Spec("", "a frame tracking fewer landmarks becomes a keyframe").Min(0));
     v.Field("keyframe_translation_m", keyframe_translation_m,
             core::Spec("m", "motion from the last keyframe that makes a keyframe").Min(0.0));
     v.Field("keyframe_rotation_deg", keyframe_rotation_deg,
-            core::Spec("deg", "rotation from the last keyframe that makes a keyframe")
-                .Min(0.0));
+            core::Spec("deg", "rotation from the last keyframe that makes a keyframe").Min(0.0));
     v.Field("keyframe_max_frames", keyframe_max_frames,
             core::Spec("", "a keyframe at least every this many frames").Range(1, 1000));
     v.Field("max_unseen_frames", max_unseen_frames,
-            core::Spec("", "landmarks not found for this many frames are culled")
-                .Range(1, 1000));
+            core::Spec("", "landmarks not found for this many frames are culled").Range(1, 1000));
     v.Field("min_found_ratio", min_found_ratio,
-            core::Spec("", "landmarks found in fewer than this share of the frames that "
-                           "should see them are culled")
+            core::Spec("",
+                       "landmarks found in fewer than this share of the frames that "
+                       "should see them are culled")
                 .Range(0.0, 1.0));
     v.Field("max_landmarks", max_landmarks,
             core::Spec("", "local map size; the oldest landmarks go first").Range(10, 100000));
@@ -178,7 +181,7 @@ struct MapOptions {
 
 /// Everything StereoOdometry is tuned by (YAML section `visual:`).
 struct VisualOdometryOptions {
-  FeatureOptions features;  ///< ORB extraction.
+  FeatureOptions features;    ///< ORB extraction.
   StereoMatchOptions stereo;  ///< Left-right matching.
   TrackingOptions tracking;   ///< Frame-to-map tracking.
   MapOptions map;             ///< Keyframes and landmarks.
@@ -193,8 +196,9 @@ struct VisualOdometryOptions {
     v.Section("tracking", tracking, "projection search, PnP-RANSAC, pose refinement");
     v.Section("map", map, "keyframes and the local landmark map");
     v.Field("opencv_threads", opencv_threads,
-            core::Spec("", "OpenCV threads the application sets (cv::setNumThreads) through "
-                           "ApplyOpenCvThreads; 0 = leave OpenCV's default")
+            core::Spec("",
+                       "OpenCV threads the application sets (cv::setNumThreads) through "
+                       "ApplyOpenCvThreads; 0 = leave OpenCV's default")
                 .Range(0, 256));
     v.Field("max_gap_s", max_gap_s,
             core::Spec("s", "a longer gap between frames is reported").Min(0.0));

@@ -39,7 +39,7 @@ struct StereoObservation {
   double u_right = std::numeric_limits<double>::quiet_NaN();
   /// u_left - u_right, px; NaN without a stereo match.
   double disparity_px = std::numeric_limits<double>::quiet_NaN();
-  int octave = 0;        ///< Pyramid level of the feature.
+  int octave = 0;         ///< Pyramid level of the feature.
   double sigma_px = 1.0;  ///< Pixel noise of the observation (1 sigma), px.
   /// Normalized coordinates (x/z, y/z) of the landmark in its anchor keyframe's camera.
   Eigen::Vector2d anchor_bearing = Eigen::Vector2d::Zero();
@@ -63,23 +63,23 @@ struct FrameDiagnostics {
   /// Median translation-induced image motion of the inliers since their anchor keyframe, px:
   /// the distance between the observed pixel and the anchor bearing rotated into this frame.
   double parallax_px = 0.0;
-  bool wide_search = false;     ///< The projection search was retried with wide_radius_px.
-  int refine_iterations = 0;    ///< Gauss-Newton iterations of the refinement.
-  double final_rms_px = 0.0;    ///< RMS whitened residual of the inliers after refinement.
-  double rectify_ms = 0.0;      ///< Rectification time, ms.
-  double features_ms = 0.0;     ///< ORB extraction of both images, ms.
-  double stereo_ms = 0.0;       ///< Stereo matching and triangulation, ms.
-  double tracking_ms = 0.0;     ///< Projection search, PnP-RANSAC, refinement, ms.
-  double map_ms = 0.0;          ///< Keyframe decision and map update, ms.
-  double total_ms = 0.0;        ///< Whole Track() call, ms.
+  bool wide_search = false;   ///< The projection search was retried with wide_radius_px.
+  int refine_iterations = 0;  ///< Gauss-Newton iterations of the refinement.
+  double final_rms_px = 0.0;  ///< RMS whitened residual of the inliers after refinement.
+  double rectify_ms = 0.0;    ///< Rectification time, ms.
+  double features_ms = 0.0;   ///< ORB extraction of both images, ms.
+  double stereo_ms = 0.0;     ///< Stereo matching and triangulation, ms.
+  double tracking_ms = 0.0;   ///< Projection search, PnP-RANSAC, refinement, ms.
+  double map_ms = 0.0;        ///< Keyframe decision and map update, ms.
+  double total_ms = 0.0;      ///< Whole Track() call, ms.
 };
 
 /// The frontend's outcome for one stereo frame.
 struct VisualOdometryResult {
-  core::Timestamp stamp_ns = 0;     ///< Frame stamp, ns.
-  std::int64_t frame_index = 0;     ///< Frame number of the source.
+  core::Timestamp stamp_ns = 0;                      ///< Frame stamp, ns.
+  std::int64_t frame_index = 0;                      ///< Frame number of the source.
   TrackingStatus status = TrackingStatus::kSkipped;  ///< What happened.
-  std::string note;                 ///< Why a frame was lost or skipped (empty when fine).
+  std::string note;  ///< Why a frame was lost or skipped (empty when fine).
   /// Pose of the recorded left camera; world = the left camera at the first usable frame.
   core::SE3 T_world_camera;
   core::SE3 T_world_predicted;  ///< The prediction tracking started from.

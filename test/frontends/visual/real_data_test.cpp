@@ -24,20 +24,20 @@ TEST(RealData, Kitti06StereoOdometryMeetsApeAndRpe) {
   for (const auto& r : results) {
     ok += r.status == TrackingStatus::kOk ? 1 : 0;
     total_ms += r.diagnostics.total_ms;
-    std::printf("frame %2lld %-11s feat %4d stereo %4d map %4d tracked %4d inl %4d (%.2f) "
-                "par %5.1f px kf %d  %.1f ms\n",
-                static_cast<long long>(r.frame_index), ToString(r.status),
-                r.diagnostics.features_left, r.diagnostics.stereo_matches,
-                r.diagnostics.map_landmarks, r.diagnostics.tracked_landmarks,
-                r.diagnostics.inliers, r.diagnostics.inlier_ratio, r.diagnostics.parallax_px,
-                r.is_keyframe ? 1 : 0, r.diagnostics.total_ms);
+    std::printf(
+        "frame %2lld %-11s feat %4d stereo %4d map %4d tracked %4d inl %4d (%.2f) "
+        "par %5.1f px kf %d  %.1f ms\n",
+        static_cast<long long>(r.frame_index), ToString(r.status), r.diagnostics.features_left,
+        r.diagnostics.stereo_matches, r.diagnostics.map_landmarks, r.diagnostics.tracked_landmarks,
+        r.diagnostics.inliers, r.diagnostics.inlier_ratio, r.diagnostics.parallax_px,
+        r.is_keyframe ? 1 : 0, r.diagnostics.total_ms);
   }
   const auto score = test::Score(gt.poses, test::Poses(results));
-  std::printf("KITTI 06 frames 0-50 (%.1f m): APE %.3f m RMSE, RPE median %.2f cm (max %.2f cm), "
-              "rotation median %.3f deg, %d of %zu frames tracked, %.1f ms/frame\n",
-              score.path_length_m, score.ape_rmse_m, 100.0 * score.rpe_median_m,
-              100.0 * score.rpe_max_m, score.rpe_rot_median_deg, ok, results.size(),
-              total_ms / static_cast<double>(results.size()));
+  std::printf(
+      "KITTI 06 frames 0-50 (%.1f m): APE %.3f m RMSE, RPE median %.2f cm (max %.2f cm), "
+      "rotation median %.3f deg, %d of %zu frames tracked, %.1f ms/frame\n",
+      score.path_length_m, score.ape_rmse_m, 100.0 * score.rpe_median_m, 100.0 * score.rpe_max_m,
+      score.rpe_rot_median_deg, ok, results.size(), total_ms / static_cast<double>(results.size()));
   EXPECT_EQ(results.front().status, TrackingStatus::kInitialized);
   EXPECT_EQ(ok, 50);
   EXPECT_LE(score.ape_rmse_m, 0.3);
@@ -61,27 +61,28 @@ TEST(RealData, EurocStaticStereoStaysNearTheStart) {
     ok += r.status == TrackingStatus::kOk ? 1 : 0;
     max_drift = std::max(max_drift, r.T_world_camera.translation.norm());
     max_angle = std::max(max_angle, core::AngleOf(r.T_world_camera.rotation) * 180.0 / M_PI);
-    std::printf("frame %2lld %-11s feat %4d stereo %4d map %4d tracked %4d inl %4d (%.2f) "
-                "drift %.1f mm kf %d %s\n",
-                static_cast<long long>(r.frame_index), ToString(r.status),
-                r.diagnostics.features_left, r.diagnostics.stereo_matches,
-                r.diagnostics.map_landmarks, r.diagnostics.tracked_landmarks,
-                r.diagnostics.inliers, r.diagnostics.inlier_ratio,
-                1e3 * r.T_world_camera.translation.norm(), r.is_keyframe ? 1 : 0, r.note.c_str());
+    std::printf(
+        "frame %2lld %-11s feat %4d stereo %4d map %4d tracked %4d inl %4d (%.2f) "
+        "drift %.1f mm kf %d %s\n",
+        static_cast<long long>(r.frame_index), ToString(r.status), r.diagnostics.features_left,
+        r.diagnostics.stereo_matches, r.diagnostics.map_landmarks, r.diagnostics.tracked_landmarks,
+        r.diagnostics.inliers, r.diagnostics.inlier_ratio,
+        1e3 * r.T_world_camera.translation.norm(), r.is_keyframe ? 1 : 0, r.note.c_str());
   }
   // How still the drone is, from the ground truth over the excerpt (TUM, Vicon body frame).
-  const auto gt = io::ReadTum(
-      fieldslam::test::SharedDataPath("euroc_v101_excerpt/groundtruth_tum.txt"));
+  const auto gt =
+      io::ReadTum(fieldslam::test::SharedDataPath("euroc_v101_excerpt/groundtruth_tum.txt"));
   double gt_motion = 0.0;
   for (std::size_t i = 0; i < gt.size(); ++i) {
     gt_motion = std::max(gt_motion, (gt.position(i) - gt.position(0)).norm());
   }
-  std::printf("ground truth: %zu poses, largest displacement from the first %.1f mm\n",
-              gt.size(), 1e3 * gt_motion);
+  std::printf("ground truth: %zu poses, largest displacement from the first %.1f mm\n", gt.size(),
+              1e3 * gt_motion);
   const double final_drift = results.back().T_world_camera.translation.norm();
-  std::printf("EuRoC V1_01 excerpt (40 frames, 2 s, still): final drift %.1f mm, max %.1f mm, "
-              "max rotation %.3f deg, %d of %zu frames tracked\n",
-              1e3 * final_drift, 1e3 * max_drift, max_angle, ok, results.size());
+  std::printf(
+      "EuRoC V1_01 excerpt (40 frames, 2 s, still): final drift %.1f mm, max %.1f mm, "
+      "max rotation %.3f deg, %d of %zu frames tracked\n",
+      1e3 * final_drift, 1e3 * max_drift, max_angle, ok, results.size());
   EXPECT_EQ(ok, 39);
   EXPECT_LE(max_drift, 0.02);  // Ground truth moves < 3 mm; stereo noise, not motion, is left.
   EXPECT_LE(max_angle, 0.5);

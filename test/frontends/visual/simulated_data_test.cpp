@@ -47,10 +47,11 @@ TEST(SimulatedData, CanalFlightStereoOdometry) {
     ok += r.status == TrackingStatus::kOk ? 1 : 0;
   }
   const auto score = test::Score(reference, estimate);
-  std::printf("simulated canal, %zu frames (%.1f m): APE %.3f m RMSE, RPE median %.2f cm (max "
-              "%.2f cm), rotation median %.3f deg, %d frames tracked\n",
-              results.size(), score.path_length_m, score.ape_rmse_m,
-              100.0 * score.rpe_median_m, 100.0 * score.rpe_max_m, score.rpe_rot_median_deg, ok);
+  std::printf(
+      "simulated canal, %zu frames (%.1f m): APE %.3f m RMSE, RPE median %.2f cm (max "
+      "%.2f cm), rotation median %.3f deg, %d frames tracked\n",
+      results.size(), score.path_length_m, score.ape_rmse_m, 100.0 * score.rpe_median_m,
+      100.0 * score.rpe_max_m, score.rpe_rot_median_deg, ok);
   EXPECT_EQ(ok, static_cast<int>(results.size()) - 1);
   EXPECT_LE(score.ape_rmse_m, 0.02 * score.path_length_m);
 }

@@ -1,6 +1,8 @@
 // Stereo matching: subpixel disparity on a synthetic shifted texture, agreement with OpenCV's
 // semi-global matcher on a real KITTI pair (kitti_stereo_excerpt, the slambook2 pair), and
 // features spread over the image by the grid bucketing.
+#include "frontends/visual/stereo_matcher.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,7 +12,6 @@
 #include <opencv2/imgproc.hpp>
 
 #include "frontends/visual/orb_extractor.hpp"
-#include "frontends/visual/stereo_matcher.hpp"
 #include "test/support/data.hpp"
 
 namespace fieldslam::frontends::visual {
@@ -47,9 +48,10 @@ TEST(StereoMatcher, SubpixelDisparityOfAShiftedTexture) {
   ASSERT_FALSE(errors.empty());
   const double median = errors[errors.size() / 2];
   const double p90 = errors[errors.size() * 9 / 10];
-  std::printf("synthetic shift %.1f px: %zu of %zu features matched, |disparity error| median "
-              "%.3f px, 90 %% %.3f px, max %.3f px\n",
-              shift, errors.size(), fl.size(), median, p90, errors.back());
+  std::printf(
+      "synthetic shift %.1f px: %zu of %zu features matched, |disparity error| median "
+      "%.3f px, 90 %% %.3f px, max %.3f px\n",
+      shift, errors.size(), fl.size(), median, p90, errors.back());
   EXPECT_GE(errors.size(), fl.size() / 2);
   EXPECT_LT(median, 0.15);
   EXPECT_LT(p90, 0.5);
@@ -64,12 +66,12 @@ TEST(StereoMatcher, SubpixelDisparityOfAShiftedTexture) {
 
 TEST(StereoMatcher, AgreesWithSemiGlobalMatchingOnAKittiPair) {
   FIELDSLAM_REQUIRE_SHARED_DATA("kitti_stereo_excerpt/stereo_pair/left.png");
-  const cv::Mat left = cv::imread(
-      fieldslam::test::SharedDataPath("kitti_stereo_excerpt/stereo_pair/left.png"),
-      cv::IMREAD_GRAYSCALE);
-  const cv::Mat right = cv::imread(
-      fieldslam::test::SharedDataPath("kitti_stereo_excerpt/stereo_pair/right.png"),
-      cv::IMREAD_GRAYSCALE);
+  const cv::Mat left =
+      cv::imread(fieldslam::test::SharedDataPath("kitti_stereo_excerpt/stereo_pair/left.png"),
+                 cv::IMREAD_GRAYSCALE);
+  const cv::Mat right =
+      cv::imread(fieldslam::test::SharedDataPath("kitti_stereo_excerpt/stereo_pair/right.png"),
+                 cv::IMREAD_GRAYSCALE);
   ASSERT_FALSE(left.empty());
   ASSERT_EQ(left.size(), right.size());
   // The intrinsics slambook2 gives for this pair (SOURCE.md).
@@ -107,10 +109,11 @@ TEST(StereoMatcher, AgreesWithSemiGlobalMatchingOnAKittiPair) {
   }
   int occupied = 0;
   for (const auto& row : cells) occupied += static_cast<int>(std::count(row, row + 8, true));
-  std::printf("KITTI pair %dx%d: %zu features (%d of 32 cells), %d stereo matches, depth "
-              "median %.1f m (%.1f - %.1f m); %d of %d compared within 1 px of SGBM (%.1f %%)\n",
-              left.cols, left.rows, fl.size(), occupied, stereo.count, depth[depth.size() / 2],
-              depth.front(), depth.back(), within_1px, compared, 100.0 * within_1px / compared);
+  std::printf(
+      "KITTI pair %dx%d: %zu features (%d of 32 cells), %d stereo matches, depth "
+      "median %.1f m (%.1f - %.1f m); %d of %d compared within 1 px of SGBM (%.1f %%)\n",
+      left.cols, left.rows, fl.size(), occupied, stereo.count, depth[depth.size() / 2],
+      depth.front(), depth.back(), within_1px, compared, 100.0 * within_1px / compared);
   EXPECT_GE(stereo.count, 200);
   EXPECT_GE(occupied, 28);
   EXPECT_GE(compared, 150);

@@ -2,6 +2,8 @@
 // black or noise frame is lost and the next good frame re-bootstraps the map with the
 // trajectory bridged by constant velocity; a caller's prediction is used; the information
 // matrix is that of the measured relative pose; the options load from a `visual:` section.
+#include "frontends/visual/stereo_odometry.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -12,7 +14,6 @@
 
 #include "core/config.hpp"
 #include "core/error.hpp"
-#include "frontends/visual/stereo_odometry.hpp"
 #include "io/trajectory_io.hpp"
 #include "test/frontends/visual/visual_test_support.hpp"
 #include "test/support/data.hpp"
@@ -141,8 +142,7 @@ TEST_F(Kitti06, BlackAndNoiseFramesAreLostAndTheNextFrameRecovers) {
     const auto r = odometry.Track(frames[i]);
     const double error = (r.T_world_camera.translation - Truth(i).translation).norm();
     const double clean_error =
-        (clean.Track(sequence_.frames[i]).T_world_camera.translation - Truth(i).translation)
-            .norm();
+        (clean.Track(sequence_.frames[i]).T_world_camera.translation - Truth(i).translation).norm();
     max_error = std::max(max_error, error);
     max_clean_error = std::max(max_clean_error, clean_error);
     std::printf("frame %2zu %-13s error %.3f m (clean run %.3f m)  %s\n", i, ToString(r.status),
@@ -166,9 +166,10 @@ TEST_F(Kitti06, BlackAndNoiseFramesAreLostAndTheNextFrameRecovers) {
   }
   // Bridging by constant velocity keeps the trajectory within a few decimetres of the truth
   // over the 20 frames (24 m) despite two unmeasured frame pairs.
-  std::printf("largest position error over 21 frames with two bad frames: %.3f m (clean run "
-              "%.3f m)\n",
-              max_error, max_clean_error);
+  std::printf(
+      "largest position error over 21 frames with two bad frames: %.3f m (clean run "
+      "%.3f m)\n",
+      max_error, max_clean_error);
   EXPECT_LT(max_error, 0.5);
 }
 
@@ -191,8 +192,7 @@ TEST_F(Kitti06, UsesTheCallersPrediction) {
     const core::SE3 truth_rel = Truth(i - 1).Inverse() * Truth(i);
     max_error = std::max(max_error, (r.T_prev_curr.translation - truth_rel.translation).norm());
   }
-  std::printf("largest per-frame relative translation error with predictions: %.4f m\n",
-              max_error);
+  std::printf("largest per-frame relative translation error with predictions: %.4f m\n", max_error);
   EXPECT_LT(max_error, 0.06);
 }
 
@@ -216,9 +216,10 @@ TEST_F(Kitti06, InformationDescribesTheRelativePoseError) {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
   };
-  std::printf("relative pose: median translation error %.1f mm, median 1-sigma (from the "
-              "information) %.1f mm, median chi2 %.1f (6 dof: 5.3 if consistent)\n",
-              median(error_t_mm), median(sigma_t_mm), median(chi2));
+  std::printf(
+      "relative pose: median translation error %.1f mm, median 1-sigma (from the "
+      "information) %.1f mm, median chi2 %.1f (6 dof: 5.3 if consistent)\n",
+      median(error_t_mm), median(sigma_t_mm), median(chi2));
   ASSERT_EQ(chi2.size(), 50u);
   // The information is of the right order: the errors are neither far beyond nor far below it.
   EXPECT_LT(median(chi2), 60.0);

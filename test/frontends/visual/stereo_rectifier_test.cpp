@@ -1,6 +1,8 @@
 // Calibration checks and rectification: bad calibrations are clear errors; EuRoC's
 // radial-tangential pair is rectified so that matched features share their row; KITTI's
 // already rectified pair passes through unchanged.
+#include "frontends/visual/stereo_rectifier.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,7 +12,6 @@
 
 #include "core/error.hpp"
 #include "frontends/visual/stereo_odometry.hpp"
-#include "frontends/visual/stereo_rectifier.hpp"
 #include "test/frontends/visual/visual_test_support.hpp"
 #include "test/support/data.hpp"
 

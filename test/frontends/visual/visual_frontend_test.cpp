@@ -1,12 +1,13 @@
 // VisualFrontend: the estimator's adapter composes frame motions into keyframe constraints in
 // the body frame, with an information that describes their error; bridged pairs give none.
+#include "frontends/visual/visual_frontend.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
-#include "frontends/visual/visual_frontend.hpp"
 #include "io/trajectory_io.hpp"
 #include "test/frontends/visual/visual_test_support.hpp"
 #include "test/support/data.hpp"
@@ -68,24 +69,23 @@ TEST(VisualFrontend, KeyframeConstraintsOnKitti06) {
   for (const auto& c : ctx.constraints) {
     const core::SE3 truth_rel = truth(c.from_ns).Inverse() * truth(c.to_ns);
     const Eigen::Vector3d dt = c.T_from_to.translation - truth_rel.translation;  // In `from`.
-    const Eigen::Vector3d dphi =
-        core::LogSO3(truth_rel.rotation.inverse() * c.T_from_to.rotation);
+    const Eigen::Vector3d dphi = core::LogSO3(truth_rel.rotation.inverse() * c.T_from_to.rotation);
     core::Vector6d e;
     e << dt, dphi;
     chi2.push_back(e.dot(c.information * e));
     error_m.push_back(dt.norm());
-    EXPECT_GT(Eigen::SelfAdjointEigenSolver<core::Matrix6d>(c.information).eigenvalues()
-                  .minCoeff(),
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<core::Matrix6d>(c.information).eigenvalues().minCoeff(),
               0.0);
     // No constraint spans the lost frame 20 or the re-initialized frame 21.
     EXPECT_FALSE(index.at(c.from_ns) < 21 && index.at(c.to_ns) >= 20);
   }
   std::sort(chi2.begin(), chi2.end());
   std::sort(error_m.begin(), error_m.end());
-  std::printf("%zu keyframe constraints (3 frames each): translation error median %.1f mm, max "
-              "%.1f mm; chi2 median %.1f (6 dof: 5.3)\n",
-              ctx.constraints.size(), 1e3 * error_m[error_m.size() / 2], 1e3 * error_m.back(),
-              chi2[chi2.size() / 2]);
+  std::printf(
+      "%zu keyframe constraints (3 frames each): translation error median %.1f mm, max "
+      "%.1f mm; chi2 median %.1f (6 dof: 5.3)\n",
+      ctx.constraints.size(), 1e3 * error_m[error_m.size() / 2], 1e3 * error_m.back(),
+      chi2[chi2.size() / 2]);
   EXPECT_GE(ctx.constraints.size(), 14u);
   EXPECT_LT(error_m[error_m.size() / 2], 0.05);
   EXPECT_LT(chi2[chi2.size() / 2], 30.0);

@@ -70,21 +70,20 @@ TrajectoryScore Score(const std::vector<io::Pose34>& reference,
   TrajectoryScore s;
   eval::AlignmentOptions align;
   align.mode = eval::AlignmentMode::kSE3;
-  const auto aligned = eval::ApplyAlignment(eval::EstimateAlignment(reference, estimate, align),
-                                            estimate);
-  s.ape_rmse_m = eval::ComputeStatistics(
-                     eval::ApeErrors(reference, aligned, eval::PoseRelation::kTranslation))
-                     .rmse;
+  const auto aligned =
+      eval::ApplyAlignment(eval::EstimateAlignment(reference, estimate, align), estimate);
+  s.ape_rmse_m =
+      eval::ComputeStatistics(eval::ApeErrors(reference, aligned, eval::PoseRelation::kTranslation))
+          .rmse;
   eval::RpeOptions rpe;
   const auto pairs = eval::RpePairs(estimate, rpe);
   const auto trans = eval::ComputeStatistics(
       eval::RpeErrors(reference, estimate, pairs, eval::PoseRelation::kTranslation));
   s.rpe_median_m = trans.median;
   s.rpe_max_m = trans.max;
-  s.rpe_rot_median_deg =
-      eval::ComputeStatistics(
-          eval::RpeErrors(reference, estimate, pairs, eval::PoseRelation::kAngleDeg))
-          .median;
+  s.rpe_rot_median_deg = eval::ComputeStatistics(eval::RpeErrors(reference, estimate, pairs,
+                                                                 eval::PoseRelation::kAngleDeg))
+                             .median;
   const auto dist = eval::AccumulatedDistances(reference);
   s.path_length_m = dist.empty() ? 0.0 : dist.back();
   return s;

@@ -33,11 +33,11 @@ std::vector<VisualOdometryResult> Run(const StereoSequence& sequence,
 
 /// Figures of an estimate against its reference (equal length, associated by index).
 struct TrajectoryScore {
-  double ape_rmse_m = 0.0;        ///< Translation APE RMSE after SE(3) Umeyama, m.
-  double rpe_median_m = 0.0;      ///< Median per-frame relative translation error, m.
-  double rpe_max_m = 0.0;         ///< Largest per-frame relative translation error, m.
+  double ape_rmse_m = 0.0;          ///< Translation APE RMSE after SE(3) Umeyama, m.
+  double rpe_median_m = 0.0;        ///< Median per-frame relative translation error, m.
+  double rpe_max_m = 0.0;           ///< Largest per-frame relative translation error, m.
   double rpe_rot_median_deg = 0.0;  ///< Median per-frame relative rotation error, deg.
-  double path_length_m = 0.0;     ///< Reference path length, m.
+  double path_length_m = 0.0;       ///< Reference path length, m.
 };
 TrajectoryScore Score(const std::vector<io::Pose34>& reference,
                       const std::vector<io::Pose34>& estimate);
