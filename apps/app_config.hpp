@@ -12,6 +12,8 @@
 #include "frontends/lidar/lidar_frontend.hpp"
 #include "frontends/lidar/lidar_odometry.hpp"
 #include "frontends/odometry/odometry_frontend.hpp"
+#include "frontends/visual/visual_frontend.hpp"
+#include "frontends/visual/visual_options.hpp"
 #include "io/dataset.hpp"
 #include "sim/sim_options.hpp"
 
@@ -30,6 +32,8 @@ struct AppConfig {
   frontends::odometry::OdometryOptions odometry;  ///< Noise of an external odometry.
   frontends::lidar::LidarOdometryOptions lidar;   ///< LiDAR preprocessing and registration.
   frontends::lidar::LidarFrontendOptions lidar_backend;  ///< LiDAR poses as graph factors.
+  frontends::visual::VisualOdometryOptions visual;       ///< Stereo visual odometry.
+  frontends::visual::VisualFrontendOptions visual_backend;  ///< Visual poses as graph factors.
   RunOptions run;                                        ///< Outputs of `fieldslam run`.
   sim::SimOptions sim;                                   ///< The simulator (fieldslam simulate).
 
@@ -43,6 +47,9 @@ struct AppConfig {
     v.Section("lidar", lidar, "LiDAR frontend: preprocessing, scan-to-map registration");
     v.Section("lidar_backend", lidar_backend,
               "LiDAR relative poses in the graph: information, degeneracy, IMU prediction");
+    v.Section("visual", visual, "visual frontend: rectification, ORB, stereo matching, PnP");
+    v.Section("visual_backend", visual_backend,
+              "visual relative poses in the graph: information scale, IMU prediction");
     v.Section("run", run, "fieldslam run: evaluation against ground truth");
     v.Section("sim", sim, "simulator: world, trajectory and sensor models");
   }

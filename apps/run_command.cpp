@@ -216,6 +216,7 @@ void Run(const RunArgs& args, Console& console) {
   };
   setup.calibration = r.info.calibration;
   setup.logger = log;
+  frontends::visual::ApplyOpenCvThreads(r.config.visual);  // the app's call, never the library's
   backends::Estimator estimator(r.config.estimator, r.config.backend,
                                 registry.CreateAll(r.config.estimator.frontends, setup), log);
 

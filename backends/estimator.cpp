@@ -112,7 +112,13 @@ void Estimator::Feed(const core::Measurement& m) {
   if (history_.empty()) {
     const bool ready = std::all_of(frontends_.begin(), frontends_.end(),
                                    [](const auto& f) { return f->ReadyToStart(); });
-    if (ready) {
+    if (ready && !ready_since_) ready_since_ = stamp;
+    // With a frontend that reports frames (LiDAR, visual, odometry), the first keyframe waits
+    // for one of its proposals (a keyframe at a frame anchors the per-frame outputs), at most
+    // keyframe_max_interval_s.
+    const bool wait_for_frame = !frame_source_.empty() && proposals_.empty() && ready_since_ &&
+                                stamp - *ready_since_ < Ns(options_.keyframe_max_interval_s);
+    if (ready && !wait_for_frame) {
       for (const auto& f : frontends_)
         if (f->InitialState()) gravity_aligned_ = true;
       core::Timestamp first = stamp;
@@ -129,8 +135,11 @@ void Estimator::Feed(const core::Measurement& m) {
       }
     }
     const core::Timestamp last_kf = history_.rbegin()->second.state.stamp_ns;
-    if (!created && gravity_aligned_ &&
-        stamp - last_kf >= Ns(options_.keyframe_max_interval_s)) {
+    // With a motion model (IMU) a keyframe is forced when none came for max_interval (twice
+    // that when a frame-reporting frontend runs: its next frame is the better keyframe).
+    const double force_after =
+        options_.keyframe_max_interval_s * (frame_source_.empty() ? 1.0 : 2.0);
+    if (!created && gravity_aligned_ && stamp - last_kf >= Ns(force_after)) {
       counts_["forced_keyframes"] += 1.0;
       CreateKeyframe(stamp);
     }

@@ -114,6 +114,7 @@ class Estimator {
   std::optional<frontends::GeoAlignment> alignment_;
   std::optional<core::Geodetic> geo_origin_;
   std::optional<core::Timestamp> newest_stamp_;
+  std::optional<core::Timestamp> ready_since_;  // when every frontend became ready
   bool gravity_aligned_ = false;
   std::int64_t next_id_ = 0;
   std::map<std::string, std::map<std::string, ModuleTiming>> timing_;

@@ -7,6 +7,7 @@
 #include "frontends/imu/imu_frontend.hpp"
 #include "frontends/lidar/lidar_frontend.hpp"
 #include "frontends/odometry/odometry_frontend.hpp"
+#include "frontends/visual/visual_frontend.hpp"
 
 namespace fieldslam::backends {
 
@@ -85,6 +86,20 @@ FrontendRegistry DefaultFrontendRegistry() {
                }
                return std::make_unique<frontends::lidar::LidarFrontend>(o, b, T_body_lidar,
                                                                          s.logger);
+             });
+  r.Register("visual", "stereo ORB odometry as relative poses with PnP information",
+             [](const FrontendSetup& s) {
+               frontends::visual::VisualOdometryOptions o;
+               s.load_section("visual", core::VisitOf(o));
+               frontends::visual::VisualFrontendOptions b;
+               s.load_section("visual_backend", core::VisitOf(b));
+               if (!s.calibration.stereo)
+                 throw core::Error(core::ErrorKind::kConfig, core::ErrorLocation{},
+                                   "estimator.frontends: 'visual' needs a stereo calibration, "
+                                   "and the dataset has none");
+               return std::make_unique<frontends::visual::VisualFrontend>(
+                   *s.calibration.stereo, o, b,
+                   s.calibration.BodySensor("cam0").value_or(core::SE3()), s.logger);
              });
   return r;
 }

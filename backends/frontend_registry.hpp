@@ -49,7 +49,7 @@ class FrontendRegistry {
   std::map<std::string, Entry> entries_;
 };
 
-/// The built-in frontends: imu, gnss, odometry, lidar.
+/// The built-in frontends: imu, gnss, odometry, lidar, visual.
 FrontendRegistry DefaultFrontendRegistry();
 
 }  // namespace fieldslam::backends

@@ -43,13 +43,15 @@ void ImuFrontend::TryInitialize(EstimatorContext& ctx) {
   StaticInitResult r = StaticInitializer(options_).Initialize(window);
   const bool give_up = static_cast<double>(last - init_samples_.front().stamp_ns) * 1e-9 >= init_search_s_;
   if (!r.success && give_up) {
+    const std::string why = r.reason;
     ImuOptions relaxed = options_;
     relaxed.static_init_max_gyro_std = std::numeric_limits<double>::max();
     relaxed.static_init_max_accel_std = std::numeric_limits<double>::max();
     r = StaticInitializer(relaxed).Initialize(window);
     if (r.success) {
       ctx.log().Warn("imu: no still window in the first " + std::to_string(init_search_s_) +
-                     " s; attitude from the mean specific force, gyro bias and velocity zero");
+                     " s (" + why +
+                     "); attitude from the mean specific force, gyro bias and velocity zero");
       r.bias = core::ImuBias{};
       still_start_ = false;
     }
