@@ -18,12 +18,14 @@ struct LinearSystem {
   core::Vector6d JTr = core::Vector6d::Zero();
   std::size_t count = 0;
   double sse = 0.0;
+  double range2 = 0.0;  // Sum of |p - t|^2 over the matches, m^2.
 
   void Join(const LinearSystem& o) {
     JTJ += o.JTJ;
     JTr += o.JTr;
     count += o.count;
     sse += o.sse;
+    range2 += o.range2;
   }
 };
 
@@ -54,6 +56,7 @@ LinearSystem BuildLinearSystem(const std::vector<Eigen::Vector3d>& source, const
           if (!nn.planar && !point_to_point) continue;
           acc.count += 1;
           acc.sse += nn.distance2;
+          acc.range2 += (p - t).squaredNorm();
           if (nn.planar) {
             const double r = nn.normal.dot(d);
             const double w = k2 / ((k + r * r) * (k + r * r));
@@ -86,6 +89,33 @@ LinearSystem BuildLinearSystem(const std::vector<Eigen::Vector3d>& source, const
       });
 }
 
+/// The Gauss-Newton step restricted to the well-constrained directions (solution remapping,
+/// Zhang, Kaess and Singh 2016): the system is taken about the sensor position c (tangent
+/// (v', w) with v = v' + c x w), scaled unit-free (rotation by the RMS range, per match) and
+/// eigen-decomposed as a whole, so that coupled modes (a slide along a curved canal with the
+/// yaw that keeps its banks aligned) are found; directions whose normalized eigenvalue is below
+/// `min_fraction` get no update (they keep the initial guess).
+core::Vector6d RemappedStep(const LinearSystem& system, const Eigen::Vector3d& c,
+                            double min_fraction) {
+  core::Matrix6d A = core::Matrix6d::Identity();
+  A.topRightCorner<3, 3>() = core::Hat(c);
+  const double n = static_cast<double>(std::max<std::size_t>(1, system.count));
+  const double L = std::sqrt(std::max(system.range2 / n, 1e-6));
+  core::Matrix6d S = core::Matrix6d::Identity();
+  S.bottomRightCorner<3, 3>() *= 1.0 / L;
+  const core::Matrix6d H = S * A.transpose() * system.JTJ * A * S / n;
+  const core::Vector6d g = S * A.transpose() * system.JTr / n;
+  const Eigen::SelfAdjointEigenSolver<core::Matrix6d> eig(H);
+  core::Vector6d y = core::Vector6d::Zero();
+  for (int i = 0; i < 6; ++i) {
+    const double lambda = eig.eigenvalues()[i];
+    if (!(lambda >= min_fraction)) continue;
+    const core::Vector6d v = eig.eigenvectors().col(i);
+    y -= v * (v.dot(g) / lambda);
+  }
+  return A * S * y;
+}
+
 }  // namespace
 
 RegistrationResult AlignPointsToMap(const std::vector<Eigen::Vector3d>& source,
@@ -102,7 +132,10 @@ RegistrationResult AlignPointsToMap(const std::vector<Eigen::Vector3d>& source,
                                options.point_to_point, options.match_voxel_planes);
     result.iterations = iteration + 1;
     if (system.count < 6) break;
-    const core::Vector6d dx = system.JTJ.ldlt().solve(-system.JTr);
+    const core::Vector6d dx =
+        options.remap_fraction > 0.0
+            ? RemappedStep(system, T.translation, options.remap_fraction)
+            : core::Vector6d(system.JTJ.ldlt().solve(-system.JTr));
     if (!dx.allFinite()) break;
     T = core::ExpSE3(dx) * T;
     if (dx.norm() < options.convergence_threshold) {

@@ -6,7 +6,13 @@
 /// map voxel is planar (cached PCA normal n) gives r = n.(T p - q), J = [n; (T p) x n]; any
 /// other match gives the point-to-point r = T p - q, J = [I, -[T p]x]. Both are weighted with
 /// the Geman-McClure kernel w = k^2 / (k + r^2)^2 and (sum w J^T J) dx = -sum w J^T r is
-/// solved; matches farther than max_correspondence_m are dropped. Correspondence search and
+/// solved; matches farther than max_correspondence_m are dropped. With remap_fraction > 0 the
+/// step is solved only along the well-constrained eigen-directions of the whole 6x6 system
+/// (taken about the sensor, unit-free; registration.cpp RemappedStep), so a near-null mode (the
+/// axis of a canal seen only on its two bank slopes, with the rotation coupled to it) keeps the
+/// guess instead of sliding to wherever sensor-fixed artefacts pull it (measured on the
+/// simulated canal: 0.44 m from the truth with plain Gauss-Newton, test/frontends/lidar/
+/// sim_canal_test.cpp); KITTI and Ouster figures are unchanged (nothing is that weak there). Correspondence search and
 /// the normal equations run in one fused TBB reduction over the source points.
 ///
 /// Map choice, by measurement on the six KITTI 00 scans against the reference registration of
@@ -46,6 +52,8 @@ struct RegistrationOptions {
                                         ///< degenerate (see degeneracy.hpp), 1.
   bool point_to_point = false;          ///< Also use matches in non-planar voxels (3-D residual).
   bool match_voxel_planes = false;      ///< Match voxel planes (centroid, normal), not points.
+  double remap_fraction = 0.02;         ///< Normalized eigenvalue below which ICP leaves a
+                                        ///< direction at the guess (0: off), 1.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("max_iterations", max_iterations,
@@ -58,6 +66,11 @@ struct RegistrationOptions {
             core::Spec("",
                        "match each point to the nearest planar voxel's plane (centroid and "
                        "normal) instead of its nearest map point"));
+    v.Field("remap_fraction", remap_fraction,
+            core::Spec("",
+                       "normalized eigenvalue of the whole 6x6 system below which a direction "
+                       "keeps the prediction during ICP (solution remapping; 0: off)")
+                .Range(0.0, 1.0));
     v.Field("min_plane_fraction", min_plane_fraction,
             core::Spec("",
                        "normalized Hessian eigenvalue below which a direction is "

@@ -8,3 +8,8 @@ fieldslam_add_test(frontends_lidar_test
     registration_test.cpp
     voxel_hash_map_test.cpp
   LIBS fieldslam::frontends_lidar fieldslam::io)
+
+# The odometry alone on a simulated canal flight against its ground truth (issue 7).
+fieldslam_add_test(frontends_lidar_sim_test
+  SOURCES sim_canal_test.cpp
+  LIBS fieldslam::frontends_lidar fieldslam::io fieldslam::sim)

@@ -1,0 +1,242 @@
+// LidarOdometry alone on a short simulated canal flight (issue 7), against the ground truth.
+//
+// The dataset (configs/sim_canal.yaml, camera off) is generated into the test's working
+// directory and read back through io/ as `fieldslam run` reads it. Checks:
+//   - the simulator and the reader agree: every return, placed in the world with the
+//     ground-truth pose at its firing time (stamp + per-point time) and T_body_lidar, lies on
+//     the world's surface;
+//   - ICP alone, scan to scan from the true relative pose with true-motion deskew, stays near it;
+//   - (DISABLED, the issue's open part) the per-frame LiDAR motion T_l(k-1)^-1 T_l(k) of the
+//     odometry agrees with the ground truth's T_bl^-1 (T_b(k-1)^-1 T_b(k)) T_bl at the stamps.
+//
+// What they showed (2026-12-13, 20 s of configs/sim_canal.yaml): the simulator and the reader
+// agree (range rms 0.035 m for sigma 0.03 m: frames, T_BS, per-point time and stamps are
+// right). A scan holds ~10k returns, 99 % on the two bank slopes within 4-9 m (the UAV flies
+// 2.5 m above the water, below the 3.1 m bank tops; the 30 deg tilt sends every forward beam
+// to the water, which returns nothing at that incidence, and the rear beams to the sky). The
+// canal axis is then nearly unobservable (smallest translation fraction 0.002-0.02): plain
+// Gauss-Newton ICP started at the truth, even on noise-free returns, slid up to 0.44 m along
+// the canal with the coupled rotations (0.2-0.6 deg), and the odometry with its constant
+// velocity and deskew feedback reached 54 m / 120 deg mean per-frame error (149 of 200 scans
+// poor fits, relocalized onto wrong fits). With solution remapping
+// (lidar.registration.remap_fraction 0.02, the default) ICP keeps the guess along the
+// near-null directions: from the truth worst 0.108 m / 0.84 deg (a lateral + roll mode of
+// ~0.05-0.1 m / 0.5-0.7 deg remains); the odometry alone 0.30 m / 1.49 deg mean, worst 1.59 m
+// / 13.4 deg, 1 poor fit: without an IMU nothing measures the speed along the canal, so the
+// constant velocity stays at the start's rest and the deskew is wrong by the speed.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <vector>
+
+#include "core/se3.hpp"
+#include "frontends/lidar/lidar_odometry.hpp"
+#include "frontends/lidar/voxel_downsample.hpp"
+#include "io/dataset.hpp"
+#include "io/trajectory_io.hpp"
+#include "sim/dataset.hpp"
+#include "sim/scene.hpp"
+#include "sim/sim_options.hpp"
+
+namespace fieldslam::frontends::lidar {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kFlightS = 20.0;
+
+const std::string& Flight() {
+  static const std::string dir = [] {
+    sim::SimOptions o = sim::LoadSimOptions(std::string(FIELDSLAM_TEST_SOURCE_DIR) +
+                                            "/../configs/sim_canal.yaml");
+    o.duration_s = kFlightS;
+    o.camera.enabled = false;
+    const std::string d = (fs::current_path() / "sim_canal_lidar_check").string();
+    fs::remove_all(d);
+    sim::GenerateDataset(o, d);
+    return d;
+  }();
+  return dir;
+}
+
+/// Ground truth T_world_body by stamp (200 Hz), interpolated between rows.
+class GroundTruth {
+ public:
+  explicit GroundTruth(const std::string& path) {
+    const io::TrajectoryTable t = io::ReadTum(path);
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      const Eigen::Matrix<double, 3, 4>& m = t.poses[i];
+      poses_[t.stamps_ns[i]] = core::SE3(Eigen::Matrix3d(m.leftCols<3>()), m.col(3));
+    }
+  }
+  core::SE3 At(core::Timestamp ns) const {
+    auto hi = poses_.lower_bound(ns);
+    if (hi == poses_.end()) return std::prev(hi)->second;
+    if (hi->first == ns || hi == poses_.begin()) return hi->second;
+    const auto lo = std::prev(hi);
+    const double s = static_cast<double>(ns - lo->first) / static_cast<double>(hi->first - lo->first);
+    return core::Interpolate(lo->second, hi->second, s);
+  }
+
+ private:
+  std::map<core::Timestamp, core::SE3> poses_;
+};
+
+struct Flown {
+  core::SE3 T_body_lidar;
+  std::vector<std::shared_ptr<const core::LidarScan>> scans;
+};
+
+const Flown& Scans() {
+  static const Flown flown = [] {
+    Flown f;
+    const io::DatasetInfo info = io::InspectDataset(Flight());
+    f.T_body_lidar = info.calibration.BodySensor("lidar0").value();
+    io::DatasetOptions o;
+    o.imu = o.gnss = o.stereo = false;
+    auto source = io::OpenDataset(Flight(), o);
+    while (auto m = source->Next()) {
+      if (auto* s = std::get_if<std::shared_ptr<const core::LidarScan>>(&*m)) f.scans.push_back(*s);
+    }
+    return f;
+  }();
+  return flown;
+}
+
+/// The simulator's options of the flight (as written to DIR/config.yaml).
+sim::SimOptions Options() { return sim::LoadSimOptions(Flight() + "/config.yaml"); }
+
+TEST(SimCanalLidar, ReturnsLandOnTheWorldSurface) {
+  // Each return, placed in the world with the ground-truth pose at its firing time (stamp +
+  // per-point time) and T_body_lidar from sensor.yaml, must be where the world's surface is:
+  // a ray cast from the sensor origin towards it hits at its range (noise sigma 3 cm).
+  const Flown& f = Scans();
+  const GroundTruth gt(Flight() + "/groundtruth.tum");
+  const sim::SimOptions o = Options();
+  const core::LocalEnuFrame enu(
+      core::Geodetic{o.origin.latitude_deg, o.origin.longitude_deg, o.origin.altitude_m});
+  const sim::Scene scene = sim::BuildScene(o, enu);
+  ASSERT_GT(f.scans.size(), 100u);
+  double sum2 = 0.0, worst = 0.0;
+  std::size_t n = 0, far = 0;
+  for (std::size_t k = 0; k < f.scans.size(); k += 10) {
+    const core::LidarScan& scan = *f.scans[k];
+    ASSERT_TRUE(scan.has_point_time);
+    for (std::size_t i = 0; i < scan.points.size(); i += 7) {
+      const core::LidarPoint& p = scan.points[i];
+      const core::SE3 T_world_lidar = gt.At(scan.stamp_ns + p.time_offset_ns) * f.T_body_lidar;
+      const Eigen::Vector3d q = T_world_lidar * p.position.cast<double>();
+      const Eigen::Vector3d d = q - T_world_lidar.translation;
+      sim::Hit hit;
+      if (!scene.world->Raycast(T_world_lidar.translation, d.normalized(), 200.0, &hit)) {
+        ++far;
+        continue;
+      }
+      const double e = hit.t - d.norm();
+      sum2 += e * e;
+      worst = std::max(worst, std::abs(e));
+      if (std::abs(e) > 0.2) ++far;
+      ++n;
+    }
+  }
+  ASSERT_GT(n, 1000u);
+  const double rms = std::sqrt(sum2 / static_cast<double>(n));
+  std::printf("returns checked %zu: range rms %.3f m, worst %.3f m, off the surface %zu\n", n,
+              rms, worst, far);
+  EXPECT_LT(rms, 0.05);
+  EXPECT_LT(static_cast<double>(far), 0.001 * static_cast<double>(n));
+}
+
+TEST(SimCanalLidar, DISABLED_OdometryFollowsTheGroundTruthFrameToFrame) {
+  const Flown& f = Scans();
+  const GroundTruth gt(Flight() + "/groundtruth.tum");
+  LidarOdometry odometry{LidarOdometryOptions{}};
+  std::vector<core::SE3> est, ref;
+  std::size_t poor = 0, degenerate = 0;
+  for (const auto& scan : f.scans) {
+    const OdometryResult r = odometry.RegisterScan(*scan);
+    if (r.status == ScanStatus::kSkipped) continue;
+    if (r.status == ScanStatus::kPoorFit) ++poor;
+    if (r.registration.degeneracy.degenerate) ++degenerate;
+    est.push_back(r.T_map_scan);
+    ref.push_back(gt.At(scan->stamp_ns) * f.T_body_lidar);
+  }
+  ASSERT_GT(est.size(), 100u);
+  double worst_t = 0.0, worst_r = 0.0, sum_t = 0.0, sum_r = 0.0;
+  std::size_t worst_k = 0;
+  for (std::size_t k = 1; k < est.size(); ++k) {
+    const core::SE3 de = est[k - 1].Inverse() * est[k];
+    const core::SE3 dr = ref[k - 1].Inverse() * ref[k];
+    const core::SE3 e = dr.Inverse() * de;
+    const double et = e.translation.norm();
+    const double er = core::AngleOf(e.rotation) * 180.0 / M_PI;
+    sum_t += et;
+    sum_r += er;
+    if (et > worst_t) worst_k = k;
+    worst_t = std::max(worst_t, et);
+    worst_r = std::max(worst_r, er);
+    if (k % 20 == 0 || et > 0.1) {
+      const Eigen::Vector3d eb = f.T_body_lidar.rotation * e.translation;
+      const Eigen::Vector3d rb = f.T_body_lidar.rotation * core::LogSO3(e.rotation) * 180.0 / M_PI;
+      std::printf("frame %3zu: est step %.3f m, gt step %.3f m, error %.3f m %.3f deg body t %.3f %.3f %.3f r %.2f %.2f %.2f\n", k,
+                  de.translation.norm(), dr.translation.norm(), et, er, eb.x(), eb.y(), eb.z(), rb.x(), rb.y(), rb.z());
+    }
+  }
+  const double m = static_cast<double>(est.size() - 1);
+  const core::SE3 total = (ref.front().Inverse() * ref.back()).Inverse() *
+                          (est.front().Inverse() * est.back());
+  std::printf("%zu frames: mean error %.4f m %.4f deg, worst %.4f m (frame %zu) %.4f deg; "
+              "end-point error %.3f m over %.1f m; poor fits %zu, degenerate %zu\n",
+              est.size(), sum_t / m, sum_r / m, worst_t, worst_k, worst_r,
+              total.translation.norm(),
+              (ref.front().Inverse() * ref.back()).translation.norm(), poor, degenerate);
+  EXPECT_LT(sum_t / m, 0.02);
+  EXPECT_LT(sum_r / m, 0.1);
+  EXPECT_LT(worst_t, 0.1);
+  EXPECT_LT(worst_r, 0.5);
+}
+
+TEST(SimCanalLidar, ScanToScanFromTheTruthStaysNearIt) {
+  // Registration alone, scan k against scan k-1, both deskewed with the true motion, from the
+  // true relative pose: what ICP does with the canal's geometry when nothing else is wrong.
+  const Flown& f = Scans();
+  const GroundTruth gt(Flight() + "/groundtruth.tum");
+  auto ref = [&](std::size_t k) { return gt.At(f.scans[k]->stamp_ns) * f.T_body_lidar; };
+  auto twist = [&](std::size_t k) {
+    return core::Vector6d(core::LogSE3(ref(k).Inverse() * ref(k + 1)) / 0.1);
+  };
+  const LidarOdometryOptions lo;
+  const double rad = 1.0;
+  double worst_t = 0.0, worst_r = 0.0;
+  for (std::size_t k = 1; k + 1 < f.scans.size(); k += 15) {
+    const auto a = Preprocess(*f.scans[k - 1], lo.preprocess, twist(k - 1));
+    const auto b = Preprocess(*f.scans[k], lo.preprocess, twist(k));
+    VoxelHashMap map(1.0, 30);
+    map.AddPoints(VoxelDownsample(a.points, 0.3));
+    const auto src = VoxelDownsample(VoxelDownsample(b.points, 0.3), 0.6);
+    const core::SE3 truth = ref(k - 1).Inverse() * ref(k);
+    const RegistrationOptions ro;
+    RegistrationResult r = AlignPointsToMap(src, map, truth, IcpRadii{rad, rad / 3}, ro);
+    ComputeInformation(src, map, IcpRadii{rad, rad / 3}, ro, &r);
+    const core::SE3 e = truth.Inverse() * r.T_target_source;
+    const Eigen::Vector3d eb = f.T_body_lidar.rotation * e.translation;
+    const Eigen::Vector3d rb = f.T_body_lidar.rotation * core::LogSO3(e.rotation) * 180.0 / M_PI;
+    worst_t = std::max(worst_t, e.translation.norm());
+    worst_r = std::max(worst_r, rb.norm());
+    std::printf("scan %3zu, %zu points, %d iterations: error in body axes t %.3f %.3f %.3f m, "
+                "r %.3f %.3f %.3f deg; smallest translation fraction %.4f\n",
+                k, src.size(), r.iterations, eb.x(), eb.y(), eb.z(), rb.x(), rb.y(), rb.z(),
+                r.degeneracy.translation_eigenvalues[0]);
+  }
+  std::printf("scan to scan from the truth: worst %.3f m, %.3f deg\n", worst_t, worst_r);
+  // Without remap_fraction (plain Gauss-Newton) the slide along the canal reached 0.44 m.
+  EXPECT_LT(worst_t, 0.15);
+  EXPECT_LT(worst_r, 1.0);
+}
+
+}  // namespace
+}  // namespace fieldslam::frontends::lidar
