@@ -16,6 +16,7 @@ struct WindowOptions {
   double max_solver_time_s = 0.2;            ///< Time budget of one window solve, s.
   int num_threads = 1;                       ///< Ceres threads (1 keeps runs bit-identical).
   double function_tolerance = 1e-6;          ///< Stop when the cost changes less (relative).
+  bool compute_covariance = true;            ///< Marginal pose covariances for the PoseBus.
   bool final_batch = true;                   ///< After the stream, solve all keyframes at once.
   int batch_max_iterations = 50;             ///< Iterations of the final batch solve.
   std::string gnss_loss = "huber";           ///< Robust loss of GNSS residuals.
@@ -39,6 +40,9 @@ struct WindowOptions {
     v.Field("function_tolerance", function_tolerance,
             core::Spec("", "a solve stops when the relative cost change falls below this")
                 .Range(0.0, 1.0));
+    v.Field("compute_covariance", compute_covariance,
+            core::Spec("", "compute the window poses' marginal covariances after each solve "
+                           "(published on the PoseBus; zero when off)"));
     v.Field("final_batch", final_batch,
             core::Spec("", "after the stream, re-solve all keyframes and factors at once "
                            "(SuiteSparse); the written trajectory is the batch result"));

@@ -339,7 +339,10 @@ void Estimator::CreateKeyframe(core::Timestamp stamp) {
     logger_->Warn("backend: window solve at t=" + Seconds(stamp) + " s not usable: " +
                   report.message);
   }
-  for (const auto& [kid, s] : window_.States()) history_[kid].state = s;
+  for (const auto& [kid, s] : window_.States()) {
+    history_[kid].state = s;
+    history_[kid].covariance = window_.Covariance(kid);
+  }
   if (alignment_ && impl_->alignment_in_window) {
     alignment_->T_geo_world = AlignmentFromValues(window_.SharedBlock(BlockKind::kAlignment));
     alignment_->time_offset_s = window_.SharedBlock(BlockKind::kTimeOffset).at(0);
@@ -356,6 +359,7 @@ void Estimator::CreateKeyframe(core::Timestamp stamp) {
     p.stamp_ns = r.state.stamp_ns;
     p.T_world_body = r.state.T_world_body;
     p.revision = std::max(r.revision, 0);
+    p.covariance = r.covariance;
     p.final = true;
     bus_.Publish({p});
   }

@@ -48,6 +48,7 @@ struct KeyframeRecord {
   std::optional<core::SE3> T_odom_body;  ///< The reporting frontend's odometry at the stamp.
   int revision = -1;                    ///< Last published revision.
   core::SE3 published;                  ///< Pose of that revision.
+  core::Matrix6d covariance = core::Matrix6d::Zero();  ///< Last window marginal, [dt, dphi].
 };
 
 /// Frontends + sliding window + PoseBus.

@@ -97,6 +97,7 @@ void Estimator::Publish(bool all_final) {
     p.T_world_body = r.state.T_world_body;
     p.revision = r.revision;
     p.final = final;
+    p.covariance = r.covariance;
     batch.push_back(p);
   };
   if (all_final) {

@@ -1,5 +1,6 @@
 #include "backends/sliding_window.hpp"
 
+#include <ceres/covariance.h>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
 
@@ -136,6 +137,24 @@ SolveReport SlidingWindow::Solve(int max_iterations) {
   report.usable = summary.IsSolutionUsable();
   report.message = summary.message;
   PullStates();
+  covariances_.clear();
+  if (options_.compute_covariance && report.usable) {
+    // Marginal covariances of the window's poses in the tangent [dt, dphi] (0 when singular).
+    ceres::Covariance::Options covariance_options;
+    covariance_options.num_threads = options_.num_threads;
+    ceres::Covariance covariance(covariance_options);
+    std::vector<std::pair<const double*, const double*>> blocks;
+    for (auto& [id, kf] : keyframes_)
+      if (used.count({BlockKind::kPose, id})) blocks.emplace_back(kf.pose.data(), kf.pose.data());
+    if (!blocks.empty() && covariance.Compute(blocks, &problem)) {
+      for (auto& [id, kf] : keyframes_) {
+        if (!used.count({BlockKind::kPose, id})) continue;
+        Eigen::Matrix<double, 6, 6, Eigen::RowMajor> C;
+        if (covariance.GetCovarianceBlockInTangentSpace(kf.pose.data(), kf.pose.data(), C.data()))
+          covariances_[id] = C;
+      }
+    }
+  }
   return report;
 }
 
@@ -207,6 +226,11 @@ std::optional<core::NavState> SlidingWindow::MarginalizeOldest() {
   keyframes_.erase(keyframes_.begin());
   ++num_marginalized_;
   return state;
+}
+
+core::Matrix6d SlidingWindow::Covariance(std::int64_t id) const {
+  auto it = covariances_.find(id);
+  return it == covariances_.end() ? core::Matrix6d::Zero() : it->second;
 }
 
 core::NavState SlidingWindow::State(std::int64_t id) const {

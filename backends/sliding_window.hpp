@@ -88,6 +88,9 @@ class SlidingWindow {
   bool Contains(std::int64_t id) const { return keyframes_.count(id) > 0; }
   /// A keyframe's current state; throws kInvalidArgument when not in the window.
   core::NavState State(std::int64_t id) const;
+  /// Marginal covariance of a keyframe pose after the last Solve, tangent [dt (m), dphi (rad)];
+  /// zero when not computed (WindowOptions::compute_covariance) or singular.
+  core::Matrix6d Covariance(std::int64_t id) const;
   /// All states, oldest first, with their ids.
   std::vector<std::pair<std::int64_t, core::NavState>> States() const;
   /// A shared block's values (empty when absent).
@@ -116,6 +119,7 @@ class SlidingWindow {
   std::map<std::int64_t, Keyframe> keyframes_;
   std::map<BlockKind, Shared> shared_;
   std::vector<WindowFactor> factors_;
+  std::map<std::int64_t, core::Matrix6d> covariances_;
   factors::PoseManifold pose_manifold_;
   int num_marginalized_ = 0;
 };

@@ -50,6 +50,8 @@ struct RunResult {
   std::shared_ptr<core::MemoryLogger> log;
   std::size_t published = 0;     // PoseBus updates seen by a subscriber
   int max_revision = 0;          // highest revision among them
+  double max_position_sigma = 0.0;  // largest published 1-sigma position, m
+  std::size_t with_covariance = 0;  // updates with a covariance
 };
 
 /// Called after each real fix is fed; may feed more (bad) measurements.
@@ -90,6 +92,11 @@ RunResult RunFlight(const Flight& f, double outage_from_s, double outage_to_s,
   for (const auto& p : subscription->Poll()) {
     ++r.published;
     r.max_revision = std::max(r.max_revision, p.revision);
+    if (p.covariance.trace() > 0.0) {
+      ++r.with_covariance;
+      r.max_position_sigma =
+          std::max(r.max_position_sigma, std::sqrt(p.covariance.topLeftCorner<3, 3>().trace() / 3.0));
+    }
   }
   EXPECT_TRUE(subscription->Done());
   return r;
@@ -167,6 +174,12 @@ TEST(SimImuGnss, TwoRunsGiveIdenticalTrajectories) {
   // The PoseBus: every keyframe reached the subscriber; corrections came as new revisions.
   EXPECT_GE(a.published, a.trajectory.size());
   EXPECT_GT(a.max_revision, 0);
+  // Every keyframe carries its window marginal covariance, metres-level with 0.3 m GNSS.
+  std::printf("PoseBus: %zu updates, %zu with covariance, largest position sigma %.3f m\n",
+              a.published, a.with_covariance, a.max_position_sigma);
+  EXPECT_EQ(a.with_covariance, a.published);
+  EXPECT_GT(a.max_position_sigma, 0.01);
+  EXPECT_LT(a.max_position_sigma, 10.0);
 }
 
 TEST(SimImuGnss, BadFixesAreRejectedWithAReasonAndTheRunGoesOn) {
