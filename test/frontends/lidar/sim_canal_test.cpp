@@ -55,7 +55,12 @@ const std::string& Flight() {
                                             "/../configs/sim_canal.yaml");
     o.duration_s = kFlightS;
     o.camera.enabled = false;
-    const std::string d = (fs::current_path() / "sim_canal_lidar_check").string();
+    o.output.write_point_labels = false;
+    // One folder per test process: ctest runs the tests of this file in parallel.
+    const std::string d = (fs::current_path() /
+                           (std::string("sim_canal_lidar_") +
+                            ::testing::UnitTest::GetInstance()->current_test_info()->name()))
+                              .string();
     fs::remove_all(d);
     sim::GenerateDataset(o, d);
     return d;
