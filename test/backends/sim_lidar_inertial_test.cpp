@@ -2,12 +2,16 @@
 // without GNSS (KITTI-metric drift and APE), with the simulator's GNSS, and the degeneracy of
 // the canal reported in the log.
 //
-// DISABLED: the issue's bounds are not met yet. Measured 2026-12-13 (run with
-// --gtest_also_run_disabled_tests): LiDAR-only APE 6234 m (the scan-to-map odometry slides
-// along the 16-ring canal, which is degenerate along its axis in 1477 of 1500 scans);
-// LiDAR-inertial APE 100 m; LiDAR-inertial + GNSS 4.6 m, worse than IMU + GNSS alone (0.24 m,
-// sim_imu_gnss_test), so the LiDAR's relative poses currently hurt there. See the closing note
-// of issue 7.
+// DISABLED: the issue's bounds are not met yet. Measured 2026-12-13 after ICP solution
+// remapping (lidar.registration.remap_fraction 0.02; run with --gtest_also_run_disabled_tests):
+// LiDAR-only APE 3634 m (before 6234 m); LiDAR-inertial APE 75.9 m (the CLI on the same
+// flight: 60-70 m over runs, once 2410 m; the runs are not bit-reproducible, before 59-64 m);
+// LiDAR-inertial + GNSS 0.746 m (before 0.84 m here, 4.6 m in the first measurement), still
+// worse than IMU + GNSS alone (sim_imu_gnss_test). Cause found with
+// test/frontends/lidar/sim_canal_test.cpp: the 16-ring sensor, tilted 30 deg and flown below
+// the bank tops, sees only the two bank slopes within 4-9 m, so the canal axis is nearly
+// unobservable (translation fraction 0.002-0.02) and nothing but the IMU measures the speed
+// along it; the simulator and the reader agree. See the closing note of issue 7.
 #include <gtest/gtest.h>
 
 #include <cstdio>
