@@ -10,17 +10,17 @@ namespace fieldslam::backends {
 
 /// The sliding window and its solver.
 struct WindowOptions {
-  int window_size = 10;                      ///< Keyframes kept; older ones are marginalized.
+  int window_size = 10;                       ///< Keyframes kept; older ones are marginalized.
   std::string linear_solver = "dense_schur";  ///< Ceres linear solver of the window.
-  int max_iterations = 10;                   ///< Levenberg-Marquardt iterations per solve.
-  double max_solver_time_s = 0.2;            ///< Time budget of one window solve, s.
-  int num_threads = 1;                       ///< Ceres threads (1 keeps runs bit-identical).
-  double function_tolerance = 1e-6;          ///< Stop when the cost changes less (relative).
-  bool compute_covariance = true;            ///< Marginal pose covariances for the PoseBus.
-  bool final_batch = true;                   ///< After the stream, solve all keyframes at once.
-  int batch_max_iterations = 50;             ///< Iterations of the final batch solve.
-  std::string gnss_loss = "huber";           ///< Robust loss of GNSS residuals.
-  double gnss_loss_scale = 3.0;              ///< Whitened norm where it turns robust, sigma.
+  int max_iterations = 10;                    ///< Levenberg-Marquardt iterations per solve.
+  double max_solver_time_s = 0.2;             ///< Time budget of one window solve, s.
+  int num_threads = 1;                        ///< Ceres threads (1 keeps runs bit-identical).
+  double function_tolerance = 1e-6;           ///< Stop when the cost changes less (relative).
+  bool compute_covariance = true;             ///< Marginal pose covariances for the PoseBus.
+  bool final_batch = true;                    ///< After the stream, solve all keyframes at once.
+  int batch_max_iterations = 50;              ///< Iterations of the final batch solve.
+  std::string gnss_loss = "huber";            ///< Robust loss of GNSS residuals.
+  double gnss_loss_scale = 3.0;               ///< Whitened norm where it turns robust, sigma.
   double marginalization_eigen_threshold = 1e-8;  ///< Relative eigenvalue cut of the prior.
 
   void Visit(core::ConfigVisitor& v) {
@@ -41,21 +41,24 @@ struct WindowOptions {
             core::Spec("", "a solve stops when the relative cost change falls below this")
                 .Range(0.0, 1.0));
     v.Field("compute_covariance", compute_covariance,
-            core::Spec("", "compute the window poses' marginal covariances after each solve "
-                           "(published on the PoseBus; zero when off)"));
+            core::Spec("",
+                       "compute the window poses' marginal covariances after each solve "
+                       "(published on the PoseBus; zero when off)"));
     v.Field("final_batch", final_batch,
-            core::Spec("", "after the stream, re-solve all keyframes and factors at once "
-                           "(SuiteSparse); the written trajectory is the batch result"));
+            core::Spec("",
+                       "after the stream, re-solve all keyframes and factors at once "
+                       "(SuiteSparse); the written trajectory is the batch result"));
     v.Field("batch_max_iterations", batch_max_iterations,
             core::Spec("", "iterations of the final batch solve").Min(1));
     v.Field("gnss_loss", gnss_loss,
             core::Spec("", "robust loss of GNSS residuals").Choices({"none", "huber", "cauchy"}));
-    v.Field("gnss_loss_scale", gnss_loss_scale,
-            core::Spec("sigma", "whitened GNSS residual norm where the loss turns robust")
-                .Min(1e-3));
+    v.Field(
+        "gnss_loss_scale", gnss_loss_scale,
+        core::Spec("sigma", "whitened GNSS residual norm where the loss turns robust").Min(1e-3));
     v.Field("marginalization_eigen_threshold", marginalization_eigen_threshold,
-            core::Spec("", "eigenvalues of the marginal information below this fraction of "
-                           "the largest are dropped as unobservable")
+            core::Spec("",
+                       "eigenvalues of the marginal information below this fraction of "
+                       "the largest are dropped as unobservable")
                 .Range(0.0, 1.0));
   }
 };
@@ -63,38 +66,36 @@ struct WindowOptions {
 /// Which frontends run and when keyframes are made.
 struct EstimatorOptions {
   std::vector<std::string> frontends = {"imu", "gnss"};  ///< Registered names to run.
-  double keyframe_min_translation_m = 0.5;   ///< A proposal further than this is accepted, m.
-  double keyframe_min_rotation_deg = 5.0;    ///< ... or rotated more than this, deg.
-  double keyframe_max_interval_s = 1.0;      ///< ... or older than this; also forced, s.
-  double keyframe_min_interval_s = 0.0;      ///< Proposals closer in time are refused, s.
-  double initial_position_sigma_m = 1e-3;    ///< Prior of the first keyframe (gauge), m.
-  double initial_yaw_sigma_deg = 1e-3;       ///< Prior of its yaw (gauge), deg.
-  double initial_tilt_sigma_deg = 2.0;       ///< Prior of its roll/pitch with an IMU, deg.
-  double initial_velocity_sigma_mps = 0.1;   ///< Prior of its velocity (IMU), m/s.
-  double initial_gyro_bias_sigma = 5e-3;     ///< Prior of its gyro bias (IMU), rad/s.
-  double initial_accel_bias_sigma = 0.1;     ///< Prior of its accel bias (IMU), m/s^2.
-  double time_offset_prior_sigma_s = 1.0;    ///< Prior width of an estimated clock offset, s.
-  double max_stamp_regression_s = 0.0;       ///< Older measurements than the newest are dropped.
+  double keyframe_min_translation_m = 0.5;  ///< A proposal further than this is accepted, m.
+  double keyframe_min_rotation_deg = 5.0;   ///< ... or rotated more than this, deg.
+  double keyframe_max_interval_s = 1.0;     ///< ... or older than this; also forced, s.
+  double keyframe_min_interval_s = 0.0;     ///< Proposals closer in time are refused, s.
+  double initial_position_sigma_m = 1e-3;   ///< Prior of the first keyframe (gauge), m.
+  double initial_yaw_sigma_deg = 1e-3;      ///< Prior of its yaw (gauge), deg.
+  double initial_tilt_sigma_deg = 2.0;      ///< Prior of its roll/pitch with an IMU, deg.
+  double initial_velocity_sigma_mps = 0.1;  ///< Prior of its velocity (IMU), m/s.
+  double initial_gyro_bias_sigma = 5e-3;    ///< Prior of its gyro bias (IMU), rad/s.
+  double initial_accel_bias_sigma = 0.1;    ///< Prior of its accel bias (IMU), m/s^2.
+  double time_offset_prior_sigma_s = 1.0;   ///< Prior width of an estimated clock offset, s.
+  double max_stamp_regression_s = 0.0;      ///< Older measurements than the newest are dropped.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("frontends", frontends,
             core::Spec("", "frontends to run, by registered name (imu, gnss, lidar, odometry)"));
-    v.Field("keyframe_min_translation_m", keyframe_min_translation_m,
-            core::Spec("m", "a keyframe proposal is accepted after this much translation")
-                .Min(0.0));
+    v.Field(
+        "keyframe_min_translation_m", keyframe_min_translation_m,
+        core::Spec("m", "a keyframe proposal is accepted after this much translation").Min(0.0));
     v.Field("keyframe_min_rotation_deg", keyframe_min_rotation_deg,
             core::Spec("deg", "... or this much rotation").Min(0.0));
     v.Field("keyframe_max_interval_s", keyframe_max_interval_s,
             core::Spec("s", "... or this much time; a keyframe is forced after it").Min(1e-3));
-    v.Field("keyframe_min_interval_s", keyframe_min_interval_s,
-            core::Spec("s", "proposals closer than this to the last keyframe are refused")
-                .Min(0.0));
+    v.Field(
+        "keyframe_min_interval_s", keyframe_min_interval_s,
+        core::Spec("s", "proposals closer than this to the last keyframe are refused").Min(0.0));
     v.Field("initial_position_sigma_m", initial_position_sigma_m,
-            core::Spec("m", "prior on the first keyframe's position (fixes the gauge)")
-                .Min(1e-9));
+            core::Spec("m", "prior on the first keyframe's position (fixes the gauge)").Min(1e-9));
     v.Field("initial_yaw_sigma_deg", initial_yaw_sigma_deg,
-            core::Spec("deg", "prior on the first keyframe's heading (fixes the gauge)")
-                .Min(1e-9));
+            core::Spec("deg", "prior on the first keyframe's heading (fixes the gauge)").Min(1e-9));
     v.Field("initial_tilt_sigma_deg", initial_tilt_sigma_deg,
             core::Spec("deg", "prior on the first keyframe's roll and pitch when an IMU runs")
                 .Min(1e-9));
@@ -108,8 +109,9 @@ struct EstimatorOptions {
             core::Spec("s", "prior width around the initial GNSS clock offset when estimated")
                 .Min(1e-6));
     v.Field("max_stamp_regression_s", max_stamp_regression_s,
-            core::Spec("s", "measurements older than the newest by more are dropped with a "
-                            "warning (0: any older stamp is dropped)")
+            core::Spec("s",
+                       "measurements older than the newest by more are dropped with a "
+                       "warning (0: any older stamp is dropped)")
                 .Min(0.0));
   }
 };

@@ -19,15 +19,6 @@ double MsSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-std::string Seconds(core::Timestamp ns) {
-  std::ostringstream s;
-  s.precision(3);
-  s << std::fixed << static_cast<double>(ns) * 1e-9;
-  return s.str();
-}
-
-core::Timestamp Ns(double s) { return static_cast<core::Timestamp>(std::llround(s * 1e9)); }
-
 double RotationAngle(const core::SE3& a, const core::SE3& b) {
   return a.rotation.angularDistance(b.rotation);
 }
@@ -79,7 +70,8 @@ Estimator::Estimator(const EstimatorOptions& options, const WindowOptions& windo
       impl_(std::make_unique<Impl>()),
       window_(window_options) {
   if (frontends_.empty())
-    throw core::Error(core::ErrorKind::kConfig, core::ErrorLocation{}, "estimator: no frontends to run");
+    throw core::Error(core::ErrorKind::kConfig, core::ErrorLocation{},
+                      "estimator: no frontends to run");
 }
 
 Estimator::~Estimator() = default;
@@ -93,11 +85,12 @@ void Estimator::Time(const std::string& module, const std::string& kind, double 
 
 void Estimator::Feed(const core::Measurement& m) {
   const core::Timestamp stamp = core::StampOf(m);
-  if (newest_stamp_ && stamp < *newest_stamp_ - Ns(options_.max_stamp_regression_s)) {
+  if (newest_stamp_ &&
+      stamp < *newest_stamp_ - core::FromSeconds(options_.max_stamp_regression_s)) {
     counts_["dropped_out_of_order"] += 1.0;
     logger_->Warn(std::string("estimator: ") + core::KindOf(m) + " measurement at t=" +
-                  Seconds(stamp) + " s dropped: older than the newest stamp t=" +
-                  Seconds(*newest_stamp_) + " s");
+                  core::FormatSeconds(stamp) + " s dropped: older than the newest stamp t=" +
+                  core::FormatSeconds(*newest_stamp_) + " s");
     return;
   }
   newest_stamp_ = newest_stamp_ ? std::max(*newest_stamp_, stamp) : stamp;
@@ -116,8 +109,9 @@ void Estimator::Feed(const core::Measurement& m) {
     // With a frontend that reports frames (LiDAR, visual, odometry), the first keyframe waits
     // for one of its proposals (a keyframe at a frame anchors the per-frame outputs), at most
     // keyframe_max_interval_s.
-    const bool wait_for_frame = !frame_source_.empty() && proposals_.empty() && ready_since_ &&
-                                stamp - *ready_since_ < Ns(options_.keyframe_max_interval_s);
+    const bool wait_for_frame =
+        !frame_source_.empty() && proposals_.empty() && ready_since_ &&
+        stamp - *ready_since_ < core::FromSeconds(options_.keyframe_max_interval_s);
     if (ready && !wait_for_frame) {
       for (const auto& f : frontends_)
         if (f->InitialState()) gravity_aligned_ = true;
@@ -139,7 +133,7 @@ void Estimator::Feed(const core::Measurement& m) {
     // that when a frame-reporting frontend runs: its next frame is the better keyframe).
     const double force_after =
         options_.keyframe_max_interval_s * (frame_source_.empty() ? 1.0 : 2.0);
-    if (!created && gravity_aligned_ && stamp - last_kf >= Ns(force_after)) {
+    if (!created && gravity_aligned_ && stamp - last_kf >= core::FromSeconds(force_after)) {
       counts_["forced_keyframes"] += 1.0;
       CreateKeyframe(stamp);
     }
@@ -150,8 +144,8 @@ void Estimator::Feed(const core::Measurement& m) {
 bool Estimator::AcceptProposal(core::Timestamp stamp) const {
   const core::NavState& last = history_.rbegin()->second.state;
   const core::Timestamp dt = stamp - last.stamp_ns;
-  if (dt < Ns(options_.keyframe_min_interval_s)) return false;
-  if (dt >= Ns(options_.keyframe_max_interval_s)) return true;
+  if (dt < core::FromSeconds(options_.keyframe_min_interval_s)) return false;
+  if (dt >= core::FromSeconds(options_.keyframe_max_interval_s)) return true;
   const auto predicted = PredictState(stamp);
   if (!predicted) return true;
   return (predicted->T_world_body.translation - last.T_world_body.translation).norm() >=
@@ -163,13 +157,13 @@ bool Estimator::AcceptProposal(core::Timestamp stamp) const {
 std::optional<core::SE3> Estimator::FramePose(core::Timestamp stamp) const {
   if (frames_.empty() || history_.empty()) return std::nullopt;
   // Anchor: the newest keyframe at or before the frame that has an odometry pose.
-  const auto place = [this](core::Timestamp t, const core::SE3& T_odom) -> std::optional<core::SE3> {
+  const auto place = [this](core::Timestamp t,
+                            const core::SE3& T_odom) -> std::optional<core::SE3> {
     auto it = id_of_stamp_.upper_bound(t);
     while (it != id_of_stamp_.begin()) {
       --it;
       const KeyframeRecord& kf = history_.at(it->second);
-      if (kf.T_odom_body)
-        return kf.state.T_world_body * kf.T_odom_body->Inverse() * T_odom;
+      if (kf.T_odom_body) return kf.state.T_world_body * kf.T_odom_body->Inverse() * T_odom;
     }
     for (const auto& [kid, kf] : history_)  // frames before the first anchored keyframe
       if (kf.T_odom_body) return kf.state.T_world_body * kf.T_odom_body->Inverse() * T_odom;
@@ -185,8 +179,8 @@ std::optional<core::SE3> Estimator::FramePose(core::Timestamp stamp) const {
     const auto a = place(prev->first, prev->second);
     const auto b = place(last->first, last->second);
     if (!a || !b) return std::nullopt;
-    const double s = static_cast<double>(stamp - prev->first) /
-                     static_cast<double>(last->first - prev->first);
+    const double s =
+        static_cast<double>(stamp - prev->first) / static_cast<double>(last->first - prev->first);
     return core::Interpolate(*a, *b, s);
   }
   if (hi == frames_.begin()) return std::nullopt;
@@ -214,7 +208,8 @@ std::optional<core::NavState> Estimator::PredictState(core::Timestamp stamp) con
   }
   if (stamp >= newest.stamp_ns) {
     core::NavState s = newest;
-    s.T_world_body.translation += newest.v_world * static_cast<double>(stamp - newest.stamp_ns) * 1e-9;
+    s.T_world_body.translation +=
+        newest.v_world * static_cast<double>(stamp - newest.stamp_ns) * 1e-9;
     s.stamp_ns = stamp;
     return s;
   }
@@ -228,7 +223,8 @@ std::optional<core::NavState> Estimator::PredictState(core::Timestamp stamp) con
   }
   const core::NavState& b = hi->second.state;
   const core::NavState& a = std::prev(hi)->second.state;
-  const double s = static_cast<double>(stamp - a.stamp_ns) / static_cast<double>(b.stamp_ns - a.stamp_ns);
+  const double s =
+      static_cast<double>(stamp - a.stamp_ns) / static_cast<double>(b.stamp_ns - a.stamp_ns);
   core::NavState out = a;
   out.stamp_ns = stamp;
   out.T_world_body = core::Interpolate(a.T_world_body, b.T_world_body, s);
@@ -266,7 +262,8 @@ void Estimator::CreateKeyframe(core::Timestamp stamp) {
     info.topLeftCorner<3, 3>() = Eigen::Matrix3d::Identity() / (sp * sp);
     if (gravity_aligned_) {
       const double st = options_.initial_tilt_sigma_deg * M_PI / 180.0;
-      const Eigen::Vector3d z_body = state.T_world_body.rotation.conjugate() * Eigen::Vector3d::UnitZ();
+      const Eigen::Vector3d z_body =
+          state.T_world_body.rotation.conjugate() * Eigen::Vector3d::UnitZ();
       const Eigen::Matrix3d P = z_body * z_body.transpose();
       info.bottomRightCorner<3, 3>() =
           P / (sy * sy) + (Eigen::Matrix3d::Identity() - P) / (st * st);
@@ -306,8 +303,9 @@ void Estimator::CreateKeyframe(core::Timestamp stamp) {
     const auto b = id_at(c.to_ns);
     if (!a || !b || !c.T_from_to.translation.allFinite() || !c.information.allFinite()) {
       counts_["dropped_constraints"] += 1.0;
-      logger_->Warn("estimator: " + c.source + " relative pose " + Seconds(c.from_ns) + " -> " +
-                    Seconds(c.to_ns) + " s dropped: not between keyframes or not finite");
+      logger_->Warn("estimator: " + c.source + " relative pose " + core::FormatSeconds(c.from_ns) +
+                    " -> " + core::FormatSeconds(c.to_ns) +
+                    " s dropped: not between keyframes or not finite");
       continue;
     }
     WindowFactor f = MakeRelativePoseFactor(c, *a, *b);
@@ -336,8 +334,8 @@ void Estimator::CreateKeyframe(core::Timestamp stamp) {
   counts_["solver_iterations"] += report.iterations;
   if (!report.usable) {
     counts_["unusable_solves"] += 1.0;
-    logger_->Warn("backend: window solve at t=" + Seconds(stamp) + " s not usable: " +
-                  report.message);
+    logger_->Warn("backend: window solve at t=" + core::FormatSeconds(stamp) +
+                  " s not usable: " + report.message);
   }
   for (const auto& [kid, s] : window_.States()) {
     history_[kid].state = s;

@@ -43,11 +43,11 @@ struct ModuleTiming {
 
 /// One keyframe as the run ends.
 struct KeyframeRecord {
-  std::int64_t id = 0;                  ///< Keyframe id.
-  core::NavState state;                 ///< Newest estimate (stamp included).
+  std::int64_t id = 0;                   ///< Keyframe id.
+  core::NavState state;                  ///< Newest estimate (stamp included).
   std::optional<core::SE3> T_odom_body;  ///< The reporting frontend's odometry at the stamp.
-  int revision = -1;                    ///< Last published revision.
-  core::SE3 published;                  ///< Pose of that revision.
+  int revision = -1;                     ///< Last published revision.
+  core::SE3 published;                   ///< Pose of that revision.
   core::Matrix6d covariance = core::Matrix6d::Zero();  ///< Last window marginal, [dt, dphi].
 };
 

@@ -39,8 +39,6 @@ std::optional<PositionBracket> Bracket(const KeyframeStamps& kfs, core::Timestam
   return b;
 }
 
-core::Timestamp Ns(double s) { return static_cast<core::Timestamp>(std::llround(s * 1e9)); }
-
 }  // namespace
 
 void Estimator::AttachPositions(bool final) {
@@ -64,7 +62,7 @@ void Estimator::AttachPositions(bool final) {
   for (const auto& [id, s] : window_.States()) in_window.emplace_back(id, s.stamp_ns);
   std::vector<core::PositionConstraint> still_pending;
   for (const auto& c : impl_->pending_positions) {
-    const core::Timestamp tau = c.stamp_ns + Ns(a.time_offset_s);
+    const core::Timestamp tau = c.stamp_ns + core::FromSeconds(a.time_offset_s);
     if (!final && !in_window.empty() && tau > in_window.back().second) {
       still_pending.push_back(c);
       continue;
@@ -84,10 +82,9 @@ void Estimator::AttachPositions(bool final) {
 void Estimator::Publish(bool all_final) {
   std::vector<core::KeyframePose> batch;
   const auto consider = [&](KeyframeRecord& r, bool final) {
-    const bool moved =
-        r.revision < 0 ||
-        (r.state.T_world_body.translation - r.published.translation).norm() > 1e-6 ||
-        r.state.T_world_body.rotation.angularDistance(r.published.rotation) > 1e-7;
+    const bool moved = r.revision < 0 ||
+                       (r.state.T_world_body.translation - r.published.translation).norm() > 1e-6 ||
+                       r.state.T_world_body.rotation.angularDistance(r.published.rotation) > 1e-7;
     if (!moved && !final) return;
     if (moved) r.revision += 1;
     r.published = r.state.T_world_body;
@@ -126,8 +123,8 @@ void Estimator::RunBatch() {
       batch.SetSharedBlock(BlockKind::kTimeOffset, {alignment_->time_offset_s},
                            !alignment_->estimate_time_offset);
       for (const auto& c : impl_->archive_positions) {
-        const auto bracket = Bracket(all, c.stamp_ns + Ns(alignment_->time_offset_s), true,
-                                     !alignment_->estimate_time_offset);
+        const auto bracket = Bracket(all, c.stamp_ns + core::FromSeconds(alignment_->time_offset_s),
+                                     true, !alignment_->estimate_time_offset);
         if (bracket)
           batch.AddFactor(MakePositionFactor(c, *bracket, alignment_->yaw_only, window_options_));
       }

@@ -13,8 +13,8 @@ struct Estimator::Impl {
   std::vector<core::RelativePoseConstraint> new_relative;
   std::vector<core::ImuConstraint> new_imu;
   std::vector<core::PositionConstraint> pending_positions;  // not yet bracketed
-  std::vector<WindowFactor> archive;                          // every non-GNSS factor
-  std::vector<core::PositionConstraint> archive_positions;    // every GNSS position
+  std::vector<WindowFactor> archive;                        // every non-GNSS factor
+  std::vector<core::PositionConstraint> archive_positions;  // every GNSS position
   bool alignment_in_window = false;
   bool alignment_changed = false;
 };

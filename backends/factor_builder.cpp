@@ -99,7 +99,8 @@ WindowFactor MakeSpeedBiasPrior(std::int64_t id, const core::NavState& state,
                                 const Eigen::Matrix<double, 9, 1>& sigmas) {
   Eigen::Matrix<double, 9, 1> x;
   x << state.v_world, state.gyro_bias, state.accel_bias;
-  Eigen::Matrix<double, 9, 9, Eigen::RowMajor> S = Eigen::Matrix<double, 9, 9, Eigen::RowMajor>::Zero();
+  Eigen::Matrix<double, 9, 9, Eigen::RowMajor> S =
+      Eigen::Matrix<double, 9, 9, Eigen::RowMajor>::Zero();
   for (int i = 0; i < 9; ++i) S(i, i) = 1.0 / sigmas(i);
   WindowFactor f;
   f.cost = std::make_shared<factors::EuclideanPriorFactor<9>>(x, S);
@@ -126,7 +127,8 @@ WindowFactor MakeAlignmentPrior(const frontends::GeoAlignment& a, double transla
     Eigen::Matrix<double, 4, 1> x;
     const std::vector<double> v = AlignmentValues(a);
     x << v[0], v[1], v[2], v[3];
-    Eigen::Matrix<double, 4, 4, Eigen::RowMajor> S = Eigen::Matrix<double, 4, 4, Eigen::RowMajor>::Zero();
+    Eigen::Matrix<double, 4, 4, Eigen::RowMajor> S =
+        Eigen::Matrix<double, 4, 4, Eigen::RowMajor>::Zero();
     S.diagonal() << Eigen::Vector3d::Constant(1.0 / translation_sigma_m), 1.0 / rotation_sigma_rad;
     f.cost = std::make_shared<factors::EuclideanPriorFactor<4>>(x, S);
   } else {

@@ -22,9 +22,9 @@ std::unique_ptr<frontends::Frontend> FrontendRegistry::Create(const std::string&
   if (it == entries_.end()) {
     std::string known;
     for (const auto& [n, e] : entries_) known += (known.empty() ? "" : ", ") + n;
-    throw core::Error(core::ErrorKind::kConfig, core::ErrorLocation{},
-                      "estimator.frontends: unknown frontend '" + name + "' (known: " + known +
-                          ")");
+    throw core::Error(
+        core::ErrorKind::kConfig, core::ErrorLocation{},
+        "estimator.frontends: unknown frontend '" + name + "' (known: " + known + ")");
   }
   return it->second.factory(setup);
 }
@@ -85,7 +85,7 @@ FrontendRegistry DefaultFrontendRegistry() {
                  }
                }
                return std::make_unique<frontends::lidar::LidarFrontend>(o, b, T_body_lidar,
-                                                                         s.logger);
+                                                                        s.logger);
              });
   r.Register("visual", "stereo ORB odometry as relative poses with PnP information",
              [](const FrontendSetup& s) {

@@ -20,7 +20,7 @@ struct FrontendSetup {
   /// Fills an Options struct from the config section of that name (defaults when absent).
   std::function<void(const std::string& section, const core::VisitFn& visit)> load_section =
       [](const std::string&, const core::VisitFn&) {};
-  core::SensorRigCalibration calibration;        ///< The dataset's calibration.
+  core::SensorRigCalibration calibration;       ///< The dataset's calibration.
   core::LoggerPtr logger = core::NullLogger();  ///< The run's logger.
 };
 
@@ -36,8 +36,8 @@ class FrontendRegistry {
   std::unique_ptr<frontends::Frontend> Create(const std::string& name,
                                               const FrontendSetup& setup) const;
   /// Every frontend of `names`, in that order (duplicates rejected).
-  std::vector<std::unique_ptr<frontends::Frontend>> CreateAll(
-      const std::vector<std::string>& names, const FrontendSetup& setup) const;
+  std::vector<std::unique_ptr<frontends::Frontend>> CreateAll(const std::vector<std::string>& names,
+                                                              const FrontendSetup& setup) const;
   /// Registered names with their one-line docs.
   std::map<std::string, std::string> Names() const;
 

@@ -210,8 +210,8 @@ std::optional<core::NavState> SlidingWindow::MarginalizeOldest() {
     for (const BlockKey& k : marginalized_keys) marginalized.push_back(ref(k));
     for (const BlockKey& k : kept_keys) kept.push_back(ref(k));
     if (!kept.empty()) {
-      factors::LinearizedPrior prior = factors::Marginalize(
-          terms, marginalized, kept, options_.marginalization_eigen_threshold);
+      factors::LinearizedPrior prior =
+          factors::Marginalize(terms, marginalized, kept, options_.marginalization_eigen_threshold);
       if (prior.J.rows() > 0) {
         WindowFactor f;
         f.cost = std::shared_ptr<ceres::CostFunction>(

@@ -41,9 +41,7 @@ enum class BlockKind { kPose, kSpeedBias, kAlignment, kTimeOffset };
 struct BlockKey {
   BlockKind kind = BlockKind::kPose;
   std::int64_t id = 0;  ///< Keyframe id (0 for the shared blocks).
-  bool operator<(const BlockKey& o) const {
-    return kind != o.kind ? kind < o.kind : id < o.id;
-  }
+  bool operator<(const BlockKey& o) const { return kind != o.kind ? kind < o.kind : id < o.id; }
   bool operator==(const BlockKey& o) const { return kind == o.kind && id == o.id; }
 };
 

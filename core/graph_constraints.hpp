@@ -31,10 +31,10 @@ struct RelativePoseConstraint {
 /// from the estimator's world frame by an unknown rigid alignment and time offset.
 struct PositionConstraint {
   Timestamp stamp_ns = 0;  ///< Measurement stamp on the measuring clock, ns.
-  Eigen::Vector3d p_geo = Eigen::Vector3d::Zero();  ///< Position in the geo-frame, m.
+  Eigen::Vector3d p_geo = Eigen::Vector3d::Zero();           ///< Position in the geo-frame, m.
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();  ///< Of p_geo, m^2.
   Eigen::Vector3d p_body_antenna = Eigen::Vector3d::Zero();  ///< Lever arm in the body, m.
-  std::string source = "gnss";  ///< Frontend name.
+  std::string source = "gnss";                               ///< Frontend name.
 };
 
 /// A preintegrated IMU interval between two keyframes (its own stamps say which).

@@ -32,14 +32,14 @@ struct KeyframePose {
   SE3 T_world_body;        ///< Optimized pose.
   /// Marginal covariance of [dt (m), dphi (rad)] when the backend computed it, else zero.
   Matrix6d covariance = Matrix6d::Zero();
-  int revision = 0;        ///< 0 at first publication, +1 per later correction.
-  bool final = false;      ///< True when the keyframe left the window (no more online changes).
+  int revision = 0;    ///< 0 at first publication, +1 per later correction.
+  bool final = false;  ///< True when the keyframe left the window (no more online changes).
 };
 
 /// Every keyframe's newest revision at one moment.
 struct PoseSnapshot {
-  std::uint64_t sequence = 0;                   ///< Number of publications it includes.
-  std::map<std::int64_t, KeyframePose> poses;   ///< By keyframe id.
+  std::uint64_t sequence = 0;                  ///< Number of publications it includes.
+  std::map<std::int64_t, KeyframePose> poses;  ///< By keyframe id.
 };
 
 /// A subscriber's mailbox (obtained from PoseBus::Subscribe).

@@ -3,7 +3,9 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
+#include <string>
 
 namespace fieldslam::core {
 
@@ -26,6 +28,13 @@ inline std::int64_t FromSeconds(double s) {
     return std::numeric_limits<std::int64_t>::min();
   }
   return static_cast<std::int64_t>(ns);
+}
+
+/// A stamp as seconds with millisecond digits ("1700000012.345"), for log messages.
+inline std::string FormatSeconds(Timestamp ns) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.3f", ToSeconds(ns));
+  return buf;
 }
 
 /// True unless the stamp is the invalid marker of FromSeconds.

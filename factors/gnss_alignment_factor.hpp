@@ -60,8 +60,7 @@ class GnssInterpolatedFactor {
  public:
   /// `tau_a_s`: t_fix - t_a in seconds (before dt); `interval_s`: t_b - t_a (> 0).
   GnssInterpolatedFactor(const Eigen::Vector3d& p_geo, const Eigen::Vector3d& lever_arm,
-                         const Eigen::Matrix3d& sqrt_information, double tau_a_s,
-                         double interval_s)
+                         const Eigen::Matrix3d& sqrt_information, double tau_a_s, double interval_s)
       : p_geo_(p_geo),
         lever_arm_(lever_arm),
         sqrt_information_(sqrt_information),
@@ -72,8 +71,9 @@ class GnssInterpolatedFactor {
   bool operator()(const T* const pose_a, const T* const pose_b, const T* const alignment,
                   const T* const dt, T* residuals_ptr) const {
     const T s = (T(tau_a_s_) + dt[0]) / T(interval_s_);
-    const Eigen::Matrix<T, 3, 1> p_world = (T(1.0) - s) * detail::AntennaInWorld(pose_a, lever_arm_) +
-                                           s * detail::AntennaInWorld(pose_b, lever_arm_);
+    const Eigen::Matrix<T, 3, 1> p_world =
+        (T(1.0) - s) * detail::AntennaInWorld(pose_a, lever_arm_) +
+        s * detail::AntennaInWorld(pose_b, lever_arm_);
     Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residuals_ptr);
     r = sqrt_information_.template cast<T>() *
         (detail::ApplyAlignment<kAlignSize>(alignment, p_world) - p_geo_.template cast<T>());
@@ -81,13 +81,12 @@ class GnssInterpolatedFactor {
   }
 
   /// A new cost function; ownership goes to whoever adds it (the backend keeps it shared).
-  static ceres::CostFunction* Create(const Eigen::Vector3d& p_geo,
-                                     const Eigen::Vector3d& lever_arm,
+  static ceres::CostFunction* Create(const Eigen::Vector3d& p_geo, const Eigen::Vector3d& lever_arm,
                                      const Eigen::Matrix3d& sqrt_information, double tau_a_s,
                                      double interval_s) {
     return new ceres::AutoDiffCostFunction<GnssInterpolatedFactor, 3, kPoseSize, kPoseSize,
-                                           kAlignSize, 1>(new GnssInterpolatedFactor(
-        p_geo, lever_arm, sqrt_information, tau_a_s, interval_s));
+                                           kAlignSize, 1>(
+        new GnssInterpolatedFactor(p_geo, lever_arm, sqrt_information, tau_a_s, interval_s));
   }
 
   EIGEN_MAKE_ALIGNED_OPERATOR_NEW
@@ -118,8 +117,7 @@ class GnssAtPoseFactor {
   }
 
   /// A new cost function; ownership goes to whoever adds it.
-  static ceres::CostFunction* Create(const Eigen::Vector3d& p_geo,
-                                     const Eigen::Vector3d& lever_arm,
+  static ceres::CostFunction* Create(const Eigen::Vector3d& p_geo, const Eigen::Vector3d& lever_arm,
                                      const Eigen::Matrix3d& sqrt_information) {
     return new ceres::AutoDiffCostFunction<GnssAtPoseFactor, 3, kPoseSize, kAlignSize>(
         new GnssAtPoseFactor(p_geo, lever_arm, sqrt_information));

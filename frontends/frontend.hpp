@@ -23,9 +23,9 @@ namespace fieldslam::frontends {
 /// How the estimator's world relates to a geo-frame (ENU at the first good fix, or the local
 /// metric frame of pre-converted fixes): p_geo = T_geo_world p_world at t_sensor = t_fix + dt.
 struct GeoAlignment {
-  bool yaw_only = false;  ///< Only yaw (and translation) free: the world is gravity-aligned.
-  core::SE3 T_geo_world;  ///< Current estimate.
-  double time_offset_s = 0.0;         ///< dt: sensor time of a fix = fix stamp + dt, s.
+  bool yaw_only = false;       ///< Only yaw (and translation) free: the world is gravity-aligned.
+  core::SE3 T_geo_world;       ///< Current estimate.
+  double time_offset_s = 0.0;  ///< dt: sensor time of a fix = fix stamp + dt, s.
   bool estimate_time_offset = false;  ///< The backend refines dt.
   bool estimate_alignment = true;     ///< False: T_geo_world is fixed (world = geo-frame).
   double translation_sigma_m = 1.0;   ///< Uncertainty of the initial translation, m.

@@ -19,8 +19,8 @@ int main(int argc, char** argv) {
   namespace fs = fieldslam;
   const int window = argc > 1 ? std::stoi(argv[1]) : 10;
   const std::string dir = argc > 2 ? argv[2] : "/tmp/fieldslam_bench_window_flight";
-  fs::sim::SimOptions sim = fs::sim::LoadSimOptions(std::string(FIELDSLAM_SOURCE_DIR) +
-                                                    "/configs/sim_canal_small.yaml");
+  fs::sim::SimOptions sim =
+      fs::sim::LoadSimOptions(std::string(FIELDSLAM_SOURCE_DIR) + "/configs/sim_canal_small.yaml");
   sim.duration_s = 120.0;
   sim.lidar.enabled = false;
   sim.camera.enabled = false;
@@ -42,8 +42,7 @@ int main(int argc, char** argv) {
     ++n;
   }
   estimator.Finish();
-  const double wall =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const auto& t = estimator.timing();
   const auto& solve = t.at("backend").at("solve");
   const auto& marg = t.at("backend").at("marginalize");

@@ -20,7 +20,8 @@ AlignmentFit FitAlignment(const std::vector<Eigen::Vector3d>& p_world,
   mean_w /= static_cast<double>(n);
   mean_g /= static_cast<double>(n);
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();  // sum (g - mg)(w - mw)^T
-  for (std::size_t i = 0; i < n; ++i) cov += (p_geo[i] - mean_g) * (p_world[i] - mean_w).transpose();
+  for (std::size_t i = 0; i < n; ++i)
+    cov += (p_geo[i] - mean_g) * (p_world[i] - mean_w).transpose();
 
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   if (yaw_only) {

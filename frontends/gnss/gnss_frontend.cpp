@@ -12,13 +12,6 @@ namespace {
 
 constexpr std::size_t kMaxBuffered = 500;
 
-std::string Seconds(core::Timestamp ns) {
-  std::ostringstream s;
-  s.precision(3);
-  s << std::fixed << static_cast<double>(ns) * 1e-9;
-  return s.str();
-}
-
 bool AllFinite(const core::GnssFix& f) {
   const bool pos = f.local ? f.local_position_m.allFinite()
                            : (std::isfinite(f.latitude_deg) && std::isfinite(f.longitude_deg) &&
@@ -51,8 +44,9 @@ std::optional<core::PositionConstraint> GnssFrontend::ToConstraint(const core::G
   }
   const double h_in = fix.horizontal_accuracy_m;
   const double v_in = fix.vertical_accuracy_m;
-  if (h_in < 0.0 || v_in < 0.0 || (options_.max_accuracy_m > 0.0 &&
-                                   (h_in > options_.max_accuracy_m || v_in > options_.max_accuracy_m))) {
+  if (h_in < 0.0 || v_in < 0.0 ||
+      (options_.max_accuracy_m > 0.0 &&
+       (h_in > options_.max_accuracy_m || v_in > options_.max_accuracy_m))) {
     std::ostringstream s;
     s << "reported accuracy " << h_in << " m horizontal, " << v_in
       << " m vertical is negative or worse than gnss.max_accuracy_m = " << options_.max_accuracy_m;
@@ -87,7 +81,7 @@ void GnssFrontend::Reject(const core::PositionConstraint* c, core::Timestamp sta
                           const std::string& why, EstimatorContext& ctx) {
   (void)c;
   counts_["rejected"] += 1.0;
-  ctx.log().Warn("gnss: fix at t=" + Seconds(stamp) + " s rejected: " + why);
+  ctx.log().Warn("gnss: fix at t=" + core::FormatSeconds(stamp) + " s rejected: " + why);
 }
 
 void GnssFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
@@ -96,7 +90,7 @@ void GnssFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
   counts_["fixes"] += 1.0;
   if (last_stamp_ && fix->stamp_ns <= *last_stamp_) {
     Reject(nullptr, fix->stamp_ns,
-           "stamp not after the previous fix (t=" + Seconds(*last_stamp_) + " s)", ctx);
+           "stamp not after the previous fix (t=" + core::FormatSeconds(*last_stamp_) + " s)", ctx);
     return;
   }
   std::string reason;
@@ -112,12 +106,13 @@ void GnssFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
   if (last_accepted_) {
     const double dt = static_cast<double>(c->stamp_ns - last_accepted_->stamp_ns) * 1e-9;
     const double jump = (c->p_geo - last_accepted_->p_geo).norm();
-    const double slack = 3.0 * std::sqrt(c->covariance.trace() + last_accepted_->covariance.trace());
+    const double slack =
+        3.0 * std::sqrt(c->covariance.trace() + last_accepted_->covariance.trace());
     if (jump > options_.max_speed_mps * dt + slack && rejected_run_.empty() &&
         !ctx.CurrentGeoAlignment()) {
       std::ostringstream s;
-      s << "jump of " << jump << " m in " << dt << " s from the previous fix (gnss.max_speed_mps = "
-        << options_.max_speed_mps << ")";
+      s << "jump of " << jump << " m in " << dt
+        << " s from the previous fix (gnss.max_speed_mps = " << options_.max_speed_mps << ")";
       Reject(&*c, c->stamp_ns, s.str(), ctx);
       return;
     }
@@ -144,7 +139,7 @@ void GnssFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
   }
   rejected_run_.push_back(*c);
   if (static_cast<int>(rejected_run_.size()) >= options_.reacquire_after_rejections) {
-    ctx.log().Warn("gnss: re-acquired at t=" + Seconds(c->stamp_ns) + " s after " +
+    ctx.log().Warn("gnss: re-acquired at t=" + core::FormatSeconds(c->stamp_ns) + " s after " +
                    std::to_string(rejected_run_.size()) +
                    " consistent fixes disagreed with the prediction");
     for (const auto& r : rejected_run_) {
@@ -165,8 +160,7 @@ void GnssFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
 
 bool GnssFrontend::PassesGate(const core::PositionConstraint& c, EstimatorContext& ctx,
                               const GeoAlignment& alignment, double* d2) {
-  const core::Timestamp tau =
-      c.stamp_ns + static_cast<core::Timestamp>(std::llround(alignment.time_offset_s * 1e9));
+  const core::Timestamp tau = c.stamp_ns + core::FromSeconds(alignment.time_offset_s);
   const auto state = ctx.PredictState(tau);
   if (!state || options_.gate_chi2 <= 0.0) return true;
   const Eigen::Vector3d p_pred = alignment.T_geo_world * (state->T_world_body * c.p_body_antenna);
@@ -179,8 +173,7 @@ bool GnssFrontend::PassesGate(const core::PositionConstraint& c, EstimatorContex
   return *d2 <= options_.gate_chi2;
 }
 
-void GnssFrontend::HandleBeforeAlignment(const core::PositionConstraint& c,
-                                         EstimatorContext& ctx) {
+void GnssFrontend::HandleBeforeAlignment(const core::PositionConstraint& c, EstimatorContext& ctx) {
   last_accepted_ = c;
   std::string mode = options_.alignment;
   if (mode == "auto") mode = ctx.GravityAligned() ? "yaw" : "full";
@@ -198,7 +191,8 @@ void GnssFrontend::HandleBeforeAlignment(const core::PositionConstraint& c,
   if (buffer_.size() > kMaxBuffered) buffer_.erase(buffer_.begin());
   if (static_cast<int>(buffer_.size()) < options_.alignment_min_fixes) return;
   double spread = 0.0;
-  for (const auto& b : buffer_) spread = std::max(spread, Horizontal(b.p_geo, buffer_.front().p_geo));
+  for (const auto& b : buffer_)
+    spread = std::max(spread, Horizontal(b.p_geo, buffer_.front().p_geo));
   if (spread < options_.alignment_min_travel_m) return;
 
   const bool yaw_only = mode == "yaw";
@@ -210,7 +204,7 @@ void GnssFrontend::HandleBeforeAlignment(const core::PositionConstraint& c,
     const double offset = options_.time_offset_s + step * k;
     std::vector<Eigen::Vector3d> world, geo;
     for (const auto& b : buffer_) {
-      const auto s = ctx.PredictState(b.stamp_ns + static_cast<core::Timestamp>(std::llround(offset * 1e9)));
+      const auto s = ctx.PredictState(b.stamp_ns + core::FromSeconds(offset));
       if (!s) continue;
       world.push_back(s->T_world_body * b.p_body_antenna);
       geo.push_back(b.p_geo);
@@ -238,8 +232,8 @@ void GnssFrontend::HandleBeforeAlignment(const core::PositionConstraint& c,
   a.rotation_sigma_rad = a.translation_sigma_m / std::max(spread, 1.0);
   std::ostringstream s;
   s << "gnss: aligned world to geo-frame (" << (yaw_only ? "yaw" : "full") << ") from "
-    << buffer_.size() << " fixes over " << spread << " m, RMS " << best.rms_m
-    << " m, clock offset " << best_offset << " s";
+    << buffer_.size() << " fixes over " << spread << " m, RMS " << best.rms_m << " m, clock offset "
+    << best_offset << " s";
   ctx.log().Info(s.str());
   ctx.SetGeoAlignment(a);
   for (const auto& b : buffer_) {

@@ -52,7 +52,7 @@ class GnssFrontend final : public Frontend {
   std::optional<core::LocalEnuFrame> enu_;
   std::optional<core::PositionConstraint> last_accepted_;
   std::optional<core::Timestamp> last_stamp_;
-  std::vector<core::PositionConstraint> buffer_;     // waiting for the alignment
+  std::vector<core::PositionConstraint> buffer_;        // waiting for the alignment
   std::vector<core::PositionConstraint> rejected_run_;  // consecutive gate rejections
   std::map<std::string, double> counts_;
 };

@@ -16,14 +16,14 @@ struct GnssOptions {
   double min_sigma_m = 0.01;                ///< Reported accuracies are floored here, m.
   double max_accuracy_m = 50.0;             ///< Fixes reporting worse accuracy are rejected, m.
   std::vector<double> lever_arm_m = {0.0, 0.0, 0.0};  ///< Antenna in the body frame, m.
-  std::string alignment = "auto";  ///< World-to-geo alignment: auto, none, yaw or full.
+  std::string alignment = "auto";        ///< World-to-geo alignment: auto, none, yaw or full.
   double alignment_min_travel_m = 20.0;  ///< Spread of fixes needed before aligning, m.
   int alignment_min_fixes = 5;           ///< Fixes needed before aligning.
   double alignment_max_rms_m = 5.0;      ///< A worse initial fit waits for more fixes, m.
   double time_offset_s = 0.0;            ///< Sensor time of a fix = stamp + offset, s.
   bool estimate_time_offset = false;     ///< Refine the offset in the graph.
-  double time_offset_search_s = 0.0;     ///< Grid-search +-this around time_offset_s at alignment, s.
-  double gate_chi2 = 16.27;              ///< Chi-square gate on the innovation (3 dof, 99.9 %).
+  double time_offset_search_s = 0.0;  ///< Grid-search +-this around time_offset_s at alignment, s.
+  double gate_chi2 = 16.27;           ///< Chi-square gate on the innovation (3 dof, 99.9 %).
   double gate_prediction_sigma_m = 1.0;  ///< Prediction uncertainty right after a fix, m.
   double gate_sigma_growth_mps = 0.5;    ///< Growth of that uncertainty per second without fixes.
   int reacquire_after_rejections = 5;    ///< Consistent rejected fixes in a row that re-acquire.
@@ -67,9 +67,9 @@ struct GnssOptions {
             core::Spec("m/s", "growth of the prediction uncertainty without fixes").Min(0.0));
     v.Field("reacquire_after_rejections", reacquire_after_rejections,
             core::Spec("", "mutually consistent rejected fixes in a row that re-acquire").Min(1));
-    v.Field("max_speed_mps", max_speed_mps,
-            core::Spec("m/s", "a fix implying a faster jump from the previous is rejected")
-                .Min(0.0));
+    v.Field(
+        "max_speed_mps", max_speed_mps,
+        core::Spec("m/s", "a fix implying a faster jump from the previous is rejected").Min(0.0));
   }
 };
 

@@ -15,11 +15,12 @@ void ImuFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
   counts_["samples"] += 1.0;
   if (started_) {
     const SampleStatus status = preintegrator_.Integrate(*sample);
-    if (status == SampleStatus::kSkippedNonFinite || status == SampleStatus::kSkippedNonIncreasing) {
+    if (status == SampleStatus::kSkippedNonFinite ||
+        status == SampleStatus::kSkippedNonIncreasing) {
       counts_["skipped"] += 1.0;
       ctx.log().Warn(std::string("imu: sample at t=") +
-                     std::to_string(static_cast<double>(sample->stamp_ns) * 1e-9) +
-                     " s skipped (" + ToString(status) + ")");
+                     std::to_string(static_cast<double>(sample->stamp_ns) * 1e-9) + " s skipped (" +
+                     ToString(status) + ")");
     }
     return;
   }
@@ -41,7 +42,8 @@ void ImuFrontend::TryInitialize(EstimatorContext& ctx) {
   for (const auto& s : init_samples_)
     if (s.stamp_ns >= last - window_ns) window.push_back(s);
   StaticInitResult r = StaticInitializer(options_).Initialize(window);
-  const bool give_up = static_cast<double>(last - init_samples_.front().stamp_ns) * 1e-9 >= init_search_s_;
+  const bool give_up =
+      static_cast<double>(last - init_samples_.front().stamp_ns) * 1e-9 >= init_search_s_;
   if (!r.success && give_up) {
     const std::string why = r.reason;
     ImuOptions relaxed = options_;

@@ -43,7 +43,7 @@ class ImuFrontend final : public Frontend {
   std::vector<core::ImuSample> init_samples_;  // before the first keyframe
   std::optional<core::NavState> initial_;
   ImuPreintegrator preintegrator_;
-  bool started_ = false;  // the preintegrator runs from the newest keyframe
+  bool started_ = false;     // the preintegrator runs from the newest keyframe
   bool still_start_ = true;  // the attitude came from a still window
   core::ImuBias bias_;
   std::map<std::string, double> counts_;

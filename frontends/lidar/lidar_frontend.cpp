@@ -41,13 +41,6 @@ core::Matrix6d ProjectWellConstrained(const core::Matrix6d& info, const Degenera
   return P * info * P + weak;
 }
 
-std::string Seconds(core::Timestamp ns) {
-  std::ostringstream s;
-  s.precision(3);
-  s << std::fixed << static_cast<double>(ns) * 1e-9;
-  return s.str();
-}
-
 }  // namespace
 
 LidarFrontend::LidarFrontend(const LidarOdometryOptions& odometry,
@@ -80,16 +73,17 @@ void LidarFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
   Frame f;
   f.T_odom_body = T_body_lidar_ * r.T_map_scan * T_body_lidar_.Inverse();
   // Hessian tangent: (rho, phi) in the LiDAR frame -> the body frame.
-  const core::Matrix6d H = r.registration.hessian /
-                           (options_.point_sigma_m * options_.point_sigma_m *
-                            options_.information_inflation);
+  const core::Matrix6d H =
+      r.registration.hessian /
+      (options_.point_sigma_m * options_.point_sigma_m * options_.information_inflation);
   bool degenerate = false;
-  const core::Matrix6d projected = ProjectWellConstrained(H, r.registration.degeneracy, options_, &degenerate);
+  const core::Matrix6d projected =
+      ProjectWellConstrained(H, r.registration.degeneracy, options_, &degenerate);
   f.information = Rotate(projected, T_body_lidar_.rotation.toRotationMatrix());
   f.degenerate = degenerate;
   if (r.status == ScanStatus::kFirst) f.information.setZero();
   if (degenerate != was_degenerate_) {
-    ctx.log().Warn(std::string("lidar: scan at t=") + Seconds(scan.stamp_ns) + " s " +
+    ctx.log().Warn(std::string("lidar: scan at t=") + core::FormatSeconds(scan.stamp_ns) + " s " +
                    (degenerate ? "is degenerate; the LiDAR constrains only its well-constrained "
                                  "directions"
                                : "is well constrained again"));

@@ -27,9 +27,9 @@ namespace fieldslam::frontends::lidar {
 
 /// How the registration becomes a measurement for the graph (`lidar_backend:` section).
 struct LidarFrontendOptions {
-  double point_sigma_m = 0.05;          ///< Noise of one point-to-plane residual, m.
-  double information_inflation = 100.0;  ///< Divides the information (correlated residuals).
-  bool use_imu_prediction = true;       ///< Predict with the IMU when one runs.
+  double point_sigma_m = 0.05;                  ///< Noise of one point-to-plane residual, m.
+  double information_inflation = 100.0;         ///< Divides the information (correlated residuals).
+  bool use_imu_prediction = true;               ///< Predict with the IMU when one runs.
   double degenerate_translation_sigma_m = 1.0;  ///< Left along a degenerate translation, m.
   double degenerate_rotation_sigma_deg = 5.0;   ///< Left about a degenerate axis, deg.
 
@@ -37,12 +37,14 @@ struct LidarFrontendOptions {
     v.Field("point_sigma_m", point_sigma_m,
             core::Spec("m", "noise of one point-to-plane residual").Min(1e-4));
     v.Field("information_inflation", information_inflation,
-            core::Spec("", "the registration information is divided by this "
-                           "(neighbouring residuals are correlated)")
+            core::Spec("",
+                       "the registration information is divided by this "
+                       "(neighbouring residuals are correlated)")
                 .Min(1.0));
     v.Field("degenerate_translation_sigma_m", degenerate_translation_sigma_m,
-            core::Spec("m", "weak 1-sigma kept along a degenerate translation direction "
-                            "(the IMU or GNSS decide there)")
+            core::Spec("m",
+                       "weak 1-sigma kept along a degenerate translation direction "
+                       "(the IMU or GNSS decide there)")
                 .Min(1e-3));
     v.Field("degenerate_rotation_sigma_deg", degenerate_rotation_sigma_deg,
             core::Spec("deg", "weak 1-sigma kept about a degenerate rotation axis").Min(1e-3));

@@ -34,7 +34,8 @@ std::optional<core::SE3> OdometryFrontend::PoseAt(core::Timestamp stamp) const {
   if (hi != poses_.end() && hi->first == stamp) return hi->second;
   if (hi == poses_.begin() || hi == poses_.end()) return std::nullopt;
   auto lo = std::prev(hi);
-  const double s = static_cast<double>(stamp - lo->first) / static_cast<double>(hi->first - lo->first);
+  const double s =
+      static_cast<double>(stamp - lo->first) / static_cast<double>(hi->first - lo->first);
   return core::Interpolate(lo->second, hi->second, s);
 }
 
@@ -55,8 +56,10 @@ void OdometryFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core:
   c.source = "odometry";
   const double d = c.T_from_to.translation.norm();
   constexpr double kDeg = M_PI / 180.0;
-  const double st = std::max(options_.translation_sigma_min_m, options_.translation_sigma_fraction * d);
-  const double sr = kDeg * std::max(options_.rotation_sigma_min_deg, options_.rotation_sigma_deg_per_m * d);
+  const double st =
+      std::max(options_.translation_sigma_min_m, options_.translation_sigma_fraction * d);
+  const double sr =
+      kDeg * std::max(options_.rotation_sigma_min_deg, options_.rotation_sigma_deg_per_m * d);
   c.information.setZero();
   c.information.diagonal() << Eigen::Vector3d::Constant(1.0 / (st * st)),
       Eigen::Vector3d::Constant(1.0 / (sr * sr));

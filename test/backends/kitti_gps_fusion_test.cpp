@@ -9,8 +9,8 @@
 #include "backends/estimator.hpp"
 #include "backends/frontend_registry.hpp"
 #include "eval/evaluate.hpp"
-#include "frontends/gnss/gnss_frontend.hpp"
 #include "frontends/gnss/geo_alignment.hpp"
+#include "frontends/gnss/gnss_frontend.hpp"
 #include "frontends/odometry/odometry_frontend.hpp"
 #include "io/position_log.hpp"
 #include "io/trajectory_io.hpp"
@@ -78,17 +78,18 @@ TEST(KittiGpsFusion, FusedApeBeatsOdometryAloneAndGpsAlone) {
   ASSERT_EQ(k.gt.size(), k.stamps.size());
 
   // The configuration of configs/kitti00_gps_odometry.yaml.
-  const std::string config = std::string(FIELDSLAM_TEST_SOURCE_DIR) + "/../configs/kitti00_gps_odometry.yaml";
-  backends::EstimatorOptions eo = core::LoadConfigSection<backends::EstimatorOptions>(config, "estimator");
+  const std::string config =
+      std::string(FIELDSLAM_TEST_SOURCE_DIR) + "/../configs/kitti00_gps_odometry.yaml";
+  backends::EstimatorOptions eo =
+      core::LoadConfigSection<backends::EstimatorOptions>(config, "estimator");
   backends::WindowOptions wo = core::LoadConfigSection<backends::WindowOptions>(config, "backend");
   backends::FrontendSetup setup;
   setup.load_section = [&](const std::string& section, const core::VisitFn& visit) {
     core::LoadYamlSection(config, section, {}, visit);
   };
   auto logger = std::make_shared<core::MemoryLogger>();
-  backends::Estimator estimator(eo, wo,
-                                backends::DefaultFrontendRegistry().CreateAll(eo.frontends, setup),
-                                logger);
+  backends::Estimator estimator(
+      eo, wo, backends::DefaultFrontendRegistry().CreateAll(eo.frontends, setup), logger);
   std::size_t g = 0;
   for (std::size_t i = 0; i < k.orb.size(); ++i) {
     while (g < k.fixes.size() && k.fixes[g].stamp_ns <= k.stamps[i]) estimator.Feed(k.fixes[g++]);
@@ -110,9 +111,10 @@ TEST(KittiGpsFusion, FusedApeBeatsOdometryAloneAndGpsAlone) {
   const double gps_alone = GpsAloneRmse(k);
   const auto alignment = estimator.geo_alignment();
   ASSERT_TRUE(alignment.has_value());
-  std::printf("KITTI 00: ORB odometry alone APE %.3f m, GPS alone %.3f m RMSE, fused APE %.3f m "
-              "(goal <= 0.5 m); estimated clock offset %.3f s\n",
-              ape_orb, gps_alone, ape_fused, alignment->time_offset_s);
+  std::printf(
+      "KITTI 00: ORB odometry alone APE %.3f m, GPS alone %.3f m RMSE, fused APE %.3f m "
+      "(goal <= 0.5 m); estimated clock offset %.3f s\n",
+      ape_orb, gps_alone, ape_fused, alignment->time_offset_s);
   EXPECT_NEAR(ape_orb, 1.30, 0.01);
   EXPECT_LT(gps_alone, 0.75);
   EXPECT_LT(ape_fused, ape_orb);

@@ -21,9 +21,11 @@ TEST(LidarEstimator, KittiScansKeepTheOdometryMotion) {
   ASSERT_EQ(run.trajectory.size(), 6u);
 
   // The same scans through LidarOdometry alone, with the same options.
-  const auto options = core::LoadConfigSection<frontends::lidar::LidarOdometryOptions>(config, "lidar");
+  const auto options =
+      core::LoadConfigSection<frontends::lidar::LidarOdometryOptions>(config, "lidar");
   frontends::lidar::LidarOdometry odometry(options);
-  auto source = io::OpenDataset(dir, core::LoadConfigSection<io::DatasetOptions>(config, "dataset"));
+  auto source =
+      io::OpenDataset(dir, core::LoadConfigSection<io::DatasetOptions>(config, "dataset"));
   std::vector<core::SE3> alone;
   while (auto m = source->Next())
     if (const auto* s = std::get_if<std::shared_ptr<const core::LidarScan>>(&*m))
@@ -32,12 +34,15 @@ TEST(LidarEstimator, KittiScansKeepTheOdometryMotion) {
   double worst_mm = 0.0, path = 0.0;
   for (std::size_t k = 1; k < alone.size(); ++k) {
     const core::SE3 a = alone[k - 1].Inverse() * alone[k];
-    const core::SE3 e = run.trajectory[k - 1].T_world_body.Inverse() * run.trajectory[k].T_world_body;
+    const core::SE3 e =
+        run.trajectory[k - 1].T_world_body.Inverse() * run.trajectory[k].T_world_body;
     worst_mm = std::max(worst_mm, 1000.0 * (a.translation - e.translation).norm());
     path += e.translation.norm();
   }
-  std::printf("KITTI scans through the estimator: %.2f m travelled, per-frame motion within %.3f mm "
-              "of LidarOdometry alone\n", path, worst_mm);
+  std::printf(
+      "KITTI scans through the estimator: %.2f m travelled, per-frame motion within %.3f mm "
+      "of LidarOdometry alone\n",
+      path, worst_mm);
   EXPECT_LT(worst_mm, 1.0);
   EXPECT_GT(path, 3.0);
 }

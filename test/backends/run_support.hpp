@@ -1,6 +1,9 @@
 #pragma once
 // Runs the estimator over a dataset folder with a config file, as `fieldslam run` does, for the
 // backend tests (header-only test support).
+#include <unistd.h>
+
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <string>
@@ -9,8 +12,30 @@
 #include "backends/frontend_registry.hpp"
 #include "core/config.hpp"
 #include "io/dataset.hpp"
+#include "sim/dataset.hpp"
+#include "sim/sim_options.hpp"
 
 namespace fieldslam::test {
+
+/// The shipped configs folder, with a trailing slash.
+inline const std::string& Configs() {
+  static const std::string dir = std::string(FIELDSLAM_TEST_SOURCE_DIR) + "/../configs/";
+  return dir;
+}
+
+/// A simulated dataset from a shipped sim config, `adjust`ed, generated into `name` under the
+/// test's working directory (never into the repository); one folder per process, since ctest
+/// runs the tests of one file as parallel processes.
+inline std::string GenerateFlight(const std::string& sim_config, const std::string& name,
+                                  const std::function<void(sim::SimOptions&)>& adjust) {
+  sim::SimOptions o = sim::LoadSimOptions(Configs() + sim_config);
+  adjust(o);
+  const std::string d =
+      (std::filesystem::current_path() / (name + "_" + std::to_string(::getpid()))).string();
+  std::filesystem::remove_all(d);
+  sim::GenerateDataset(o, d);
+  return d;
+}
 
 /// What a run leaves behind.
 struct ConfigRun {
@@ -26,9 +51,11 @@ inline ConfigRun RunConfig(const std::string& config, const std::string& dataset
                            const std::vector<core::ConfigOverride>& overrides = {},
                            const std::function<bool(const core::Measurement&)>& keep = {}) {
   ConfigRun run;
-  const auto eo = core::LoadConfigSection<backends::EstimatorOptions>(config, "estimator", overrides);
+  const auto eo =
+      core::LoadConfigSection<backends::EstimatorOptions>(config, "estimator", overrides);
   const auto wo = core::LoadConfigSection<backends::WindowOptions>(config, "backend", overrides);
-  const auto dataset_options = core::LoadConfigSection<io::DatasetOptions>(config, "dataset", overrides);
+  const auto dataset_options =
+      core::LoadConfigSection<io::DatasetOptions>(config, "dataset", overrides);
   backends::FrontendSetup setup;
   setup.load_section = [&](const std::string& section, const core::VisitFn& visit) {
     core::LoadYamlSection(config, section, overrides, visit);

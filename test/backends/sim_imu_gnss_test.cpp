@@ -15,6 +15,7 @@
 #include "io/trajectory_io.hpp"
 #include "sim/dataset.hpp"
 #include "sim/sim_options.hpp"
+#include "test/backends/run_support.hpp"
 
 namespace fieldslam {
 namespace {
@@ -30,14 +31,14 @@ struct Flight {
 const Flight& GetFlight() {
   static const Flight flight = [] {
     Flight f;
-    f.options = sim::LoadSimOptions(std::string(FIELDSLAM_TEST_SOURCE_DIR) +
-                                    "/../configs/sim_canal_small.yaml");
-    f.options.duration_s = 120.0;
-    f.options.lidar.enabled = false;
-    f.options.camera.enabled = false;
-    f.dir = (fs::current_path() / "sim_imu_gnss_flight").string();
-    fs::remove_all(f.dir);
-    sim::GenerateDataset(f.options, f.dir);
+    const auto adjust = [](sim::SimOptions& o) {
+      o.duration_s = 120.0;
+      o.lidar.enabled = false;
+      o.camera.enabled = false;
+    };
+    f.options = sim::LoadSimOptions(test::Configs() + "sim_canal_small.yaml");
+    adjust(f.options);
+    f.dir = test::GenerateFlight("sim_canal_small.yaml", "sim_imu_gnss_flight", adjust);
     f.gt = io::ReadTum(f.dir + "/groundtruth.tum");
     return f;
   }();
@@ -48,8 +49,8 @@ struct RunResult {
   core::Trajectory trajectory;
   std::vector<core::GnssFix> fixes;
   std::shared_ptr<core::MemoryLogger> log;
-  std::size_t published = 0;     // PoseBus updates seen by a subscriber
-  int max_revision = 0;          // highest revision among them
+  std::size_t published = 0;        // PoseBus updates seen by a subscriber
+  int max_revision = 0;             // highest revision among them
   double max_position_sigma = 0.0;  // largest published 1-sigma position, m
   std::size_t with_covariance = 0;  // updates with a covariance
 };
@@ -94,8 +95,8 @@ RunResult RunFlight(const Flight& f, double outage_from_s, double outage_to_s,
     r.max_revision = std::max(r.max_revision, p.revision);
     if (p.covariance.trace() > 0.0) {
       ++r.with_covariance;
-      r.max_position_sigma =
-          std::max(r.max_position_sigma, std::sqrt(p.covariance.topLeftCorner<3, 3>().trace() / 3.0));
+      r.max_position_sigma = std::max(r.max_position_sigma,
+                                      std::sqrt(p.covariance.topLeftCorner<3, 3>().trace() / 3.0));
     }
   }
   EXPECT_TRUE(subscription->Done());
@@ -112,21 +113,23 @@ eval::EvalResult Ape(const Flight& f, const core::Trajectory& est) {
 
 /// GNSS alone: antenna fixes in the simulator's ENU against the true antenna position.
 double GnssAloneRmse(const Flight& f, const std::vector<core::GnssFix>& fixes) {
-  const core::LocalEnuFrame enu({f.options.origin.latitude_deg, f.options.origin.longitude_deg,
-                                 f.options.origin.altitude_m});
+  const core::LocalEnuFrame enu(
+      {f.options.origin.latitude_deg, f.options.origin.longitude_deg, f.options.origin.altitude_m});
   const core::Trajectory gt = f.gt.ToTrajectory();
   double sse = 0.0;
   std::size_t n = 0;
   for (const auto& fix : fixes) {
-    auto hi = std::lower_bound(gt.begin(), gt.end(), fix.stamp_ns,
-                               [](const core::StampedPose& p, core::Timestamp t) { return p.stamp_ns < t; });
+    auto hi = std::lower_bound(
+        gt.begin(), gt.end(), fix.stamp_ns,
+        [](const core::StampedPose& p, core::Timestamp t) { return p.stamp_ns < t; });
     if (hi == gt.begin() || hi == gt.end()) continue;
     auto lo = std::prev(hi);
     const double s = static_cast<double>(fix.stamp_ns - lo->stamp_ns) /
                      static_cast<double>(hi->stamp_ns - lo->stamp_ns);
     const core::SE3 T = core::Interpolate(lo->T_world_body, hi->T_world_body, s);
     const Eigen::Vector3d antenna = T * Eigen::Vector3d(0.0, 0.0, 0.15);
-    sse += (enu.ToEnu({fix.latitude_deg, fix.longitude_deg, fix.altitude_m}) - antenna).squaredNorm();
+    sse +=
+        (enu.ToEnu({fix.latitude_deg, fix.longitude_deg, fix.altitude_m}) - antenna).squaredNorm();
     ++n;
   }
   return std::sqrt(sse / static_cast<double>(n));
@@ -153,9 +156,10 @@ TEST(SimImuGnss, StaysBoundedThroughA30sOutage) {
     double& bucket = t < from ? before : (t < to ? during : after);
     bucket = std::max(bucket, ape.errors[i]);
   }
-  std::printf("sim canal, GNSS outage %.0f-%.0f s: APE %.3f m; max error before %.3f m, during "
-              "%.3f m, after %.3f m\n",
-              from, to, ape.stats.rmse, before, during, after);
+  std::printf(
+      "sim canal, GNSS outage %.0f-%.0f s: APE %.3f m; max error before %.3f m, during "
+      "%.3f m, after %.3f m\n",
+      from, to, ape.stats.rmse, before, during, after);
   EXPECT_LT(during, 5.0);
   EXPECT_LT(after, 2.0);
 }

@@ -27,24 +27,15 @@
 namespace fieldslam {
 namespace {
 
-namespace fs = std::filesystem;
-
-const std::string& Configs() {
-  static const std::string dir = std::string(FIELDSLAM_TEST_SOURCE_DIR) + "/../configs/";
-  return dir;
-}
+using test::Configs;
 
 /// configs/sim_canal.yaml for 150 s (600 m at 4 m/s, out and back), no camera.
 const std::string& Flight() {
-  static const std::string dir = [] {
-    sim::SimOptions o = sim::LoadSimOptions(Configs() + "sim_canal.yaml");
-    o.duration_s = 150.0;
-    o.camera.enabled = false;
-    const std::string d = (fs::current_path() / "sim_canal_lidar_flight").string();
-    fs::remove_all(d);
-    sim::GenerateDataset(o, d);
-    return d;
-  }();
+  static const std::string dir =
+      test::GenerateFlight("sim_canal.yaml", "sim_canal_lidar_flight", [](sim::SimOptions& o) {
+        o.duration_s = 150.0;
+        o.camera.enabled = false;
+      });
   return dir;
 }
 
@@ -89,11 +80,12 @@ TEST(SimLidarInertial, DISABLED_WithGnssApeBelow20cm) {
 TEST(SimLidarInertial, DISABLED_LidarOnlyRuns) {
   const auto run = test::RunConfig(Configs() + "lidar_only.yaml", Flight());
   const Scores s = Score(run.trajectory);
-  std::printf("sim canal %.0f m, LiDAR only: APE %.3f m, KITTI drift %.3f %%; degenerate scans %.0f\n",
-              s.path_m, s.ape, s.drift_percent,
-              run.diagnostics.at("lidar").count("degenerate_scans")
-                  ? run.diagnostics.at("lidar").at("degenerate_scans")
-                  : 0.0);
+  std::printf(
+      "sim canal %.0f m, LiDAR only: APE %.3f m, KITTI drift %.3f %%; degenerate scans %.0f\n",
+      s.path_m, s.ape, s.drift_percent,
+      run.diagnostics.at("lidar").count("degenerate_scans")
+          ? run.diagnostics.at("lidar").at("degenerate_scans")
+          : 0.0);
   EXPECT_LE(s.ape, 3.0);
 }
 

@@ -14,31 +14,23 @@
 namespace fieldslam {
 namespace {
 
-namespace fs = std::filesystem;
-
-const std::string& Configs() {
-  static const std::string dir = std::string(FIELDSLAM_TEST_SOURCE_DIR) + "/../configs/";
-  return dir;
-}
+using test::Configs;
 
 /// configs/sim_canal_small.yaml for 15 s with the stereo camera, no LiDAR.
 const std::string& Flight() {
-  static const std::string dir = [] {
-    sim::SimOptions o = sim::LoadSimOptions(Configs() + "sim_canal_small.yaml");
-    o.duration_s = 15.0;
-    o.lidar.enabled = false;
-    const std::string d = (fs::current_path() / "sim_canal_stereo_flight").string();
-    fs::remove_all(d);
-    sim::GenerateDataset(o, d);
-    return d;
-  }();
+  static const std::string dir = test::GenerateFlight(
+      "sim_canal_small.yaml", "sim_canal_stereo_flight", [](sim::SimOptions& o) {
+        o.duration_s = 15.0;
+        o.lidar.enabled = false;
+      });
   return dir;
 }
 
 eval::EvalResult Ape(const core::Trajectory& est) {
   eval::EvalOptions o;
   o.alignment.mode = eval::AlignmentMode::kSE3;
-  return eval::Evaluate(io::ReadTum(Flight() + "/groundtruth.tum"), io::FromTrajectory(est, "e"), o);
+  return eval::Evaluate(io::ReadTum(Flight() + "/groundtruth.tum"), io::FromTrajectory(est, "e"),
+                        o);
 }
 
 TEST(SimStereoImu, ApeWithinOnePercentOfTheDistance) {
@@ -63,9 +55,10 @@ TEST(SimStereoImu, SurvivesAOneSecondCameraBlackout) {
   double after = 0.0;
   for (std::size_t i = 0; i < ape.errors.size(); ++i)
     if (ape.error_times_s[i] > 8.0) after = std::max(after, ape.errors[i]);
-  std::printf("sim canal, stereo + IMU, camera dark 7-8 s: APE %.3f m over %.1f m; max error "
-              "after the blackout %.3f m\n",
-              ape.stats.rmse, ape.ref_path_length_m, after);
+  std::printf(
+      "sim canal, stereo + IMU, camera dark 7-8 s: APE %.3f m over %.1f m; max error "
+      "after the blackout %.3f m\n",
+      ape.stats.rmse, ape.ref_path_length_m, after);
   EXPECT_LE(ape.stats.rmse, 0.01 * ape.ref_path_length_m);
   EXPECT_LT(after, 1.0);
 }

@@ -1,13 +1,13 @@
 // The sliding window's marginalization: exact on a linear problem, close to the full batch on
 // a nonlinear one (issue 6).
-#include <gtest/gtest.h>
+#include "backends/sliding_window.hpp"
 
 #include <ceres/sized_cost_function.h>
+#include <gtest/gtest.h>
 
 #include <random>
 
 #include "backends/factor_builder.hpp"
-#include "backends/sliding_window.hpp"
 #include "core/error.hpp"
 
 namespace fieldslam::backends {
@@ -167,7 +167,8 @@ TEST(SlidingWindow, AgreesWithTheBatchOnANonlinearPoseChain) {
     while (static_cast<int>(window.size()) > wo.window_size) window.MarginalizeOldest();
   }
   for (const auto& [id, s] : window.States())
-    worst = std::max(worst, (s.T_world_body.translation - batch.State(id).T_world_body.translation).norm());
+    worst = std::max(
+        worst, (s.T_world_body.translation - batch.State(id).T_world_body.translation).norm());
   std::printf("window N=10 vs batch, newest keyframes: worst position difference %.2e m\n", worst);
   EXPECT_LT(worst, 1e-3);
 }

@@ -15,15 +15,12 @@
 namespace fieldslam {
 namespace {
 
-const std::string& Configs() {
-  static const std::string dir = std::string(FIELDSLAM_TEST_SOURCE_DIR) + "/../configs/";
-  return dir;
-}
+using test::Configs;
 
 TEST(VisualEstimator, KittiStereoOnlyMeetsTheApeBound) {
   FIELDSLAM_REQUIRE_SHARED_DATA("kitti06_stereo/poses/06.txt");
-  const auto run = test::RunConfig(Configs() + "kitti_stereo.yaml",
-                                   test::SharedDataPath("kitti06_stereo"));
+  const auto run =
+      test::RunConfig(Configs() + "kitti_stereo.yaml", test::SharedDataPath("kitti06_stereo"));
   ASSERT_EQ(run.trajectory.size(), 51u);  // one pose per frame
   const io::TrajectoryTable gt = io::ReadKitti(test::SharedDataPath("kitti06_stereo/poses/06.txt"));
   eval::EvalOptions o;
@@ -36,9 +33,9 @@ TEST(VisualEstimator, KittiStereoOnlyMeetsTheApeBound) {
 
 TEST(VisualEstimator, EurocStillStereoImuHoldsPositionAndGravity) {
   FIELDSLAM_REQUIRE_SHARED_DATA("euroc_v101_excerpt/groundtruth_tum.txt");
-  const auto run = test::RunConfig(Configs() + "euroc_stereo_imu.yaml",
-                                   test::SharedDataPath("euroc_v101_excerpt"),
-                                   {{"dataset.duration_s", "2.5"}});
+  const auto run =
+      test::RunConfig(Configs() + "euroc_stereo_imu.yaml",
+                      test::SharedDataPath("euroc_v101_excerpt"), {{"dataset.duration_s", "2.5"}});
   ASSERT_GE(run.trajectory.size(), 40u);
   const io::TrajectoryTable gt_table =
       io::ReadTum(test::SharedDataPath("euroc_v101_excerpt/groundtruth_tum.txt"));
@@ -73,13 +70,14 @@ TEST(VisualEstimator, EurocStillStereoImuHoldsPositionAndGravity) {
   const Eigen::Vector3d z_est =
       run.trajectory.front().T_world_body.rotation.conjugate() * Eigen::Vector3d::UnitZ();
   const double vs_force_deg = std::acos(std::min(1.0, z_est.dot(z_imu))) * 180.0 / M_PI;
-  std::printf("EuRoC V1_01 still, stereo + IMU: %zu frames within %.2f cm of the start; gravity "
-              "direction %.3f deg from the ground truth's, %.3f deg from the accelerometer's mean "
-              "force (which is itself %.3f deg from the ground truth's)\n",
-              run.trajectory.size(), 100.0 * worst_m, worst_gravity_deg, vs_force_deg,
-              std::acos(std::min(1.0, z_imu.dot(gt.front().T_world_body.rotation.conjugate() *
-                                                 Eigen::Vector3d::UnitZ()))) *
-                  180.0 / M_PI);
+  std::printf(
+      "EuRoC V1_01 still, stereo + IMU: %zu frames within %.2f cm of the start; gravity "
+      "direction %.3f deg from the ground truth's, %.3f deg from the accelerometer's mean "
+      "force (which is itself %.3f deg from the ground truth's)\n",
+      run.trajectory.size(), 100.0 * worst_m, worst_gravity_deg, vs_force_deg,
+      std::acos(std::min(1.0, z_imu.dot(gt.front().T_world_body.rotation.conjugate() *
+                                        Eigen::Vector3d::UnitZ()))) *
+          180.0 / M_PI);
   EXPECT_LE(worst_m, 0.02);
   // Issue 8 asks 1 deg against the ground truth; the raw accelerometer already disagrees with
   // it by 2.7 deg on this excerpt (an accelerometer bias a still recording cannot separate from
