@@ -156,14 +156,29 @@ bool Estimator::AcceptProposal(core::Timestamp stamp) const {
 
 std::optional<core::SE3> Estimator::FramePose(core::Timestamp stamp) const {
   if (frames_.empty() || history_.empty()) return std::nullopt;
-  // Anchor: the newest keyframe at or before the frame that has an odometry pose.
+  // Anchor: the newest keyframe at or before the frame that has an odometry pose. Between two
+  // such keyframes the placements from both are blended by time, so the odometry's own drift
+  // between keyframes (along a degenerate direction it is the prediction) is spread instead of
+  // showing as a jump at the next keyframe (sim canal, LiDAR-inertial + GNSS: per-frame APE
+  // 0.95 m against 0.17 m for the keyframes alone with the anchor only).
   const auto place = [this](core::Timestamp t,
                             const core::SE3& T_odom) -> std::optional<core::SE3> {
     auto it = id_of_stamp_.upper_bound(t);
     while (it != id_of_stamp_.begin()) {
       --it;
       const KeyframeRecord& kf = history_.at(it->second);
-      if (kf.T_odom_body) return kf.state.T_world_body * kf.T_odom_body->Inverse() * T_odom;
+      if (!kf.T_odom_body) continue;
+      const core::SE3 from_lo = kf.state.T_world_body * kf.T_odom_body->Inverse() * T_odom;
+      if (it->first == t) return from_lo;
+      for (auto next = id_of_stamp_.upper_bound(t); next != id_of_stamp_.end(); ++next) {
+        const KeyframeRecord& hi = history_.at(next->second);
+        if (!hi.T_odom_body) continue;
+        const core::SE3 from_hi = hi.state.T_world_body * hi.T_odom_body->Inverse() * T_odom;
+        const double s =
+            static_cast<double>(t - it->first) / static_cast<double>(next->first - it->first);
+        return core::Interpolate(from_lo, from_hi, s);
+      }
+      return from_lo;
     }
     for (const auto& [kid, kf] : history_)  // frames before the first anchored keyframe
       if (kf.T_odom_body) return kf.state.T_world_body * kf.T_odom_body->Inverse() * T_odom;

@@ -165,7 +165,13 @@ std::vector<KeyframeRecord> Estimator::Keyframes() const {
 core::Trajectory Estimator::Trajectory() const {
   core::Trajectory out;
   if (!frames_.empty()) {
+    // Frames before the first keyframe are left out: the estimate starts there, and before it
+    // the frontend ran without the estimator's prediction (with an IMU still initializing, the
+    // LiDAR odometry missed the take-off along a canal: 7.8 m off on the sim canal).
+    const core::Timestamp start =
+        history_.empty() ? frames_.begin()->first : history_.begin()->second.state.stamp_ns;
     for (const auto& [stamp, T] : frames_) {
+      if (stamp < start) continue;
       if (const auto pose = FramePose(stamp)) out.push_back({stamp, *pose});
     }
     return out;
