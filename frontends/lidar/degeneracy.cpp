@@ -1,25 +1,62 @@
 #include "frontends/lidar/degeneracy.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
 
 namespace fieldslam::frontends::lidar {
 
-DegeneracyReport AnalyzeDegeneracy(const core::Matrix6d& hessian, double weight_sum,
-                                   double weighted_range2_sum, double min_fraction) {
+core::Matrix6d HessianModes::Scale() const {
+  core::Matrix6d S = core::Matrix6d::Identity();
+  S.bottomRightCorner<3, 3>() *= 1.0 / range_scale_m;
+  return S;
+}
+
+HessianModes AnalyzeModes(const core::Matrix6d& hessian, std::size_t count, double range2_sum) {
+  HessianModes modes;
+  const double n = static_cast<double>(std::max<std::size_t>(1, count));
+  modes.range_scale_m = std::sqrt(std::max(range2_sum / n, 1e-6));
+  const core::Matrix6d S = modes.Scale();
+  const Eigen::SelfAdjointEigenSolver<core::Matrix6d> eig(S * hessian * S / n);
+  modes.eigenvalues = eig.eigenvalues();
+  modes.directions = eig.eigenvectors();
+  return modes;
+}
+
+Eigen::Vector3d DegeneracyReport::WeakestTranslation() const {
+  for (int i = 0; i < 6; ++i) {
+    if (well_constrained[static_cast<std::size_t>(i)]) continue;
+    const Eigen::Vector3d t = modes.directions.col(i).head<3>();
+    return t.norm() > 1e-9 ? Eigen::Vector3d(t.normalized()) : Eigen::Vector3d::Zero();
+  }
+  return Eigen::Vector3d::Zero();
+}
+
+DegeneracyReport AnalyzeDegeneracy(const core::Matrix6d& hessian, const HessianSums& sums,
+                                   double mode_fraction, double block_fraction) {
   DegeneracyReport report;
-  if (!(weight_sum > 0.0) || !(weighted_range2_sum > 0.0) || !hessian.allFinite()) return report;
+  if (sums.count == 0 || !(sums.range2_sum > 0.0) || !(sums.weight_sum > 0.0) ||
+      !(sums.weighted_range2_sum > 0.0) || !hessian.allFinite())
+    return report;
+  report.modes = AnalyzeModes(hessian, sums.count, sums.range2_sum);
+  report.degenerate = false;
+  report.degenerate_modes = false;
+  for (int i = 0; i < 6; ++i) {
+    const bool ok = report.modes.eigenvalues[i] >= mode_fraction;
+    report.well_constrained[static_cast<std::size_t>(i)] = ok;
+    report.degenerate_modes = report.degenerate_modes || !ok;
+  }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> translation(hessian.topLeftCorner<3, 3>() /
-                                                                   weight_sum);
+                                                                   sums.weight_sum);
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> rotation(hessian.bottomRightCorner<3, 3>() /
-                                                                weighted_range2_sum);
+                                                                sums.weighted_range2_sum);
   report.translation_eigenvalues = translation.eigenvalues();
   report.translation_directions = translation.eigenvectors();
   report.rotation_eigenvalues = rotation.eigenvalues();
   report.rotation_directions = rotation.eigenvectors();
-  report.degenerate = false;
   for (int i = 0; i < 3; ++i) {
-    report.translation_well_constrained[i] = report.translation_eigenvalues[i] >= min_fraction;
-    report.rotation_well_constrained[i] = report.rotation_eigenvalues[i] >= min_fraction;
+    report.translation_well_constrained[i] = report.translation_eigenvalues[i] >= block_fraction;
+    report.rotation_well_constrained[i] = report.rotation_eigenvalues[i] >= block_fraction;
     report.degenerate = report.degenerate || !report.translation_well_constrained[i] ||
                         !report.rotation_well_constrained[i];
   }

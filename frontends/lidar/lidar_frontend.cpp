@@ -14,31 +14,31 @@ core::Matrix6d Rotate(const core::Matrix6d& M, const Eigen::Matrix3d& A) {
   return B * M * B.transpose();
 }
 
-/// Keeps only the components of `info` along the well-constrained eigen-directions.
+/// Keeps only the components of `info` (tangent (rho, phi) of the scan) along the
+/// well-constrained 6x6 modes of the degeneracy report, the ones ICP solved; along the others
+/// (held at the prediction) only a weak floor: sigma^2 = |v_t|^2 st^2 + |v_r|^2 (L sr)^2 in
+/// the report's y = (rho, L phi) units.
 core::Matrix6d ProjectWellConstrained(const core::Matrix6d& info, const DegeneracyReport& d,
                                       const LidarFrontendOptions& o, bool* degenerate) {
-  core::Matrix6d P = core::Matrix6d::Zero();
-  core::Matrix6d weak = core::Matrix6d::Zero();
+  const HessianModes& m = d.modes;
+  const core::Matrix6d S = m.Scale();
+  const core::Matrix6d info_y = S * info * S;  // x = S y
   const double st = o.degenerate_translation_sigma_m;
-  const double sr = o.degenerate_rotation_sigma_deg * M_PI / 180.0;
+  const double sr = o.degenerate_rotation_sigma_deg * M_PI / 180.0 * m.range_scale_m;
+  core::Matrix6d kept = core::Matrix6d::Zero();
   *degenerate = false;
-  for (int i = 0; i < 3; ++i) {
-    const Eigen::Vector3d ut = d.translation_directions.col(i);
-    const Eigen::Vector3d ur = d.rotation_directions.col(i);
-    if (d.translation_well_constrained[static_cast<std::size_t>(i)]) {
-      P.topLeftCorner<3, 3>() += ut * ut.transpose();
+  for (int i = 0; i < 6; ++i) {
+    const core::Vector6d v = m.directions.col(i);
+    if (d.well_constrained[static_cast<std::size_t>(i)]) {
+      kept += v * (v.dot(info_y * v)) * v.transpose();
     } else {
-      weak.topLeftCorner<3, 3>() += ut * ut.transpose() / (st * st);
-      *degenerate = true;
-    }
-    if (d.rotation_well_constrained[static_cast<std::size_t>(i)]) {
-      P.bottomRightCorner<3, 3>() += ur * ur.transpose();
-    } else {
-      weak.bottomRightCorner<3, 3>() += ur * ur.transpose() / (sr * sr);
+      const double s2 = v.head<3>().squaredNorm() * st * st + v.tail<3>().squaredNorm() * sr * sr;
+      kept += v * v.transpose() / s2;
       *degenerate = true;
     }
   }
-  return P * info * P + weak;
+  const core::Matrix6d S_inv = S.inverse();
+  return S_inv * kept * S_inv;
 }
 
 }  // namespace

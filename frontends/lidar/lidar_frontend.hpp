@@ -12,9 +12,13 @@
 /// point noise sigma^2 and by `information_inflation` (neighbouring point residuals are not
 /// independent: without it a scan of thousands of planes claims millimetres), expressed in the
 /// factor's tangent [dt in a, dphi] by rotating rho into a, and projected onto the
-/// well-constrained directions of the degeneracy report: along a degenerate direction (a canal
-/// or corridor axis, the plane of an open field) the LiDAR keeps only a weak configured sigma
-/// (so the IMU or GNSS decide there, and a LiDAR-only run is still held), and the log says so.
+/// well-constrained 6x6 modes of the degeneracy report, the same modes ICP's solution
+/// remapping solved (degeneracy.hpp): along a mode ICP held at the prediction (a canal or
+/// corridor axis with its coupled yaw, the plane of an open field) the LiDAR keeps only a weak
+/// configured sigma (so the IMU or GNSS decide there, the prediction is not handed back as a
+/// measurement, and a LiDAR-only run is still held), and the log says so. The split
+/// translation/rotation projection used before leaked the coupled canal mode through the
+/// cross terms.
 
 #include <map>
 #include <optional>

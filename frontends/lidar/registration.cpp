@@ -1,7 +1,7 @@
 #include "frontends/lidar/registration.hpp"
 
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_reduce.h>
+#include <tbb/parallel_reduce.h>  // parallel_deterministic_reduce
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -37,7 +37,7 @@ LinearSystem BuildLinearSystem(const std::vector<Eigen::Vector3d>& source, const
                                const IcpRadii& radii, bool point_to_point, bool match_planes) {
   const double k = radii.kernel_m;
   const double k2 = k * k;
-  return tbb::parallel_reduce(
+  return tbb::parallel_deterministic_reduce(
       tbb::blocked_range<std::size_t>(0, source.size(), kGrain), LinearSystem(),
       [&](const tbb::blocked_range<std::size_t>& range, LinearSystem acc) {
         // Point-to-point terms in closed form, assembled once per chunk.
@@ -99,18 +99,17 @@ core::Vector6d RemappedStep(const LinearSystem& system, const Eigen::Vector3d& c
                             double min_fraction) {
   core::Matrix6d A = core::Matrix6d::Identity();
   A.topRightCorner<3, 3>() = core::Hat(c);
+  // The same analysis as the degeneracy report (degeneracy.hpp AnalyzeModes).
+  const HessianModes modes = AnalyzeModes(A.transpose() * system.JTJ * A, system.count,
+                                          system.range2);
   const double n = static_cast<double>(std::max<std::size_t>(1, system.count));
-  const double L = std::sqrt(std::max(system.range2 / n, 1e-6));
-  core::Matrix6d S = core::Matrix6d::Identity();
-  S.bottomRightCorner<3, 3>() *= 1.0 / L;
-  const core::Matrix6d H = S * A.transpose() * system.JTJ * A * S / n;
+  const core::Matrix6d S = modes.Scale();
   const core::Vector6d g = S * A.transpose() * system.JTr / n;
-  const Eigen::SelfAdjointEigenSolver<core::Matrix6d> eig(H);
   core::Vector6d y = core::Vector6d::Zero();
   for (int i = 0; i < 6; ++i) {
-    const double lambda = eig.eigenvalues()[i];
+    const double lambda = modes.eigenvalues[i];
     if (!(lambda >= min_fraction)) continue;
-    const core::Vector6d v = eig.eigenvectors().col(i);
+    const core::Vector6d v = modes.directions.col(i);
     y -= v * (v.dot(g) / lambda);
   }
   return A * S * y;
@@ -158,6 +157,8 @@ struct InformationSum {
   core::Matrix6d H = core::Matrix6d::Zero();
   double weight_sum = 0.0;
   double weighted_range2_sum = 0.0;
+  std::size_t count = 0;
+  double range2_sum = 0.0;
   std::size_t fit_inliers = 0;
   double fit_sse = 0.0;
 };
@@ -174,7 +175,7 @@ void ComputeInformation(const std::vector<Eigen::Vector3d>& source, const VoxelH
   const Eigen::Matrix3d R = result->T_target_source.rotation.toRotationMatrix();
   const Eigen::Vector3d t = result->T_target_source.translation;
   const double k2 = radii.kernel_m * radii.kernel_m;
-  const InformationSum sum = tbb::parallel_reduce(
+  const InformationSum sum = tbb::parallel_deterministic_reduce(
       tbb::blocked_range<std::size_t>(0, source.size(), kGrain), InformationSum(),
       [&](const tbb::blocked_range<std::size_t>& range, InformationSum acc) {
         for (std::size_t i = range.begin(); i != range.end(); ++i) {
@@ -197,6 +198,8 @@ void ComputeInformation(const std::vector<Eigen::Vector3d>& source, const VoxelH
           acc.H.noalias() += w * J * J.transpose();
           acc.weight_sum += w;
           acc.weighted_range2_sum += w * s.squaredNorm();
+          acc.count += 1;
+          acc.range2_sum += s.squaredNorm();
         }
         return acc;
       },
@@ -204,6 +207,8 @@ void ComputeInformation(const std::vector<Eigen::Vector3d>& source, const VoxelH
         a.H += b.H;
         a.weight_sum += b.weight_sum;
         a.weighted_range2_sum += b.weighted_range2_sum;
+        a.count += b.count;
+        a.range2_sum += b.range2_sum;
         a.fit_inliers += b.fit_inliers;
         a.fit_sse += b.fit_sse;
         return a;
@@ -217,8 +222,13 @@ void ComputeInformation(const std::vector<Eigen::Vector3d>& source, const VoxelH
         sum.fit_inliers > 0 ? std::sqrt(sum.fit_sse / static_cast<double>(sum.fit_inliers)) : 0.0;
   }
   result->hessian = sum.H;
+  // The 6x6 modes at the remapping's threshold when it runs: the flagged modes are the ones
+  // ICP held at the prediction.
+  const double mode_threshold =
+      options.remap_fraction > 0.0 ? options.remap_fraction : options.min_plane_fraction;
   result->degeneracy =
-      AnalyzeDegeneracy(sum.H, sum.weight_sum, sum.weighted_range2_sum, options.min_plane_fraction);
+      AnalyzeDegeneracy(sum.H, {sum.count, sum.range2_sum, sum.weight_sum, sum.weighted_range2_sum},
+                        mode_threshold, options.min_plane_fraction);
 }
 
 FitQuality EvaluateFit(const std::vector<Eigen::Vector3d>& source, const VoxelHashMap& map,
@@ -228,7 +238,7 @@ FitQuality EvaluateFit(const std::vector<Eigen::Vector3d>& source, const VoxelHa
   const Eigen::Matrix3d R = pose.rotation.toRotationMatrix();
   const Eigen::Vector3d t = pose.translation;
   using Sum = std::pair<std::size_t, double>;
-  const Sum sum = tbb::parallel_reduce(
+  const Sum sum = tbb::parallel_deterministic_reduce(
       tbb::blocked_range<std::size_t>(0, source.size(), kGrain), Sum(0, 0.0),
       [&](const tbb::blocked_range<std::size_t>& range, Sum acc) {
         for (std::size_t i = range.begin(); i != range.end(); ++i) {

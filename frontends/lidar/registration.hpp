@@ -13,7 +13,9 @@
 /// guess instead of sliding to wherever sensor-fixed artefacts pull it (measured on the
 /// simulated canal: 0.44 m from the truth with plain Gauss-Newton, test/frontends/lidar/
 /// sim_canal_test.cpp); KITTI and Ouster figures are unchanged (nothing is that weak there). Correspondence search and
-/// the normal equations run in one fused TBB reduction over the source points.
+/// the normal equations run in one fused TBB reduction over the source points, a deterministic
+/// one (fixed split and join order: with the auto partitioner the sums' rounding changed from
+/// run to run and the LiDAR-inertial canal runs diverged, 60-70 m APE, once 2410 m).
 ///
 /// Map choice, by measurement on the six KITTI 00 scans against the reference registration of
 /// test/frontends/lidar/real_data_test.cpp (worst per-frame difference): matching the nearest
@@ -49,7 +51,8 @@ struct RegistrationOptions {
   int max_iterations = 100;             ///< Gauss-Newton steps at most, count.
   double convergence_threshold = 1e-4;  ///< Stop when |dx| falls below (m and rad mixed).
   double min_plane_fraction = 0.005;    ///< Eigenvalue fraction below which a direction is
-                                        ///< degenerate (see degeneracy.hpp), 1.
+                                        ///< degenerate in the split blocks, and of the
+                                        ///< 6x6 modes when remapping is off (degeneracy.hpp), 1.
   bool point_to_point = false;          ///< Also use matches in non-planar voxels (3-D residual).
   bool match_voxel_planes = false;      ///< Match voxel planes (centroid, normal), not points.
   double remap_fraction = 0.02;         ///< Normalized eigenvalue below which ICP leaves a
@@ -73,8 +76,9 @@ struct RegistrationOptions {
                 .Range(0.0, 1.0));
     v.Field("min_plane_fraction", min_plane_fraction,
             core::Spec("",
-                       "normalized Hessian eigenvalue below which a direction is "
-                       "flagged degenerate")
+                       "normalized Hessian eigenvalue below which a translation or rotation "
+                       "axis is reported degenerate; the 6x6 modes the LiDAR frontend distrusts "
+                       "use remap_fraction (this value when remapping is off)")
                 .Range(0.0, 1.0));
   }
 };
