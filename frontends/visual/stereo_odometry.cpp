@@ -190,7 +190,12 @@ VisualOdometryResult StereoOdometry::Track(const core::StereoFrame& frame,
   }
   if (result.status == TrackingStatus::kLost) {
     std::ostringstream s;
-    s << "visual: frame " << frame.index << " (stamp " << frame.stamp_ns << " ns) " << result.note;
+    s << "visual: frame " << frame.index << " (stamp " << frame.stamp_ns << " ns) " << result.note
+      << "; pose bridged by " << (predicted ? "the caller's prediction" : "constant velocity");
+    if (was_started) {
+      s << ", " << (T_wr.translation - T_wr_last_.translation).norm()
+        << " m from the previous frame";
+    }
     logger_->Warn(s.str());
   }
   if (started_) {
