@@ -1,13 +1,16 @@
 # LiDAR frontend: preprocessing, voxel local map, scan-to-map ICP, odometry (issue 7).
 fieldslam_add_library(frontends_lidar SOURCES
   degeneracy.cpp
+  deskew.cpp
   lidar_frontend.cpp
   lidar_odometry.cpp
+  lidar_odometry_sweep.cpp
   local_map.cpp
   preprocessor.cpp
   registration.cpp
   relocalizer.cpp
   scan_pair_registration.cpp
+  sweep_registration.cpp
   voxel_downsample.cpp
   voxel_hash_map.cpp)
 target_link_libraries(fieldslam_frontends_lidar PUBLIC fieldslam::core Eigen3::Eigen TBB::tbb)

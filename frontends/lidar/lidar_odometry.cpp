@@ -49,16 +49,25 @@ void LidarOdometry::Reset() {
   local_map_.Clear();
   threshold_ = AdaptiveThreshold(options_.threshold, options_.preprocess.max_range_m);
   initialized_ = false;
+  velocity_known_ = false;
   last_pose_ = core::SE3();
   twist_.setZero();
+  sweep_twist_.setZero();
   keyframe_id_ = -1;
   first_scan_.reset();
 }
 
 OdometryResult LidarOdometry::RegisterScan(const core::LidarScan& scan,
                                            const std::optional<core::SE3>& T_previous_current) {
+  MotionPrediction prediction;
+  prediction.T_previous_current = T_previous_current;
+  return RegisterScan(scan, prediction);
+}
+
+OdometryResult LidarOdometry::RegisterScan(const core::LidarScan& scan,
+                                           const MotionPrediction& prediction) {
   OdometryResult result;
-  arena_.execute([&] { result = Process(scan, T_previous_current); });
+  arena_.execute([&] { result = Process(scan, prediction); });
   return result;
 }
 
@@ -88,17 +97,23 @@ bool LidarOdometry::CheckStamp(const core::LidarScan& scan, OdometryResult* resu
 }
 
 OdometryResult LidarOdometry::Process(const core::LidarScan& scan,
-                                      const std::optional<core::SE3>& prior) {
+                                      const MotionPrediction& prediction) {
+  const std::optional<core::SE3>& prior = prediction.T_previous_current;
   OdometryResult result;
   result.stamp_ns = scan.stamp_ns;
   result.num_input = scan.points.size();
   if (!CheckStamp(scan, &result)) return result;
 
-  // Predict: the external motion or constant body velocity over dt.
+  const bool can_deskew = options_.preprocess.deskew && scan.has_point_time;
+  const bool timed =
+      can_deskew && (prediction.T_stamp_at || options_.deskew_model == "continuous_time");
+  // Predict: the external motion or constant body velocity over dt (continuous time: the last
+  // sweep's own velocity, i.e. its begin pose extrapolated from the last sweep's end).
   const double dt = initialized_ ? core::ToSeconds(scan.stamp_ns - last_stamp_ns_) : 0.0;
-  const core::SE3 delta = prior ? *prior : core::ExpSE3(twist_ * dt);
+  const core::Vector6d velocity = timed ? sweep_twist_ : twist_;
+  const core::SE3 delta = prior ? *prior : core::ExpSE3(velocity * dt);
   const core::Vector6d deskew_twist =
-      (prior && dt > 0.0) ? core::Vector6d(core::LogSE3(*prior) / dt) : twist_;
+      (prior && dt > 0.0) ? core::Vector6d(core::LogSE3(*prior) / dt) : velocity;
   result.T_map_predicted = last_pose_ * delta;
   result.T_map_scan = result.T_map_predicted;
 
@@ -106,7 +121,9 @@ OdometryResult LidarOdometry::Process(const core::LidarScan& scan,
     warned_no_point_time_ = true;
     logger_->Warn(Describe(scan) + ": no per-point time; deskewing is off for such scans");
   }
-  PreprocessedScan clean = Preprocess(scan, options_.preprocess, deskew_twist);
+  PreprocessedScan clean =
+      Preprocess(scan, options_.preprocess,
+                 timed ? std::optional<core::Vector6d>() : std::optional(deskew_twist));
   result.num_kept = clean.points.size();
   result.deskewed = clean.deskewed;
   if (clean.num_non_finite > 0) {
@@ -121,12 +138,15 @@ OdometryResult LidarOdometry::Process(const core::LidarScan& scan,
          &result);
     return result;
   }
+  if (timed) {
+    ProcessTimed(scan, std::move(clean), dt, prediction, deskew_twist, &result);
+    return result;
+  }
   std::vector<Eigen::Vector3d> map_points =
       VoxelDownsample(clean.points, options_.map_input_voxel_m);
   std::vector<Eigen::Vector3d> source = VoxelDownsample(map_points, options_.source_voxel_m);
   result.num_source = source.size();
 
-  const bool can_deskew = options_.preprocess.deskew && scan.has_point_time;
   if (!initialized_) {
     result.status = ScanStatus::kFirst;
     result.T_map_scan = core::SE3();
@@ -158,6 +178,7 @@ OdometryResult LidarOdometry::Process(const core::LidarScan& scan,
     if (first_scan_) ReplaceFirstScan(dt, source, &result);
   }
   UpdateState(map_points, scan.stamp_ns, &result);
+  sweep_twist_ = twist_;
   return result;
 }
 
@@ -209,16 +230,19 @@ void LidarOdometry::RegisterAndRecover(const std::vector<Eigen::Vector3d>& sourc
 void LidarOdometry::ReplaceFirstScan(double dt, const std::vector<Eigen::Vector3d>& source,
                                      OdometryResult* result) {
   // The first scan entered the map without deskewing (no motion was known); now it is.
-  const core::Vector6d twist = core::LogSE3(last_pose_.Inverse() * result->T_map_scan) / dt;
-  const PreprocessedScan clean = Preprocess(*first_scan_, options_.preprocess, twist);
+  RebuildFirstScanMap(core::LogSE3(last_pose_.Inverse() * result->T_map_scan) / dt);
   first_scan_.reset();
-  local_map_.Clear();
-  local_map_.AddKeyframe(keyframe_id_, last_pose_);
-  local_map_.Integrate(VoxelDownsample(clean.points, options_.map_input_voxel_m), last_pose_);
   const core::SE3 prediction = result->T_map_predicted;
   result->T_map_predicted = result->T_map_scan;
   RegisterAndRecover(source, result);
   result->T_map_predicted = prediction;
+}
+
+void LidarOdometry::RebuildFirstScanMap(const core::Vector6d& twist) {
+  const PreprocessedScan clean = Preprocess(*first_scan_, options_.preprocess, twist);
+  local_map_.Clear();
+  local_map_.AddKeyframe(keyframe_id_, last_pose_);
+  local_map_.Integrate(VoxelDownsample(clean.points, options_.map_input_voxel_m), last_pose_);
 }
 
 void LidarOdometry::UpdateState(const std::vector<Eigen::Vector3d>& map_points,
@@ -231,6 +255,7 @@ void LidarOdometry::UpdateState(const std::vector<Eigen::Vector3d>& map_points,
     }
     const double dt = core::ToSeconds(stamp_ns - last_stamp_ns_);
     twist_ = core::LogSE3(last_pose_.Inverse() * pose) / dt;
+    velocity_known_ = true;
   }
   const core::SE3* keyframe_pose = local_map_.KeyframePose(keyframe_id_);
   const core::SE3 T_keyframe_scan =

@@ -4,7 +4,15 @@
 ///
 ///   predict (external T_previous_current or constant velocity) -> preprocess + deskew ->
 ///   downsample -> register against the local map (adaptive radius) -> check the fit and
-///   re-localize when poor -> information and degeneracy -> keyframe -> update the map.
+///   re-localize when poor -> [continuous time: re-register the sweep with its begin and end
+///   pose, sweep_registration.hpp] -> information and degeneracy -> keyframe -> update the map.
+///
+/// Deskew models (`deskew_model`, scans with per-point time): `continuous_time` estimates each
+/// sweep's own motion (begin and end pose, CT-ICP) after a rigid registration with the
+/// predicted one; `constant_velocity` deskews with the previous interval's motion and
+/// re-deskews `deskew_iterations` times with the estimated one. An externally propagated
+/// motion over the sweep (MotionPrediction::T_stamp_at, e.g. the IMU) overrides both: each
+/// return is deskewed with it and the scan is registered rigidly.
 ///
 /// Bad input never stops it: a scan with a stamp not after the last one, no usable points or
 /// no per-point time is reported through the logger (and in the result), and the prediction
@@ -25,6 +33,7 @@
 #include "core/measurements.hpp"
 #include "core/se3.hpp"
 #include "frontends/lidar/adaptive_threshold.hpp"
+#include "frontends/lidar/deskew.hpp"
 #include "frontends/lidar/keyframe_selector.hpp"
 #include "frontends/lidar/local_map.hpp"
 #include "frontends/lidar/preprocessor.hpp"
@@ -46,6 +55,9 @@ struct LidarOdometryOptions {
   int num_threads = 0;                 ///< TBB threads; 0 = all cores.
   double max_gap_s = 1.0;              ///< Longer gaps between scans are reported, s.
   int min_points = 50;                 ///< Fewer usable points skip the scan, points.
+  std::string deskew_model = "continuous_time";  ///< "continuous_time" | "constant_velocity".
+  double deskew_begin_weight = 0.001;  ///< Continuous time: prior weight of the begin pose, 1.
+  double sweep_voxel_m = 0.3;          ///< Continuous time: voxel of the sweep's points, m.
   int deskew_iterations = 2;           ///< Re-deskews with the estimated motion, count.
   double deskew_tolerance_m = 0.05;    ///< Re-deskew when it moves points farther, m.
 
@@ -64,10 +76,26 @@ struct LidarOdometryOptions {
             core::Spec("", "threads of the registration; 0 = all cores").Range(0, 256));
     v.Field("max_gap_s", max_gap_s,
             core::Spec("s", "gaps between scans longer than this are reported").Min(0.0));
+    v.Field("deskew_model", deskew_model,
+            core::Spec("",
+                       "continuous_time: estimate each sweep's begin and end pose (its own "
+                       "motion, CT-ICP); constant_velocity: deskew with the previous interval's "
+                       "motion, then re-deskew with the estimated one")
+                .Choices({"continuous_time", "constant_velocity"}));
+    v.Field("deskew_begin_weight", deskew_begin_weight,
+            core::Spec("",
+                       "continuous_time: weight per match of the prior tying a sweep's begin "
+                       "pose to the predicted one (previous sweep's end); 0 = none")
+                .Min(0.0));
+    v.Field("sweep_voxel_m", sweep_voxel_m,
+            core::Spec("m",
+                       "continuous_time: voxel size of the downsampled points the sweep's begin "
+                       "and end pose are registered with (at most map_input_voxel_m: those)")
+                .Min(0.01));
     v.Field("deskew_iterations", deskew_iterations,
             core::Spec("",
-                       "re-deskew and re-register with the estimated motion at most this "
-                       "often (constant velocity lags behind accelerations)")
+                       "constant_velocity: re-deskew and re-register with the estimated motion "
+                       "at most this often; continuous_time: rounds re-deskewing the first scan")
                 .Range(0, 10));
     v.Field("deskew_tolerance_m", deskew_tolerance_m,
             core::Spec("m",
@@ -111,6 +139,18 @@ struct OdometryResult {
   std::string note;                          ///< Why a scan was skipped or flagged (empty if fine).
 };
 
+/// An external motion prediction for one scan (e.g. the IMU propagation of a LiDAR-inertial
+/// estimator), all in the LiDAR frame.
+struct MotionPrediction {
+  /// Motion from the last registered scan's stamp to this scan's stamp; none: the odometry's
+  /// own (constant velocity of the last sweep).
+  std::optional<core::SE3> T_previous_current;
+  /// Pose at stamp + t (s, over the sweep) relative to the pose at the stamp; set: every
+  /// return is deskewed with it (sampled at 33 times per sweep) and the scan is registered
+  /// rigidly, whatever deskew_model says.
+  SweepMotionFn T_stamp_at;
+};
+
 /// The LiDAR-only odometry pipeline. Not thread-safe; one instance per sensor.
 class LidarOdometry {
  public:
@@ -122,6 +162,8 @@ class LidarOdometry {
   /// scan (e.g. IMU propagation); constant velocity when absent.
   OdometryResult RegisterScan(const core::LidarScan& scan,
                               const std::optional<core::SE3>& T_previous_current = std::nullopt);
+  /// Processes one scan with an external motion prediction (see MotionPrediction).
+  OdometryResult RegisterScan(const core::LidarScan& scan, const MotionPrediction& prediction);
   /// Applies revised keyframe poses (T_map_keyframe by id): re-places the map and the pose.
   void UpdateKeyframePoses(const std::map<std::int64_t, core::SE3>& T_map_keyframe);
   /// The local map's points for export (map frame, m).
@@ -134,7 +176,17 @@ class LidarOdometry {
   void Reset();
 
  private:
-  OdometryResult Process(const core::LidarScan& scan, const std::optional<core::SE3>& prior);
+  OdometryResult Process(const core::LidarScan& scan, const MotionPrediction& prediction);
+  // The timed path (continuous time or external sweep motion; lidar_odometry_sweep.cpp).
+  void ProcessTimed(const core::LidarScan& scan, PreprocessedScan clean, double dt,
+                    const MotionPrediction& prediction, const core::Vector6d& deskew_twist,
+                    OdometryResult* result);
+  // Continuous-time re-registration from the rigid result; true when it was accepted.
+  bool RegisterSweep(const TimedPoints& source, const TimedPoints& checked,
+                     const core::Vector6d& twist,
+                     const std::optional<core::SE3>& begin_prior, OdometryResult* result,
+                     core::Vector6d* sweep_twist);
+  void RebuildFirstScanMap(const core::Vector6d& twist);
   bool CheckStamp(const core::LidarScan& scan, OdometryResult* result);
   void RegisterAndRecover(const std::vector<Eigen::Vector3d>& source, OdometryResult* result);
   void ReplaceFirstScan(double dt, const std::vector<Eigen::Vector3d>& source,
@@ -151,9 +203,11 @@ class LidarOdometry {
   KeyframeSelector keyframes_;
   bool initialized_ = false;
   bool warned_no_point_time_ = false;
+  bool velocity_known_ = false;  // A motion between two registered scans was estimated.
   core::Timestamp last_stamp_ns_ = 0;
   core::SE3 last_pose_;
   core::Vector6d twist_ = core::Vector6d::Zero();  // Body twist (m/s, rad/s), scan frame.
+  core::Vector6d sweep_twist_ = core::Vector6d::Zero();  // Last sweep's own (continuous time).
   std::int64_t keyframe_id_ = -1;
   core::Timestamp keyframe_stamp_ns_ = 0;
   std::optional<core::LidarScan> first_scan_;  // Kept until its motion is known (re-deskew).

@@ -9,6 +9,7 @@ PreprocessedScan Preprocess(const core::LidarScan& scan, const PreprocessOptions
   PreprocessedScan out;
   out.num_input = scan.points.size();
   out.points.reserve(scan.points.size());
+  if (scan.has_point_time) out.time_s.reserve(scan.points.size());
   const bool deskew = options.deskew && scan.has_point_time && twist.has_value() &&
                       twist->allFinite() && twist->norm() > 0.0;
   out.deskewed = deskew;
@@ -26,6 +27,7 @@ PreprocessedScan Preprocess(const core::LidarScan& scan, const PreprocessOptions
       ++out.num_out_of_range;
       continue;
     }
+    if (scan.has_point_time) out.time_s.push_back(static_cast<double>(lp.time_offset_ns) * 1e-9);
     if (deskew && lp.time_offset_ns != 0) {
       const double t = static_cast<double>(lp.time_offset_ns) * 1e-9;
       // Exp(xi t) p: rotation exact, translation J_l(phi) v t to second order in phi.

@@ -40,6 +40,8 @@ struct PreprocessedScan {
   std::size_t num_non_finite = 0;       ///< Dropped for NaN/inf coordinates.
   std::size_t num_out_of_range = 0;     ///< Dropped by the range crop.
   bool deskewed = false;                ///< True when per-point time was applied.
+  std::vector<double> time_s;           ///< Measurement time of each kept point after the
+                                        ///< stamp, s (only for scans with per-point time).
 };
 
 /// Crops, drops non-finite returns and deskews with body twist `twist` (m/s, rad/s; none or

@@ -249,7 +249,6 @@ std::vector<core::SE3> ReferenceDeskewedSteps(const std::vector<core::LidarScan>
   return steps;
 }
 
-constexpr double kOusterKnownGapMm = 60.0;
 
 TEST(RealData, OusterOdometryWithDeskewAgreesWithAReferenceRegistration) {
   FIELDSLAM_REQUIRE_SHARED_DATA("ouster_moving/frame_000002.pcd");
@@ -265,9 +264,14 @@ TEST(RealData, OusterOdometryWithDeskewAgreesWithAReferenceRegistration) {
     T.topRows<3>() = sdk.poses[k];
     return core::SE3::FromMatrix(T);
   };
-  for (const bool deskew : {true, false}) {
+  // The default (continuous-time deskew) is asserted; constant velocity and no deskew are
+  // printed for comparison.
+  for (const std::string mode : {"continuous_time", "constant_velocity", "off"}) {
+    const bool deskew = mode != "off";
     LidarOdometryOptions options;
     options.preprocess.deskew = deskew;
+    if (deskew) options.deskew_model = mode;
+    const bool asserted = mode == LidarOdometryOptions().deskew_model;
     LidarOdometry odometry(options);
     std::vector<core::SE3> poses;
     for (const auto& scan : scans) {
@@ -281,18 +285,17 @@ TEST(RealData, OusterOdometryWithDeskewAgreesWithAReferenceRegistration) {
       const double mm = 1000 * TranslationError(step, reference[k - 1]);
       const double deg = RotationErrorDeg(step, reference[k - 1]);
       const core::SE3 sdk_step = sdk_pose(k - 1).Inverse() * sdk_pose(k);
-      std::cout << "ouster, deskew " << (deskew ? "on" : "off") << ", frame " << k - 1 << "->" << k
+      std::cout << "ouster, deskew " << mode << ", frame " << k - 1 << "->" << k
                 << ": reference " << reference[k - 1].translation.transpose() << " m, odometry "
                 << step.translation.transpose() << " m, differs by " << mm << " mm, " << deg
                 << " deg (SDK poses: " << 1000 * TranslationError(sdk_step, reference[k - 1])
                 << " mm, " << RotationErrorDeg(sdk_step, reference[k - 1])
                 << " deg from the reference)\n";
-      if (deskew) {
-        // Issue 7 asks 20 mm and 0.1 deg. The rotation holds; the translation does not yet: the
-        // sensor accelerates by ~4 m/s^2 and the odometry deskews a sweep with the constant
-        // velocity of the interval before it (measured 49 and 35 mm; docs/LIDAR.md). This
-        // bound only guards against regressions until the deskew model is improved.
-        EXPECT_LT(mm, kOusterKnownGapMm) << "frame " << k;
+      if (asserted) {
+        // Issue 7: 20 mm and 0.1 deg. The sensor accelerates by ~4 m/s^2; the continuous-time
+        // deskew estimates each sweep's own motion (measured 12.8 / 11.5 mm, 0.079 / 0.025 deg;
+        // constant velocity 49 / 35 mm; docs/LIDAR.md).
+        EXPECT_LT(mm, 20.0) << "frame " << k;
         EXPECT_LT(deg, 0.1) << "frame " << k;
       }
     }

@@ -1,0 +1,66 @@
+#include "frontends/lidar/deskew.hpp"
+
+#include <algorithm>
+
+#include "frontends/lidar/voxel_index.hpp"
+
+namespace fieldslam::frontends::lidar {
+
+TimedPoints VoxelDownsampleTimed(const TimedPoints& in, double voxel_size_m) {
+  if (voxel_size_m <= 0.0) return in;
+  const double inv = 1.0 / voxel_size_m;
+  VoxelIndex index(in.points.size() / 4 + 16);
+  TimedPoints kept;
+  kept.points.reserve(in.points.size() / 4 + 16);
+  kept.time_s.reserve(in.points.size() / 4 + 16);
+  for (std::size_t i = 0; i < in.points.size(); ++i) {
+    if (index.Insert(PackVoxel(VoxelCoordinates(in.points[i], inv)), 0).second) {
+      kept.points.push_back(in.points[i]);
+      kept.time_s.push_back(in.time_s[i]);
+    }
+  }
+  return kept;
+}
+
+std::vector<Eigen::Vector3d> DeskewWithTwist(const TimedPoints& in, const core::Vector6d& xi) {
+  std::vector<Eigen::Vector3d> out(in.points.size());
+  for (std::size_t i = 0; i < in.points.size(); ++i) {
+    const double t = in.time_s[i];
+    // Exp(xi t) p: rotation exact, translation J_l(phi) v t to second order in phi (as
+    // Preprocess).
+    const Eigen::Vector3d phi = xi.tail<3>() * t;
+    const Eigen::Vector3d v = xi.head<3>() * t;
+    out[i] = core::ExpSO3(phi) * in.points[i] + v + 0.5 * phi.cross(v);
+  }
+  return out;
+}
+
+std::vector<Eigen::Vector3d> DeskewWithMotion(const TimedPoints& in, const SweepMotionFn& motion,
+                                              int knots) {
+  const double duration = SweepDuration(in);
+  const int n = std::max(1, knots);
+  std::vector<core::SE3> samples(static_cast<std::size_t>(n) + 1);
+  for (int k = 0; k <= n; ++k) samples[k] = motion(duration * k / n);
+  std::vector<Eigen::Vector3d> out(in.points.size());
+  double cached_t = -1.0;
+  core::SE3 cached;
+  for (std::size_t i = 0; i < in.points.size(); ++i) {
+    const double t = in.time_s[i];
+    if (t != cached_t) {
+      const double u = duration > 0.0 ? std::clamp(t / duration, 0.0, 1.0) * n : 0.0;
+      const int k = std::min(n - 1, static_cast<int>(u));
+      cached = core::Interpolate(samples[k], samples[k + 1], u - k);
+      cached_t = t;
+    }
+    out[i] = cached * in.points[i];
+  }
+  return out;
+}
+
+double SweepDuration(const TimedPoints& in) {
+  double longest = 0.0;
+  for (const double t : in.time_s) longest = std::max(longest, t);
+  return longest;
+}
+
+}  // namespace fieldslam::frontends::lidar

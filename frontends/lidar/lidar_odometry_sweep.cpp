@@ -1,0 +1,169 @@
+// LidarOdometry's timed path: scans with per-point time under the continuous-time deskew model
+// or with an externally propagated sweep motion (lidar_odometry.hpp).
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "frontends/lidar/lidar_odometry.hpp"
+#include "frontends/lidar/sweep_registration.hpp"
+
+namespace fieldslam::frontends::lidar {
+namespace {
+
+// A continuous-time fit whose inlier ratio falls this far below the rigid one left the basin.
+constexpr double kWorseFitTolerance = 0.02;
+// First-scan rounds stop when the begin pose moves points by less than this over the range, m.
+constexpr double kRoundTolerance_m = 1e-3;
+
+// The largest displacement a pose change causes within `range_m` of the sensor, m.
+double Shift(const core::SE3& a, const core::SE3& b, double range_m) {
+  const core::Vector6d d = core::LogSE3(a.Inverse() * b);
+  return d.head<3>().norm() + d.tail<3>().norm() * range_m;
+}
+
+}  // namespace
+
+void LidarOdometry::ProcessTimed(const core::LidarScan& scan, PreprocessedScan clean, double dt,
+                                 const MotionPrediction& prediction,
+                                 const core::Vector6d& deskew_twist, OdometryResult* result) {
+  const TimedPoints all{std::move(clean.points), std::move(clean.time_s)};
+  const TimedPoints map_timed = VoxelDownsampleTimed(all, options_.map_input_voxel_m);
+  const TimedPoints source_timed = VoxelDownsampleTimed(map_timed, options_.source_voxel_m);
+  result->num_source = source_timed.points.size();
+  if (!initialized_) {
+    // Without an external sweep motion, the scan enters the map as measured and is
+    // re-deskewed once the next scan's motion is known.
+    result->status = ScanStatus::kFirst;
+    result->T_map_scan = core::SE3();
+    result->deskewed = static_cast<bool>(prediction.T_stamp_at);
+    if (prediction.T_stamp_at) {
+      UpdateState(DeskewWithMotion(map_timed, prediction.T_stamp_at), scan.stamp_ns, result);
+    } else {
+      first_scan_ = scan;
+      UpdateState(map_timed.points, scan.stamp_ns, result);
+    }
+    sweep_twist_.setZero();
+    return;
+  }
+  result->deskewed = true;
+  if (prediction.T_stamp_at) {
+    const std::vector<Eigen::Vector3d> source = DeskewWithMotion(source_timed, prediction.T_stamp_at);
+    RegisterAndRecover(source, result);
+    // The first scan entered the map skewed: re-deskew it with the motion to this scan and
+    // re-register, a few rounds (one left frame 1 at 79 mm on the accelerating courtyard of
+    // deskew_test.cpp).
+    for (int round = 0; first_scan_ && dt > 0.0 && round <= options_.deskew_iterations; ++round) {
+      const core::SE3 before = result->T_map_scan;
+      const core::SE3 predicted = result->T_map_predicted;
+      RebuildFirstScanMap(core::LogSE3(last_pose_.Inverse() * result->T_map_scan) / dt);
+      result->T_map_predicted = result->T_map_scan;
+      RegisterAndRecover(source, result);
+      result->T_map_predicted = predicted;
+      if (Shift(before, result->T_map_scan, options_.preprocess.max_range_m) < kRoundTolerance_m) {
+        break;
+      }
+    }
+    first_scan_.reset();
+    UpdateState(DeskewWithMotion(map_timed, prediction.T_stamp_at), scan.stamp_ns, result);
+    const double duration = SweepDuration(map_timed);
+    sweep_twist_ = duration > 0.0
+                       ? core::Vector6d(core::LogSE3(prediction.T_stamp_at(duration)) / duration)
+                       : twist_;
+    return;
+  }
+  // Rigid registration with the predicted deskew first (robust start, re-localization), then
+  // the sweep's own motion from there.
+  RegisterAndRecover(DeskewWithTwist(source_timed, deskew_twist), result);
+  // The begin pose is tied to the prediction (the last sweep's end) when there is one: not for
+  // the scan after the first (no motion known) nor after a re-localization.
+  const bool predicted = prediction.T_previous_current.has_value() || velocity_known_;
+  const std::optional<core::SE3> begin_prior =
+      result->status == ScanStatus::kTracked && predicted
+          ? std::optional<core::SE3>(result->T_map_predicted)
+          : std::nullopt;
+  core::Vector6d sweep_twist = deskew_twist;
+  bool accepted = false;
+  if (result->status != ScanStatus::kPoorFit) {
+    // The first scan is re-deskewed with the motion to this scan (its sweep spans that
+    // interval), which changes the map, so a few rounds.
+    const TimedPoints sweep_source =
+        options_.sweep_voxel_m <= options_.map_input_voxel_m
+            ? map_timed
+            : VoxelDownsampleTimed(map_timed, options_.sweep_voxel_m);
+    const int rounds = first_scan_ && dt > 0.0 ? options_.deskew_iterations + 1 : 1;
+    for (int round = 0; round < rounds; ++round) {
+      const core::SE3 before = result->T_map_scan;
+      if (first_scan_ && dt > 0.0) {
+        RebuildFirstScanMap(core::LogSE3(last_pose_.Inverse() * result->T_map_scan) / dt);
+      }
+      if (!RegisterSweep(sweep_source, source_timed, sweep_twist, begin_prior, result,
+                         &sweep_twist)) break;
+      accepted = true;
+      if (Shift(before, result->T_map_scan, options_.preprocess.max_range_m) < kRoundTolerance_m) {
+        break;
+      }
+    }
+  }
+  if (first_scan_) {
+    if (!accepted) {
+      ReplaceFirstScan(dt, DeskewWithTwist(source_timed, deskew_twist), result);
+    } else {
+      // The map holds the first scan deskewed with the motion of the last round's start; bring
+      // it to the final one.
+      RebuildFirstScanMap(core::LogSE3(last_pose_.Inverse() * result->T_map_scan) / dt);
+    }
+    first_scan_.reset();
+  }
+  UpdateState(DeskewWithTwist(map_timed, sweep_twist), scan.stamp_ns, result);
+  sweep_twist_ = accepted ? sweep_twist : twist_;
+}
+
+bool LidarOdometry::RegisterSweep(const TimedPoints& source, const TimedPoints& checked,
+                                  const core::Vector6d& twist,
+                                  const std::optional<core::SE3>& begin_prior, OdometryResult* result,
+                                  core::Vector6d* sweep_twist) {
+  const VoxelHashMap& map = local_map_.voxels();
+  const IcpRadii radii{3.0 * result->sigma_m, result->sigma_m};
+  const IcpRadii information_radii{std::min(radii.max_correspondence_m, map.voxel_size()),
+                                   radii.kernel_m};
+  const double duration = SweepDuration(source);
+  const core::SE3 begin = result->T_map_scan;
+  const SweepRegistrationResult ct = AlignSweepToMap(
+      source, map, begin, begin * core::ExpSE3(twist * duration), radii, options_.registration,
+      begin_prior ? SweepPrior{*begin_prior, options_.deskew_begin_weight} : SweepPrior{});
+  const core::Vector6d xi = ct.Twist();
+  if (!xi.allFinite() || !ct.T_map_begin.translation.allFinite() || ct.inliers == 0) return false;
+  // The reported registration: the begin pose, with the information and the fit of the
+  // registered points (`checked`, as in the rigid path) deskewed by the sweep's motion, so the
+  // Hessian keeps the meaning and the scale of registration.hpp: the begin pose, the
+  // intra-sweep motion held fixed.
+  const std::vector<Eigen::Vector3d> deskewed = DeskewWithTwist(checked, xi);
+  RegistrationResult reg;
+  reg.T_target_source = ct.T_map_begin;
+  reg.converged = ct.converged;
+  reg.iterations = ct.iterations;
+  reg.inliers = ct.inliers;
+  reg.num_source = source.points.size();
+  reg.inlier_ratio = static_cast<double>(ct.inliers) /
+                     static_cast<double>(std::max<std::size_t>(1, source.points.size()));
+  reg.rms_residual_m = ct.rms_residual_m;
+  FitQuality fit;
+  ComputeInformation(deskewed, map, information_radii, options_.registration, &reg,
+                     options_.relocalizer.fit_radius_m, &fit);
+  if (fit.inlier_ratio < options_.relocalizer.min_inlier_ratio ||
+      fit.inlier_ratio < result->fit.inlier_ratio - kWorseFitTolerance) {
+    std::ostringstream s;
+    s << "lidar scan at " << result->stamp_ns << " ns: continuous-time fit worse than the rigid "
+      << "one (inlier ratio " << fit.inlier_ratio << " vs " << result->fit.inlier_ratio
+      << "); kept the rigid registration";
+    logger_->Warn(s.str());
+    return false;
+  }
+  result->registration = reg;
+  result->T_map_scan = reg.T_target_source;
+  result->fit = fit;
+  *sweep_twist = xi;
+  return true;
+}
+
+}  // namespace fieldslam::frontends::lidar

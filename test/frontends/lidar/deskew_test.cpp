@@ -1,0 +1,125 @@
+// The deskew models on an accelerating sensor (issue 7): continuous time (each sweep's begin and
+// end pose), constant velocity, and an externally supplied sweep motion (the IMU's role).
+#include <gtest/gtest.h>
+
+#include "frontends/lidar/deskew.hpp"
+#include "frontends/lidar/lidar_odometry.hpp"
+#include "test/frontends/lidar/lidar_test_support.hpp"
+
+namespace fieldslam::frontends::lidar {
+namespace {
+
+using testing::Pose;
+using testing::RotationErrorDeg;
+using testing::TranslationError;
+
+constexpr std::int64_t kTenHz = 100'000'000;
+constexpr double kAccel = 4.0;    // m/s^2 forward, as the moving Ouster (docs/LIDAR.md).
+constexpr double kSpeed0 = 1.0;   // m/s at t = 0.
+constexpr double kYawRate = 0.2;  // rad/s.
+constexpr double kCtBoundMm = 10.0;        // Measured 2.6 mm (constant velocity: 78 mm).
+constexpr double kExternalBoundMm = 10.0;  // Measured 3.0 mm.
+
+// The sensor at absolute time t (s): accelerating along the start heading while yawing.
+core::SE3 TruthAt(double t) {
+  const core::SE3 motion(Eigen::Quaterniond(Eigen::AngleAxisd(kYawRate * t, Eigen::Vector3d::UnitZ())),
+                         Eigen::Vector3d(kSpeed0 * t + 0.5 * kAccel * t * t, 0.0, 0.0));
+  return Pose(-12, -1, 0) * motion;
+}
+
+struct Errors {
+  double worst_mm = 0.0;
+  double worst_deg = 0.0;
+  bool all_tracked = true;
+  bool all_deskewed = true;
+};
+
+// Per-frame motion errors of scans 1..9 against the truth; `external` feeds the true motion
+// (to the previous stamp and over each sweep) as a MotionPrediction.
+Errors RunAccelerating(const std::string& model, bool external) {
+  const testing::Scene scene = testing::Courtyard();
+  LidarOdometryOptions options;
+  options.deskew_model = model;
+  LidarOdometry odometry(options);
+  Errors e;
+  core::SE3 previous;
+  for (int k = 0; k < 10; ++k) {
+    const double t0 = 0.1 * k;
+    const core::LidarScan scan = testing::SimulateScanAlong(
+        scene, [&](double t) { return TruthAt(t0 + t); }, {}, k * kTenHz);
+    MotionPrediction prediction;
+    if (external) {
+      if (k > 0) prediction.T_previous_current = TruthAt(t0 - 0.1).Inverse() * TruthAt(t0);
+      prediction.T_stamp_at = [t0](double t) { return TruthAt(t0).Inverse() * TruthAt(t0 + t); };
+    }
+    const OdometryResult r = odometry.RegisterScan(scan, prediction);
+    if (k > 0) {
+      const core::SE3 step = previous.Inverse() * r.T_map_scan;
+      const core::SE3 truth = TruthAt(t0 - 0.1).Inverse() * TruthAt(t0);
+      std::cout << "  " << model << (external ? " + external" : "") << " frame " << k << ": "
+                << 1000 * TranslationError(step, truth) << " mm, " << RotationErrorDeg(step, truth)
+                << " deg " << ToString(r.status) << "\n";
+      e.worst_mm = std::max(e.worst_mm, 1000 * TranslationError(step, truth));
+      e.worst_deg = std::max(e.worst_deg, RotationErrorDeg(step, truth));
+      e.all_tracked = e.all_tracked && r.status == ScanStatus::kTracked;
+      e.all_deskewed = e.all_deskewed && r.deskewed;
+      EXPECT_TRUE(r.registration.hessian.allFinite());
+      EXPECT_GT(r.registration.hessian.trace(), 0.0);
+      EXPECT_GT(r.registration.inliers, 0u);
+    }
+    previous = r.T_map_scan;
+  }
+  std::cout << model << (external ? " + external sweep motion" : "") << ": worst per-frame error "
+            << e.worst_mm << " mm, " << e.worst_deg << " deg\n";
+  return e;
+}
+
+TEST(Deskew, ContinuousTimeFollowsAnAcceleratingSensor) {
+  const Errors ct = RunAccelerating("continuous_time", false);
+  const Errors cv = RunAccelerating("constant_velocity", false);
+  EXPECT_TRUE(ct.all_tracked);
+  EXPECT_TRUE(ct.all_deskewed);
+  EXPECT_LT(ct.worst_mm, kCtBoundMm);
+  EXPECT_LT(ct.worst_deg, 0.1);
+  EXPECT_LT(ct.worst_mm, cv.worst_mm);  // The point of the model.
+}
+
+TEST(Deskew, ExternalSweepMotionDeskewsEachReturn) {
+  // The true motion over each sweep overrides the model (here constant velocity).
+  const Errors e = RunAccelerating("constant_velocity", true);
+  EXPECT_TRUE(e.all_tracked);
+  EXPECT_TRUE(e.all_deskewed);
+  EXPECT_LT(e.worst_mm, kExternalBoundMm);
+  EXPECT_LT(e.worst_deg, 0.1);
+}
+
+TEST(Deskew, DeskewWithMotionMatchesTheTwistForAConstantTwist) {
+  core::Vector6d xi;
+  xi << 2.0, 0.5, 0.0, 0.1, 0.0, 0.6;
+  TimedPoints in;
+  for (int i = 0; i < 50; ++i) {
+    in.points.emplace_back(10.0 * std::cos(0.1 * i), 5.0 * std::sin(0.1 * i), 1.0);
+    in.time_s.push_back(0.002 * i);
+  }
+  const auto a = DeskewWithTwist(in, xi);
+  const auto b = DeskewWithMotion(in, [&](double t) { return core::ExpSE3(xi * t); });
+  double worst = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, (a[i] - b[i]).norm());
+  // DeskewWithTwist is second order in the rotation (|phi|^2 |v| / 6 = 1.2e-4 m here).
+  EXPECT_LT(worst, 3e-4);
+  EXPECT_DOUBLE_EQ(SweepDuration(in), 0.098);
+  // Downsampling keeps measured points with their own times, in input order.
+  const TimedPoints down = VoxelDownsampleTimed(in, 3.0);
+  ASSERT_EQ(down.points.size(), down.time_s.size());
+  ASSERT_GT(down.points.size(), 1u);
+  ASSERT_LT(down.points.size(), in.points.size());
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < down.points.size(); ++i) {
+    while (j < in.points.size() && in.points[j] != down.points[i]) ++j;
+    ASSERT_LT(j, in.points.size());
+    EXPECT_EQ(down.time_s[i], in.time_s[j]);
+  }
+}
+
+}  // namespace
+}  // namespace fieldslam::frontends::lidar
