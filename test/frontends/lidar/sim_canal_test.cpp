@@ -30,7 +30,11 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
+#include <optional>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "core/se3.hpp"
@@ -51,16 +55,16 @@ constexpr double kFlightS = 20.0;
 
 const std::string& Flight() {
   static const std::string dir = [] {
-    sim::SimOptions o = sim::LoadSimOptions(std::string(FIELDSLAM_TEST_SOURCE_DIR) +
-                                            "/../configs/sim_canal.yaml");
+    sim::SimOptions o =
+        sim::LoadSimOptions(std::string(FIELDSLAM_TEST_SOURCE_DIR) + "/../configs/sim_canal.yaml");
     o.duration_s = kFlightS;
     o.camera.enabled = false;
     o.output.write_point_labels = false;
     // One folder per test process: ctest runs the tests of this file in parallel.
-    const std::string d = (fs::current_path() /
-                           (std::string("sim_canal_lidar_") +
-                            ::testing::UnitTest::GetInstance()->current_test_info()->name()))
-                              .string();
+    const std::string d =
+        (fs::current_path() / (std::string("sim_canal_lidar_") +
+                               ::testing::UnitTest::GetInstance()->current_test_info()->name()))
+            .string();
     fs::remove_all(d);
     sim::GenerateDataset(o, d);
     return d;
@@ -83,7 +87,8 @@ class GroundTruth {
     if (hi == poses_.end()) return std::prev(hi)->second;
     if (hi->first == ns || hi == poses_.begin()) return hi->second;
     const auto lo = std::prev(hi);
-    const double s = static_cast<double>(ns - lo->first) / static_cast<double>(hi->first - lo->first);
+    const double s =
+        static_cast<double>(ns - lo->first) / static_cast<double>(hi->first - lo->first);
     return core::Interpolate(lo->second, hi->second, s);
   }
 
@@ -150,8 +155,8 @@ TEST(SimCanalLidar, ReturnsLandOnTheWorldSurface) {
   }
   ASSERT_GT(n, 1000u);
   const double rms = std::sqrt(sum2 / static_cast<double>(n));
-  std::printf("returns checked %zu: range rms %.3f m, worst %.3f m, off the surface %zu\n", n,
-              rms, worst, far);
+  std::printf("returns checked %zu: range rms %.3f m, worst %.3f m, off the surface %zu\n", n, rms,
+              worst, far);
   EXPECT_LT(rms, 0.05);
   EXPECT_LT(static_cast<double>(far), 0.001 * static_cast<double>(n));
 }
@@ -187,22 +192,117 @@ TEST(SimCanalLidar, DISABLED_OdometryFollowsTheGroundTruthFrameToFrame) {
     if (k % 20 == 0 || et > 0.1) {
       const Eigen::Vector3d eb = f.T_body_lidar.rotation * e.translation;
       const Eigen::Vector3d rb = f.T_body_lidar.rotation * core::LogSO3(e.rotation) * 180.0 / M_PI;
-      std::printf("frame %3zu: est step %.3f m, gt step %.3f m, error %.3f m %.3f deg body t %.3f %.3f %.3f r %.2f %.2f %.2f\n", k,
-                  de.translation.norm(), dr.translation.norm(), et, er, eb.x(), eb.y(), eb.z(), rb.x(), rb.y(), rb.z());
+      std::printf(
+          "frame %3zu: est step %.3f m, gt step %.3f m, error %.3f m %.3f deg body t %.3f %.3f "
+          "%.3f r %.2f %.2f %.2f\n",
+          k, de.translation.norm(), dr.translation.norm(), et, er, eb.x(), eb.y(), eb.z(), rb.x(),
+          rb.y(), rb.z());
     }
   }
   const double m = static_cast<double>(est.size() - 1);
-  const core::SE3 total = (ref.front().Inverse() * ref.back()).Inverse() *
-                          (est.front().Inverse() * est.back());
-  std::printf("%zu frames: mean error %.4f m %.4f deg, worst %.4f m (frame %zu) %.4f deg; "
-              "end-point error %.3f m over %.1f m; poor fits %zu, degenerate %zu\n",
-              est.size(), sum_t / m, sum_r / m, worst_t, worst_k, worst_r,
-              total.translation.norm(),
-              (ref.front().Inverse() * ref.back()).translation.norm(), poor, degenerate);
+  const core::SE3 total =
+      (ref.front().Inverse() * ref.back()).Inverse() * (est.front().Inverse() * est.back());
+  std::printf(
+      "%zu frames: mean error %.4f m %.4f deg, worst %.4f m (frame %zu) %.4f deg; "
+      "end-point error %.3f m over %.1f m; poor fits %zu, degenerate %zu\n",
+      est.size(), sum_t / m, sum_r / m, worst_t, worst_k, worst_r, total.translation.norm(),
+      (ref.front().Inverse() * ref.back()).translation.norm(), poor, degenerate);
   EXPECT_LT(sum_t / m, 0.02);
   EXPECT_LT(sum_r / m, 0.1);
   EXPECT_LT(worst_t, 0.1);
   EXPECT_LT(worst_r, 0.5);
+}
+
+/// The canal centreline of the flight (ground_truth/canal_profile.csv, every 1 m).
+struct Centreline {
+  std::vector<Eigen::Vector2d> xy;
+  std::vector<double> heading;
+  /// Index of the profile row nearest to a world position.
+  std::size_t Nearest(const Eigen::Vector3d& p) const {
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < xy.size(); ++i)
+      if ((xy[i] - p.head<2>()).squaredNorm() < (xy[best] - p.head<2>()).squaredNorm()) best = i;
+    return best;
+  }
+  /// Largest |heading change| per metre within +-half_m rows of i, rad/m.
+  double Curvature(std::size_t i, std::size_t half_m) const {
+    double worst = 0.0;
+    const std::size_t lo = i > half_m ? i - half_m : 0;
+    for (std::size_t j = std::max<std::size_t>(lo, 1); j <= std::min(i + half_m, xy.size() - 1);
+         ++j)
+      worst = std::max(worst, std::abs(std::remainder(heading[j] - heading[j - 1], 2.0 * M_PI)));
+    return worst;
+  }
+};
+
+Centreline ReadCentreline(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);  // header
+  Centreline c;
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    std::string f[4];
+    for (auto& v : f) std::getline(row, v, ',');
+    c.xy.emplace_back(std::stod(f[1]), std::stod(f[2]));
+    c.heading.push_back(std::stod(f[3]));
+  }
+  return c;
+}
+
+TEST(SimCanalLidar, FlagsTheCanalAxisOnTheStraightStretch) {
+  // LidarOdometry predicted with the true motion (as an ideal IMU would), on the scans where
+  // the canal is straight (heading change below 1/250 rad/m within +-3 m): the frontend's
+  // 6x6 analysis (the remapping's) must flag a mode there, and the translation along the
+  // canal tangent must lie in the flagged modes (|cos| > 0.9 with their span) on at least 90 %
+  // of them, and the weakest mode's translation be along it (mean |cos| > 0.95).
+  const Flown& f = Scans();
+  const GroundTruth gt(Flight() + "/groundtruth.tum");
+  const Centreline line = ReadCentreline(Flight() + "/ground_truth/canal_profile.csv");
+  ASSERT_GT(line.xy.size(), 100u);
+  LidarOdometry odometry{LidarOdometryOptions{}};
+  std::size_t straight = 0, flagged = 0, along = 0;
+  double worst_cos = 1.0, weakest_sum = 0.0;
+  std::optional<core::SE3> last;
+  for (const auto& scan : f.scans) {
+    const core::SE3 truth = gt.At(scan->stamp_ns) * f.T_body_lidar;
+    const std::optional<core::SE3> prior =
+        last ? std::optional<core::SE3>(last->Inverse() * truth) : std::nullopt;
+    const OdometryResult r = odometry.RegisterScan(*scan, prior);
+    last = truth;
+    if (r.status == ScanStatus::kSkipped || r.status == ScanStatus::kFirst) continue;
+    const std::size_t i = line.Nearest(truth.translation);
+    if (line.Curvature(i, 3) > 1.0 / 250.0) continue;
+    ++straight;
+    const DegeneracyReport& d = r.registration.degeneracy;
+    if (!d.degenerate_modes) continue;
+    ++flagged;
+    // The along-canal translation (scan frame, y = (rho, L phi) units) projected on the span
+    // of the flagged modes: 1 when the LiDAR is blind along the canal.
+    const Eigen::Vector3d tangent(std::cos(line.heading[i]), std::sin(line.heading[i]), 0.0);
+    core::Vector6d y = core::Vector6d::Zero();
+    y.head<3>() = truth.rotation.conjugate() * tangent;
+    double in_span = 0.0;
+    for (int m = 0; m < 6; ++m)
+      if (!d.well_constrained[static_cast<std::size_t>(m)])
+        in_span += std::pow(d.modes.directions.col(m).dot(y), 2);
+    const double c = std::sqrt(in_span);
+    worst_cos = std::min(worst_cos, c);
+    if (c > 0.9) ++along;
+    weakest_sum += std::abs((truth.rotation * d.WeakestTranslation()).dot(tangent));
+  }
+  std::printf(
+      "straight stretch: %zu scans, %zu flagged degenerate, %zu with the canal axis in "
+      "the flagged modes (worst |cos| %.3f; weakest mode's translation along it: mean "
+      "|cos| %.3f)\n",
+      straight, flagged, along, worst_cos,
+      weakest_sum / static_cast<double>(std::max<std::size_t>(1, flagged)));
+  ASSERT_GE(straight, 20u) << "the flight should cross a straight stretch";
+  EXPECT_EQ(flagged, straight);
+  // Measured 41 of 43 (the two others 0.68-0.8: the canal's width variation or a floating
+  // object constrains part of the axis there, and ICP solved that part).
+  EXPECT_GE(static_cast<double>(along), 0.9 * static_cast<double>(flagged));
+  EXPECT_GT(weakest_sum / static_cast<double>(std::max<std::size_t>(1, flagged)), 0.95);
 }
 
 TEST(SimCanalLidar, ScanToScanFromTheTruthStaysNearIt) {
@@ -232,10 +332,11 @@ TEST(SimCanalLidar, ScanToScanFromTheTruthStaysNearIt) {
     const Eigen::Vector3d rb = f.T_body_lidar.rotation * core::LogSO3(e.rotation) * 180.0 / M_PI;
     worst_t = std::max(worst_t, e.translation.norm());
     worst_r = std::max(worst_r, rb.norm());
-    std::printf("scan %3zu, %zu points, %d iterations: error in body axes t %.3f %.3f %.3f m, "
-                "r %.3f %.3f %.3f deg; smallest translation fraction %.4f\n",
-                k, src.size(), r.iterations, eb.x(), eb.y(), eb.z(), rb.x(), rb.y(), rb.z(),
-                r.degeneracy.translation_eigenvalues[0]);
+    std::printf(
+        "scan %3zu, %zu points, %d iterations: error in body axes t %.3f %.3f %.3f m, "
+        "r %.3f %.3f %.3f deg; smallest translation fraction %.4f\n",
+        k, src.size(), r.iterations, eb.x(), eb.y(), eb.z(), rb.x(), rb.y(), rb.z(),
+        r.degeneracy.translation_eigenvalues[0]);
   }
   std::printf("scan to scan from the truth: worst %.3f m, %.3f deg\n", worst_t, worst_r);
   // Without remap_fraction (plain Gauss-Newton) the slide along the canal reached 0.44 m.
