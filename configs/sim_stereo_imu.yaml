@@ -1,5 +1,6 @@
-# Stereo + IMU on a simulated dataset (fieldslam simulate), no GNSS:
+# Stereo + IMU on a simulated dataset (fieldslam simulate: canal or forest), no GNSS:
 #   fieldslam run --config configs/sim_stereo_imu.yaml --dataset SIM_DATASET --out OUT
+# e.g. the under-canopy flight: fieldslam simulate --config configs/sim_forest.yaml --out F
 estimator:
   frontends: [imu, visual]
   keyframe_min_translation_m: 0.5

@@ -36,7 +36,8 @@ TEST(VisualEstimator, EurocStillStereoImuHoldsPositionAndGravity) {
   const auto run =
       test::RunConfig(Configs() + "euroc_stereo_imu.yaml",
                       test::SharedDataPath("euroc_v101_excerpt"), {{"dataset.duration_s", "2.5"}});
-  ASSERT_GE(run.trajectory.size(), 40u);
+  ASSERT_FALSE(run.trajectory.empty());
+  EXPECT_GE(run.trajectory.size(), 40u) << "one pose per stereo frame";
   const io::TrajectoryTable gt_table =
       io::ReadTum(test::SharedDataPath("euroc_v101_excerpt/groundtruth_tum.txt"));
   const core::Trajectory gt = gt_table.ToTrajectory();
@@ -78,11 +79,26 @@ TEST(VisualEstimator, EurocStillStereoImuHoldsPositionAndGravity) {
       std::acos(std::min(1.0, z_imu.dot(gt.front().T_world_body.rotation.conjugate() *
                                         Eigen::Vector3d::UnitZ()))) *
           180.0 / M_PI);
+  // For the record, not asserted and not given to the estimator: EuRoC's own accelerometer bias
+  // at the first ground-truth row (V1_01_easy mav0/state_groundtruth_estimate0/data.csv,
+  // 1403715274302142976: b_a = (-0.012492, 0.547666, 0.069073) m/s^2) removed from the mean
+  // force brings it to 0.5 deg of the ground truth's gravity direction.
+  const Eigen::Vector3d euroc_gt_accel_bias(-0.012492, 0.547666, 0.069073);
+  const Eigen::Vector3d z_unbiased = (mean_force / 200.0 - euroc_gt_accel_bias).normalized();
+  std::printf(
+      "  the mean force less EuRoC's ground-truth accelerometer bias: %.3f deg from the ground "
+      "truth's gravity direction\n",
+      std::acos(std::min(1.0, z_unbiased.dot(gt.front().T_world_body.rotation.conjugate() *
+                                             Eigen::Vector3d::UnitZ()))) *
+          180.0 / M_PI);
   EXPECT_LE(worst_m, 0.02);
-  // Issue 8 asks 1 deg against the ground truth; the raw accelerometer already disagrees with
-  // it by 2.7 deg on this excerpt (an accelerometer bias a still recording cannot separate from
-  // tilt, or the ground truth's own attitude), so the bound checked here is the estimate's
-  // agreement with what the IMU measures, and the ground-truth figure is reported.
+  // Issue 8 asks 1 deg against the ground truth. Not reachable from this input: the 2.7 deg
+  // between the accelerometer and the ground truth is the accelerometer bias (0.55 m/s^2 along
+  // body y, horizontal here, in EuRoC's own estimate), which a still IMU cannot tell from tilt
+  // (f = R^T g + b_a), and the 40 frames (2 s) are all still; the rest of the IMU stream is
+  // flight without frames. The frame convention is right (TUM qx qy qz qw, z_body = R_wb^T e_z:
+  // read as w x y z the angle is 177.5 deg, R_wb e_z gives 8.8 deg). So the bound checked is the
+  // estimate's agreement with what the IMU measures (docs/VISUAL.md, "Gravity on EuRoC").
   EXPECT_LE(vs_force_deg, 0.5);
 }
 
