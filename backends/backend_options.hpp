@@ -22,6 +22,12 @@ struct WindowOptions {
   std::string gnss_loss = "huber";            ///< Robust loss of GNSS residuals.
   double gnss_loss_scale = 3.0;               ///< Whitened norm where it turns robust, sigma.
   double marginalization_eigen_threshold = 1e-8;  ///< Relative eigenvalue cut of the prior.
+  std::string landmark_loss = "huber";             ///< Robust loss of stereo reprojections.
+  double landmark_loss_scale = 1.5;                ///< Whitened norm where it turns robust.
+  double landmark_outlier_sigma = 6.0;             ///< Whitened norm beyond which one is dropped.
+  std::string landmark_marginalization = "marginalize";  ///< Landmarks of the oldest keyframe.
+  double landmark_min_depth_m = 0.2;               ///< Nearer landmarks are removed, m.
+  double landmark_max_depth_m = 500.0;             ///< Farther (unobservable) ones too, m.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("window_size", window_size,
@@ -60,6 +66,29 @@ struct WindowOptions {
                        "eigenvalues of the marginal information below this fraction of "
                        "the largest are dropped as unobservable")
                 .Range(0.0, 1.0));
+    v.Field("landmark_loss", landmark_loss,
+            core::Spec("", "robust loss of stereo landmark reprojections (tight visual coupling)")
+                .Choices({"none", "huber", "cauchy"}));
+    v.Field("landmark_loss_scale", landmark_loss_scale,
+            core::Spec("sigma", "whitened reprojection residual norm where the loss turns robust")
+                .Min(1e-3));
+    v.Field("landmark_outlier_sigma", landmark_outlier_sigma,
+            core::Spec("sigma",
+                       "after each solve, landmark observations with a larger whitened "
+                       "residual norm are removed as outliers")
+                .Min(1.0));
+    v.Field("landmark_marginalization", landmark_marginalization,
+            core::Spec("",
+                       "landmarks anchored in the oldest keyframe: marginalized with it into "
+                       "the prior (VINS-Mono) or dropped with their observations")
+                .Choices({"marginalize", "drop"}));
+    v.Field("landmark_min_depth_m", landmark_min_depth_m,
+            core::Spec("m", "landmarks nearer than this to their anchor camera are removed")
+                .Min(1e-3));
+    v.Field("landmark_max_depth_m", landmark_max_depth_m,
+            core::Spec("m",
+                       "landmarks farther than this (depth unobservable) are removed")
+                .Min(1.0));
   }
 };
 

@@ -44,6 +44,12 @@ class Estimator::Context final : public frontends::EstimatorContext {
     e_.impl_->pending_positions.push_back(c);
   }
   void AddImu(const core::ImuConstraint& c) override { e_.impl_->new_imu.push_back(c); }
+  void SetStereoCamera(const core::StereoCameraModel& camera) override {
+    e_.impl_->landmarks.SetCamera(camera);
+  }
+  void AddStereoObservation(const core::StereoLandmarkObservation& o) override {
+    e_.impl_->new_observations.push_back(o);
+  }
   void SetGeoAlignment(const frontends::GeoAlignment& alignment) override {
     e_.alignment_ = alignment;
     e_.impl_->alignment_changed = true;
@@ -338,8 +344,10 @@ void Estimator::CreateKeyframe(core::Timestamp stamp) {
     impl_->archive.push_back(f);
     if (window_.Contains(*a) && window_.Contains(*b)) window_.AddFactor(std::move(f));
   }
+  impl_->landmarks.Attach(impl_->new_observations, id_at, window_, window_options_, counts_);
   impl_->new_relative.clear();
   impl_->new_imu.clear();
+  impl_->new_observations.clear();
 
   AttachPositions(/*final=*/false);
 
@@ -347,6 +355,7 @@ void Estimator::CreateKeyframe(core::Timestamp stamp) {
   const SolveReport report = window_.Solve();
   Time("backend", "solve", MsSince(t0));
   counts_["solver_iterations"] += report.iterations;
+  impl_->landmarks.AfterSolve(window_, window_options_, counts_);
   if (!report.usable) {
     counts_["unusable_solves"] += 1.0;
     logger_->Warn("backend: window solve at t=" + core::FormatSeconds(stamp) +

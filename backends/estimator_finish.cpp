@@ -130,6 +130,7 @@ void Estimator::RunBatch() {
       }
     }
     for (const WindowFactor& f : impl_->archive) batch.AddFactor(f);
+    impl_->landmarks.AddToBatch(batch);
     const SolveReport report = batch.Solve(window_options_.batch_max_iterations);
     counts_["batch_iterations"] += report.iterations;
     if (!report.usable) {

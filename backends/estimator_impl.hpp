@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "backends/estimator.hpp"
+#include "backends/factor_builder.hpp"
 
 namespace fieldslam::backends {
 
@@ -12,6 +13,8 @@ namespace fieldslam::backends {
 struct Estimator::Impl {
   std::vector<core::RelativePoseConstraint> new_relative;
   std::vector<core::ImuConstraint> new_imu;
+  std::vector<core::StereoLandmarkObservation> new_observations;
+  LandmarkBook landmarks;  // tight visual coupling: inverse-depth landmarks (archive included)
   std::vector<core::PositionConstraint> pending_positions;  // not yet bracketed
   std::vector<WindowFactor> archive;                        // every non-GNSS factor
   std::vector<core::PositionConstraint> archive_positions;  // every GNSS position

@@ -2,13 +2,17 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
+#include <set>
 
 #include "factors/euclidean_prior_factor.hpp"
 #include "factors/gnss_alignment_factor.hpp"
 #include "factors/imu_factor.hpp"
+#include "factors/parameter_layout.hpp"
 #include "factors/pose_prior_factor.hpp"
 #include "factors/relative_pose_factor.hpp"
+#include "factors/stereo_reprojection_factor.hpp"
 
 namespace fieldslam::backends {
 
@@ -18,6 +22,24 @@ std::shared_ptr<ceres::LossFunction> LossOf(const WindowOptions& o) {
   if (o.gnss_loss == "huber") return std::make_shared<ceres::HuberLoss>(o.gnss_loss_scale);
   if (o.gnss_loss == "cauchy") return std::make_shared<ceres::CauchyLoss>(o.gnss_loss_scale);
   return nullptr;
+}
+
+std::shared_ptr<ceres::LossFunction> LandmarkLossOf(const WindowOptions& o) {
+  if (o.landmark_loss == "huber")
+    return std::make_shared<ceres::HuberLoss>(o.landmark_loss_scale);
+  if (o.landmark_loss == "cauchy")
+    return std::make_shared<ceres::CauchyLoss>(o.landmark_loss_scale);
+  return nullptr;
+}
+
+factors::StereoCamera CameraOf(const core::StereoCameraModel& c) {
+  factors::StereoCamera out;
+  out.fx = c.fx;
+  out.fy = c.fy;
+  out.cx = c.cx;
+  out.cy = c.cy;
+  out.baseline_m = c.baseline_m;
+  return out;
 }
 
 BlockKey Pose(std::int64_t id) { return {BlockKind::kPose, id}; }
@@ -56,6 +78,178 @@ WindowFactor MakeImuFactor(const core::ImuConstraint& c, std::int64_t i, std::in
   f.blocks = {Pose(i), SpeedBias(i), Pose(j), SpeedBias(j)};
   f.source = c.source;
   return f;
+}
+
+WindowFactor MakeStereoReprojectionFactor(const core::StereoLandmarkObservation& o,
+                                          const core::StereoCameraModel& camera,
+                                          std::int64_t anchor_id, std::int64_t target_id,
+                                          const WindowOptions& options) {
+  Eigen::Matrix3d S = Eigen::Matrix3d::Identity() / o.sigma_px;
+  Eigen::Vector3d measured = o.measured;
+  if (!std::isfinite(measured(2))) {
+    S(2, 2) = 0.0;
+    measured(2) = measured(0);
+  }
+  WindowFactor f;
+  f.cost.reset(
+      factors::StereoReprojectionFactor::Create(o.anchor_bearing, measured, CameraOf(camera), S));
+  f.loss = LandmarkLossOf(options);
+  f.blocks = {Pose(anchor_id), Pose(target_id), {BlockKind::kExtrinsics, 0},
+              {BlockKind::kLandmark, o.landmark_id}};
+  f.source = o.source;
+  return f;
+}
+
+WindowFactor MakeStereoAnchorFactor(const core::StereoLandmarkObservation& o,
+                                    const core::StereoCameraModel& camera,
+                                    const WindowOptions& options) {
+  WindowFactor f;
+  f.cost.reset(factors::StereoAnchorFactor::Create(o.anchor_bearing, o.measured(2),
+                                                   CameraOf(camera), 1.0 / o.sigma_px));
+  f.loss = LandmarkLossOf(options);
+  f.blocks = {{BlockKind::kLandmark, o.landmark_id}};
+  f.source = o.source;
+  return f;
+}
+
+std::vector<double> ExtrinsicsValues(const core::StereoCameraModel& camera) {
+  const Eigen::Vector3d& t = camera.T_body_camera.translation;
+  const Eigen::Quaterniond q = camera.T_body_camera.rotation.normalized();
+  return {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()};
+}
+
+void LandmarkBook::Attach(const std::vector<core::StereoLandmarkObservation>& observations,
+                          const IdOf& id_of, SlidingWindow& window, const WindowOptions& options,
+                          std::map<std::string, double>& counts) {
+  if (observations.empty()) return;
+  if (!camera_) {
+    counts["landmark_observations_dropped"] += static_cast<double>(observations.size());
+    return;
+  }
+  if (!extrinsics_set_) {
+    window.SetSharedBlock(BlockKind::kExtrinsics, ExtrinsicsValues(*camera_), true);
+    extrinsics_set_ = true;
+  }
+  const core::StereoCameraModel& cam = *camera_;
+  const double min_rho = 1.0 / options.landmark_max_depth_m;
+  const double max_rho = 1.0 / options.landmark_min_depth_m;
+  std::set<std::int64_t> touched;
+  for (const core::StereoLandmarkObservation& in : observations) {
+    counts["landmark_observations"] += 1.0;
+    const auto t = id_of(in.target_ns);
+    const bool sane = in.measured.head<2>().allFinite() && std::isfinite(in.sigma_px) &&
+                      in.sigma_px > 0.0;
+    if (!t || !sane || !window.Contains(*t)) {
+      counts["landmark_observations_dropped"] += 1.0;
+      continue;
+    }
+    core::StereoLandmarkObservation o = in;
+    auto cur = current_.find(in.landmark_id);
+    Track* track = cur == current_.end() ? nullptr : &tracks_.at(cur->second);
+    if (track && track->in_window && !window.HasLandmark(cur->second)) track->closed = true;
+    if (track && !track->closed && !window.Contains(track->anchor_id)) track->closed = true;
+    if (!track || track->closed) {
+      // A new landmark block anchored in this keyframe: the frontend's anchor, or (when the
+      // previous block left the window) a re-anchoring at this stereo observation.
+      Track fresh;
+      fresh.anchor_id = *t;
+      const auto a = id_of(in.anchor_ns);
+      if (a && *a == *t && in.anchor_bearing.allFinite()) {
+        fresh.bearing = in.anchor_bearing;
+        fresh.inverse_depth = in.initial_inverse_depth;
+      } else {
+        fresh.bearing = Eigen::Vector2d((in.measured(0) - cam.cx) / cam.fx,
+                                        (in.measured(1) - cam.cy) / cam.fy);
+        fresh.inverse_depth = (in.measured(0) - in.measured(2)) / (cam.fx * cam.baseline_m);
+      }
+      if (!(fresh.inverse_depth >= min_rho && fresh.inverse_depth <= max_rho)) {
+        counts["landmark_observations_dropped"] += 1.0;
+        continue;
+      }
+      if (track) counts["landmarks_reanchored"] += 1.0;
+      const std::int64_t block = next_block_++;
+      current_[in.landmark_id] = block;
+      track = &tracks_.emplace(block, std::move(fresh)).first->second;
+      cur = current_.find(in.landmark_id);
+    }
+    const std::int64_t block = cur->second;
+    o.landmark_id = block;
+    o.anchor_bearing = track->bearing;
+    WindowFactor f;
+    if (*t == track->anchor_id) {
+      if (!std::isfinite(o.measured(2))) continue;
+      f = MakeStereoAnchorFactor(o, cam, options);
+    } else {
+      f = MakeStereoReprojectionFactor(o, cam, track->anchor_id, *t, options);
+      // It must evaluate at the current estimate (point in front of both cameras).
+      const core::NavState sa = window.State(track->anchor_id), st = window.State(*t);
+      double pa[7], pt[7], rho = track->inverse_depth;
+      factors::PackPose(sa.T_world_body, pa);
+      factors::PackPose(st.T_world_body, pt);
+      const std::vector<double> e = ExtrinsicsValues(cam);
+      const double* blocks[] = {pa, pt, e.data(), &rho};
+      Eigen::Vector3d r;
+      if (!f.cost->Evaluate(blocks, r.data(), nullptr) || !r.allFinite()) {
+        counts["landmark_observations_dropped"] += 1.0;
+        continue;
+      }
+      track->observations += 1;
+    }
+    if (track->in_window) window.AddFactor(f);
+    track->factors.push_back(std::move(f));
+    touched.insert(block);
+  }
+  for (std::int64_t id : touched) {
+    Track& track = tracks_.at(id);
+    if (track.in_window || track.observations < 1) continue;
+    // Anchor and one more keyframe: the landmark enters with everything collected so far.
+    window.AddLandmark(id, track.inverse_depth);
+    for (const WindowFactor& f : track.factors) window.AddFactor(f);
+    track.in_window = true;
+    counts["landmarks_added"] += 1.0;
+  }
+}
+
+void LandmarkBook::AfterSolve(SlidingWindow& window, const WindowOptions& options,
+                              std::map<std::string, double>& counts) {
+  if (window.Landmarks().empty()) return;
+  std::set<std::int64_t> before;  // landmarks not among them were marginalized
+  for (const auto& [id, rho] : window.Landmarks()) before.insert(id);
+  std::vector<const ceres::CostFunction*> removed;
+  window.PruneLandmarks(options.landmark_outlier_sigma, 1.0 / options.landmark_max_depth_m,
+                        1.0 / options.landmark_min_depth_m, &removed);
+  const std::set<const ceres::CostFunction*> gone(removed.begin(), removed.end());
+  counts["landmark_factors_removed"] += static_cast<double>(gone.size());
+  const auto& depths = window.Landmarks();
+  for (auto& [id, track] : tracks_) {
+    if (!track.in_window || track.closed) continue;
+    auto d = depths.find(id);
+    if (d == depths.end()) {
+      track.closed = true;
+      if (before.count(id)) {  // removed by the pruning: not in the batch either
+        track.pruned = true;
+        track.factors.clear();
+      }
+      continue;
+    }
+    track.inverse_depth = d->second;
+    if (!gone.empty())
+      track.factors.erase(std::remove_if(track.factors.begin(), track.factors.end(),
+                                         [&gone](const WindowFactor& f) {
+                                           return gone.count(f.cost.get()) > 0;
+                                         }),
+                          track.factors.end());
+  }
+}
+
+void LandmarkBook::AddToBatch(SlidingWindow& batch) const {
+  if (!camera_) return;
+  batch.SetSharedBlock(BlockKind::kExtrinsics, ExtrinsicsValues(*camera_), true);
+  for (const auto& [id, track] : tracks_) {
+    if (!track.in_window || track.pruned || track.factors.empty()) continue;
+    batch.AddLandmark(id, track.inverse_depth);
+    for (const WindowFactor& f : track.factors) batch.AddFactor(f);
+  }
 }
 
 WindowFactor MakePositionFactor(const core::PositionConstraint& c, const PositionBracket& bracket,

@@ -2,7 +2,10 @@
 /// Measurements for the graph (core/graph_constraints.hpp) -> factors of the window, plus the
 /// priors the estimator needs (gauge, initial speed and biases, alignment, clock offset).
 
+#include <functional>
+#include <map>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "backends/backend_options.hpp"
@@ -21,6 +24,71 @@ WindowFactor MakeRelativePoseFactor(const core::RelativePoseConstraint& c, std::
                                     std::int64_t to_id);
 /// Preintegrated IMU between two keyframes.
 WindowFactor MakeImuFactor(const core::ImuConstraint& c, std::int64_t i, std::int64_t j);
+
+/// Stereo reprojection of a landmark (block kLandmark, id = landmark) anchored in keyframe
+/// `anchor_id`, observed in `target_id` (!= anchor_id); extrinsics block kExtrinsics. A NaN
+/// u_right gives the right-image row no weight. Robust loss: WindowOptions::landmark_loss.
+WindowFactor MakeStereoReprojectionFactor(const core::StereoLandmarkObservation& o,
+                                          const core::StereoCameraModel& camera,
+                                          std::int64_t anchor_id, std::int64_t target_id,
+                                          const WindowOptions& options);
+/// The anchor keyframe's own right-image column (o.target_ns == o.anchor_ns): the landmark's
+/// inverse depth alone. Requires a finite u_right.
+WindowFactor MakeStereoAnchorFactor(const core::StereoLandmarkObservation& o,
+                                    const core::StereoCameraModel& camera,
+                                    const WindowOptions& options);
+/// Values of the extrinsics block [t q] of a camera.
+std::vector<double> ExtrinsicsValues(const core::StereoCameraModel& camera);
+
+/// The landmarks of tight visual coupling: stereo observations (core/graph_constraints.hpp)
+/// wait until their anchor keyframe and one more keyframe observe them, then the landmark's
+/// inverse depth (a block of its own id, kLandmark) and its factors enter the window; later
+/// observations join while it is there. Once the block left the window (marginalized with its
+/// anchor), the next stereo observation of the same frontend landmark re-anchors it as a new
+/// block in that keyframe (its earlier information lives in the marginalization prior).
+/// After each solve, outlier observations (landmark_outlier_sigma) and landmarks whose depth
+/// left [landmark_min_depth_m, landmark_max_depth_m] or that lost their last observation are
+/// removed. Every factor that stayed is kept for the final batch with the landmark's last
+/// inverse depth.
+class LandmarkBook {
+ public:
+  /// Maps a keyframe stamp to its id (nullopt: not a keyframe).
+  using IdOf = std::function<std::optional<std::int64_t>(core::Timestamp)>;
+  /// The camera of the observations (registered by the frontend).
+  void SetCamera(const core::StereoCameraModel& camera) { camera_ = camera; }
+  /// Whether a camera was registered.
+  bool has_camera() const { return camera_.has_value(); }
+  /// Attaches new observations to the window (see the class comment); `counts` gets
+  /// landmark_observations, landmarks_added and landmark_observations_dropped.
+  void Attach(const std::vector<core::StereoLandmarkObservation>& observations, const IdOf& id_of,
+              SlidingWindow& window, const WindowOptions& options,
+              std::map<std::string, double>& counts);
+  /// After a window solve: prunes outliers and bad landmarks, remembers the inverse depths.
+  void AfterSolve(SlidingWindow& window, const WindowOptions& options,
+                  std::map<std::string, double>& counts);
+  /// Adds the extrinsics, every kept landmark and its factors to a batch window holding all
+  /// keyframes.
+  void AddToBatch(SlidingWindow& batch) const;
+  /// Landmarks currently in `window`.
+  std::size_t InWindow(const SlidingWindow& window) const { return window.Landmarks().size(); }
+
+ private:
+  struct Track {
+    std::int64_t anchor_id = -1;
+    Eigen::Vector2d bearing = Eigen::Vector2d::Zero();  // in the anchor's camera
+    double inverse_depth = 0.0;
+    bool in_window = false;  // its block is (or was, until marginalized) in the window
+    bool closed = false;     // no new observations are taken
+    bool pruned = false;     // removed as bad: not in the batch
+    int observations = 0;    // reprojection factors (keyframes besides the anchor)
+    std::vector<WindowFactor> factors;  // pending (before in_window) or archived
+  };
+  std::optional<core::StereoCameraModel> camera_;
+  bool extrinsics_set_ = false;
+  std::map<std::int64_t, Track> tracks_;          // by landmark block id
+  std::map<std::int64_t, std::int64_t> current_;  // frontend landmark id -> its open block
+  std::int64_t next_block_ = 0;
+};
 
 /// The keyframes a GNSS position is attached to.
 struct PositionBracket {

@@ -1,9 +1,12 @@
 #include "backends/sliding_window.hpp"
 
 #include <ceres/covariance.h>
+#include <ceres/ordered_groups.h>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
 
+#include <algorithm>
+#include <cmath>
 #include <set>
 
 #include "core/error.hpp"
@@ -54,6 +57,10 @@ double* SlidingWindow::Values(const BlockKey& key) {
       auto it = keyframes_.find(key.id);
       return it == keyframes_.end() ? nullptr : it->second.speed_bias.data();
     }
+    case BlockKind::kLandmark: {
+      auto it = landmarks_.find(key.id);
+      return it == landmarks_.end() ? nullptr : &it->second;
+    }
     default: {
       auto it = shared_.find(key.kind);
       return it == shared_.end() ? nullptr : it->second.values.data();
@@ -67,6 +74,8 @@ int SlidingWindow::SizeOf(const BlockKey& key) const {
       return factors::kPoseSize;
     case BlockKind::kSpeedBias:
       return factors::kSpeedBiasSize;
+    case BlockKind::kLandmark:
+      return 1;
     default: {
       auto it = shared_.find(key.kind);
       return it == shared_.end() ? 0 : static_cast<int>(it->second.values.size());
@@ -76,7 +85,79 @@ int SlidingWindow::SizeOf(const BlockKey& key) const {
 
 bool SlidingWindow::IsPose(const BlockKey& key) const {
   return key.kind == BlockKind::kPose ||
-         (key.kind == BlockKind::kAlignment && SizeOf(key) == factors::kPoseSize);
+         ((key.kind == BlockKind::kAlignment || key.kind == BlockKind::kExtrinsics) &&
+          SizeOf(key) == factors::kPoseSize);
+}
+
+bool SlidingWindow::IsConstant(const BlockKey& key) const {
+  if (key.kind == BlockKind::kPose || key.kind == BlockKind::kSpeedBias ||
+      key.kind == BlockKind::kLandmark)
+    return false;
+  auto it = shared_.find(key.kind);
+  return it != shared_.end() && it->second.constant;
+}
+
+void SlidingWindow::AddLandmark(std::int64_t id, double inverse_depth) {
+  if (!landmarks_.emplace(id, inverse_depth).second)
+    core::ThrowInvalidArgument("SlidingWindow: landmark " + std::to_string(id) +
+                               " is already in the window");
+}
+
+void SlidingWindow::RemoveLandmark(std::int64_t id) {
+  const BlockKey key{BlockKind::kLandmark, id};
+  factors_.erase(std::remove_if(factors_.begin(), factors_.end(),
+                                [&key](const WindowFactor& f) {
+                                  return std::find(f.blocks.begin(), f.blocks.end(), key) !=
+                                         f.blocks.end();
+                                }),
+                 factors_.end());
+  landmarks_.erase(id);
+}
+
+int SlidingWindow::PruneLandmarks(double max_whitened_norm, double min_inverse_depth,
+                                  double max_inverse_depth,
+                                  std::vector<const ceres::CostFunction*>* removed_costs) {
+  if (landmarks_.empty()) return 0;
+  int removed = 0;
+  std::map<std::int64_t, int> observations;  // factors with a pose besides the landmark
+  std::vector<WindowFactor> kept;
+  kept.reserve(factors_.size());
+  for (WindowFactor& f : factors_) {
+    const auto lm = std::find_if(f.blocks.begin(), f.blocks.end(), [](const BlockKey& k) {
+      return k.kind == BlockKind::kLandmark;
+    });
+    if (lm == f.blocks.end()) {
+      kept.push_back(std::move(f));
+      continue;
+    }
+    const bool has_pose = std::any_of(f.blocks.begin(), f.blocks.end(), [](const BlockKey& k) {
+      return k.kind == BlockKind::kPose;
+    });
+    std::vector<const double*> blocks;
+    for (const BlockKey& k : f.blocks) blocks.push_back(Values(k));
+    Eigen::VectorXd r(f.cost->num_residuals());
+    const bool ok = f.cost->Evaluate(blocks.data(), r.data(), nullptr) && r.allFinite();
+    if (!ok || r.norm() > max_whitened_norm) {
+      ++removed;
+      if (removed_costs) removed_costs->push_back(f.cost.get());
+      continue;
+    }
+    if (has_pose) observations[lm->id] += 1;
+    kept.push_back(std::move(f));
+  }
+  factors_ = std::move(kept);
+  std::vector<std::int64_t> gone;
+  for (const auto& [id, rho] : landmarks_) {
+    if (!std::isfinite(rho) || rho < min_inverse_depth || rho > max_inverse_depth ||
+        observations[id] == 0)
+      gone.push_back(id);
+  }
+  for (std::int64_t id : gone) {
+    const std::size_t before = factors_.size();
+    RemoveLandmark(id);
+    removed += static_cast<int>(before - factors_.size());
+  }
+  return removed;
 }
 
 void SlidingWindow::AddFactor(WindowFactor factor) {
@@ -109,9 +190,7 @@ SolveReport SlidingWindow::Solve(int max_iterations) {
       double* values = Values(key);
       if (used.insert(key).second) {
         problem.AddParameterBlock(values, SizeOf(key), IsPose(key) ? &pose_manifold_ : nullptr);
-        if (key.kind != BlockKind::kPose && key.kind != BlockKind::kSpeedBias &&
-            shared_.at(key.kind).constant)
-          problem.SetParameterBlockConstant(values);
+        if (IsConstant(key)) problem.SetParameterBlockConstant(values);
       }
       blocks.push_back(values);
     }
@@ -128,6 +207,17 @@ SolveReport SlidingWindow::Solve(int max_iterations) {
   solver_options.logging_type = ceres::SILENT;
   solver_options.minimizer_progress_to_stdout = false;
   if (max_iterations > 0) solver_options.max_solver_time_in_seconds = 1e6;
+  // Landmarks (inverse depths) are eliminated first by the Schur solvers.
+  bool any_landmark = false;
+  for (const BlockKey& key : used) any_landmark |= key.kind == BlockKind::kLandmark;
+  const bool schur = solver_options.linear_solver_type == ceres::DENSE_SCHUR ||
+                     solver_options.linear_solver_type == ceres::SPARSE_SCHUR;
+  if (any_landmark && schur) {
+    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    for (const BlockKey& key : used)
+      ordering->AddElementToGroup(Values(key), key.kind == BlockKind::kLandmark ? 0 : 1);
+    solver_options.linear_solver_ordering = ordering;
+  }
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options, &problem, &summary);
   report.iterations = static_cast<int>(summary.iterations.size());
@@ -172,10 +262,19 @@ void SlidingWindow::PullStates() {
 std::optional<core::NavState> SlidingWindow::MarginalizeOldest() {
   if (keyframes_.empty()) return std::nullopt;
   const std::int64_t oldest = keyframes_.begin()->first;
-  const auto touches = [oldest](const WindowFactor& f) {
+  const auto is_oldest = [oldest](const BlockKey& k) {
+    return (k.kind == BlockKind::kPose || k.kind == BlockKind::kSpeedBias) && k.id == oldest;
+  };
+  // Landmarks sharing a factor with the oldest keyframe go with it.
+  std::set<BlockKey> leaving;
+  for (const WindowFactor& f : factors_)
+    if (std::any_of(f.blocks.begin(), f.blocks.end(), is_oldest))
+      for (const BlockKey& k : f.blocks)
+        if (k.kind == BlockKind::kLandmark) leaving.insert(k);
+  const bool drop_landmarks = options_.landmark_marginalization == "drop";
+  const auto touches = [&](const WindowFactor& f) {
     for (const BlockKey& k : f.blocks)
-      if ((k.kind == BlockKind::kPose || k.kind == BlockKind::kSpeedBias) && k.id == oldest)
-        return true;
+      if (is_oldest(k) || leaving.count(k)) return true;
     return false;
   };
   std::vector<factors::ResidualTerm> terms;
@@ -186,14 +285,15 @@ std::optional<core::NavState> SlidingWindow::MarginalizeOldest() {
       remaining.push_back(std::move(f));
       continue;
     }
+    const bool on_landmark = std::any_of(f.blocks.begin(), f.blocks.end(),
+                                         [&](const BlockKey& k) { return leaving.count(k) > 0; });
+    if (drop_landmarks && on_landmark) continue;  // its information is discarded
     factors::ResidualTerm term;
     term.cost = f.cost.get();
     term.loss = f.loss.get();
     for (const BlockKey& k : f.blocks) {
       term.blocks.push_back(Values(k));
-      const bool is_oldest =
-          (k.kind == BlockKind::kPose || k.kind == BlockKind::kSpeedBias) && k.id == oldest;
-      (is_oldest ? marginalized_keys : kept_keys).insert(k);
+      (is_oldest(k) || leaving.count(k) ? marginalized_keys : kept_keys).insert(k);
     }
     terms.push_back(std::move(term));
   }
@@ -212,11 +312,38 @@ std::optional<core::NavState> SlidingWindow::MarginalizeOldest() {
     if (!kept.empty()) {
       factors::LinearizedPrior prior =
           factors::Marginalize(terms, marginalized, kept, options_.marginalization_eigen_threshold);
-      if (prior.J.rows() > 0) {
+      // Constant blocks (calibrated extrinsics) are known: keep the prior conditional on them
+      // by dropping their columns (de = 0 in r0 + J dx).
+      std::vector<BlockKey> prior_keys(kept_keys.begin(), kept_keys.end());
+      if (std::any_of(prior_keys.begin(), prior_keys.end(),
+                      [this](const BlockKey& k) { return IsConstant(k); }) &&
+          prior.J.rows() > 0) {
+        factors::LinearizedPrior reduced;
+        reduced.r0 = prior.r0;
+        reduced.num_dropped = prior.num_dropped;
+        std::vector<BlockKey> reduced_keys;
+        std::vector<Eigen::Index> columns;
+        Eigen::Index offset = 0;
+        for (std::size_t i = 0; i < prior_keys.size(); ++i) {
+          const int n = prior.blocks[i].TangentSize();
+          if (!IsConstant(prior_keys[i])) {
+            reduced.blocks.push_back(prior.blocks[i]);
+            reduced_keys.push_back(prior_keys[i]);
+            for (int c = 0; c < n; ++c) columns.push_back(offset + c);
+          }
+          offset += n;
+        }
+        reduced.J.resize(prior.J.rows(), static_cast<Eigen::Index>(columns.size()));
+        for (std::size_t c = 0; c < columns.size(); ++c)
+          reduced.J.col(static_cast<Eigen::Index>(c)) = prior.J.col(columns[c]);
+        prior = std::move(reduced);
+        prior_keys = std::move(reduced_keys);
+      }
+      if (prior.J.rows() > 0 && !prior_keys.empty()) {
         WindowFactor f;
         f.cost = std::shared_ptr<ceres::CostFunction>(
             factors::MarginalizationPrior::Create(std::move(prior)));
-        f.blocks.assign(kept_keys.begin(), kept_keys.end());
+        f.blocks = std::move(prior_keys);
         f.source = "marginalization";
         remaining.push_back(std::move(f));
       }
@@ -224,6 +351,7 @@ std::optional<core::NavState> SlidingWindow::MarginalizeOldest() {
   }
   factors_ = std::move(remaining);
   keyframes_.erase(keyframes_.begin());
+  for (const BlockKey& k : leaving) landmarks_.erase(k.id);
   ++num_marginalized_;
   return state;
 }

@@ -34,13 +34,14 @@
 
 namespace fieldslam::backends {
 
-/// What a parameter block is.
-enum class BlockKind { kPose, kSpeedBias, kAlignment, kTimeOffset };
+/// What a parameter block is. kLandmark: an inverse depth (1, id = landmark id);
+/// kExtrinsics: the stereo camera in the body [t q] (7, shared, normally constant).
+enum class BlockKind { kPose, kSpeedBias, kAlignment, kTimeOffset, kLandmark, kExtrinsics };
 
 /// Names one parameter block of the window.
 struct BlockKey {
   BlockKind kind = BlockKind::kPose;
-  std::int64_t id = 0;  ///< Keyframe id (0 for the shared blocks).
+  std::int64_t id = 0;  ///< Keyframe or landmark id (0 for the shared blocks).
   bool operator<(const BlockKey& o) const { return kind != o.kind ? kind < o.kind : id < o.id; }
   bool operator==(const BlockKey& o) const { return kind == o.kind && id == o.id; }
 };
@@ -75,9 +76,26 @@ class SlidingWindow {
   void SetSharedBlock(BlockKind kind, const std::vector<double>& values, bool constant);
   /// Adds a factor; every block it names must exist. Throws kInvalidArgument otherwise.
   void AddFactor(WindowFactor factor);
+  /// Adds an inverse-depth landmark block (ids unique). Throws kInvalidArgument when present.
+  void AddLandmark(std::int64_t id, double inverse_depth);
+  /// Whether a landmark block is in the window.
+  bool HasLandmark(std::int64_t id) const { return landmarks_.count(id) > 0; }
+  /// Current inverse depths of the landmarks, by id.
+  const std::map<std::int64_t, double>& Landmarks() const { return landmarks_; }
+  /// Removes a landmark and every factor on it.
+  void RemoveLandmark(std::int64_t id);
+  /// After a solve: removes landmark factors whose whitened residual norm exceeds
+  /// `max_whitened_norm` (outliers), then landmarks whose inverse depth left
+  /// [min_inverse_depth, max_inverse_depth] or that no other keyframe observes any more.
+  /// Returns the number of factors removed; their costs go to `removed` when given.
+  int PruneLandmarks(double max_whitened_norm, double min_inverse_depth, double max_inverse_depth,
+                     std::vector<const ceres::CostFunction*>* removed = nullptr);
   /// Optimizes all blocks. `max_iterations` 0 uses the options'.
   SolveReport Solve(int max_iterations = 0);
   /// Marginalizes the oldest keyframe; returns its state at the time (nullopt when empty).
+  /// Landmarks sharing a factor with it are marginalized with it
+  /// (WindowOptions::landmark_marginalization "marginalize", VINS-Mono) or dropped with their
+  /// factors ("drop").
   std::optional<core::NavState> MarginalizeOldest();
 
   /// Keyframes in the window.
@@ -111,11 +129,13 @@ class SlidingWindow {
   double* Values(const BlockKey& key);
   int SizeOf(const BlockKey& key) const;
   bool IsPose(const BlockKey& key) const;
+  bool IsConstant(const BlockKey& key) const;
   void PullStates();
 
   WindowOptions options_;
   std::map<std::int64_t, Keyframe> keyframes_;
   std::map<BlockKind, Shared> shared_;
+  std::map<std::int64_t, double> landmarks_;  // inverse depths, by landmark id
   std::vector<WindowFactor> factors_;
   std::map<std::int64_t, core::Matrix6d> covariances_;
   factors::PoseManifold pose_manifold_;

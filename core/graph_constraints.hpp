@@ -8,6 +8,7 @@
 /// [dt (m), dphi (rad)] with the rotation part in the body frame.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <string>
 
 #include "core/preintegrated_imu.hpp"
@@ -41,6 +42,35 @@ struct PositionConstraint {
 struct ImuConstraint {
   PreintegratedImu preintegrated;  ///< Deltas, bias Jacobians and covariance.
   std::string source = "imu";      ///< Frontend name.
+};
+
+/// A rectified stereo camera on the body, registered once by a frontend that hands the graph
+/// stereo landmark observations (pixels of the rectified left camera; the right camera sits at
+/// +baseline_m along its x axis).
+struct StereoCameraModel {
+  double fx = 0.0;          ///< Focal length along x, px.
+  double fy = 0.0;          ///< Focal length along y, px.
+  double cx = 0.0;          ///< Principal point x, px.
+  double cy = 0.0;          ///< Principal point y, px.
+  double baseline_m = 0.0;  ///< Left-to-right camera distance, m.
+  SE3 T_body_camera;        ///< Rectified left camera in the body (calibrated, held constant).
+  std::string source = "visual";  ///< Frontend name.
+};
+
+/// One keyframe's stereo observation of a landmark parametrized by its inverse depth in an
+/// anchor keyframe (factors/stereo_reprojection_factor.hpp). target_ns == anchor_ns is the
+/// anchor's own observation (its right image constrains the inverse depth alone).
+struct StereoLandmarkObservation {
+  std::int64_t landmark_id = -1;  ///< Unique for the frontend's life.
+  Timestamp anchor_ns = 0;        ///< Keyframe the landmark is anchored in.
+  /// Normalized (x/z, y/z) of the landmark in the anchor's rectified left camera.
+  Eigen::Vector2d anchor_bearing = Eigen::Vector2d::Zero();
+  Timestamp target_ns = 0;  ///< Keyframe of this observation.
+  /// Measured (u_left, v, u_right), px; u_right NaN when the right image has no match.
+  Eigen::Vector3d measured = Eigen::Vector3d::Zero();
+  double sigma_px = 1.0;              ///< Pixel noise (1 sigma) of u_left, v, u_right, px.
+  double initial_inverse_depth = 0.0;  ///< 1/z in the anchor from its stereo match, 1/m.
+  std::string source = "visual";       ///< Frontend name.
 };
 
 }  // namespace fieldslam::core

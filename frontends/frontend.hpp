@@ -51,6 +51,12 @@ class EstimatorContext {
   virtual void AddPosition(const core::PositionConstraint& c) = 0;
   /// Hands the graph a preintegrated IMU interval between two keyframe stamps.
   virtual void AddImu(const core::ImuConstraint& c) = 0;
+  /// Registers the stereo camera of the landmark observations (once, before the first).
+  /// A context without landmark support ignores it (the default).
+  virtual void SetStereoCamera(const core::StereoCameraModel& camera) { (void)camera; }
+  /// Hands the graph a stereo landmark observation at a keyframe (tight visual coupling);
+  /// the estimator adds a landmark once two keyframes observe it. Ignored by default.
+  virtual void AddStereoObservation(const core::StereoLandmarkObservation& o) { (void)o; }
   /// Sets (or resets) the world-to-geo alignment; the backend estimates it from then on.
   virtual void SetGeoAlignment(const GeoAlignment& alignment) = 0;
   /// The current alignment estimate; nullopt until a frontend set one.

@@ -1,6 +1,7 @@
 #include "frontends/visual/visual_frontend.hpp"
 
 #include <Eigen/Cholesky>
+#include <set>
 #include <variant>
 
 namespace fieldslam::frontends::visual {
@@ -41,14 +42,21 @@ void VisualFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) 
       f.measured = f.covariance.allFinite();
     }
   }
+  if (options_.coupling == "tight" && r.status != TrackingStatus::kLost)
+    f.observations = r.observations;
   last_stamp_ = frame.stamp_ns;
-  frames_[frame.stamp_ns] = f;
+  frames_[frame.stamp_ns] = std::move(f);
   ctx.ReportFramePose(frame.stamp_ns, T_body_camera_ * r.T_world_camera * T_body_camera_.Inverse());
   if (r.status == TrackingStatus::kOk) ctx.ProposeKeyframe(frame.stamp_ns);
 }
 
 void VisualFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
                                 EstimatorContext& ctx) {
+  if (options_.coupling == "tight") {
+    SendObservations(stamp, ctx);
+    frames_.erase(frames_.begin(), frames_.lower_bound(stamp));
+    return;
+  }
   if (!previous) return;
   const auto a = frames_.find(*previous);
   const auto b = frames_.find(stamp);
@@ -86,6 +94,57 @@ void VisualFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::T
   c.information = 0.5 * (c.information + c.information.transpose()).eval();
   counts_["constraints"] += 1.0;
   ctx.AddRelativePose(c);
+}
+
+void VisualFrontend::SendObservations(core::Timestamp stamp, EstimatorContext& ctx) {
+  const RectifiedCamera& cam = odometry_.camera();
+  if (!camera_sent_) {
+    core::StereoCameraModel model;
+    model.fx = cam.fx;
+    model.fy = cam.fy;
+    model.cx = cam.cx;
+    model.cy = cam.cy;
+    model.baseline_m = cam.baseline_m;
+    model.T_body_camera = T_body_camera_ * odometry_.T_left_rectified();
+    model.source = name();
+    ctx.SetStereoCamera(model);
+    camera_sent_ = true;
+  }
+  // Landmarks the odometry culled never come back: forget their anchors.
+  std::set<std::int64_t> alive;
+  for (const Landmark& l : odometry_.map().landmarks()) alive.insert(l.id);
+  for (auto it = anchors_.begin(); it != anchors_.end();)
+    it = alive.count(it->first) ? std::next(it) : anchors_.erase(it);
+  const auto frame = frames_.find(stamp);
+  if (frame == frames_.end()) return;  // keyframe not at a stereo frame
+  int anchored = 0;
+  for (const StereoObservation& o : frame->second.observations) {
+    core::StereoLandmarkObservation out;
+    out.landmark_id = o.landmark_id;
+    out.target_ns = stamp;
+    out.measured = Eigen::Vector3d(o.pixel_left.x(), o.pixel_left.y(), o.u_right);
+    out.sigma_px = o.sigma_px;
+    out.source = name();
+    auto a = anchors_.find(o.landmark_id);
+    if (a == anchors_.end()) {
+      // The first keyframe seeing it in stereo anchors it.
+      if (!o.has_right() || !(o.disparity_px >= options_.min_anchor_disparity_px) ||
+          anchored >= options_.max_new_landmarks_per_keyframe)
+        continue;
+      Anchor anchor;
+      anchor.stamp = stamp;
+      anchor.bearing = Eigen::Vector2d((o.pixel_left.x() - cam.cx) / cam.fx,
+                                       (o.pixel_left.y() - cam.cy) / cam.fy);
+      anchor.inverse_depth = o.disparity_px / (cam.fx * cam.baseline_m);
+      a = anchors_.emplace(o.landmark_id, anchor).first;
+      ++anchored;
+    }
+    out.anchor_ns = a->second.stamp;
+    out.anchor_bearing = a->second.bearing;
+    out.initial_inverse_depth = a->second.inverse_depth;
+    ctx.AddStereoObservation(out);
+    counts_["landmark_observations"] += 1.0;
+  }
 }
 
 }  // namespace fieldslam::frontends::visual

@@ -14,9 +14,19 @@
 /// moved into the body frame with Ad(T_body_camera), and into the factor's tangent
 /// [dt in a, dphi] with diag(R_ab, I). A pair bridged by a lost or re-initialized frame (a
 /// prediction, not a measurement) gets no constraint.
+///
+/// Tight coupling (`coupling: tight`): no relative poses; instead, at each keyframe, the stereo
+/// observations (u_left, v, u_right) of the landmarks the odometry tracked in that frame go to
+/// the graph (EstimatorContext::AddStereoObservation) as inverse-depth landmarks anchored in the
+/// first keyframe that saw them in stereo (bearing and inverse depth from that keyframe's
+/// stereo match, disparity at least min_anchor_disparity_px). The frame-to-frame odometry then
+/// only predicts and interpolates the per-frame outputs, so nothing is counted twice. The camera
+/// registered (SetStereoCamera) is the rectified left camera, T_body_camera T_left_rectified.
 
 #include <map>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "core/se3.hpp"
 #include "frontends/frontend.hpp"
@@ -30,6 +40,9 @@ struct VisualFrontendOptions {
   /// KITTI 06 the raw information is about 2x optimistic in variance).
   double information_scale = 0.5;
   bool use_imu_prediction = true;  ///< Predict with the IMU when one runs.
+  std::string coupling = "loose";  ///< loose: relative poses; tight: landmark observations.
+  double min_anchor_disparity_px = 1.0;  ///< Stereo disparity a landmark's anchor needs, px.
+  int max_new_landmarks_per_keyframe = 150;  ///< New anchors per keyframe (tight), at most.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("information_scale", information_scale,
@@ -41,6 +54,18 @@ struct VisualFrontendOptions {
             core::Spec("",
                        "start each frame's tracking from the IMU propagation when an IMU "
                        "runs"));
+    v.Field("coupling", coupling,
+            core::Spec("",
+                       "loose: a relative pose with PnP information per keyframe pair; tight: "
+                       "the tracked landmarks' stereo observations as reprojection factors in "
+                       "the window")
+                .Choices({"loose", "tight"}));
+    v.Field("min_anchor_disparity_px", min_anchor_disparity_px,
+            core::Spec("px", "tight: stereo disparity a landmark needs in its anchor keyframe")
+                .Min(0.0));
+    v.Field("max_new_landmarks_per_keyframe", max_new_landmarks_per_keyframe,
+            core::Spec("", "tight: landmarks anchored per keyframe, at most (solve time)")
+                .Min(0));
   }
 };
 
@@ -65,13 +90,22 @@ class VisualFrontend final : public Frontend {
     core::SE3 T_world_camera;                            // Odometry pose of the camera.
     core::Matrix6d covariance = core::Matrix6d::Zero();  // Of its motion from the previous.
     bool measured = false;  // The motion from the previous frame was tracked.
+    std::vector<StereoObservation> observations;  // Tracked landmarks (tight coupling).
   };
+  struct Anchor {
+    core::Timestamp stamp = 0;
+    Eigen::Vector2d bearing = Eigen::Vector2d::Zero();
+    double inverse_depth = 0.0;
+  };
+  void SendObservations(core::Timestamp stamp, EstimatorContext& ctx);
 
   StereoOdometry odometry_;
   VisualFrontendOptions options_;
   core::SE3 T_body_camera_;
   std::map<core::Timestamp, Frame> frames_;
   std::optional<core::Timestamp> last_stamp_;
+  std::map<std::int64_t, Anchor> anchors_;  // landmark id -> its anchor keyframe (tight)
+  bool camera_sent_ = false;
   std::map<std::string, double> counts_;
 };
 
