@@ -23,11 +23,11 @@ using fieldslam::core::LidarScan;
 using fieldslam::frontends::lidar::LidarOdometry;
 using fieldslam::frontends::lidar::LidarOdometryOptions;
 
-// The six scans through io's scan-folder source (file order, 10 Hz index stamps); none when
-// the shared data is absent.
-std::vector<LidarScan> LoadKitti() {
+// The scans of a shared scan folder through io's scan-folder source (file order, 10 Hz index
+// stamps); none when the shared data is absent.
+std::vector<LidarScan> LoadFolder(const std::string& name) {
   std::vector<LidarScan> scans;
-  const std::string dir = std::string(FIELDSLAM_SHARED_DATA_DIR) + "/kitti_scans";
+  const std::string dir = std::string(FIELDSLAM_SHARED_DATA_DIR) + "/" + name;
   if (!std::filesystem::is_directory(dir)) return scans;
   auto source = fieldslam::io::OpenDataset(dir);
   while (auto m = source->Next()) {
@@ -35,6 +35,8 @@ std::vector<LidarScan> LoadKitti() {
   }
   return scans;
 }
+
+std::vector<LidarScan> LoadKitti() { return LoadFolder("kitti_scans"); }
 
 double ThreadCpuMs() {
   timespec ts{};
@@ -46,9 +48,11 @@ double ThreadCpuMs() {
 // also the calling thread's CPU time per scan (all the work with 1 thread: TBB runs the
 // arena's work in the calling thread), which the other builds on a busy machine inflate less.
 std::vector<double> RunOnce(const std::vector<LidarScan>& scans, int threads,
-                            std::vector<double>* cpu_ms = nullptr) {
+                            std::vector<double>* cpu_ms = nullptr,
+                            const std::string& deskew_model = LidarOdometryOptions().deskew_model) {
   LidarOdometryOptions options;
   options.num_threads = threads;
+  options.deskew_model = deskew_model;
   LidarOdometry odometry(options);
   std::vector<double> ms;
   for (std::size_t k = 0; k < scans.size(); ++k) {
@@ -107,6 +111,26 @@ int main(int argc, char** argv) {
         threads, Median(all), all.size(), runs,
         *std::min_element(run_medians.begin(), run_medians.end()));
     if (!cpu.empty()) std::printf("threads 1: median CPU time %.2f ms/scan\n", Median(cpu));
+  }
+  // The moving Ouster (per-point time, 107k points, 2 timed scans a run): the cost of the
+  // deskew models, 1 thread.
+  const std::vector<LidarScan> ouster = LoadFolder("ouster_moving");
+  for (const std::string model : {"continuous_time", "constant_velocity"}) {
+    if (ouster.size() < 2) break;
+    // Scan 1 also re-deskews the first scan (rounds); scans 2+ are the steady state.
+    std::vector<double> first, later, first_cpu, later_cpu;
+    for (int r = 0; r < runs; ++r) {
+      std::vector<double> cpu;
+      const std::vector<double> ms = RunOnce(ouster, 1, &cpu, model);
+      first.push_back(ms[0]);
+      first_cpu.push_back(cpu[0]);
+      later.insert(later.end(), ms.begin() + 1, ms.end());
+      later_cpu.insert(later_cpu.end(), cpu.begin() + 1, cpu.end());
+    }
+    std::printf(
+        "ouster %s, threads 1: scan 1 median %.1f ms (CPU %.1f), scans 2+ median %.1f ms (CPU "
+        "%.1f) over %d runs\n",
+        model.c_str(), Median(first), Median(first_cpu), Median(later), Median(later_cpu), runs);
   }
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();

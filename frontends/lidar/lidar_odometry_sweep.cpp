@@ -128,9 +128,18 @@ bool LidarOdometry::RegisterSweep(const TimedPoints& source, const TimedPoints& 
                                    radii.kernel_m};
   const double duration = SweepDuration(source);
   const core::SE3 begin = result->T_map_scan;
-  const SweepRegistrationResult ct = AlignSweepToMap(
-      source, map, begin, begin * core::ExpSE3(twist * duration), radii, options_.registration,
-      begin_prior ? SweepPrior{*begin_prior, options_.deskew_begin_weight} : SweepPrior{});
+  const SweepPrior prior =
+      begin_prior ? SweepPrior{*begin_prior, options_.deskew_begin_weight} : SweepPrior{};
+  // Coarse to fine: the registered points first (few, cheap), then the sweep's points.
+  SweepRegistrationResult ct = AlignSweepToMap(
+      checked, map, begin, begin * core::ExpSE3(twist * duration), radii, options_.registration,
+      prior);
+  if (source.points.size() > checked.points.size()) {
+    const int coarse_iterations = ct.iterations;
+    ct = AlignSweepToMap(source, map, ct.T_map_begin, ct.T_map_end, radii, options_.registration,
+                         prior);
+    ct.iterations += coarse_iterations;
+  }
   const core::Vector6d xi = ct.Twist();
   if (!xi.allFinite() || !ct.T_map_begin.translation.allFinite() || ct.inliers == 0) return false;
   // The reported registration: the begin pose, with the information and the fit of the

@@ -12,6 +12,8 @@ namespace fieldslam::frontends::lidar {
 namespace {
 
 constexpr std::size_t kGrain = 512;
+constexpr int kCycleSteps = 3;
+constexpr double kCycleFactor = 10.0;
 using Matrix12d = Eigen::Matrix<double, 12, 12>;
 using Vector12d = Eigen::Matrix<double, 12, 1>;
 
@@ -133,6 +135,7 @@ SweepRegistrationResult AlignSweepToMap(const TimedPoints& source, const VoxelHa
   core::SE3 B = begin;
   core::SE3 E = end;
   SweepSystem system;
+  int small_steps = 0;
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     const core::Vector6d xi = core::LogSE3(B.Inverse() * E);
     system = BuildSweepSystem(source, map, B, xi, result.duration_s, radii,
@@ -159,7 +162,12 @@ SweepRegistrationResult AlignSweepToMap(const TimedPoints& source, const VoxelHa
     if (!dx.allFinite()) break;
     B = core::ExpSE3(dx.head<6>()) * B;
     E = core::ExpSE3(dx.tail<6>()) * E;
-    if (dx.norm() < options.convergence_threshold) {
+    // Converged: a step below the threshold, or kCycleSteps steps in a row below
+    // kCycleFactor times it (a limit cycle of correspondences flipping in and out: measured
+    // on the Ouster, 100 iterations alternating between 1.2e-4 and 2e-4 with one match more
+    // or less).
+    small_steps = dx.norm() < kCycleFactor * options.convergence_threshold ? small_steps + 1 : 0;
+    if (dx.norm() < options.convergence_threshold || small_steps >= kCycleSteps) {
       result.converged = true;
       break;
     }

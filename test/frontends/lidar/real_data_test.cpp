@@ -293,7 +293,7 @@ TEST(RealData, OusterOdometryWithDeskewAgreesWithAReferenceRegistration) {
                 << " deg from the reference)\n";
       if (asserted) {
         // Issue 7: 20 mm and 0.1 deg. The sensor accelerates by ~4 m/s^2; the continuous-time
-        // deskew estimates each sweep's own motion (measured 12.8 / 11.5 mm, 0.079 / 0.025 deg;
+        // deskew estimates each sweep's own motion (measured 12.6 / 11.0 mm, 0.079 / 0.025 deg;
         // constant velocity 49 / 35 mm; docs/LIDAR.md).
         EXPECT_LT(mm, 20.0) << "frame " << k;
         EXPECT_LT(deg, 0.1) << "frame " << k;
