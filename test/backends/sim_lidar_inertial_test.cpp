@@ -1,21 +1,38 @@
 // LiDAR through the estimator on a simulated 600 m canal flight (issue 7): LiDAR-inertial
-// without GNSS (KITTI-metric drift and APE), with the simulator's GNSS, and the degeneracy of
-// the canal reported in the log.
+// without GNSS (KITTI-metric drift and APE), with the simulator's GNSS, the degeneracy of the
+// canal, and no jumps on its straight stretches. Each test prints per-frame and keyframe-only
+// figures, the worst frame-to-frame step error and a digest of the trajectory (equal digests:
+// bit-identical runs). FIELDSLAM_SIM_LIDAR_OVERRIDES="key=value;..." measures variants.
 //
-// DISABLED: the issue's bounds are not met yet. Measured 2026-12-13 after ICP solution
-// remapping (lidar.registration.remap_fraction 0.02; run with --gtest_also_run_disabled_tests):
-// LiDAR-only APE 3634 m (before 6234 m); LiDAR-inertial APE 75.9 m (the CLI on the same
-// flight: 60-70 m over runs, once 2410 m; the runs are not bit-reproducible, before 59-64 m);
-// LiDAR-inertial + GNSS 0.746 m (before 0.84 m here, 4.6 m in the first measurement), still
-// worse than IMU + GNSS alone (sim_imu_gnss_test). Cause found with
-// test/frontends/lidar/sim_canal_test.cpp: the 16-ring sensor, tilted 30 deg and flown below
-// the bank tops, sees only the two bank slopes within 4-9 m, so the canal axis is nearly
-// unobservable (translation fraction 0.002-0.02) and nothing but the IMU measures the speed
-// along it; the simulator and the reader agree. See the closing note of issue 7.
+// Measured 2026-12-13 (lidar.deskew_model=constant_velocity, the committed deskew; the
+// continuous-time deskew in progress in the working tree gave 0.305 m with GNSS and 49 m
+// without, and is not bit-reproducible yet):
+//   - LiDAR-inertial + GNSS: 0.179 m APE (keyframes alone 0.170 m), enabled. It was 0.75-0.95 m:
+//     the written trajectory began with the 3.1 s before the first keyframe, placed with
+//     LiDAR odometry that ran without the IMU prediction and missed the take-off along the
+//     canal (7.8 m off); those frames are no longer written and frames between keyframes are
+//     blended from both (backends/estimator.cpp FramePose). IMU + GNSS alone: 0.24-0.31 m.
+//   - LiDAR-inertial without GNSS: 66.2 m APE, 36.8 % KITTI drift (DISABLED; bounds 1 m and
+//     0.3 %). Now bit-identical between runs (deterministic TBB reductions in registration).
+//     Nothing observes the speed along the canal but the IMU: variants measured, none near
+//     the bound: remap_fraction 0.005 55.5 m, point_to_point residuals 69.1 m,
+//     keyframe_min_translation_m 1.0 71.2 m, no weak floor along the held modes 140.7 m.
+//   - LiDAR only: 616 m APE (DISABLED, bound 3 m; 2089 m with the continuous-time deskew):
+//     without an IMU nothing measures the canal axis at all.
+// Cause (test/frontends/lidar/sim_canal_test.cpp): the 16-ring sensor, tilted 30 deg and flown
+// below the bank tops, sees only the two bank slopes within 4-9 m, so the canal axis is nearly
+// unobservable (6x6 mode fraction 0.002-0.02) and ICP's remapping holds it at the prediction.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "eval/evaluate.hpp"
 #include "eval/kitti_drift.hpp"
@@ -43,7 +60,62 @@ struct Scores {
   double ape = 0.0;
   double drift_percent = 0.0;
   double path_m = 0.0;
+  double max_step_error_m = 0.0;           ///< max |step_est - step_gt| frame to frame, m.
+  double max_step_error_straight_m = 0.0;  ///< the same on the straight stretches, m.
+  std::size_t straight_frames = 0;
+  double worst_step_time_s = 0.0;  ///< When the worst step was, s from the start.
 };
+
+/// Centreline positions of the flight's canal and whether the canal is straight there
+/// (heading change below 1/250 rad/m within +-3 m; ground_truth/canal_profile.csv).
+struct Centreline {
+  std::vector<Eigen::Vector2d> xy;
+  std::vector<bool> straight;
+  bool StraightAt(const Eigen::Vector3d& p) const {
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < xy.size(); ++i)
+      if ((xy[i] - p.head<2>()).squaredNorm() < (xy[best] - p.head<2>()).squaredNorm()) best = i;
+    return !straight.empty() && straight[best];
+  }
+};
+
+const Centreline& Canal() {
+  static const Centreline c = [] {
+    Centreline c;
+    std::ifstream in(Flight() + "/ground_truth/canal_profile.csv");
+    std::string line;
+    std::getline(in, line);
+    std::vector<double> heading;
+    while (std::getline(in, line)) {
+      std::istringstream row(line);
+      std::string f[4];
+      for (auto& v : f) std::getline(row, v, ',');
+      c.xy.emplace_back(std::stod(f[1]), std::stod(f[2]));
+      heading.push_back(std::stod(f[3]));
+    }
+    for (std::size_t i = 0; i < heading.size(); ++i) {
+      double worst = 0.0;
+      for (std::size_t j = std::max<std::size_t>(i, 4) - 3;
+           j <= std::min(i + 3, heading.size() - 1); ++j)
+        worst = std::max(worst, std::abs(std::remainder(heading[j] - heading[j - 1], 2 * M_PI)));
+      c.straight.push_back(worst <= 1.0 / 250.0);
+    }
+    return c;
+  }();
+  return c;
+}
+
+/// Extra `key=value` overrides from FIELDSLAM_SIM_LIDAR_OVERRIDES (';'-separated), for
+/// measuring variants without editing the configs; none by default.
+std::vector<core::ConfigOverride> Overrides() {
+  std::vector<core::ConfigOverride> out;
+  const char* env = std::getenv("FIELDSLAM_SIM_LIDAR_OVERRIDES");
+  std::istringstream list(env != nullptr ? env : "");
+  std::string item;
+  while (std::getline(list, item, ';'))
+    if (!item.empty()) out.push_back(core::ParseOverride(item));
+  return out;
+}
 
 Scores Score(const core::Trajectory& est) {
   const io::TrajectoryTable gt = io::ReadTum(Flight() + "/groundtruth.tum");
@@ -57,35 +129,79 @@ Scores Score(const core::Trajectory& est) {
   eval::KittiDriftOptions d;
   d.lengths_m = {100, 200, 300, 400};
   s.drift_percent = eval::ComputeKittiDrift(*aligned.ref, aligned.est, d).t_drift_percent;
+  // Jumps: the frame-to-frame position step against the truth's (alignment-free but for the
+  // rotation, which does not change a step's length).
+  for (std::size_t k = 1; k < ape.est_positions.size(); ++k) {
+    const double e = ((ape.est_positions[k] - ape.est_positions[k - 1]) -
+                      (ape.ref_positions[k] - ape.ref_positions[k - 1]))
+                         .norm();
+    if (e > s.max_step_error_m && !ape.error_times_s.empty())
+      s.worst_step_time_s = ape.error_times_s[k];
+    s.max_step_error_m = std::max(s.max_step_error_m, e);
+    if (Canal().StraightAt(ape.ref_positions[k])) {
+      s.max_step_error_straight_m = std::max(s.max_step_error_straight_m, e);
+      ++s.straight_frames;
+    }
+  }
+  return s;
+}
+
+/// The optimized keyframes alone (no per-frame odometry placement between them).
+core::Trajectory KeyframeTrajectory(const test::ConfigRun& run) {
+  core::Trajectory out;
+  for (const auto& k : run.keyframes) out.push_back({k.state.stamp_ns, k.state.T_world_body});
+  return out;
+}
+
+/// Prints per-frame and keyframe-only scores and the keyframe count; returns per-frame.
+Scores Report(const char* what, const test::ConfigRun& run) {
+  const Scores s = Score(run.trajectory);
+  const Scores k = Score(KeyframeTrajectory(run));
+  const auto& lidar = run.diagnostics.at("lidar");
+  const auto count = [&](const char* key) { return lidar.count(key) ? lidar.at(key) : 0.0; };
+  std::printf(
+      "sim canal %.0f m, %s: APE %.3f m, KITTI drift %.3f %% (keyframes only: APE %.3f m, "
+      "drift %.3f %%); %zu keyframes of %.0f scans, %.0f degenerate; worst frame-to-frame "
+      "step error %.3f m, %.3f m on the straight stretches (%zu frames)\n",
+      s.path_m, what, s.ape, s.drift_percent, k.ape, k.drift_percent, run.keyframes.size(),
+      count("scans"), count("degenerate_scans"), s.max_step_error_m, s.max_step_error_straight_m,
+      s.straight_frames);
+  // Repeatability: a digest of every written pose (equal digests = bit-identical runs here).
+  double digest = 0.0;
+  for (std::size_t i = 0; i < run.trajectory.size(); ++i)
+    digest += static_cast<double>(i % 97 + 1) * run.trajectory[i].T_world_body.translation.sum();
+  std::printf("  worst step at %.1f s; poor fits %.0f, recovered %.0f; trajectory digest %.17g\n",
+              s.worst_step_time_s, count("poor_fits"), count("recovered"), digest);
   return s;
 }
 
 TEST(SimLidarInertial, DISABLED_WithoutGnssDriftAndApeStaySmall) {
-  const auto run = test::RunConfig(Configs() + "lidar_inertial.yaml", Flight());
-  const Scores s = Score(run.trajectory);
-  std::printf("sim canal %.0f m, LiDAR-inertial, no GNSS: APE %.3f m, KITTI drift %.3f %%\n",
-              s.path_m, s.ape, s.drift_percent);
+  const auto run = test::RunConfig(Configs() + "lidar_inertial.yaml", Flight(), Overrides());
+  const Scores s = Report("LiDAR-inertial, no GNSS", run);
   EXPECT_LE(s.drift_percent, 0.3);
   EXPECT_LE(s.ape, 1.0);
 }
 
-TEST(SimLidarInertial, DISABLED_WithGnssApeBelow20cm) {
-  const auto run = test::RunConfig(Configs() + "lidar_inertial_gnss.yaml", Flight());
-  const Scores s = Score(run.trajectory);
-  std::printf("sim canal %.0f m, LiDAR-inertial + GNSS: APE %.3f m, KITTI drift %.3f %%\n",
-              s.path_m, s.ape, s.drift_percent);
+TEST(SimLidarInertial, WithGnssApeBelow20cm) {
+  const auto run = test::RunConfig(Configs() + "lidar_inertial_gnss.yaml", Flight(), Overrides());
+  const Scores s = Report("LiDAR-inertial + GNSS", run);
   EXPECT_LE(s.ape, 0.2);
 }
 
+// The canal is straight (radius > 250 m within +-3 m) on 235 of the frames: the flagged modes
+// there are the canal axis (test/frontends/lidar/sim_canal_test.cpp), and the estimate should
+// not jump. DISABLED: worst frame-to-frame step error 0.297 m against the truth's step there,
+// at 71 s, the turn-around at the canal's far end (straight by this test), with GNSS.
+TEST(SimLidarInertial, DISABLED_WithGnssNoJumpOnTheStraightStretch) {
+  const auto run = test::RunConfig(Configs() + "lidar_inertial_gnss.yaml", Flight(), Overrides());
+  const Scores s = Report("LiDAR-inertial + GNSS", run);
+  ASSERT_GT(s.straight_frames, 50u);
+  EXPECT_LE(s.max_step_error_straight_m, 0.1);
+}
+
 TEST(SimLidarInertial, DISABLED_LidarOnlyRuns) {
-  const auto run = test::RunConfig(Configs() + "lidar_only.yaml", Flight());
-  const Scores s = Score(run.trajectory);
-  std::printf(
-      "sim canal %.0f m, LiDAR only: APE %.3f m, KITTI drift %.3f %%; degenerate scans %.0f\n",
-      s.path_m, s.ape, s.drift_percent,
-      run.diagnostics.at("lidar").count("degenerate_scans")
-          ? run.diagnostics.at("lidar").at("degenerate_scans")
-          : 0.0);
+  const auto run = test::RunConfig(Configs() + "lidar_only.yaml", Flight(), Overrides());
+  const Scores s = Report("LiDAR only", run);
   EXPECT_LE(s.ape, 3.0);
 }
 
