@@ -156,7 +156,29 @@ VisualOdometryResult StereoOdometry::Track(const core::StereoFrame& frame,
     }
   } else {
     t = Clock::now();
-    const bool tracked = TrackMap(data, T_wr_predicted, &result, &T_wr, &information);
+    bool tracked = TrackMap(data, T_wr_predicted, &result, &T_wr, &information);
+    if (!tracked && predicted && motion_dt_s_ > 0.0) {
+      // The caller's prediction failed: retry once from the constant-velocity one (a wrong
+      // external prediction should not cost the map; sim forest after a 1 s gap, the IMU
+      // prediction 0.2 m behind: 297 matches, 0 RANSAC inliers).
+      const std::string failed = result.note;
+      result.note.clear();
+      tracked = TrackMap(data, PredictRectified(frame.stamp_ns, std::nullopt), &result, &T_wr,
+                         &information);
+      const auto reason = [](const std::string& n) {
+        return n.rfind("lost: ", 0) == 0 ? n.substr(6) : n;
+      };
+      result.note = tracked ? "tracked from the constant-velocity prediction (from the caller's: " +
+                                  reason(failed) + ")"
+                            : failed + "; from the constant-velocity prediction: " +
+                                  reason(result.note);
+      if (tracked) {
+        std::ostringstream s;
+        s << "visual: frame " << frame.index << " (stamp " << frame.stamp_ns << " ns) "
+          << result.note;
+        logger_->Info(s.str());
+      }
+    }
     diag.tracking_ms = MsSince(t);
     if (tracked) {
       result.status = TrackingStatus::kOk;

@@ -163,7 +163,8 @@ TEST(SimStereoImu, ForestApeWithinOnePercentAndOneSecondGapSurvived) {
   const eval::EvalResult ape_gap = ForestApe(gap.trajectory);
   const auto after = ReportForest("no frames 5-6 s", gap, ape_gap);
   EXPECT_LE(ape_gap.stats.rmse, 0.01 * ape_gap.ref_path_length_m);
-  EXPECT_LE(after.first, 0.01 * ape_gap.ref_path_length_m) << "not recovered after the gap";
+  EXPECT_LE(after.second, 0.01 * ape_gap.ref_path_length_m) << "not recovered after the gap";
+  EXPECT_EQ(VisualCount(gap, "lost"), 0.0) << "tracking lost after the gap";
 }
 
 /// test::RunConfig, but every stereo frame in [dark_from_s, dark_to_s) of the flight is
