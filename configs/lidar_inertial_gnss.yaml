@@ -3,7 +3,10 @@
 #   fieldslam run --config configs/lidar_inertial_gnss.yaml --dataset SIM_DATASET --out OUT
 estimator:
   frontends: [imu, lidar, gnss]
-  keyframe_min_translation_m: 0.5
+  # Every scan (0.4 m apart at 4 m/s) a keyframe: frames between keyframes are placed with the
+  # LiDAR odometry alone, whose lateral/roll noise (0.1 m, 0.3 m at the sim canal's turn-around)
+  # then showed as jumps; as keyframes the IMU smooths them (worst step error 0.30 -> 0.14 m).
+  keyframe_min_translation_m: 0.3
   keyframe_min_rotation_deg: 5.0
   keyframe_max_interval_s: 0.5
 backend:
