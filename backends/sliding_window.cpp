@@ -1,6 +1,8 @@
 #include "backends/sliding_window.hpp"
 
 #include <ceres/covariance.h>
+#include <ceres/crs_matrix.h>
+#include <Eigen/Cholesky>
 #include <ceres/ordered_groups.h>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
@@ -228,7 +230,10 @@ SolveReport SlidingWindow::Solve(int max_iterations) {
   report.message = summary.message;
   PullStates();
   covariances_.clear();
-  if (options_.compute_covariance && report.usable) {
+  if (options_.compute_covariance && report.usable && any_landmark) {
+    SchurCovariances(problem, used);
+  }
+  if (options_.compute_covariance && report.usable && !any_landmark) {
     // Marginal covariances of the window's poses in the tangent [dt, dphi] (0 when singular).
     ceres::Covariance::Options covariance_options;
     covariance_options.num_threads = options_.num_threads;
@@ -246,6 +251,65 @@ SolveReport SlidingWindow::Solve(int max_iterations) {
     }
   }
   return report;
+}
+
+void SlidingWindow::SchurCovariances(ceres::Problem& problem, const std::set<BlockKey>& used) {
+  // With landmarks: H = J^T J over the variable blocks (tangent), the 1-D landmark blocks
+  // eliminated exactly (H_ll is diagonal), the dense rest inverted. Much cheaper than
+  // ceres::Covariance on the whole problem, same result (robust losses applied as by Ceres).
+  std::vector<BlockKey> rest, landmarks;
+  for (const BlockKey& k : used) {
+    if (IsConstant(k)) continue;
+    (k.kind == BlockKind::kLandmark ? landmarks : rest).push_back(k);
+  }
+  ceres::Problem::EvaluateOptions eo;
+  std::map<BlockKey, Eigen::Index> offset;
+  Eigen::Index n_rest = 0;
+  for (const BlockKey& k : rest) {
+    eo.parameter_blocks.push_back(Values(k));
+    offset[k] = n_rest;
+    n_rest += IsPose(k) ? 6 : SizeOf(k);
+  }
+  for (const BlockKey& k : landmarks) eo.parameter_blocks.push_back(Values(k));
+  eo.num_threads = options_.num_threads;
+  ceres::CRSMatrix J;
+  if (!problem.Evaluate(eo, nullptr, nullptr, nullptr, &J)) return;
+  const Eigen::Index n_l = static_cast<Eigen::Index>(landmarks.size());
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n_rest, n_rest);
+  Eigen::VectorXd H_ll = Eigen::VectorXd::Zero(n_l);
+  Eigen::MatrixXd H_rl = Eigen::MatrixXd::Zero(n_rest, n_l);
+  std::vector<std::pair<int, double>> rest_entries;
+  for (int row = 0; row < J.num_rows; ++row) {
+    rest_entries.clear();
+    int lm = -1;
+    double lm_value = 0.0;
+    for (int i = J.rows[row]; i < J.rows[row + 1]; ++i) {
+      if (J.cols[i] < n_rest) {
+        rest_entries.emplace_back(J.cols[i], J.values[i]);
+      } else {
+        lm = J.cols[i] - static_cast<int>(n_rest);
+        lm_value = J.values[i];
+      }
+    }
+    for (const auto& [c1, v1] : rest_entries)
+      for (const auto& [c2, v2] : rest_entries) H(c1, c2) += v1 * v2;
+    if (lm >= 0) {
+      H_ll(lm) += lm_value * lm_value;
+      for (const auto& [c, v] : rest_entries) H_rl(c, lm) += v * lm_value;
+    }
+  }
+  for (Eigen::Index l = 0; l < n_l; ++l)
+    if (H_ll(l) > 0.0) H.noalias() -= H_rl.col(l) * (H_rl.col(l).transpose() / H_ll(l));
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(0.5 * (H + H.transpose()));
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return;
+  const Eigen::MatrixXd C = ldlt.solve(Eigen::MatrixXd::Identity(n_rest, n_rest));
+  if (!C.allFinite()) return;
+  for (auto& [id, kf] : keyframes_) {
+    auto it = offset.find({BlockKind::kPose, id});
+    if (it == offset.end()) continue;
+    const core::Matrix6d block = C.block<6, 6>(it->second, it->second);
+    if (block.diagonal().minCoeff() > 0.0) covariances_[id] = block;
+  }
 }
 
 void SlidingWindow::PullStates() {

@@ -20,11 +20,13 @@
 
 #include <ceres/cost_function.h>
 #include <ceres/loss_function.h>
+#include <ceres/problem.h>
 
 #include <array>
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -130,6 +132,7 @@ class SlidingWindow {
   int SizeOf(const BlockKey& key) const;
   bool IsPose(const BlockKey& key) const;
   bool IsConstant(const BlockKey& key) const;
+  void SchurCovariances(ceres::Problem& problem, const std::set<BlockKey>& used);
   void PullStates();
 
   WindowOptions options_;

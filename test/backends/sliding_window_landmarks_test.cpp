@@ -91,7 +91,7 @@ WindowOptions Options(const std::string& marginalization) {
   o.window_size = 4;
   o.max_iterations = 20;
   o.max_solver_time_s = 10.0;
-  o.compute_covariance = false;
+  o.compute_covariance = true;
   o.landmark_marginalization = marginalization;
   return o;
 }
