@@ -21,6 +21,25 @@ namespace {
 
 using test::Configs;
 
+/// Seconds since the start of the flight.
+double FlightSeconds(core::Timestamp stamp) {
+  return static_cast<double>(stamp - sim::SimOptions{}.start_time_ns) * 1e-9;
+}
+
+/// RMSE and maximum of the APE errors of the poses after `t_s` seconds of flight.
+std::pair<double, double> ErrorsAfter(const eval::EvalResult& ape, const core::Trajectory& est,
+                                      double t_s) {
+  double sum = 0.0, worst = 0.0;
+  int n = 0;
+  for (std::size_t k = 0; k < ape.errors.size(); ++k) {
+    if (FlightSeconds(est[ape.association.est_ids[k]].stamp_ns) <= t_s) continue;
+    sum += ape.errors[k] * ape.errors[k];
+    worst = std::max(worst, ape.errors[k]);
+    ++n;
+  }
+  return {n > 0 ? std::sqrt(sum / n) : 0.0, worst};
+}
+
 /// configs/sim_canal_small.yaml for 15 s with the stereo camera, no LiDAR.
 const std::string& Flight() {
   static const std::string dir = test::GenerateFlight(
@@ -49,17 +68,14 @@ TEST(SimStereoImu, ApeWithinOnePercentOfTheDistance) {
 
 TEST(SimStereoImu, SurvivesAOneSecondCameraBlackout) {
   const std::string& dir = Flight();
-  const core::Timestamp t0 = sim::SimOptions{}.start_time_ns;
-  const auto dark = [t0](const core::Measurement& m) {
+  const auto dark = [](const core::Measurement& m) {
     if (std::string(core::KindOf(m)) != "stereo") return true;
-    const double t = static_cast<double>(core::StampOf(m) - t0) * 1e-9;
+    const double t = FlightSeconds(core::StampOf(m));
     return !(t >= 7.0 && t < 8.0);
   };
   const auto run = test::RunConfig(Configs() + "sim_stereo_imu.yaml", dir, {}, dark);
   const eval::EvalResult ape = Ape(run.trajectory);
-  double after = 0.0;
-  for (std::size_t i = 0; i < ape.errors.size(); ++i)
-    if (ape.error_times_s[i] > 8.0) after = std::max(after, ape.errors[i]);
+  const double after = ErrorsAfter(ape, run.trajectory, 8.0).second;  // s into the flight
   std::printf(
       "sim canal, stereo + IMU, camera dark 7-8 s: APE %.3f m over %.1f m; max error "
       "after the blackout %.3f m\n",
@@ -96,25 +112,6 @@ eval::EvalResult ForestApe(const core::Trajectory& est) {
   o.alignment.mode = eval::AlignmentMode::kSE3;
   return eval::Evaluate(io::ReadTum(ForestFlight() + "/groundtruth.tum"),
                         io::FromTrajectory(est, "e"), o);
-}
-
-/// Seconds since the start of the flight.
-double FlightSeconds(core::Timestamp stamp) {
-  return static_cast<double>(stamp - sim::SimOptions{}.start_time_ns) * 1e-9;
-}
-
-/// RMSE and maximum of the APE errors of the poses after `t_s` seconds of flight.
-std::pair<double, double> ErrorsAfter(const eval::EvalResult& ape, const core::Trajectory& est,
-                                      double t_s) {
-  double sum = 0.0, worst = 0.0;
-  int n = 0;
-  for (std::size_t k = 0; k < ape.errors.size(); ++k) {
-    if (FlightSeconds(est[ape.association.est_ids[k]].stamp_ns) <= t_s) continue;
-    sum += ape.errors[k] * ape.errors[k];
-    worst = std::max(worst, ape.errors[k]);
-    ++n;
-  }
-  return {n > 0 ? std::sqrt(sum / n) : 0.0, worst};
 }
 
 /// How many frames the visual frontend reported with `status` (ok, lost, reinitialized, ...).
