@@ -15,6 +15,15 @@ constexpr double kWorseFitTolerance = 0.02;
 // First-scan rounds stop when the begin pose moves points by less than this over the range, m.
 constexpr double kRoundTolerance_m = 1e-3;
 
+// The external sweep motion is finite at the times DeskewWithMotion samples.
+bool SweepMotionIsFinite(const SweepMotionFn& motion, double duration_s) {
+  for (int k = 0; k <= 32; ++k) {
+    const core::SE3 T = motion(duration_s * k / 32);
+    if (!T.translation.allFinite() || !T.rotation.coeffs().allFinite()) return false;
+  }
+  return true;
+}
+
 // The largest displacement a pose change causes within `range_m` of the sensor, m.
 double Shift(const core::SE3& a, const core::SE3& b, double range_m) {
   const core::Vector6d d = core::LogSE3(a.Inverse() * b);
@@ -30,6 +39,18 @@ void LidarOdometry::ProcessTimed(const core::LidarScan& scan, PreprocessedScan c
   const TimedPoints map_timed = VoxelDownsampleTimed(all, options_.map_input_voxel_m);
   const TimedPoints source_timed = VoxelDownsampleTimed(map_timed, options_.source_voxel_m);
   result->num_source = source_timed.points.size();
+  if (prediction.T_stamp_at && !SweepMotionIsFinite(prediction.T_stamp_at, SweepDuration(all))) {
+    // A broken propagation must not put NaN into the map: ignore it for this scan.
+    logger_->Warn("lidar scan at " + std::to_string(scan.stamp_ns) +
+                  " ns: the external sweep motion is not finite; ignored (continuous-time deskew)");
+    MotionPrediction without = prediction;
+    without.T_stamp_at = nullptr;
+    PreprocessedScan again;
+    again.points = all.points;
+    again.time_s = all.time_s;
+    ProcessTimed(scan, std::move(again), dt, without, deskew_twist, result);
+    return;
+  }
   if (!initialized_) {
     // Without an external sweep motion, the scan enters the map as measured and is
     // re-deskewed once the next scan's motion is known.

@@ -1,7 +1,7 @@
 #include "frontends/lidar/sweep_registration.hpp"
 
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_reduce.h>
+#include <tbb/parallel_reduce.h>  // parallel_deterministic_reduce
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -48,7 +48,7 @@ SweepSystem BuildSweepSystem(const TimedPoints& source, const VoxelHashMap& map,
   const double k = radii.kernel_m;
   const double k2 = k * k;
   const double inv_duration = 1.0 / duration_s;
-  return tbb::parallel_reduce(
+  return tbb::parallel_deterministic_reduce(
       tbb::blocked_range<std::size_t>(0, source.points.size(), kGrain), SweepSystem(),
       [&](const tbb::blocked_range<std::size_t>& range, SweepSystem acc) {
         for (std::size_t i = range.begin(); i != range.end(); ++i) {

@@ -2,6 +2,9 @@
 // end pose), constant velocity, and an externally supplied sweep motion (the IMU's role).
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <memory>
+
 #include "frontends/lidar/deskew.hpp"
 #include "frontends/lidar/lidar_odometry.hpp"
 #include "test/frontends/lidar/lidar_test_support.hpp"
@@ -91,6 +94,33 @@ TEST(Deskew, ExternalSweepMotionDeskewsEachReturn) {
   EXPECT_TRUE(e.all_deskewed);
   EXPECT_LT(e.worst_mm, kExternalBoundMm);
   EXPECT_LT(e.worst_deg, 0.1);
+}
+
+TEST(Deskew, ANonFiniteExternalMotionIsIgnoredWithAWarning) {
+  const testing::Scene scene = testing::Courtyard();
+  auto logger = std::make_shared<core::MemoryLogger>();
+  LidarOdometry odometry(LidarOdometryOptions{}, logger);
+  for (int k = 0; k < 4; ++k) {
+    const double t0 = 0.1 * k;
+    MotionPrediction prediction;
+    if (k == 2) {
+      prediction.T_stamp_at = [](double t) {
+        return core::SE3(Eigen::Quaterniond::Identity(),
+                         Eigen::Vector3d(t > 0.05 ? std::nan("") : 0.0, 0.0, 0.0));
+      };
+    }
+    const OdometryResult r = odometry.RegisterScan(
+        testing::SimulateScanAlong(scene, [&](double t) { return TruthAt(t0 + t); }, {},
+                                   k * kTenHz),
+        prediction);
+    EXPECT_TRUE(r.T_map_scan.translation.allFinite()) << "scan " << k;
+    EXPECT_NE(r.status, ScanStatus::kSkipped) << r.note;
+    if (k > 0) {
+      const core::SE3 truth = TruthAt(0.0).Inverse() * TruthAt(t0);
+      EXPECT_LT(TranslationError(r.T_map_scan, truth), 0.02) << "scan " << k;
+    }
+  }
+  EXPECT_TRUE(logger->Contains("external sweep motion is not finite"));
 }
 
 TEST(Deskew, DeskewWithMotionMatchesTheTwistForAConstantTwist) {
