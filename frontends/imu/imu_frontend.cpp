@@ -98,9 +98,9 @@ std::optional<core::NavState> ImuFrontend::Propagate(const core::NavState& from,
                                                      core::Timestamp stamp) const {
   if (!started_ || from.stamp_ns != preintegrator_.result().start_ns || stamp < from.stamp_ns)
     return std::nullopt;
-  ImuPreintegrator p = preintegrator_;
-  p.IntegrateTo(stamp);
-  const core::PreintegratedImu& d = p.result();
+  // The interval may already hold samples past `stamp` (a frame asks for the state at the
+  // previous frame too): integrate exactly up to it, not to the newest sample.
+  const core::PreintegratedImu d = preintegrator_.ResultUntil(stamp);
   const core::ImuBias b{from.gyro_bias, from.accel_bias};
   const Eigen::Quaterniond& R_i = from.T_world_body.rotation;
   const Eigen::Vector3d& g = d.gravity_world;

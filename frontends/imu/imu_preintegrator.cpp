@@ -143,6 +143,35 @@ void ImuPreintegrator::IntegrateTo(core::Timestamp end_ns) {
   result_.dt_s = core::ToSeconds(result_.end_ns - result_.start_ns);
 }
 
+core::PreintegratedImu ImuPreintegrator::ResultUntil(core::Timestamp end_ns) const {
+  if (end_ns >= result_.end_ns) {
+    ImuPreintegrator extended(options_, core::NullLogger());
+    extended.result_ = result_;
+    extended.has_previous_ = has_previous_;
+    extended.previous_ = previous_;
+    extended.IntegrateTo(end_ns);
+    return extended.result_;
+  }
+  ImuPreintegrator partial(options_, core::NullLogger());
+  partial.result_.start_ns = result_.start_ns;
+  partial.ClearDeltas(result_.bias_lin);
+  const core::Timestamp until_ns = std::max(end_ns, result_.start_ns);
+  const double until_s = core::ToSeconds(until_ns - result_.start_ns);
+  double t_s = 0.0;
+  for (const Step& step : steps_) {
+    if (t_s >= until_s) break;
+    Step part = step;
+    part.dt_s = std::min(step.dt_s, until_s - t_s);
+    partial.Propagate(part);
+    t_s += step.dt_s;
+  }
+  partial.result_.end_ns = until_ns;
+  partial.result_.dt_s = until_s;
+  partial.result_.num_skipped = result_.num_skipped;
+  partial.result_.num_gaps = result_.num_gaps;
+  return partial.result_;
+}
+
 bool ImuPreintegrator::NeedsReintegration(const core::ImuBias& bias) const {
   return (bias.gyro - result_.bias_lin.gyro).norm() > options_.reintegration_gyro_bias_threshold ||
          (bias.accel - result_.bias_lin.accel).norm() >

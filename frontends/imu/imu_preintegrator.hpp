@@ -72,6 +72,12 @@ class ImuPreintegrator {
 
   /// The measurement of the interval so far.
   const core::PreintegratedImu& result() const { return result_; }
+  /// The measurement of [start, end_ns] without changing this interval: re-integrates the
+  /// stored steps up to `end_ns` (splitting the step that spans it) when `end_ns` is before the
+  /// end so far, or extends a copy holding the last sample when it is after. A stamp before the
+  /// start gives the empty interval. This is what a prediction at an earlier stamp needs (the
+  /// interval may already hold samples past it).
+  core::PreintegratedImu ResultUntil(core::Timestamp end_ns) const;
 
   /// True when `bias` is farther from the linearization bias than the thresholds.
   bool NeedsReintegration(const core::ImuBias& bias) const;

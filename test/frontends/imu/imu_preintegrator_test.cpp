@@ -179,6 +179,43 @@ TEST(ImuPreintegrator, KeyframesBetweenSamplesComposeToTheWholeInterval) {
   EXPECT_LT((dp - whole.delta_position).norm(), 2e-3);
 }
 
+TEST(ImuPreintegrator, ResultUntilAnEarlierStampIsThatIntervalNotTheNewest) {
+  // A prediction asked for at a stamp the interval has already passed (a frame asks for the
+  // state at the previous frame) must integrate up to that stamp, not to the newest sample.
+  const test::ImuSimulation sim = test::SimulateImu(SimOptions());
+  const core::NavState& a = sim.truth.front();
+  const core::ImuBias bias{a.gyro_bias, a.accel_bias};
+  const ImuOptions options;
+  ImuPreintegrator p(options);
+  p.Reset(a.stamp_ns, bias);
+  for (const core::ImuSample& s : sim.samples) p.Integrate(s);
+  const core::PreintegratedImu all = p.result();
+  for (const core::NavState& truth : {sim.truth[50], sim.truth[120]}) {
+    const core::PreintegratedImu until = p.ResultUntil(truth.stamp_ns);
+    EXPECT_EQ(until.end_ns, truth.stamp_ns);
+    const core::PreintegratedImu direct =
+        Preintegrate(sim.samples, a.stamp_ns, truth.stamp_ns, bias, options);
+    EXPECT_NEAR(until.dt_s, direct.dt_s, 1e-9);
+    EXPECT_LT((until.delta_position - direct.delta_position).norm(), 1e-9);
+    EXPECT_LT((until.delta_velocity - direct.delta_velocity).norm(), 1e-9);
+    EXPECT_LT(core::AngleOf(until.delta_rotation.conjugate() * direct.delta_rotation), 1e-9);
+    // The predicted state is the truth at that stamp (not at the end of the interval).
+    const core::NavState predicted = until.Predict(a);
+    EXPECT_LT((predicted.T_world_body.translation - truth.T_world_body.translation).norm(), 1e-4);
+    EXPECT_GT((predicted.T_world_body.translation - all.Predict(a).T_world_body.translation).norm(),
+              1e-3);
+  }
+  // Between two samples: the spanning step is split.
+  const core::Timestamp mid = sim.samples[80].stamp_ns + 2'000'000;
+  const core::PreintegratedImu split = p.ResultUntil(mid);
+  EXPECT_EQ(split.end_ns, mid);
+  EXPECT_NEAR(split.dt_s, core::ToSeconds(mid - a.stamp_ns), 1e-9);
+  // Before the start: the empty interval; after the end: extended by holding the last sample.
+  EXPECT_EQ(p.ResultUntil(a.stamp_ns - 1000).dt_s, 0.0);
+  EXPECT_EQ(p.ResultUntil(all.end_ns + 5'000'000).end_ns, all.end_ns + 5'000'000);
+  EXPECT_EQ(p.result().end_ns, all.end_ns);  // the interval itself is unchanged
+}
+
 TEST(ImuPreintegrator, BadSamplesAreSkippedWithAReasonAndNeverNaN) {
   auto logger = std::make_shared<core::MemoryLogger>();
   const test::ImuSimulation sim = test::SimulateImu(SimOptions());
