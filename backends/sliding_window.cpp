@@ -231,7 +231,7 @@ SolveReport SlidingWindow::Solve(int max_iterations) {
   PullStates();
   covariances_.clear();
   if (options_.compute_covariance && report.usable && any_landmark) {
-    SchurCovariances(problem, used);
+    SchurCovariances(used);
   }
   if (options_.compute_covariance && report.usable && !any_landmark) {
     // Marginal covariances of the window's poses in the tangent [dt, dphi] (0 when singular).
@@ -253,53 +253,80 @@ SolveReport SlidingWindow::Solve(int max_iterations) {
   return report;
 }
 
-void SlidingWindow::SchurCovariances(ceres::Problem& problem, const std::set<BlockKey>& used) {
+void SlidingWindow::SchurCovariances(const std::set<BlockKey>& used) {
   // With landmarks: H = J^T J over the variable blocks (tangent), the 1-D landmark blocks
   // eliminated exactly (H_ll is diagonal), the dense rest inverted. Much cheaper than
-  // ceres::Covariance on the whole problem, same result (robust losses applied as by Ceres).
-  std::vector<BlockKey> rest, landmarks;
-  for (const BlockKey& k : used) {
-    if (IsConstant(k)) continue;
-    (k.kind == BlockKind::kLandmark ? landmarks : rest).push_back(k);
-  }
-  ceres::Problem::EvaluateOptions eo;
+  // ceres::Covariance on the whole problem; robust losses weigh a residual by sqrt(rho'), as
+  // in the marginalization (factors/marginalization_prior.hpp).
   std::map<BlockKey, Eigen::Index> offset;
   Eigen::Index n_rest = 0;
-  for (const BlockKey& k : rest) {
-    eo.parameter_blocks.push_back(Values(k));
-    offset[k] = n_rest;
-    n_rest += IsPose(k) ? 6 : SizeOf(k);
+  std::map<std::int64_t, Eigen::Index> landmark_index;
+  for (const BlockKey& k : used) {
+    if (IsConstant(k)) continue;
+    if (k.kind == BlockKind::kLandmark) {
+      const auto n = static_cast<Eigen::Index>(landmark_index.size());
+      landmark_index[k.id] = n;
+    } else {
+      offset[k] = n_rest;
+      n_rest += IsPose(k) ? 6 : SizeOf(k);
+    }
   }
-  for (const BlockKey& k : landmarks) eo.parameter_blocks.push_back(Values(k));
-  eo.num_threads = options_.num_threads;
-  ceres::CRSMatrix J;
-  if (!problem.Evaluate(eo, nullptr, nullptr, nullptr, &J)) return;
-  const Eigen::Index n_l = static_cast<Eigen::Index>(landmarks.size());
+  const auto n_l = static_cast<Eigen::Index>(landmark_index.size());
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n_rest, n_rest);
   Eigen::VectorXd H_ll = Eigen::VectorXd::Zero(n_l);
   Eigen::MatrixXd H_rl = Eigen::MatrixXd::Zero(n_rest, n_l);
-  std::vector<std::pair<int, double>> rest_entries;
-  for (int row = 0; row < J.num_rows; ++row) {
-    rest_entries.clear();
-    int lm = -1;
-    double lm_value = 0.0;
-    for (int i = J.rows[row]; i < J.rows[row + 1]; ++i) {
-      if (J.cols[i] < n_rest) {
-        rest_entries.emplace_back(J.cols[i], J.values[i]);
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  for (const WindowFactor& f : factors_) {
+    const auto& sizes = f.cost->parameter_block_sizes();
+    const int m = f.cost->num_residuals();
+    std::vector<const double*> values;
+    std::vector<RowMajor> ambient;
+    std::vector<double*> jac;
+    for (std::size_t i = 0; i < f.blocks.size(); ++i) {
+      values.push_back(Values(f.blocks[i]));
+      ambient.emplace_back(m, sizes[i]);
+    }
+    for (auto& A : ambient) jac.push_back(A.data());
+    Eigen::VectorXd r(m);
+    if (!f.cost->Evaluate(values.data(), r.data(), jac.data()) || !r.allFinite()) return;
+    double w = 1.0;
+    if (f.loss) {
+      double rho[3];
+      f.loss->Evaluate(r.squaredNorm(), rho);
+      w = std::sqrt(std::max(rho[1], 0.0));
+    }
+    // Tangent Jacobians of the variable blocks: (offset or landmark, matrix).
+    std::vector<std::pair<Eigen::Index, Eigen::MatrixXd>> rest;
+    Eigen::Index lm = -1;
+    Eigen::VectorXd j_l;
+    for (std::size_t i = 0; i < f.blocks.size(); ++i) {
+      const BlockKey& k = f.blocks[i];
+      if (IsConstant(k)) continue;
+      Eigen::MatrixXd T = w * ambient[i];
+      if (IsPose(k)) {
+        Eigen::Matrix<double, 7, 6, Eigen::RowMajor> P;
+        pose_manifold_.PlusJacobian(values[i], P.data());
+        T = (T * P).eval();
+      }
+      if (k.kind == BlockKind::kLandmark) {
+        lm = landmark_index.at(k.id);
+        j_l = T.col(0);
       } else {
-        lm = J.cols[i] - static_cast<int>(n_rest);
-        lm_value = J.values[i];
+        rest.emplace_back(offset.at(k), std::move(T));
       }
     }
-    for (const auto& [c1, v1] : rest_entries)
-      for (const auto& [c2, v2] : rest_entries) H(c1, c2) += v1 * v2;
+    for (const auto& [o1, J1] : rest)
+      for (const auto& [o2, J2] : rest)
+        H.block(o1, o2, J1.cols(), J2.cols()).noalias() += J1.transpose() * J2;
     if (lm >= 0) {
-      H_ll(lm) += lm_value * lm_value;
-      for (const auto& [c, v] : rest_entries) H_rl(c, lm) += v * lm_value;
+      H_ll(lm) += j_l.squaredNorm();
+      for (const auto& [o, J1] : rest) H_rl.block(o, lm, J1.cols(), 1).noalias() += J1.transpose() * j_l;
     }
   }
+  // H -= H_rl H_ll^-1 H_lr as one product: W = H_rl H_ll^-1/2.
   for (Eigen::Index l = 0; l < n_l; ++l)
-    if (H_ll(l) > 0.0) H.noalias() -= H_rl.col(l) * (H_rl.col(l).transpose() / H_ll(l));
+    H_rl.col(l) *= H_ll(l) > 0.0 ? 1.0 / std::sqrt(H_ll(l)) : 0.0;
+  H.noalias() -= H_rl * H_rl.transpose();
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(0.5 * (H + H.transpose()));
   if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return;
   const Eigen::MatrixXd C = ldlt.solve(Eigen::MatrixXd::Identity(n_rest, n_rest));

@@ -132,7 +132,7 @@ class SlidingWindow {
   int SizeOf(const BlockKey& key) const;
   bool IsPose(const BlockKey& key) const;
   bool IsConstant(const BlockKey& key) const;
-  void SchurCovariances(ceres::Problem& problem, const std::set<BlockKey>& used);
+  void SchurCovariances(const std::set<BlockKey>& used);
   void PullStates();
 
   WindowOptions options_;
