@@ -6,12 +6,16 @@ namespace fieldslam::frontends::lidar {
 
 namespace {
 
-/// blockdiag(A, A) M blockdiag(A, A)^T for the two 3x3 halves of a 6x6 tangent.
-core::Matrix6d Rotate(const core::Matrix6d& M, const Eigen::Matrix3d& A) {
-  core::Matrix6d B = core::Matrix6d::Zero();
-  B.topLeftCorner<3, 3>() = A;
-  B.bottomRightCorner<3, 3>() = A;
-  return B * M * B.transpose();
+/// Information of a right perturbation mapped through delta_b = Ad delta_l (tangent (rho,
+/// phi)): Ad^-T M Ad^-1, Ad = [R, [t]x R; 0, R] of T_body_lidar (rotation and lever arm).
+core::Matrix6d ToBody(const core::Matrix6d& M, const core::SE3& T_body_lidar) {
+  const Eigen::Matrix3d R = T_body_lidar.rotation.toRotationMatrix();
+  core::Matrix6d Ad = core::Matrix6d::Zero();
+  Ad.topLeftCorner<3, 3>() = R;
+  Ad.topRightCorner<3, 3>() = core::Hat(T_body_lidar.translation) * R;
+  Ad.bottomRightCorner<3, 3>() = R;
+  const core::Matrix6d Ad_inv = Ad.inverse();
+  return Ad_inv.transpose() * M * Ad_inv;
 }
 
 /// Keeps only the components of `info` (tangent (rho, phi) of the scan) along the
@@ -72,14 +76,14 @@ void LidarFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
   last_stamp_ = scan.stamp_ns;
   Frame f;
   f.T_odom_body = T_body_lidar_ * r.T_map_scan * T_body_lidar_.Inverse();
-  // Hessian tangent: (rho, phi) in the LiDAR frame -> the body frame.
+  // Hessian tangent: (rho, phi) in the LiDAR frame -> the body frame (with the lever arm).
   const core::Matrix6d H =
       r.registration.hessian /
       (options_.point_sigma_m * options_.point_sigma_m * options_.information_inflation);
   bool degenerate = false;
   const core::Matrix6d projected =
       ProjectWellConstrained(H, r.registration.degeneracy, options_, &degenerate);
-  f.information = Rotate(projected, T_body_lidar_.rotation.toRotationMatrix());
+  f.information = ToBody(projected, T_body_lidar_);
   f.degenerate = degenerate;
   if (r.status == ScanStatus::kFirst) f.information.setZero();
   if (degenerate != was_degenerate_) {

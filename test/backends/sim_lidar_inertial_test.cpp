@@ -12,7 +12,8 @@
 //     LiDAR odometry that ran without the IMU prediction and missed the take-off along the
 //     canal (7.8 m off); those frames are no longer written and frames between keyframes are
 //     blended from both (backends/estimator.cpp FramePose): 0.179 m; every scan a keyframe
-//     (configs): 0.174 m. IMU + GNSS alone: 0.24-0.31 m.
+//     (configs): 0.174 m; information through the full T_body_lidar adjoint: 0.173 m (drift
+//     0.48 %). IMU + GNSS alone: 0.24-0.31 m.
 //   - LiDAR-inertial without GNSS: 65.2 m APE, 33.7 % KITTI drift (DISABLED; bounds 1 m and
 //     0.3 %; 66.2 m with keyframes every other scan). Now bit-identical between runs (deterministic
 //     TBB reductions in registration). Nothing observes the speed along the canal but the IMU:
