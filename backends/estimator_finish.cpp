@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iterator>
 
 #include "backends/estimator.hpp"
 #include "backends/estimator_impl.hpp"
@@ -166,13 +167,11 @@ std::vector<KeyframeRecord> Estimator::Keyframes() const {
 core::Trajectory Estimator::Trajectory() const {
   core::Trajectory out;
   if (!frames_.empty()) {
-    // Frames before the first keyframe are left out: the estimate starts there, and before it
-    // the frontend ran without the estimator's prediction (with an IMU still initializing, the
-    // LiDAR odometry missed the take-off along a canal: 7.8 m off on the sim canal).
-    const core::Timestamp start =
-        history_.empty() ? frames_.begin()->first : history_.begin()->second.state.stamp_ns;
+    // Every reported frame is written, also those before the first keyframe: they are placed
+    // from the first keyframe with the frontend's own odometry, which ran without the
+    // estimator's prediction (an IMU still initializing). Diagnostics() counts them
+    // ("frames_before_first_keyframe") so an evaluation can tell the start-up apart.
     for (const auto& [stamp, T] : frames_) {
-      if (stamp < start) continue;
       if (const auto pose = FramePose(stamp)) out.push_back({stamp, *pose});
     }
     return out;
@@ -186,6 +185,11 @@ std::map<std::string, std::map<std::string, double>> Estimator::Diagnostics() co
   out["backend"] = counts_;
   out["backend"]["keyframes"] = static_cast<double>(history_.size());
   out["backend"]["marginalized"] = window_.num_marginalized();
+  if (!history_.empty()) {
+    const core::Timestamp first = history_.begin()->second.state.stamp_ns;
+    out["backend"]["frames_before_first_keyframe"] = static_cast<double>(std::distance(
+        frames_.begin(), frames_.lower_bound(first)));
+  }
   for (const auto& f : frontends_) out[f->name()] = f->Diagnostics();
   return out;
 }

@@ -16,3 +16,9 @@ backend:
 dataset:
   stereo: false
   gnss: false
+lidar:
+  # Constant-velocity deskew here, not the continuous-time default: on the simulated canal with
+  # GNSS it measured 0.172 m APE and a worst frame-to-frame step of 0.135 m, against 0.181 m
+  # and a 0.909 m jump with continuous time (docs/LIDAR.md), at about a fifth of the cost. The
+  # IMU-propagated per-point deskew (LidarOdometry's MotionPrediction) is not wired yet.
+  deskew_model: constant_velocity

@@ -14,6 +14,7 @@
 #include "io/dataset.hpp"
 #include "sim/dataset.hpp"
 #include "sim/sim_options.hpp"
+#include "test/support/files.hpp"
 
 namespace fieldslam::test {
 
@@ -25,7 +26,7 @@ inline const std::string& Configs() {
 
 /// A simulated dataset from a shipped sim config, `adjust`ed, generated into `name` under the
 /// test's working directory (never into the repository); one folder per process, since ctest
-/// runs the tests of one file as parallel processes.
+/// runs the tests of one file as parallel processes, removed when the process ends.
 inline std::string GenerateFlight(const std::string& sim_config, const std::string& name,
                                   const std::function<void(sim::SimOptions&)>& adjust) {
   sim::SimOptions o = sim::LoadSimOptions(Configs() + sim_config);
@@ -33,6 +34,7 @@ inline std::string GenerateFlight(const std::string& sim_config, const std::stri
   const std::string d =
       (std::filesystem::current_path() / (name + "_" + std::to_string(::getpid()))).string();
   std::filesystem::remove_all(d);
+  RemoveAtExit(d);
   sim::GenerateDataset(o, d);
   return d;
 }

@@ -3,9 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <system_error>
+#include <vector>
 
 #include "core/error.hpp"
 
@@ -23,6 +27,21 @@ inline std::string Slurp(const std::string& path) {
 inline void WriteBytes(const std::string& path, const std::string& bytes) {
   std::ofstream out(path, std::ios::binary);
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+/// Removes `dir` when the test process ends (generated flights are hundreds of MB each); with
+/// FIELDSLAM_KEEP_TEST_DATA set in the environment they are kept for inspection.
+inline void RemoveAtExit(const std::string& dir) {
+  struct Folders {
+    std::vector<std::string> dirs;
+    ~Folders() {
+      if (std::getenv("FIELDSLAM_KEEP_TEST_DATA") != nullptr) return;
+      std::error_code ec;
+      for (const std::string& d : dirs) std::filesystem::remove_all(d, ec);
+    }
+  };
+  static Folders folders;
+  folders.dirs.push_back(dir);
 }
 
 /// Runs `f` and returns the core::Error it throws; records a test failure when it throws none.

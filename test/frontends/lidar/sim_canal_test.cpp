@@ -45,6 +45,7 @@
 #include "sim/dataset.hpp"
 #include "sim/scene.hpp"
 #include "sim/sim_options.hpp"
+#include "test/support/files.hpp"
 
 namespace fieldslam::frontends::lidar {
 namespace {
@@ -66,6 +67,7 @@ const std::string& Flight() {
                                ::testing::UnitTest::GetInstance()->current_test_info()->name()))
             .string();
     fs::remove_all(d);
+    test::RemoveAtExit(d);
     sim::GenerateDataset(o, d);
     return d;
   }();
