@@ -200,17 +200,13 @@ test::ConfigRun RunWithBlackFrames(const std::string& config, const std::string&
   return run;
 }
 
-// Disabled: not met. Measured (2026-12-13, build-run): APE 0.439 m over 10.2 m (4.30 %), the
-// error growing 0.25 m per frame to 1.84 m during the black second, 0.11-0.13 m after it; 10
-// frames lost, 1 reinitialized. Cause: every prediction the estimator hands the visual frontend
-// is zero motion (the loss messages say "pose bridged by the caller's prediction, 0 m from the
-// previous frame"): ImuFrontend::Propagate(from, stamp) copies the preintegrator, which has
-// already integrated the IMU samples up to the newest one, and IntegrateTo(stamp) does nothing
-// for an earlier stamp, so PredictState(previous frame) and PredictState(this frame) return the
-// same state. With good images the frontend does not need the prediction; while black it is the
-// whole pose. With visual_backend.use_imu_prediction=false (the frontend's constant velocity)
-// the same run gives APE 0.006 m (0.06 %). Not fixed here (frontends/imu, backends).
-TEST(SimStereoImu, DISABLED_ForestSurvivesOneSecondOfBlackImages) {
+// One second of black images: every black frame is lost and the IMU prediction carries the
+// pose. Measured (2026-12-13): APE 0.052 m over 16.5 m (0.32 %), max error after the dark
+// second 0.035 m; 10 lost, 1 reinitialized. Before 2b23bb6 the prediction the estimator handed
+// the frontend was zero motion (ImuFrontend::Propagate integrated to the newest IMU sample, not
+// to the asked stamp, so the previous and the current frame got the same state): 4.30 %, 1.84 m
+// during the dark second.
+TEST(SimStereoImu, ForestSurvivesOneSecondOfBlackImages) {
   const std::string config = Configs() + "sim_stereo_imu.yaml";
   const auto black = RunWithBlackFrames(config, ForestFlight(), kDarkFrom, kDarkTo);
   const eval::EvalResult ape = ForestApe(black.trajectory);
