@@ -185,39 +185,6 @@ struct SensorModel {
   double sweep_s = 0.1;     ///< Sweep duration, s (time of the last firing).
 };
 
-/// A scan of `scene` from T_world_sensor at the stamp; with `twist` (body, m/s and rad/s) the
-/// sensor moves during the sweep (pose at t: T * Exp(twist t)) and points carry their time.
-inline core::LidarScan SimulateScan(const Scene& scene, const core::SE3& T_world_sensor,
-                                    const SensorModel& model, core::Timestamp stamp_ns,
-                                    const core::Vector6d* twist = nullptr) {
-  core::LidarScan scan;
-  scan.stamp_ns = stamp_ns;
-  scan.has_point_time = twist != nullptr;
-  scan.has_ring = true;
-  for (int a = 0; a < model.azimuths; ++a) {
-    const double t = model.sweep_s * a / model.azimuths;
-    const core::SE3 pose =
-        twist != nullptr ? T_world_sensor * core::ExpSE3(*twist * t) : T_world_sensor;
-    const double az = 2 * M_PI * a / model.azimuths;
-    for (int r = 0; r < model.rings; ++r) {
-      const double el =
-          (model.min_elevation_deg +
-           (model.max_elevation_deg - model.min_elevation_deg) * r / std::max(1, model.rings - 1)) *
-          M_PI / 180;
-      const Eigen::Vector3d d_sensor(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
-                                     std::sin(el));
-      const double range = scene.Cast(pose.translation, pose.rotation * d_sensor, model.max_range);
-      if (range <= 0) continue;
-      core::LidarPoint p;
-      p.position = (range * d_sensor).cast<float>();
-      p.ring = static_cast<std::uint16_t>(r);
-      p.time_offset_ns = static_cast<std::int32_t>(std::llround(t * 1e9));
-      scan.points.push_back(p);
-    }
-  }
-  return scan;
-}
-
 /// A scan of `scene` by a sensor at pose T_world_at(t) at stamp + t (any motion, e.g. an
 /// accelerating one); the points carry their time.
 inline core::LidarScan SimulateScanAlong(const Scene& scene,
@@ -247,6 +214,21 @@ inline core::LidarScan SimulateScanAlong(const Scene& scene,
       scan.points.push_back(p);
     }
   }
+  return scan;
+}
+
+/// A scan of `scene` from T_world_sensor at the stamp; with `twist` (body, m/s and rad/s) the
+/// sensor moves during the sweep (pose at t: T * Exp(twist t)) and points carry their time.
+inline core::LidarScan SimulateScan(const Scene& scene, const core::SE3& T_world_sensor,
+                                    const SensorModel& model, core::Timestamp stamp_ns,
+                                    const core::Vector6d* twist = nullptr) {
+  core::LidarScan scan = SimulateScanAlong(
+      scene,
+      [&](double t) {
+        return twist != nullptr ? T_world_sensor * core::ExpSE3(*twist * t) : T_world_sensor;
+      },
+      model, stamp_ns);
+  scan.has_point_time = twist != nullptr;
   return scan;
 }
 
