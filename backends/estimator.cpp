@@ -35,7 +35,13 @@ class Estimator::Context final : public frontends::EstimatorContext {
   void ProposeKeyframe(core::Timestamp stamp) override { e_.proposals_.push_back(stamp); }
   void ReportFramePose(core::Timestamp stamp, const core::SE3& T_odom_body) override {
     if (e_.frame_source_.empty()) e_.frame_source_ = current_;
-    if (e_.frame_source_ == current_) e_.frames_[stamp] = T_odom_body;
+    if (e_.frame_source_ != current_) return;
+    e_.frames_[stamp] = T_odom_body;
+    // A frame reported after its keyframe was made (a LiDAR scan held for its IMU deskew).
+    if (auto it = e_.id_of_stamp_.find(stamp); it != e_.id_of_stamp_.end()) {
+      KeyframeRecord& kf = e_.history_[it->second];
+      if (!kf.T_odom_body) kf.T_odom_body = T_odom_body;
+    }
   }
   void AddRelativePose(const core::RelativePoseConstraint& c) override {
     e_.impl_->new_relative.push_back(c);
@@ -145,6 +151,26 @@ void Estimator::Feed(const core::Measurement& m) {
     }
   }
   proposals_.clear();
+}
+
+void Estimator::FinishFrontends() {
+  // What the frontends still held (a LiDAR scan waiting for its sweep's IMU samples): its
+  // frame pose now, its relative poses into the archive of the final batch.
+  for (auto& f : frontends_) {
+    context_->current_ = f->name();
+    f->Finish(*context_);
+  }
+  for (const auto& c : impl_->new_relative) {
+    const auto a = id_of_stamp_.find(c.from_ns);
+    const auto b = id_of_stamp_.find(c.to_ns);
+    if (a == id_of_stamp_.end() || b == id_of_stamp_.end() ||
+        !c.T_from_to.translation.allFinite() || !c.information.allFinite()) {
+      counts_["dropped_constraints"] += 1.0;
+      continue;
+    }
+    impl_->archive.push_back(MakeRelativePoseFactor(c, a->second, b->second));
+  }
+  impl_->new_relative.clear();
 }
 
 bool Estimator::AcceptProposal(core::Timestamp stamp) const {

@@ -97,6 +97,7 @@ class Estimator {
   void Publish(bool all_final);
   void AttachPositions(bool final);
   void RunBatch();
+  void FinishFrontends();  // Frontend::Finish; late relative poses into the archive
   void Time(const std::string& module, const std::string& kind, double ms);
 
   EstimatorOptions options_;

@@ -150,6 +150,7 @@ void Estimator::RunBatch() {
 }
 
 void Estimator::Finish() {
+  FinishFrontends();
   if (!history_.empty()) {
     AttachPositions(true);
     if (window_options_.final_batch && history_.size() >= 2) RunBatch();

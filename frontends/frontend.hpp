@@ -102,6 +102,9 @@ class Frontend {
     (void)stamp;
     return std::nullopt;
   }
+  /// The data ended: hand out what is still held (LiDAR: a scan waiting for the IMU samples
+  /// of its sweep); relative poses added here go into the final batch.
+  virtual void Finish(EstimatorContext& ctx) { (void)ctx; }
   /// Counters for the run summary (accepted, rejected, ...).
   virtual std::map<std::string, double> Diagnostics() const { return {}; }
 };

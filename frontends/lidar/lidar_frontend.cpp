@@ -1,5 +1,6 @@
 #include "frontends/lidar/lidar_frontend.hpp"
 
+#include <algorithm>
 #include <sstream>
 
 namespace fieldslam::frontends::lidar {
@@ -50,10 +51,16 @@ core::Matrix6d ProjectWellConstrained(const core::Matrix6d& info, const Degenera
 LidarFrontend::LidarFrontend(const LidarOdometryOptions& odometry,
                              const LidarFrontendOptions& options, const core::SE3& T_body_lidar,
                              core::LoggerPtr logger)
-    : odometry_(odometry, std::move(logger)), options_(options), T_body_lidar_(T_body_lidar) {}
+    : odometry_(odometry, std::move(logger)),
+      options_(options),
+      T_body_lidar_(T_body_lidar),
+      deskew_enabled_(odometry.preprocess.deskew) {}
 
 void LidarFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
   const auto* scan_ptr = std::get_if<std::shared_ptr<const core::LidarScan>>(&m);
+  // A held scan goes once a measurement past its sweep's end arrived (the IMU samples up to
+  // there are in: the estimator feeds every frontend in stamp order) or the next scan came.
+  if (held_ && (scan_ptr != nullptr || core::StampOf(m) > held_->sweep_end_ns)) Release(ctx);
   if (scan_ptr == nullptr || *scan_ptr == nullptr) return;
   const core::LidarScan& scan = **scan_ptr;
   counts_["scans"] += 1.0;
@@ -66,9 +73,103 @@ void LidarFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
       prediction = T_body_lidar_.Inverse() * T_body * T_body_lidar_;
     }
   }
+  double sweep_s = 0.0;
+  if (scan.has_point_time) {
+    for (const auto& p : scan.points) sweep_s = std::max(sweep_s, 1e-9 * p.time_offset_ns);
+  }
+  if (ShouldHold(scan, sweep_s, ctx)) {
+    Held h;
+    h.scan = *scan_ptr;
+    h.T_previous_current = prediction;
+    h.sweep_s = sweep_s;
+    h.sweep_end_ns = scan.stamp_ns + core::FromSeconds(sweep_s);
+    held_ = std::move(h);
+    // The keyframe now: the IMU interval must end at the stamp before later samples go in.
+    ctx.ProposeKeyframe(scan.stamp_ns);
+    return;
+  }
+  MotionPrediction p;
+  p.T_previous_current = prediction;
+  Register(scan, p, /*propose=*/true, ctx);
+}
+
+bool LidarFrontend::ShouldHold(const core::LidarScan& scan, double sweep_s,
+                               EstimatorContext& ctx) {
+  if (!options_.imu_deskew || !deskew_enabled_ || !scan.has_point_time || sweep_s <= 0.0)
+    return false;
+  if (!ctx.GravityAligned() || !ctx.PredictState(scan.stamp_ns)) return false;
+  if (sweep_s > options_.imu_deskew_max_sweep_s) {
+    if (!warned_long_sweep_) {
+      warned_long_sweep_ = true;
+      std::ostringstream s;
+      s << "lidar: scan at t=" << core::FormatSeconds(scan.stamp_ns) << " s spans " << sweep_s
+        << " s of per-point time, more than imu_deskew_max_sweep_s = "
+        << options_.imu_deskew_max_sweep_s
+        << " s; such scans are deskewed with lidar.deskew_model, not the IMU";
+      ctx.log().Warn(s.str());
+    }
+    counts_["imu_deskew_long_sweeps"] += 1.0;
+    return false;
+  }
+  return true;
+}
+
+SweepMotionFn LidarFrontend::ImuSweepMotion(const core::LidarScan& scan, double sweep_s,
+                                            EstimatorContext& ctx) const {
+  // Sampled once per knot here (a propagation re-integrates the interval's samples), then
+  // interpolated: LidarOdometry queries the motion a few tens of times per scan.
+  constexpr int kKnots = 32;
+  const auto begin = ctx.PredictState(scan.stamp_ns);
+  if (!begin) return nullptr;
+  const core::SE3 T_begin_inv = begin->T_world_body.Inverse();
+  const core::SE3 T_lidar_body = T_body_lidar_.Inverse();
+  std::vector<core::SE3> knots;
+  knots.reserve(kKnots + 1);
+  for (int k = 0; k <= kKnots; ++k) {
+    const auto s = ctx.PredictState(scan.stamp_ns + core::FromSeconds(sweep_s * k / kKnots));
+    if (!s) return nullptr;
+    const core::SE3 T = T_lidar_body * (T_begin_inv * s->T_world_body) * T_body_lidar_;
+    if (!T.translation.allFinite() || !T.rotation.coeffs().allFinite()) return nullptr;
+    knots.push_back(T);
+  }
+  return [knots = std::move(knots), sweep_s](double t_s) {
+    const double u = std::clamp(t_s / sweep_s, 0.0, 1.0) * kKnots;
+    const int k = std::min(kKnots - 1, static_cast<int>(u));
+    return core::Interpolate(knots[k], knots[k + 1], u - k);
+  };
+}
+
+void LidarFrontend::Release(EstimatorContext& ctx) {
+  const Held h = std::move(*held_);
+  held_.reset();
+  MotionPrediction p;
+  p.T_previous_current = h.T_previous_current;
+  p.T_stamp_at = ImuSweepMotion(*h.scan, h.sweep_s, ctx);
+  if (p.T_stamp_at) {
+    counts_["imu_deskewed"] += 1.0;
+  } else {
+    counts_["imu_deskew_unavailable"] += 1.0;
+    if (!warned_no_imu_motion_) {
+      warned_no_imu_motion_ = true;
+      ctx.log().Warn("lidar: no IMU propagation over the sweep of the scan at t=" +
+                     core::FormatSeconds(h.scan->stamp_ns) +
+                     " s; deskewed with lidar.deskew_model instead");
+    }
+  }
+  Register(*h.scan, p, /*propose=*/false, ctx);
+}
+
+void LidarFrontend::Finish(EstimatorContext& ctx) {
+  if (held_) Release(ctx);
+  EmitReady(ctx);
+}
+
+void LidarFrontend::Register(const core::LidarScan& scan, const MotionPrediction& prediction,
+                             bool propose, EstimatorContext& ctx) {
   const OdometryResult r = odometry_.RegisterScan(scan, prediction);
   if (r.status == ScanStatus::kSkipped) {
     counts_["skipped"] += 1.0;
+    EmitReady(ctx);
     return;
   }
   if (r.status == ScanStatus::kPoorFit) counts_["poor_fits"] += 1.0;
@@ -96,17 +197,36 @@ void LidarFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
   if (degenerate) counts_["degenerate_scans"] += 1.0;
   frames_[scan.stamp_ns] = f;
   ctx.ReportFramePose(scan.stamp_ns, f.T_odom_body);
-  ctx.ProposeKeyframe(scan.stamp_ns);
+  if (propose) ctx.ProposeKeyframe(scan.stamp_ns);
+  EmitReady(ctx);
 }
 
 void LidarFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
                                EstimatorContext& ctx) {
   if (!previous) return;
-  const auto a = frames_.find(*previous);
+  pending_keyframes_.emplace_back(*previous, stamp);
+  EmitReady(ctx);
+}
+
+void LidarFrontend::EmitReady(EstimatorContext& ctx) {
+  // A pair is decided once no scan at or before its later keyframe is still held (scans are
+  // registered in stamp order).
+  std::size_t done = 0;
+  while (done < pending_keyframes_.size() &&
+         !(held_ && held_->scan->stamp_ns <= pending_keyframes_[done].second)) {
+    Emit(pending_keyframes_[done].first, pending_keyframes_[done].second, ctx);
+    ++done;
+  }
+  pending_keyframes_.erase(pending_keyframes_.begin(),
+                           pending_keyframes_.begin() + static_cast<std::ptrdiff_t>(done));
+}
+
+void LidarFrontend::Emit(core::Timestamp previous, core::Timestamp stamp, EstimatorContext& ctx) {
+  const auto a = frames_.find(previous);
   const auto b = frames_.find(stamp);
   if (a == frames_.end() || b == frames_.end()) return;  // keyframe not at a scan (IMU forced)
   core::RelativePoseConstraint c;
-  c.from_ns = *previous;
+  c.from_ns = previous;
   c.to_ns = stamp;
   c.T_from_to = a->second.T_odom_body.Inverse() * b->second.T_odom_body;
   c.source = "lidar";
@@ -117,7 +237,7 @@ void LidarFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::Ti
   c.information = B * b->second.information * B.transpose();
   if (c.information.isZero(0.0)) return;
   ctx.AddRelativePose(c);
-  frames_.erase(frames_.begin(), frames_.find(*previous));
+  frames_.erase(frames_.begin(), a);
 }
 
 }  // namespace fieldslam::frontends::lidar

@@ -7,6 +7,18 @@
 /// into the LiDAR frame), else LidarOdometry's constant velocity. The odometry
 /// T_odom_body = T_body_lidar T_map_scan T_body_lidar^-1 is reported as the frame pose.
 ///
+/// IMU deskew (`imu_deskew`): a scan's stamp is the start of its sweep (core::LidarScan), so
+/// when it is consumed the IMU samples of the sweep have not arrived. With an IMU running (the
+/// world gravity-aligned, a propagation at the stamp) a scan with per-point time is held: its
+/// keyframe is proposed at once (the IMU interval must end at the stamp, before later samples
+/// go in), and it is registered when a measurement stamped past the sweep's end arrives, when
+/// the next scan arrives, or at Finish (end of the data), with each return deskewed by the IMU
+/// propagation at its time (LidarOdometry's MotionPrediction::T_stamp_at). Its frame pose and
+/// the relative poses of keyframes at or after it follow then (the estimator attaches them at
+/// its next keyframe). Scans without per-point time, sweeps longer than
+/// `imu_deskew_max_sweep_s`, runs without an IMU and the time before its initialization keep
+/// LidarOdometry's own deskew model (`lidar.deskew_model`).
+///
 /// Information of the relative pose a -> b handed to the graph: the point-to-plane Hessian H of
 /// b's registration (tangent (rho, phi) on the right, 1/m^2; registration.hpp) divided by the
 /// point noise sigma^2 and by `information_inflation` (neighbouring point residuals are not
@@ -21,7 +33,10 @@
 /// cross terms.
 
 #include <map>
+#include <memory>
 #include <optional>
+#include <utility>
+#include <vector>
 
 #include "core/se3.hpp"
 #include "frontends/frontend.hpp"
@@ -36,6 +51,8 @@ struct LidarFrontendOptions {
   bool use_imu_prediction = true;               ///< Predict with the IMU when one runs.
   double degenerate_translation_sigma_m = 1.0;  ///< Left along a degenerate translation, m.
   double degenerate_rotation_sigma_deg = 5.0;   ///< Left about a degenerate axis, deg.
+  bool imu_deskew = true;                       ///< Deskew with the IMU propagation (held scans).
+  double imu_deskew_max_sweep_s = 0.5;          ///< Longer sweeps keep the odometry's model, s.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("point_sigma_m", point_sigma_m,
@@ -54,6 +71,16 @@ struct LidarFrontendOptions {
             core::Spec("deg", "weak 1-sigma kept about a degenerate rotation axis").Min(1e-3));
     v.Field("use_imu_prediction", use_imu_prediction,
             core::Spec("", "start each registration from the IMU propagation when an IMU runs"));
+    v.Field("imu_deskew", imu_deskew,
+            core::Spec("",
+                       "when an IMU runs, deskew each return with the IMU propagation at its "
+                       "time (the scan is held until the sweep's IMU samples arrived); else "
+                       "lidar.deskew_model"));
+    v.Field("imu_deskew_max_sweep_s", imu_deskew_max_sweep_s,
+            core::Spec("s",
+                       "scans whose per-point times span longer than this are not held for the "
+                       "IMU deskew (lidar.deskew_model instead)")
+                .Min(0.0));
   }
 };
 
@@ -67,6 +94,8 @@ class LidarFrontend final : public Frontend {
   void Consume(const core::Measurement& m, EstimatorContext& ctx) override;
   void OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
                   EstimatorContext& ctx) override;
+  /// Registers a scan still held for its IMU deskew.
+  void Finish(EstimatorContext& ctx) override;
   std::map<std::string, double> Diagnostics() const override { return counts_; }
   /// The local map (LiDAR odometry frame), for export.
   std::vector<Eigen::Vector3d> MapPoints() const { return odometry_.MapPoints(); }
@@ -78,9 +107,33 @@ class LidarFrontend final : public Frontend {
     bool degenerate = false;
   };
 
+  /// A scan waiting for the IMU samples of its sweep.
+  struct Held {
+    std::shared_ptr<const core::LidarScan> scan;
+    std::optional<core::SE3> T_previous_current;  // prediction taken when it was consumed
+    double sweep_s = 0.0;                         // latest per-point time, s
+    core::Timestamp sweep_end_ns = 0;
+  };
+
+  bool ShouldHold(const core::LidarScan& scan, double sweep_s, EstimatorContext& ctx);
+  void Release(EstimatorContext& ctx);
+  // The IMU-propagated sweep motion (LiDAR frame, relative to the stamp); empty if unavailable.
+  SweepMotionFn ImuSweepMotion(const core::LidarScan& scan, double sweep_s,
+                               EstimatorContext& ctx) const;
+  void Register(const core::LidarScan& scan, const MotionPrediction& prediction, bool propose,
+                EstimatorContext& ctx);
+  // Hands out the relative poses of keyframe pairs whose scans are all registered.
+  void EmitReady(EstimatorContext& ctx);
+  void Emit(core::Timestamp previous, core::Timestamp stamp, EstimatorContext& ctx);
+
   LidarOdometry odometry_;
   LidarFrontendOptions options_;
   core::SE3 T_body_lidar_;
+  bool deskew_enabled_ = true;  // lidar.preprocess.deskew
+  std::optional<Held> held_;
+  std::vector<std::pair<core::Timestamp, core::Timestamp>> pending_keyframes_;
+  bool warned_long_sweep_ = false;
+  bool warned_no_imu_motion_ = false;
   std::map<core::Timestamp, Frame> frames_;
   std::optional<core::Timestamp> last_stamp_;
   std::map<std::string, double> counts_;

@@ -1,0 +1,283 @@
+// The estimator's LiDAR frontend (issue 7): per-point deskew with the IMU propagation. A scan is
+// held until its sweep's IMU samples arrived, registered with the propagated pose at each
+// return's time, and its keyframe's relative pose follows; without per-point time or before the
+// IMU runs it falls back to LidarOdometry's own model; a scan held at the end of the data is
+// registered at Finish. The "IMU" is a fake EstimatorContext whose PredictState returns the
+// true pose (an ideal propagation), so the test measures the deskew, not the IMU.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <iostream>
+#include <memory>
+
+#include "frontends/lidar/lidar_frontend.hpp"
+#include "test/frontends/lidar/lidar_test_support.hpp"
+
+namespace fieldslam::frontends::lidar {
+namespace {
+
+using testing::Pose;
+using testing::RotationErrorDeg;
+using testing::TranslationError;
+
+constexpr core::Timestamp kTenHz = 100'000'000;
+constexpr core::Timestamp kImuPeriod = 5'000'000;  // 200 Hz
+constexpr int kScans = 10;
+
+// Strong motion: 4 m/s^2 forward from 1 m/s while the yaw rate grows from 0.2 to 3.2 rad/s
+// (3 rad/s^2, a hand-held or multirotor turn).
+core::SE3 TruthLidarAt(double t) {
+  const double yaw = 0.2 * t + 1.5 * t * t;
+  const core::SE3 motion(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())),
+                         Eigen::Vector3d(1.0 * t + 2.0 * t * t, 0.0, 0.0));
+  return Pose(-12, -1, 0) * motion;
+}
+
+// The LiDAR on the body: turned 90 deg about z, with a lever arm.
+core::SE3 BodyLidar() {
+  return core::SE3(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ())),
+                   Eigen::Vector3d(0.2, 0.1, 0.3));
+}
+
+core::SE3 TruthBodyAt(double t) { return TruthLidarAt(t) * BodyLidar().Inverse(); }
+
+double Seconds(core::Timestamp t) { return 1e-9 * static_cast<double>(t); }
+
+// An estimator stand-in: an ideal motion model, keyframes at every proposal.
+class FakeContext final : public EstimatorContext {
+ public:
+  bool gravity_aligned = true;
+  std::vector<core::Timestamp> proposals;
+  std::map<core::Timestamp, core::SE3> frames;
+  std::vector<core::RelativePoseConstraint> relative;
+  std::shared_ptr<core::MemoryLogger> logger = std::make_shared<core::MemoryLogger>();
+
+  std::optional<core::NavState> PredictState(core::Timestamp stamp) const override {
+    core::NavState s;
+    s.stamp_ns = stamp;
+    s.T_world_body = TruthBodyAt(Seconds(stamp));
+    return s;
+  }
+  bool GravityAligned() const override { return gravity_aligned; }
+  void ProposeKeyframe(core::Timestamp stamp) override { proposals.push_back(stamp); }
+  void ReportFramePose(core::Timestamp stamp, const core::SE3& T) override { frames[stamp] = T; }
+  void AddRelativePose(const core::RelativePoseConstraint& c) override { relative.push_back(c); }
+  void AddPosition(const core::PositionConstraint&) override {}
+  void AddImu(const core::ImuConstraint&) override {}
+  void SetGeoAlignment(const GeoAlignment&) override {}
+  std::optional<GeoAlignment> CurrentGeoAlignment() const override { return std::nullopt; }
+  void SetGeoOrigin(const core::Geodetic&) override {}
+  core::Logger& log() override { return *logger; }
+};
+
+// Feeds a measurement, then makes a keyframe at each new proposal (as the estimator does).
+struct Harness {
+  LidarFrontend frontend;
+  FakeContext ctx;
+  std::optional<core::Timestamp> last_keyframe;
+
+  explicit Harness(const LidarFrontendOptions& o, const LidarOdometryOptions& lo = {})
+      : frontend(lo, o, BodyLidar(), core::NullLogger()) {}
+  void Feed(const core::Measurement& m) {
+    frontend.Consume(m, ctx);
+    KeyframesAtProposals();
+  }
+  void Finish() {
+    frontend.Finish(ctx);
+    KeyframesAtProposals();
+  }
+  void KeyframesAtProposals() {
+    for (const core::Timestamp p : ctx.proposals) {
+      if (last_keyframe && p <= *last_keyframe) continue;
+      frontend.OnKeyframe(last_keyframe, p, ctx);
+      last_keyframe = p;
+    }
+    ctx.proposals.clear();
+  }
+};
+
+core::Measurement ScanAt(int k, bool timed = true) {
+  const double t0 = 0.1 * k;
+  core::LidarScan scan = testing::SimulateScanAlong(
+      testing::Courtyard(), [t0](double t) { return TruthLidarAt(t0 + t); }, {}, k * kTenHz);
+  scan.has_point_time = timed;
+  return std::make_shared<const core::LidarScan>(std::move(scan));
+}
+
+core::Measurement ImuAt(core::Timestamp stamp) {
+  core::ImuSample s;
+  s.stamp_ns = stamp;
+  return s;
+}
+
+struct Errors {
+  double rms_mm = 0.0;
+  double rms_deg = 0.0;
+  double worst_mm = 0.0;
+  double worst_deg = 0.0;
+  double worst_relative_mm = 0.0;
+  std::size_t frames = 0;
+  std::size_t relative = 0;
+};
+
+// Scans and 200 Hz IMU samples in stamp order, then Finish; the per-frame body motion and
+// the keyframe relative poses against the truth.
+Errors RunMotion(const LidarFrontendOptions& o, const std::string& model) {
+  LidarOdometryOptions lo;
+  lo.deskew_model = model;
+  Harness h(o, lo);
+  for (int k = 0; k < kScans; ++k) {
+    h.Feed(ScanAt(k));
+    for (core::Timestamp t = kImuPeriod; t < kTenHz; t += kImuPeriod) h.Feed(ImuAt(k * kTenHz + t));
+  }
+  h.Finish();
+  Errors e;
+  e.frames = h.ctx.frames.size();
+  e.relative = h.ctx.relative.size();
+  for (int k = 1; k < kScans; ++k) {
+    const auto a = h.ctx.frames.find((k - 1) * kTenHz);
+    const auto b = h.ctx.frames.find(k * kTenHz);
+    if (a == h.ctx.frames.end() || b == h.ctx.frames.end()) continue;
+    const core::SE3 step = a->second.Inverse() * b->second;
+    const core::SE3 truth = TruthBodyAt(0.1 * (k - 1)).Inverse() * TruthBodyAt(0.1 * k);
+    std::cout << "  " << model << (o.imu_deskew ? " + IMU deskew" : "") << " frame " << k << ": "
+              << 1000 * TranslationError(step, truth) << " mm, " << RotationErrorDeg(step, truth)
+              << " deg\n";
+    e.worst_mm = std::max(e.worst_mm, 1000 * TranslationError(step, truth));
+    e.worst_deg = std::max(e.worst_deg, RotationErrorDeg(step, truth));
+    e.rms_mm += std::pow(1000 * TranslationError(step, truth), 2) / (kScans - 1);
+    e.rms_deg += std::pow(RotationErrorDeg(step, truth), 2) / (kScans - 1);
+  }
+  e.rms_mm = std::sqrt(e.rms_mm);
+  e.rms_deg = std::sqrt(e.rms_deg);
+  for (const auto& c : h.ctx.relative) {
+    const core::SE3 truth = TruthBodyAt(Seconds(c.from_ns)).Inverse() * TruthBodyAt(Seconds(c.to_ns));
+    e.worst_relative_mm = std::max(e.worst_relative_mm, 1000 * TranslationError(c.T_from_to, truth));
+    EXPECT_TRUE(c.information.allFinite());
+  }
+  std::cout << model << (o.imu_deskew ? " + IMU deskew" : "") << ": per-frame error RMS "
+            << e.rms_mm << " mm, " << e.rms_deg << " deg, worst " << e.worst_mm << " mm, "
+            << e.worst_deg << " deg; " << e.relative
+            << " relative poses, worst " << e.worst_relative_mm << " mm\n";
+  return e;
+}
+
+// Measured (2026-12-13): IMU deskew RMS 1.9 mm, worst 3.3 mm and 0.013 deg per frame;
+// constant velocity (deskewed with the previous interval's true motion, no re-deskew since an
+// external prediction is given) RMS 29 mm, worst 74 mm and 0.67 deg; continuous time without
+// the IMU is printed for comparison.
+constexpr double kImuDeskewBoundMm = 10.0;
+
+TEST(LidarFrontend, ImuDeskewBeatsConstantVelocityUnderStrongMotion) {
+  LidarFrontendOptions imu;
+  LidarFrontendOptions none;
+  none.imu_deskew = false;
+  const Errors with_imu = RunMotion(imu, "constant_velocity");
+  const Errors cv = RunMotion(none, "constant_velocity");
+  RunMotion(none, "continuous_time");
+  EXPECT_EQ(with_imu.frames, static_cast<std::size_t>(kScans));
+  EXPECT_EQ(with_imu.relative, static_cast<std::size_t>(kScans - 1));
+  EXPECT_LT(with_imu.worst_mm, kImuDeskewBoundMm);
+  EXPECT_LT(with_imu.worst_deg, 0.05);
+  EXPECT_LT(with_imu.worst_relative_mm, kImuDeskewBoundMm);
+  // The point of it.
+  EXPECT_LT(with_imu.rms_mm, 0.5 * cv.rms_mm);
+  EXPECT_LT(with_imu.rms_deg, 0.5 * cv.rms_deg);
+}
+
+TEST(LidarFrontend, ImuDeskewOverridesContinuousTime) {
+  // The IMU motion replaces lidar.deskew_model whatever it is.
+  const Errors e = RunMotion(LidarFrontendOptions{}, "continuous_time");
+  EXPECT_EQ(e.frames, static_cast<std::size_t>(kScans));
+  EXPECT_LT(e.worst_mm, kImuDeskewBoundMm);
+}
+
+TEST(LidarFrontend, AScanIsHeldUntilAMeasurementPastItsSweep) {
+  Harness h{LidarFrontendOptions{}};
+  h.Feed(ScanAt(0));
+  EXPECT_TRUE(h.ctx.frames.empty());            // held: the sweep's IMU samples are missing
+  EXPECT_EQ(h.last_keyframe, core::Timestamp{0});  // its keyframe was proposed at once
+  h.Feed(ImuAt(50'000'000));                    // inside the sweep: still held
+  EXPECT_TRUE(h.ctx.frames.empty());
+  h.Feed(ImuAt(kTenHz - 1));                    // past the last return (99.9 ms)
+  EXPECT_EQ(h.ctx.frames.count(0), 1u);
+}
+
+TEST(LidarFrontend, AScanHeldAtTheEndOfTheDataIsRegisteredAtFinish) {
+  Harness h{LidarFrontendOptions{}};
+  for (int k = 0; k < 3; ++k) h.Feed(ScanAt(k));  // no IMU sample after the last
+  EXPECT_EQ(h.ctx.frames.size(), 2u);
+  EXPECT_EQ(h.ctx.relative.size(), 1u);
+  h.Finish();
+  ASSERT_EQ(h.ctx.frames.size(), 3u);
+  ASSERT_EQ(h.ctx.relative.size(), 2u);
+  const core::RelativePoseConstraint& c = h.ctx.relative.back();
+  EXPECT_EQ(c.from_ns, kTenHz);
+  EXPECT_EQ(c.to_ns, 2 * kTenHz);
+  const core::SE3 truth = TruthBodyAt(0.1).Inverse() * TruthBodyAt(0.2);
+  EXPECT_LT(TranslationError(c.T_from_to, truth), 0.01);
+  EXPECT_EQ(h.frontend.Diagnostics().at("imu_deskewed"), 3.0);
+}
+
+TEST(LidarFrontend, WithoutPerPointTimeItFallsBackWithAWarning) {
+  auto logger = std::make_shared<core::MemoryLogger>();
+  LidarFrontend frontend(LidarOdometryOptions{}, LidarFrontendOptions{}, BodyLidar(), logger);
+  FakeContext ctx;
+  for (int k = 0; k < 3; ++k) {
+    frontend.Consume(ScanAt(k, /*timed=*/false), ctx);
+    EXPECT_EQ(ctx.frames.size(), static_cast<std::size_t>(k + 1)) << "not held";
+    EXPECT_EQ(ctx.proposals.back(), k * kTenHz);
+  }
+  EXPECT_TRUE(logger->Contains("no per-point time", core::LogLevel::kWarning));
+  EXPECT_EQ(frontend.Diagnostics().count("imu_deskewed"), 0u);
+  for (const auto& [stamp, T] : ctx.frames) EXPECT_TRUE(T.translation.allFinite());
+}
+
+TEST(LidarFrontend, BeforeTheImuRunsItKeepsTheOdometrysModel) {
+  Harness h{LidarFrontendOptions{}};
+  h.ctx.gravity_aligned = false;
+  h.Feed(ScanAt(0));
+  h.Feed(ScanAt(1));
+  EXPECT_EQ(h.ctx.frames.size(), 2u);  // registered at once, not held
+  EXPECT_EQ(h.frontend.Diagnostics().count("imu_deskewed"), 0u);
+}
+
+TEST(LidarFrontend, ABrokenPropagationFallsBackWithAWarning) {
+  // A propagation that is not finite over the sweep: the scan is deskewed with the odometry's
+  // model, the run goes on, no NaN.
+  class Broken final : public EstimatorContext {
+   public:
+    FakeContext inner;
+    std::optional<core::NavState> PredictState(core::Timestamp stamp) const override {
+      auto s = inner.PredictState(stamp);
+      if (stamp % kTenHz != 0) s->T_world_body.translation.x() = std::nan("");
+      return s;
+    }
+    bool GravityAligned() const override { return true; }
+    void ProposeKeyframe(core::Timestamp stamp) override { inner.ProposeKeyframe(stamp); }
+    void ReportFramePose(core::Timestamp s, const core::SE3& T) override {
+      inner.ReportFramePose(s, T);
+    }
+    void AddRelativePose(const core::RelativePoseConstraint& c) override {
+      inner.AddRelativePose(c);
+    }
+    void AddPosition(const core::PositionConstraint&) override {}
+    void AddImu(const core::ImuConstraint&) override {}
+    void SetGeoAlignment(const GeoAlignment&) override {}
+    std::optional<GeoAlignment> CurrentGeoAlignment() const override { return std::nullopt; }
+    void SetGeoOrigin(const core::Geodetic&) override {}
+    core::Logger& log() override { return inner.log(); }
+  } ctx;
+  LidarFrontend frontend(LidarOdometryOptions{}, LidarFrontendOptions{}, BodyLidar(),
+                         core::NullLogger());
+  for (int k = 0; k < 3; ++k) frontend.Consume(ScanAt(k), ctx);
+  frontend.Finish(ctx);
+  ASSERT_EQ(ctx.inner.frames.size(), 3u);
+  for (const auto& [stamp, T] : ctx.inner.frames) EXPECT_TRUE(T.translation.allFinite());
+  EXPECT_TRUE(ctx.inner.logger->Contains("no IMU propagation over the sweep"));
+  EXPECT_EQ(frontend.Diagnostics().at("imu_deskew_unavailable"), 3.0);
+}
+
+}  // namespace
+}  // namespace fieldslam::frontends::lidar
