@@ -7,6 +7,7 @@ add_executable(fieldslam
   demo_command.cpp
   eval_command.cpp
   run_command.cpp
+  run_job.cpp
   run_outputs.cpp
   simulate_command.cpp)
 target_include_directories(fieldslam PRIVATE ${PROJECT_SOURCE_DIR})

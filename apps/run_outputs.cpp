@@ -208,6 +208,7 @@ std::string TimingJson(const RunRecord& r) {
   j["keyframes"] = r.keyframes;
   j["stream_duration_s"] = stream_s;
   j["wall_time_s"] = r.wall_s;
+  j["cpu_time_s"] = r.cpu_s;
   j["phases_s"] = {{"read", r.read_s}, {"feed", r.feed_s}, {"finish", r.finish_s}};
   j["realtime_factor"] = r.wall_s > 0.0 ? stream_s / r.wall_s : 0.0;
   j["measurements_per_s_hz"] = r.wall_s > 0.0 ? static_cast<double>(total) / r.wall_s : 0.0;
@@ -215,7 +216,8 @@ std::string TimingJson(const RunRecord& r) {
   j["notes"] =
       "modules: ms per call by module and measurement kind ('dataset' = reading, 'backend' = "
       "window solve, marginalization and final batch); realtime_factor = stream_duration_s / "
-      "wall_time_s (> 1: faster than real time); wall_time_s covers reading and estimating";
+      "wall_time_s (> 1: faster than real time); wall_time_s covers reading and estimating, "
+      "cpu_time_s the same in CPU time (user + system, every thread)";
   return j.dump(2) + "\n";
 }
 
@@ -288,7 +290,7 @@ std::optional<eval::EstimateReport> EvaluateRun(const std::filesystem::path& out
   if (r.info.ground_truth_path.empty() || r.trajectory.empty()) return std::nullopt;
   const auto sink = std::make_shared<Forward>(logger);
   eval::Report report;
-  report.title = "fieldslam run: " + r.dataset_path;
+  report.title = r.command + ": " + r.dataset_path;
   try {
     const io::TrajectoryTable ref = ReadGroundTruth(r, logger, sink);
     io::TrajectoryTable est = r.info.format == "kitti" && !r.frame_stamps.empty()
@@ -314,7 +316,7 @@ std::optional<eval::EstimateReport> EvaluateRun(const std::filesystem::path& out
     }
     ro.rpe = rpe;
     report.reference = ref.source;
-    report.estimates.push_back(eval::BuildEstimateReport(ref, est, "fieldslam run", ro, sink));
+    report.estimates.push_back(eval::BuildEstimateReport(ref, est, r.command, ro, sink));
   } catch (const core::Error& e) {
     if (e.kind() == core::ErrorKind::kIo) throw;
     logger.Warn(std::string("evaluation against ") + r.info.ground_truth_path +

@@ -7,7 +7,7 @@
 ///   trajectory_wgs84.csv   ... with a WGS84 origin: stamp_s,latitude_deg,longitude_deg,altitude_m
 ///   trajectory_utm.csv     ... stamp_s,zone,hemisphere,easting_m,northing_m,altitude_m
 ///   timing.json            per module and measurement kind: count, total_ms, ms_per_item, max_ms;
-///                          stream duration, wall time, realtime factor, rate, peak RSS
+///                          stream duration, wall and CPU time, realtime factor, rate, peak RSS
 ///   diagnostics.json       the estimator's counters per module, keyframes, alignment
 ///   report.{json,md,html}  with ground truth: APE (SE(3)-aligned) and RPE (eval/report.hpp)
 ///   run.log                every log record of the run (RunLog)
@@ -53,6 +53,7 @@ class RunLog : public core::Logger {
 
 /// Everything a finished run hands to the writers.
 struct RunRecord {
+  std::string command = "fieldslam run";      ///< Which command ran (report title, label).
   std::string config_path;                    ///< --config.
   std::string dataset_path;                   ///< --dataset.
   io::DatasetInfo info;                       ///< What the dataset holds.
@@ -72,6 +73,7 @@ struct RunRecord {
   double feed_s = 0.0;    ///< Wall time of Estimator::Feed over the stream (reading excluded), s.
   double finish_s = 0.0;  ///< Wall time of Estimator::Finish (final batch), s.
   double wall_s = 0.0;    ///< Wall time of reading and estimating, s.
+  double cpu_s = 0.0;     ///< CPU time (user + system, all threads) of the same, s.
 };
 
 /// Poses of `trajectory` (sorted by stamp) at `stamps`: interpolated between neighbours,

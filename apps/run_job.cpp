@@ -1,0 +1,304 @@
+#include "apps/run_job.hpp"
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "apps/app_config.hpp"
+#include "backends/estimator.hpp"
+#include "backends/frontend_registry.hpp"
+#include "core/atomic_file.hpp"
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "io/dataset.hpp"
+
+namespace fieldslam::apps {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// User + system CPU time of the process so far (every thread), s.
+double ProcessCpuSeconds() {
+  struct rusage usage {};
+  if (getrusage(RUSAGE_SELF, &usage) != 0) return 0.0;
+  const auto seconds = [](const timeval& t) {
+    return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+  };
+  return seconds(usage.ru_utime) + seconds(usage.ru_stime);
+}
+
+
+std::string Fixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
+  return buf;
+}
+
+std::string Join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& s : items) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+void Add(backends::ModuleTiming& t, double ms) {
+  ++t.count;
+  t.total_ms += ms;
+  t.max_ms = std::max(t.max_ms, ms);
+}
+
+/// Config errors before any data is touched: every name of estimator.frontends registered.
+void CheckFrontendNames(const backends::FrontendRegistry& registry,
+                        const std::vector<std::string>& names, const std::string& config) {
+  const auto known = registry.Names();
+  for (const auto& name : names) {
+    if (known.count(name)) continue;
+    std::string list;
+    for (const auto& [n, doc] : known) list += (list.empty() ? "" : ", ") + n;
+    core::ErrorLocation loc;
+    loc.file = config;
+    loc.key = "estimator.frontends";
+    throw core::Error(core::ErrorKind::kConfig, loc,
+                      "unknown frontend '" + name + "' (known: " + list + ")");
+  }
+  if (names.empty()) {
+    core::ErrorLocation loc;
+    loc.file = config;
+    loc.key = "estimator.frontends";
+    throw core::Error(core::ErrorKind::kConfig, loc, "no frontend to run");
+  }
+}
+
+/// Removes the files an earlier run into the same folder wrote and this one did not (e.g.
+/// trajectory_wgs84.csv of a georeferenced run), so the folder describes one run only.
+void RemoveStaleOutputs(const std::filesystem::path& out, const std::vector<std::string>& written,
+                        core::Logger& log) {
+  for (const char* name :
+       {"trajectory.tum", "trajectory_kitti.txt", "trajectory_enu.tum", "trajectory_wgs84.csv",
+        "trajectory_utm.csv", "report.json", "report.md", "report.html"}) {
+    const std::filesystem::path path = out / name;
+    if (std::find(written.begin(), written.end(), path.string()) != written.end()) continue;
+    std::error_code ec;
+    if (std::filesystem::remove(path, ec)) {
+      log.Info("removed " + path.string() + " of an earlier run (not produced by this one)");
+    }
+  }
+}
+
+/// Streams the dataset through the estimator, timing the reading and the estimating.
+void Estimate(const RunJob& job, RunRecord& r, backends::Estimator& estimator,
+              const core::LoggerPtr& log, Console& console) {
+  const auto start = Clock::now();
+  const double cpu_start = ProcessCpuSeconds();
+  auto source = io::OpenDataset(job.dataset, r.config.dataset, log);
+  std::vector<core::Timestamp> stereo, lidar;
+  std::map<std::string, backends::ModuleTiming> reading;
+  std::uint64_t n = 0;
+  {
+    Progress progress(console, "run " + r.info.format, source->SizeHint(), "measurements");
+    for (;;) {
+      const auto t0 = Clock::now();
+      auto m = source->Next();
+      const double read_s = SecondsSince(t0);
+      r.read_s += read_s;
+      if (!m) break;
+      const std::string kind = core::KindOf(*m);
+      Add(reading[kind], read_s * 1e3);
+      ++r.measurements[kind];
+      const core::Timestamp stamp = core::StampOf(*m);
+      if (!r.first_stamp_ns) r.first_stamp_ns = stamp;
+      r.last_stamp_ns = stamp;
+      if (std::holds_alternative<std::shared_ptr<const core::StereoFrame>>(*m)) {
+        stereo.push_back(stamp);
+      } else if (std::holds_alternative<std::shared_ptr<const core::LidarScan>>(*m)) {
+        lidar.push_back(stamp);
+      }
+      const auto t1 = Clock::now();
+      estimator.Feed(*m);
+      r.feed_s += SecondsSince(t1);
+      progress.Update(++n);
+    }
+    progress.Finish();
+  }
+  const auto t2 = Clock::now();
+  estimator.Finish();
+  r.finish_s = SecondsSince(t2);
+  r.wall_s = SecondsSince(start);
+  r.cpu_s = ProcessCpuSeconds() - cpu_start;
+
+  r.frame_stamps = stereo.empty() ? lidar : stereo;
+  r.trajectory = estimator.Trajectory();
+  r.keyframes = estimator.Keyframes().size();
+  r.geo_alignment = estimator.geo_alignment();
+  r.geo_origin = estimator.geo_origin();
+  r.timing = estimator.timing();
+  r.timing["dataset"] = reading;
+  r.diagnostics = estimator.Diagnostics();
+}
+
+
+}  // namespace
+
+RunResult RunEstimator(const RunJob& job, Console& console) {
+  const auto start = Clock::now();
+  std::vector<core::ConfigOverride> overrides;
+  for (const auto& s : job.sets) overrides.push_back(core::ParseOverride(s));
+  RunResult result;
+  RunRecord& r = result.record;
+  r.command = job.command;
+  r.config_path = job.config;
+  r.dataset_path = job.dataset;
+  core::LoadYamlFile(job.config, overrides, core::VisitOf(r.config));
+  const backends::FrontendRegistry registry = backends::DefaultFrontendRegistry();
+  CheckFrontendNames(registry, r.config.estimator.frontends, job.config);
+  r.info = io::InspectDataset(job.dataset, r.config.dataset);
+
+  auto log = std::make_shared<RunLog>(console.logger());
+  backends::FrontendSetup setup;
+  setup.load_section = [&job, &overrides](const std::string& section, const core::VisitFn& visit) {
+    core::LoadYamlSection(job.config, section, overrides, visit);
+  };
+  setup.calibration = r.info.calibration;
+  setup.logger = log;
+  frontends::visual::ApplyOpenCvThreads(r.config.visual);  // the app's call, never the library's
+  backends::Estimator estimator(r.config.estimator, r.config.backend,
+                                registry.CreateAll(r.config.estimator.frontends, setup), log);
+
+  const std::filesystem::path out(job.out);
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) {
+    core::ErrorLocation loc;
+    loc.file = job.out;
+    throw core::Error(core::ErrorKind::kIo, loc,
+                      "cannot create the output folder: " + ec.message());
+  }
+  log->Info(job.command + " --config " + job.config + " --dataset " + job.dataset + " --out " +
+            job.out + (job.sets.empty() ? "" : " --set " + Join(job.sets)));
+  log->Info("dataset " + r.info.path + " (" + r.info.format + "), frontends " +
+            Join(r.config.estimator.frontends));
+  const std::string log_path = (out / "run.log").string();
+  std::vector<std::string>& written = result.written;
+  try {
+    const std::string config_path = (out / "config.yaml").string();
+    core::WriteFileAtomically(
+        config_path, core::WriteYaml(core::VisitOf(r.config), std::string(kConfigHeader) +
+                                                                  "\nresolved by " + job.command +
+                                                                  " from " + job.config));
+    written.push_back(config_path);
+
+    Estimate(job, r, estimator, log, console);
+
+    if (!r.trajectory.empty()) {
+      const auto paths = WriteTrajectories(out, r, *log);
+      written.insert(written.end(), paths.begin(), paths.end());
+    }
+    result.evaluation = EvaluateRun(out, r, *log);
+    if (result.evaluation) {
+      for (const char* name : {"report.json", "report.md", "report.html"}) {
+        written.push_back((out / name).string());
+      }
+    }
+    const std::string diagnostics = (out / "diagnostics.json").string();
+    core::WriteFileAtomically(diagnostics, DiagnosticsJson(r, log->warnings()));
+    const std::string timing = (out / "timing.json").string();
+    core::WriteFileAtomically(timing, TimingJson(r));
+    written.push_back(diagnostics);
+    written.push_back(timing);
+    written.push_back(log_path);
+    if (r.trajectory.empty()) {
+      throw core::Error(core::ErrorKind::kInput, core::ErrorLocation{},
+                        "the estimator produced no pose from " + job.dataset + " (frontends " +
+                            Join(r.config.estimator.frontends) +
+                            "; diagnostics.json has their counters)");
+    }
+    RemoveStaleOutputs(out, written, *log);
+    log->Info("run finished in " + Fixed(SecondsSince(start), 2) + " s");
+    log->Save(log_path);
+  } catch (...) {
+    // The log of a failed run is complete up to the failure: keep it, then fail with the
+    // original error.
+    try {
+      log->Save(log_path);
+    } catch (const core::Error&) {
+    }
+    throw;
+  }
+  return result;
+}
+
+void PrintRunSummary(const RunJob& job, const RunResult& result, Console& console) {
+  const RunRecord& r = result.record;
+  std::size_t total = 0;
+  for (const auto& [kind, count] : r.measurements) total += count;
+  const double stream_s =
+      r.first_stamp_ns ? core::ToSeconds(*r.last_stamp_ns - *r.first_stamp_ns) : 0.0;
+  console.Out(job.command + ": " + r.dataset_path + " (" + r.info.format + "), frontends " +
+              Join(r.config.estimator.frontends));
+  console.Out("  " + std::to_string(total) + " measurements, " + Fixed(stream_s, 1) +
+              " s of data in " + Fixed(r.wall_s, 2) + " s (" +
+              Fixed(r.wall_s > 0 ? stream_s / r.wall_s : 0.0, 1) + "x real time, " +
+              Fixed(r.wall_s > 0 ? static_cast<double>(total) / r.wall_s : 0.0, 0) +
+              " Hz), CPU " + Fixed(r.cpu_s, 2) + " s");
+  if (!r.frame_stamps.empty()) {
+    const double frames = static_cast<double>(r.frame_stamps.size());
+    console.Out("  " + std::to_string(r.frame_stamps.size()) + " frames: " +
+                Fixed(1e3 * r.wall_s / frames, 2) + " ms per frame (wall), " +
+                Fixed(1e3 * r.cpu_s / frames, 2) + " ms CPU");
+  }
+  console.Out("  " + std::to_string(r.keyframes) + " keyframes, " +
+              std::to_string(r.trajectory.size()) + " poses in trajectory.tum");
+  if (r.geo_alignment) {
+    std::string line =
+        "  georeferenced: clock offset " + Fixed(r.geo_alignment->time_offset_s, 3) + " s";
+    if (r.geo_origin) {
+      line += ", ENU origin " + Fixed(r.geo_origin->latitude_deg, 7) + " deg, " +
+              Fixed(r.geo_origin->longitude_deg, 7) + " deg, " +
+              Fixed(r.geo_origin->altitude_m, 2) + " m";
+    } else {
+      line += " (local metric GNSS frame, no WGS84 origin)";
+    }
+    console.Out(line);
+  } else if (r.info.has_gnss) {
+    console.Out("  not georeferenced (no GNSS alignment was made)");
+  }
+  if (result.evaluation) {
+    const auto& e = *result.evaluation;
+    console.Out("  APE (SE(3)-aligned) rmse " + Fixed(e.ape.stats.rmse, 3) + " m, mean " +
+                Fixed(e.ape.stats.mean, 3) + " m, max " + Fixed(e.ape.stats.max, 3) + " m (" +
+                std::to_string(e.ape.stats.count) + " poses vs " + r.info.ground_truth_path + ")");
+    if (e.rpe) {
+      const auto& o = e.rpe->options.rpe;
+      console.Out("  RPE over " + Fixed(o.delta, o.unit == eval::DeltaUnit::kMeters ? 1 : 0) +
+                  (o.unit == eval::DeltaUnit::kMeters ? " m" : " frame") + ": rmse " +
+                  Fixed(e.rpe->stats.rmse, 3) + " m (" + std::to_string(e.rpe->stats.count) +
+                  " pairs)");
+    }
+    if (e.drift) {
+      console.Out("  KITTI drift " + Fixed(e.drift->t_drift_percent, 3) + " % translation, " +
+                  Fixed(e.drift->r_drift_deg_per_100m, 3) + " deg/100 m rotation");
+    } else if (!e.drift_note.empty()) {
+      console.Out("  KITTI drift: " + e.drift_note);
+    }
+  } else if (r.info.ground_truth_path.empty()) {
+    console.Out("  no ground truth in the dataset: not evaluated");
+  }
+  std::string names;
+  for (const auto& w : result.written) {
+    names += (names.empty() ? "" : ", ") + std::filesystem::path(w).filename().string();
+  }
+  console.Out("  wrote " + job.out + "/: " + names);
+}
+
+}  // namespace fieldslam::apps
