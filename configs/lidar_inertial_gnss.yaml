@@ -15,9 +15,13 @@ dataset:
   stereo: false
 gnss:
   lever_arm_m: [0.0, 0.0, 0.15]
+lidar_backend:
+  # Each return deskewed with the IMU propagation at its time once the IMU runs (the scan is
+  # held until its sweep's samples arrived; docs/LIDAR.md). Sim canal + GNSS: 0.172 m APE,
+  # 0.004 m worst step on the straight stretches (constant velocity alone: 0.173 m, 0.004 m;
+  # continuous time alone: 0.187 m, 1.40 m worst step; IMU deskew over continuous time: 0.179 m).
+  imu_deskew: true
 lidar:
-  # Constant-velocity deskew here, not the continuous-time default: on the simulated canal with
-  # GNSS it measured 0.172 m APE and a worst frame-to-frame step of 0.135 m, against 0.181 m
-  # and a 0.909 m jump with continuous time (docs/LIDAR.md), at about a fifth of the cost. The
-  # IMU-propagated per-point deskew (LidarOdometry's MotionPrediction) is not wired yet.
+  # Before the IMU initializes (and for scans it cannot deskew): constant velocity, not the
+  # continuous-time default, which measured worse on the canal (above) at about 5x the cost.
   deskew_model: constant_velocity

@@ -4,16 +4,23 @@
 // figures, the worst frame-to-frame step error and a digest of the trajectory (equal digests:
 // bit-identical runs). FIELDSLAM_SIM_LIDAR_OVERRIDES="key=value;..." measures variants.
 //
-// Measured 2026-12-13 on the committed tree (configs/lidar_inertial*.yaml: deskew at constant
-// velocity, every scan a keyframe; APE over the written frames from the first keyframe on):
-//   - LiDAR-inertial + GNSS: 0.173 m APE, 0.48 % drift (keyframes alone 0.135 m), enabled.
+// Measured 2026-12-13 on the committed tree (configs/lidar_inertial*.yaml: every return deskewed
+// with the IMU propagation once the IMU runs, constant velocity before; every scan a keyframe;
+// APE over the written frames from the first keyframe on):
+//   - LiDAR-inertial + GNSS: 0.172 m APE, 0.48 % drift (keyframes alone 0.135 m), enabled.
+//     Deskew variants (FIELDSLAM_SIM_LIDAR_OVERRIDES): lidar_backend.imu_deskew=false (constant
+//     velocity throughout) 0.173 m; lidar.deskew_model=continuous_time without the IMU deskew
+//     0.187 m, 2.6 % drift, a 1.40 m step (13 poor fits), with it 0.179 m. The flight is smooth
+//     (4 m/s, gentle turns), so the IMU deskew changes little here (lidar_frontend_test.cpp
+//     has the strong-motion case).
 //     Over every written frame 0.689 m: the 31 frames (3.1 s) before the first keyframe, while
 //     the IMU initializes, are placed by the LiDAR odometry alone, which misses the take-off
 //     along the canal. It was 0.75-0.95 m: those frames, frames between keyframes placed from
 //     one anchor only (now blended from both, backends/estimator.cpp FramePose), keyframes
 //     every other scan, and the information rotated without the lever arm. IMU + GNSS alone:
 //     0.24-0.31 m.
-//   - LiDAR-inertial without GNSS: 6974 m APE (DISABLED; bounds 1 m and 0.3 %). It measured
+//   - LiDAR-inertial without GNSS: 1603 m APE with the IMU deskew, 6974 m without it
+//     (DISABLED; bounds 1 m and 0.3 %). It measured
 //     65 m before 2b23bb6, but only because the IMU prediction handed to the LiDAR was zero
 //     motion, so ICP held "no motion" along the unobservable canal axis and damped the IMU.
 //     With the real prediction nothing observes the along-canal speed: the velocity estimate
@@ -208,6 +215,11 @@ TEST(SimLidarInertial, WithGnssApeBelow20cm) {
   const auto run = test::RunConfig(Configs() + "lidar_inertial_gnss.yaml", Flight(), Overrides());
   const Scores s = Report("LiDAR-inertial + GNSS", run);
   EXPECT_LE(s.ape, 0.2);
+  // Every registered scan is written, the last one too (held for its IMU deskew until Finish).
+  const auto& lidar = run.diagnostics.at("lidar");
+  const double skipped = lidar.count("skipped") ? lidar.at("skipped") : 0.0;
+  EXPECT_EQ(static_cast<double>(run.trajectory.size()), lidar.at("scans") - skipped);
+  EXPECT_GT(lidar.count("imu_deskewed") ? lidar.at("imu_deskewed") : 0.0, 0.0);
 }
 
 // The canal is straight (radius > 250 m within +-3 m) on 223 of the frames after the start-up:
