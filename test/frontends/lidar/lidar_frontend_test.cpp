@@ -234,6 +234,20 @@ TEST(LidarFrontend, WithoutPerPointTimeItFallsBackWithAWarning) {
   for (const auto& [stamp, T] : ctx.frames) EXPECT_TRUE(T.translation.allFinite());
 }
 
+TEST(LidarFrontend, ASweepLongerThanTheLimitIsNotHeld) {
+  Harness h{LidarFrontendOptions{}};
+  for (int k = 0; k < 2; ++k) {
+    auto scan = std::make_shared<core::LidarScan>(
+        *std::get<std::shared_ptr<const core::LidarScan>>(ScanAt(k)));
+    for (auto& p : scan->points) p.time_offset_ns *= 8;  // a 0.8 s "sweep" (bad time field)
+    h.Feed(std::shared_ptr<const core::LidarScan>(scan));
+    EXPECT_EQ(h.ctx.frames.size(), static_cast<std::size_t>(k + 1)) << "not held";
+  }
+  EXPECT_TRUE(h.ctx.logger->Contains("imu_deskew_max_sweep_s", core::LogLevel::kWarning));
+  EXPECT_EQ(h.frontend.Diagnostics().at("imu_deskew_long_sweeps"), 2.0);
+  for (const auto& [stamp, T] : h.ctx.frames) EXPECT_TRUE(T.translation.allFinite());
+}
+
 TEST(LidarFrontend, BeforeTheImuRunsItKeepsTheOdometrysModel) {
   Harness h{LidarFrontendOptions{}};
   h.ctx.gravity_aligned = false;
