@@ -58,9 +58,11 @@ DatasetSummary GenerateDataset(const SimOptions& options_in, const std::string& 
   Report(hooks, "world", 0, 1);
   const Scene scene = BuildScene(options, enu);
   Report(hooks, "world", 1, 1);
-  const double ramp = std::min(3.0, 0.25 * options.duration_s);
-  const Trajectory trajectory(scene.route, options.duration_s, options.trajectory.knot_interval_s,
-                              ramp, options.imu.gravity_mps2);
+  const double still = StillStart(options);
+  const double moving = options.duration_s - still;
+  const double ramp = std::min(3.0, 0.25 * moving);
+  const Trajectory trajectory(scene.route, moving, options.trajectory.knot_interval_s, ramp,
+                              options.imu.gravity_mps2, still);
   const core::Timestamp t0 = options.start_time_ns;
 
   // IMU (its true biases go into the ground truth).

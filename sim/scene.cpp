@@ -14,9 +14,14 @@ std::string Fixed(double v, int decimals) {
   return buf;
 }
 
+double StillStart(const SimOptions& options) {
+  return std::min(options.trajectory.still_start_s, 0.25 * options.duration_s);
+}
+
 double RouteBudget(const SimOptions& options) {
-  const double ramp = std::min(3.0, 0.25 * options.duration_s);
-  return options.trajectory.speed_mps * (options.duration_s - ramp);
+  const double moving = options.duration_s - StillStart(options);
+  const double ramp = std::min(3.0, 0.25 * moving);
+  return options.trajectory.speed_mps * (moving - ramp);
 }
 
 std::vector<Eigen::Vector3d> LawnmowerRoute(double x0, double x1, double y0, double y1, double z,

@@ -45,6 +45,9 @@ std::vector<Eigen::Vector3d> LawnmowerRoute(double x0, double x1, double y0, dou
 /// Route length the platform can fly in the run: speed times duration minus the ramps, m.
 double RouteBudget(const SimOptions& options);
 
+/// The still start of the run: sim.trajectory.still_start_s, at most a quarter of duration_s, s.
+double StillStart(const SimOptions& options);
+
 /// CSV text of a number with fixed decimals (locale-independent).
 std::string Fixed(double v, int decimals);
 

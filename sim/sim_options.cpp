@@ -99,6 +99,11 @@ void TrajectoryOptions::Visit(core::ConfigVisitor& v) {
   v.Field("return_to_start", return_to_start, Spec("", "come back to the start (loop closure)"));
   v.Field("knot_interval_s", knot_interval_s,
           Spec("s", "spline knot spacing; larger is smoother").Range(0.1, 20));
+  v.Field("still_start_s", still_start_s,
+          Spec("s",
+               "the platform rests at the start this long before it moves (the still period "
+               "before take-off; part of duration_s, at most a quarter of it)")
+              .Range(0, 3600));
 }
 
 void ImuOptions::Visit(core::ConfigVisitor& v) {

@@ -88,6 +88,7 @@ struct TrajectoryOptions {
   double lane_spacing_m = 10.0;   ///< Lawnmower / gantry lane spacing, m.
   bool return_to_start = true;    ///< Come back to the start (loop closure).
   double knot_interval_s = 1.0;   ///< Spline knot spacing (larger = smoother), s.
+  double still_start_s = 2.0;     ///< Rest before moving (in duration_s, <= 1/4 of it), s.
   void Visit(core::ConfigVisitor& v);
 };
 

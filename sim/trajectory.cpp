@@ -103,13 +103,21 @@ double Progress(double x, double r) {
 }  // namespace
 
 Trajectory::Trajectory(const Route& route, double duration_s, double knot_interval_s, double ramp_s,
-                       double gravity_mps2)
-    : attitude_(route.attitude), gravity_(gravity_mps2) {
-  if (route.points.empty() || !(duration_s > 0.0)) {
-    core::ThrowInvalidArgument("Trajectory needs a route and a positive duration");
+                       double gravity_mps2, double still_s)
+    : attitude_(route.attitude), gravity_(gravity_mps2), still_s_(still_s) {
+  if (route.points.empty() || !(duration_s > 0.0) || !(still_s >= 0.0)) {
+    core::ThrowInvalidArgument(
+        "Trajectory needs a route, a positive duration and a non-negative still start");
   }
   const int intervals = std::max(1, static_cast<int>(std::lround(duration_s / knot_interval_s)));
-  const double h = duration_s / intervals;
+  // With a still start the spline gets kDegree copies of its first control value in front, so
+  // that it is exactly at rest (every derivative zero) until spline time 3h and leaves rest
+  // smoothly (C4); without them it starts at about 0.2 m/s. The motion then spans the progress
+  // profile's intervals plus 2h of that smooth start: h is chosen so that it is duration_s.
+  const int pad = still_s > 0.0 ? kDegree : 0;
+  const double h = duration_s / (intervals + (pad > 0 ? 2 : 0));
+  rest_s_ = pad > 0 ? 3.0 * h : 0.0;
+  const double profile_s = intervals * h;
   // Cumulative arc length of the route.
   std::vector<double> arc(route.points.size(), 0.0);
   for (std::size_t i = 1; i < arc.size(); ++i) {
@@ -134,13 +142,13 @@ Trajectory::Trajectory(const Route& route, double duration_s, double knot_interv
   // Control value k of a uniform quintic spline is centred on time (k - 2) h; the progress
   // profile is flat at both ends, so the spline starts and ends (nearly) at rest.
   const int n = intervals + kDegree;
-  const double ramp_fraction = std::clamp(ramp_s / duration_s, 0.0, 0.45);
+  const double ramp_fraction = std::clamp(ramp_s / profile_s, 0.0, 0.45);
   std::vector<Eigen::Vector3d> pos(static_cast<std::size_t>(n));
   std::vector<double> yaw(static_cast<std::size_t>(n));
   double prev_yaw = 0.0;
   for (int k = 0; k < n; ++k) {
     const double tc = (k - 2) * h;
-    const double s = length * Progress(tc / duration_s, ramp_fraction);
+    const double s = length * Progress(tc / profile_s, ramp_fraction);
     Eigen::Vector3d tangent;
     pos[static_cast<std::size_t>(k)] = at_arc(s, &tangent);
     // Heading looks ahead a little so that it is defined at the ends and turns smoothly.
@@ -158,6 +166,8 @@ Trajectory::Trajectory(const Route& route, double duration_s, double knot_interv
     yaw[static_cast<std::size_t>(k)] = y;
     prev_yaw = y;
   }
+  pos.insert(pos.begin(), static_cast<std::size_t>(pad), pos.front());
+  yaw.insert(yaw.begin(), static_cast<std::size_t>(pad), yaw.front());
   position_ = QuinticBSpline<Eigen::Vector3d>(std::move(pos), h);
   yaw_ = QuinticBSpline<double>(std::move(yaw), h);
 }
@@ -180,18 +190,26 @@ Eigen::Quaterniond Trajectory::Attitude(double t) const {
   return Eigen::Quaterniond(R).normalized();
 }
 
-core::SE3 Trajectory::Pose(double t) const { return core::SE3(Attitude(t), position_.Evaluate(t)); }
+core::SE3 Trajectory::Pose(double t) const {
+  t = MotionTime(t);
+  return core::SE3(Attitude(t), position_.Evaluate(t));
+}
 
 MotionState Trajectory::Evaluate(double t) const {
   MotionState s;
-  s.T_world_body = Pose(t);
+  if (t < still_s_) {  // resting at the start: every derivative zero
+    s.T_world_body = Pose(t);
+    return s;
+  }
+  t = MotionTime(t);
+  s.T_world_body = core::SE3(Attitude(t), position_.Evaluate(t));
   s.v_world = position_.Evaluate(t, 1);
   s.a_world = position_.Evaluate(t, 2);
   // Angular rate from a central difference of the analytic attitude: the attitude is C2 in t,
   // so the O(dt^2) error (~1e-10 rad/s) is far below any sensor noise.
   constexpr double kDt = 1e-4;
-  const double t0 = std::clamp(t - kDt, 0.0, duration());
-  const double t1 = std::clamp(t + kDt, 0.0, duration());
+  const double t0 = std::clamp(t - kDt, 0.0, position_.duration());
+  const double t1 = std::clamp(t + kDt, 0.0, position_.duration());
   if (t1 > t0) {
     const Eigen::Quaterniond q0 = Attitude(t0), q1 = Attitude(t1);
     s.omega_body = core::LogSO3(q0.conjugate() * q1) / (t1 - t0);

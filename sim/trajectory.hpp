@@ -7,6 +7,7 @@
 /// 2011) with the yaw of the spline; a gantry keeps a level attitude with the spline's yaw.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <vector>
 
 #include "core/se3.hpp"
@@ -60,21 +61,28 @@ class Trajectory {
   /// Follows `route` over `duration_s` seconds (the whole route is flown once, faster or
   /// slower than planned when the route length does not match), knots every
   /// `knot_interval_s`; `ramp_s` at each end for speeding up and slowing down; gravity (m/s^2).
+  /// With `still_s` > 0 the platform first rests at the route's start for that long (the
+  /// pre-flight still period every real flight has); duration() is then still_s + duration_s.
   Trajectory(const Route& route, double duration_s, double knot_interval_s, double ramp_s,
-             double gravity_mps2);
+             double gravity_mps2, double still_s = 0.0);
   /// The state at time t (s from the start; clamped to [0, duration]).
   MotionState Evaluate(double t) const;
   /// The pose only (cheaper than Evaluate).
   core::SE3 Pose(double t) const;
   /// Length of the run, s.
-  double duration() const { return position_.duration(); }
+  double duration() const { return still_s_ + position_.duration() - rest_s_; }
 
  private:
+  /// Time on the spline for run time t: rest_s_ (the spline is at rest up to it) during the
+  /// still start.
+  double MotionTime(double t) const { return rest_s_ + std::max(0.0, t - still_s_); }
   Eigen::Quaterniond Attitude(double t) const;
   QuinticBSpline<Eigen::Vector3d> position_;
   QuinticBSpline<double> yaw_;
   AttitudeMode attitude_;
   double gravity_;
+  double still_s_ = 0.0;
+  double rest_s_ = 0.0;  // spline time where the motion leaves rest (0 without a still start)
 };
 
 /// A polyline resampled at `step_m` spacing (the last vertex kept), m.

@@ -59,6 +59,18 @@ void ImuFrontend::TryInitialize(EstimatorContext& ctx) {
     }
   }
   if (!r.success) return;
+  // An IMU cannot tell rest from constant velocity (or a steady turn, whose rate would pass as
+  // gyro bias): only a still window at the start of the data is a still start. A later one
+  // follows motion, so it gives the tilt only; the velocity prior is then wide and the biases
+  // start at zero.
+  if (r.success && still_start_ && window.front().stamp_ns - first > window_ns / 10) {
+    ctx.log().Warn("imu: the first still-looking window is at t=" +
+                   core::FormatSeconds(window.front().stamp_ns) +
+                   " s, after motion: the platform may be moving at constant velocity; "
+                   "attitude from it, velocity unknown, biases zero");
+    r.bias = core::ImuBias{};
+    still_start_ = false;
+  }
   core::NavState s;
   s.stamp_ns = r.end_ns;
   s.T_world_body = core::SE3(r.R_world_body, Eigen::Vector3d::Zero());
@@ -66,7 +78,7 @@ void ImuFrontend::TryInitialize(EstimatorContext& ctx) {
   s.accel_bias = r.bias.accel;
   initial_ = s;
   bias_ = r.bias;
-  counts_["static_init"] = give_up ? 0.0 : 1.0;
+  counts_["static_init"] = still_start_ ? 1.0 : 0.0;
 }
 
 void ImuFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,

@@ -7,6 +7,9 @@
 /// `init_search_s` seconds, sliding the window; when none is found it uses the mean specific
 /// force of the latest window as gravity (with a warning: the platform was moving, so the
 /// tilt is rough and the velocity unknown: its prior is then wide, InitialVelocitySigma).
+/// Only a still window at the start of the data counts as a still start (zero velocity, the
+/// window's gyro bias): a still-looking window found after motion may be constant velocity or
+/// a steady turn, so it gives the tilt only, with the velocity unknown and zero biases.
 
 #include <deque>
 #include <map>

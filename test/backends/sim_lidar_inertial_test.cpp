@@ -4,33 +4,28 @@
 // figures, the worst frame-to-frame step error and a digest of the trajectory (equal digests:
 // bit-identical runs). FIELDSLAM_SIM_LIDAR_OVERRIDES="key=value;..." measures variants.
 //
-// Measured 2026-12-13 on the committed tree (configs/lidar_inertial*.yaml: every return deskewed
-// with the IMU propagation once the IMU runs, constant velocity before; every scan a keyframe;
-// APE over the written frames from the first keyframe on):
-//   - LiDAR-inertial + GNSS: 0.172 m APE, 0.48 % drift (keyframes alone 0.135 m), enabled;
-//     0.173 m in WithGnssApeBelow20cm, whose data end at the last scan's stamp so that the
-//     scan is registered by Finish (without that hook: 1499 of 1500 frames written, it fails).
-//     Deskew variants (FIELDSLAM_SIM_LIDAR_OVERRIDES): lidar_backend.imu_deskew=false (constant
-//     velocity throughout) 0.173 m; lidar.deskew_model=continuous_time without the IMU deskew
-//     0.187 m, 2.6 % drift, a 1.40 m step (13 poor fits), with it 0.179 m. The flight is smooth
-//     (4 m/s, gentle turns), so the IMU deskew changes little here (lidar_frontend_test.cpp
-//     has the strong-motion case).
-//     Over every written frame 0.689 m: the 31 frames (3.1 s) before the first keyframe, while
-//     the IMU initializes, are placed by the LiDAR odometry alone, which misses the take-off
-//     along the canal. It was 0.75-0.95 m: those frames, frames between keyframes placed from
-//     one anchor only (now blended from both, backends/estimator.cpp FramePose), keyframes
-//     every other scan, and the information rotated without the lever arm. IMU + GNSS alone:
-//     0.24-0.31 m.
-//   - LiDAR-inertial without GNSS: 1603 m APE with the IMU deskew, 6974 m without it
-//     (DISABLED; bounds 1 m and 0.3 %). It measured
-//     65 m before 2b23bb6, but only because the IMU prediction handed to the LiDAR was zero
-//     motion, so ICP held "no motion" along the unobservable canal axis and damped the IMU.
-//     With the real prediction nothing observes the along-canal speed: the velocity estimate
-//     grows from 2.2 to 13 m/s within 14 s (truth 4 m/s) after the IMU's static init in flight
-//     (3.1-4.1 s, in motion), ICP then fails (poor fits) and it diverges. Needs a motion-based
-//     IMU init and an along-canal cue. Bit-identical between runs (deterministic reductions).
-//   - LiDAR only (configs/lidar_only.yaml, continuous-time deskew): 3267 m APE (DISABLED, bound
-//     3 m; 616 m with constant velocity): without an IMU nothing measures the canal axis.
+// Measured 2026-12-13 (configs/lidar_inertial*.yaml: every return deskewed with the IMU
+// propagation once the IMU runs, constant velocity before; every scan a keyframe; APE over the
+// written frames from the first keyframe on). The simulated flight rests 2 s before it sets
+// off (sim.trajectory.still_start_s), so the IMU starts from a real still window. Before, the
+// flight was moving from t = 0 and the IMU's static init took a still-looking window at
+// 3.1-4.1 s, in motion, as rest (velocity 0 for 2 m/s).
+//   - LiDAR-inertial + GNSS: 0.083 m APE, 0.27 % drift (keyframes alone 0.079 m), enabled, the
+//     same with constant-velocity deskew; over every written frame 0.087 m (10 frames before
+//     the first keyframe: the IMU's 1 s still window). WithGnssApeBelow20cm's data end at the
+//     last scan's stamp, so that scan is registered by Finish (without the hook 1499 of 1500
+//     frames are written and it fails). Without the still start: 0.172 m (0.689 m over every
+//     frame, the 31 frames before the first keyframe placed by the LiDAR alone during the
+//     take-off); deskew variants then: constant velocity 0.173 m, continuous time 0.187 m with
+//     a 1.40 m step. IMU + GNSS alone: 0.24-0.31 m.
+//   - LiDAR-inertial without GNSS: 10.9 m APE, 6.6 % drift with the IMU deskew, 14.1 m / 7.8 %
+//     with constant velocity (DISABLED; bounds 1 m and 0.3 %). Without the still start 1603 m
+//     (6974 m at constant velocity): the velocity estimate grew from 2.2 to 13 m/s after the
+//     static init in motion. Now the error is mostly the IMU's dead reckoning along the canal:
+//     2 m along it after 15 s, 4.5 m after 37 s, 20 m at the end. Nothing measures the axis.
+//   - LiDAR only (configs/lidar_only.yaml, continuous-time deskew): 2742 m APE (DISABLED, bound
+//     3 m): without an IMU nothing measures the canal axis, 1344 of 1500 scans are poor fits,
+//     and the relocalizer's recoveries jump up to 32 m.
 // Cause (test/frontends/lidar/sim_canal_test.cpp): the 16-ring sensor, tilted 30 deg and flown
 // below the bank tops, sees only the two bank slopes within 4-9 m, so the canal axis is nearly
 // unobservable (6x6 mode fraction 0.002-0.02) and ICP's remapping holds it at the prediction.

@@ -16,6 +16,7 @@ namespace {
 TEST(OrbTexture, CanalFramesGiveSpreadOrbFeatures) {
   SimOptions o;
   o.duration_s = 1.0;
+  o.trajectory.still_start_s = 0.0;  // frames in flight (the level start pose gives 7 cells)
   o.canal.length_m = 80.0;
   o.camera.rate_hz = 2.0;
   o.lidar.enabled = false;

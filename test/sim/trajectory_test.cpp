@@ -96,5 +96,52 @@ TEST(Trajectory, NoiselessImuIntegratesBackToTheTrajectory) {
   EXPECT_LT(core::AngleOf(q.conjugate() * s1.T_world_body.rotation), 1e-3);
 }
 
+TEST(Trajectory, AStillStartRestsThenLeavesRestSmoothly) {
+  const Trajectory moving(Wiggle(), 60.0, 1.0, 3.0, 9.81);
+  const Trajectory still(Wiggle(), 60.0, 1.0, 3.0, 9.81, 2.0);
+  EXPECT_NEAR(still.duration(), 62.0, 1e-9);
+  const Eigen::Vector3d start = Wiggle().points.front();
+  for (double t = 0.0; t <= 2.0; t += 0.25) {
+    const MotionState s = still.Evaluate(t);
+    EXPECT_LT((s.T_world_body.translation - start).norm(), 1e-9) << t;
+    EXPECT_LT(s.v_world.norm() + s.a_world.norm() + s.omega_body.norm(), 1e-9) << t;
+  }
+  // Without a still start the spline starts at about 0.2 m/s; with one it leaves rest with
+  // every derivative continuous (no velocity step the IMU would not see).
+  EXPECT_GT(moving.Evaluate(0.0).v_world.norm(), 0.1);
+  EXPECT_LT(still.Evaluate(2.0 + 1e-3).v_world.norm(), 1e-6);
+  EXPECT_LT(still.Evaluate(2.0 + 1e-3).a_world.norm(), 1e-3);
+  // Both reach the route's end at rest.
+  EXPECT_LT((still.Pose(still.duration()).translation - moving.Pose(60.0).translation).norm(),
+            0.01);
+}
+
+TEST(Trajectory, NoiselessImuIntegratesBackToTheTrajectoryAfterAStillStart) {
+  const Trajectory traj(Wiggle(), 20.0, 1.0, 3.0, 9.81, 2.0);
+  ImuOptions o;
+  o.rate_hz = 1000.0;
+  o.gyroscope_noise_density = o.gyroscope_random_walk = 0.0;
+  o.accelerometer_noise_density = o.accelerometer_random_walk = 0.0;
+  o.gyroscope_initial_bias_std = o.accelerometer_initial_bias_std = 0.0;
+  const ImuLog log = SimulateImu(traj, o, 0, 1);
+  const MotionState s0 = traj.Evaluate(0.0);
+  Eigen::Quaterniond q = s0.T_world_body.rotation;
+  Eigen::Vector3d p = s0.T_world_body.translation, v = s0.v_world;
+  const Eigen::Vector3d g(0, 0, -9.81);
+  const double dt = 1.0 / o.rate_hz;
+  for (std::size_t i = 0; i + 1 < log.samples.size(); ++i) {
+    const auto& a0 = log.samples[i];
+    const auto& a1 = log.samples[i + 1];
+    const Eigen::Quaterniond q1 = q * core::ExpSO3(0.5 * dt * (a0.gyro + a1.gyro));
+    const Eigen::Vector3d acc = 0.5 * (q * a0.accel + q1 * a1.accel) + g;
+    p += v * dt + 0.5 * acc * dt * dt;
+    v += acc * dt;
+    q = q1.normalized();
+  }
+  const MotionState s1 = traj.Evaluate(traj.duration());
+  EXPECT_LT((p - s1.T_world_body.translation).norm(), 0.05);
+  EXPECT_LT(core::AngleOf(q.conjugate() * s1.T_world_body.rotation), 1e-3);
+}
+
 }  // namespace
 }  // namespace fieldslam::sim

@@ -24,6 +24,19 @@
 // ~0.05-0.1 m / 0.5-0.7 deg remains); the odometry alone 0.30 m / 1.49 deg mean, worst 1.59 m
 // / 13.4 deg, 1 poor fit: without an IMU nothing measures the speed along the canal, so the
 // constant velocity stays at the start's rest and the deskew is wrong by the speed.
+//
+// Can ICP measure the canal axis where bushes are in view? Measured (2026-12-13, 20 s, the
+// odometry predicted and deskewed with the true motion, frame-to-frame error along the
+// canal): bushes on the bank tops are in 149 of 200 scans (80-300 of ~10k returns). With the
+// defaults (remapping at 0.02, point-to-plane in planar voxels only, source voxel 1.2 m, ~150
+// points registered) the along-canal error is 0.012 m RMS, but only because it is held at the
+// (true) prediction. Without remapping it is 0.55 m RMS; with denser points (source 0.4 m,
+// map 0.5 m: ~740 points) 0.62 m; adding point-to-point matches in the non-planar (bush)
+// voxels 0.17 m on the bush scans, biased towards zero motion (the 16-ring pattern moves with
+// the sensor, and nearest points on the bush follow it). So the LiDAR's along-canal
+// information here is not usable as is; a lower remap_fraction (0.01, 0.005, 0.002) made the
+// LiDAR-inertial run without GNSS worse (31.8, 24.0, 41.7 m against 22.2 m at 0.02, measured
+// before the trajectory's still start was smoothed).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -348,3 +361,4 @@ TEST(SimCanalLidar, ScanToScanFromTheTruthStaysNearIt) {
 
 }  // namespace
 }  // namespace fieldslam::frontends::lidar
+

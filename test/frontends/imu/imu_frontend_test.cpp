@@ -1,0 +1,89 @@
+// ImuFrontend's initialization: a still window at the start of the data is a still start
+// (zero velocity, the window's gyro bias); a still-looking window that follows motion (cruise
+// at constant velocity, or a steady turn) is not, since an IMU cannot tell it from rest.
+#include "frontends/imu/imu_frontend.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/logger.hpp"
+
+namespace fieldslam::frontends::imu {
+namespace {
+
+class NullContext final : public EstimatorContext {
+ public:
+  std::optional<core::NavState> PredictState(core::Timestamp) const override { return {}; }
+  bool GravityAligned() const override { return false; }
+  void ProposeKeyframe(core::Timestamp) override {}
+  void ReportFramePose(core::Timestamp, const core::SE3&) override {}
+  void AddRelativePose(const core::RelativePoseConstraint&) override {}
+  void AddPosition(const core::PositionConstraint&) override {}
+  void AddImu(const core::ImuConstraint&) override {}
+  void SetGeoAlignment(const GeoAlignment&) override {}
+  std::optional<GeoAlignment> CurrentGeoAlignment() const override { return {}; }
+  void SetGeoOrigin(const core::Geodetic&) override {}
+  core::Logger& log() override { return *logger; }
+  std::shared_ptr<core::MemoryLogger> logger = std::make_shared<core::MemoryLogger>();
+};
+
+constexpr double kRate = 200.0;
+constexpr double kG = 9.81;
+
+/// Level body; `motion(t)` gives the horizontal acceleration (world = body axes) and the yaw
+/// rate, noise-free. The specific force is a + g up.
+std::vector<core::ImuSample> Samples(double duration_s, double gyro_bias_z,
+                                     const std::function<Eigen::Vector4d(double)>& motion) {
+  std::vector<core::ImuSample> out;
+  for (int k = 0; k <= static_cast<int>(duration_s * kRate); ++k) {
+    const double t = k / kRate;
+    const Eigen::Vector4d m = motion(t);  // ax, ay, az, yaw rate
+    core::ImuSample s;
+    s.stamp_ns = core::FromSeconds(100.0 + t);
+    s.accel = Eigen::Vector3d(m[0], m[1], m[2] + kG);
+    s.gyro = Eigen::Vector3d(0.0, 0.0, m[3] + gyro_bias_z);
+    out.push_back(s);
+  }
+  return out;
+}
+
+TEST(ImuFrontend, AStillWindowAtTheStartIsAStillStart) {
+  ImuFrontend frontend(ImuOptions{});
+  NullContext ctx;
+  for (const auto& s : Samples(1.5, 0.004, [](double) { return Eigen::Vector4d::Zero(); }))
+    frontend.Consume(s, ctx);
+  ASSERT_TRUE(frontend.ReadyToStart());
+  EXPECT_NEAR(frontend.InitialState()->gyro_bias.z(), 0.004, 1e-9);
+  EXPECT_LE(frontend.InitialVelocitySigma(), 0.1);
+  EXPECT_EQ(frontend.Diagnostics().at("static_init"), 1.0);
+}
+
+TEST(ImuFrontend, AStillLookingWindowAfterMotionLeavesTheVelocityUnknown) {
+  // 2 s of take-off (a 1 Hz sway of 1 m/s^2), then a steady 0.035 rad/s turn at constant
+  // speed: the IMU reads gravity and a constant rate, as it would at rest with a gyro bias.
+  // The turn's centripetal force (0.14 m/s^2 at 4 m/s) is left out, as a banked turn hides it.
+  ImuFrontend frontend(ImuOptions{});
+  NullContext ctx;
+  const auto samples = Samples(4.0, 0.0, [](double t) {
+    if (t < 2.0) return Eigen::Vector4d(std::sin(2.0 * M_PI * t), 0.0, 0.0, 0.0);
+    return Eigen::Vector4d(0.0, 0.0, 0.0, 0.035);
+  });
+  for (const auto& s : samples) frontend.Consume(s, ctx);
+  ASSERT_TRUE(frontend.ReadyToStart());
+  // The turn rate is not taken as gyro bias, and the velocity is not held at zero.
+  EXPECT_NEAR(frontend.InitialState()->gyro_bias.norm(), 0.0, 1e-12);
+  EXPECT_GE(frontend.InitialVelocitySigma(), 10.0);
+  EXPECT_EQ(frontend.Diagnostics().at("static_init"), 0.0);
+  bool warned = false;
+  for (const auto& r : ctx.logger->records())
+    warned = warned || r.message.find("after motion") != std::string::npos;
+  EXPECT_TRUE(warned);
+}
+
+}  // namespace
+}  // namespace fieldslam::frontends::imu
