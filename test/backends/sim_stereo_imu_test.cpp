@@ -90,10 +90,10 @@ TEST(SimStereoImu, SurvivesAOneSecondCameraBlackout) {
 // Rendering the trees costs ~0.37 s of CPU per stereo frame (37 s for the 101 frames), so each
 // test generates the flight once and makes all its runs on it.
 //
-// The estimate starts at the first keyframe, 4.1 s into the flight: the flight has no still
-// start, and the IMU's static initialization accepts the first 1 s window whose gyro and accel
-// spread are small, 3.1-4.1 s, in steady flight (frontends/imu; gyro bias 0.105 rad/s taken from
-// the turn rate, velocity 0 at 2 m/s). The evaluated stretch is 4.1-10 s, 10.2 m.
+// The flight rests 2 s before it sets off (sim.trajectory.still_start_s), and the IMU's static
+// initialization takes the first second. Before that still start existed the estimate began
+// at 4.1 s: the static initialization took a still-looking window in steady flight (3.1-4.1 s;
+// gyro bias 0.105 rad/s from the turn rate, velocity 0 at 2 m/s) as rest.
 
 const std::string& ForestFlight() {
   static const std::string dir =
@@ -201,8 +201,9 @@ test::ConfigRun RunWithBlackFrames(const std::string& config, const std::string&
 }
 
 // One second of black images: every black frame is lost and the IMU prediction carries the
-// pose. Measured (2026-12-13): APE 0.052 m over 16.5 m (0.32 %), max error after the dark
-// second 0.035 m; 10 lost, 1 reinitialized. Before 2b23bb6 the prediction the estimator handed
+// pose. Measured (2026-12-13): APE 0.004 m over 13.2 m (0.03 %), max error after the dark
+// second 0.008 m; 10 lost, 1 reinitialized (0.052 m, 0.32 %, before the flight's still
+// start). Before 2b23bb6 the prediction the estimator handed
 // the frontend was zero motion (ImuFrontend::Propagate integrated to the newest IMU sample, not
 // to the asked stamp, so the previous and the current frame got the same state): 4.30 %, 1.84 m
 // during the dark second.
