@@ -23,6 +23,11 @@
 //     (6974 m at constant velocity): the velocity estimate grew from 2.2 to 13 m/s after the
 //     static init in motion. Now the error is mostly the IMU's dead reckoning along the canal:
 //     2 m along it after 15 s, 4.5 m after 37 s, 20 m at the end. Nothing measures the axis.
+//     It is not the IMU alone: with a noise-free, bias-free simulated IMU the run measures
+//     7.2 m (1.4 m with lidar_backend.information_inflation 1000, 4.0 m with 10000), so the
+//     LiDAR's relative poses carry a bias along the canal too; with the real IMU a larger
+//     inflation is worse (300: 24.9 m, 1000: 47.7 m, 3000: 31.1 m), and without the IMU's bias
+//     random walk it is 3.2 m.
 //   - LiDAR only (configs/lidar_only.yaml, continuous-time deskew): 2742 m APE (DISABLED, bound
 //     3 m): without an IMU nothing measures the canal axis, 1344 of 1500 scans are poor fits,
 //     and the relocalizer's recoveries jump up to 32 m.
