@@ -253,7 +253,10 @@ void PrintRunSummary(const RunJob& job, const RunResult& result, Console& consol
               " Hz), CPU " + Fixed(r.cpu_s, 2) + " s");
   if (!r.frame_stamps.empty()) {
     const double frames = static_cast<double>(r.frame_stamps.size());
-    console.Out("  " + std::to_string(r.frame_stamps.size()) + " frames: " +
+    const auto stereo = r.measurements.find("stereo");
+    const bool stereo_frames = stereo != r.measurements.end() && stereo->second > 0;
+    console.Out("  " + std::to_string(r.frame_stamps.size()) +
+                (stereo_frames ? " stereo frames: " : " LiDAR scans: ") +
                 Fixed(1e3 * r.wall_s / frames, 2) + " ms per frame (wall), " +
                 Fixed(1e3 * r.cpu_s / frames, 2) + " ms CPU");
   }

@@ -51,9 +51,16 @@ fieldslam_cli_test(dataset_missing 5 "does not exist"
                    $<TARGET_FILE:fieldslam> dataset info --dataset /nonexistent/dataset)
 fieldslam_cli_test(embed_example_usage 2 "usage:" $<TARGET_FILE:fieldslam_embed_example>)
 
-# The Quick start's main job.
-fieldslam_cli_test(demo 0 "report: .*report.html"
-                   $<TARGET_FILE:fieldslam> demo --out ${CMAKE_CURRENT_BINARY_DIR}/demo)
+# The Quick start's main job: `fieldslam demo` end to end (the estimator on the embedded
+# simulated flight; demo_test.cpp reads what it writes), and a bad --set failing before the
+# simulation starts.
+fieldslam_add_test(apps_demo SOURCES demo_test.cpp
+                   LIBS fieldslam::io fieldslam::eval fieldslam::sim nlohmann_json::nlohmann_json)
+target_compile_definitions(apps_demo PRIVATE FIELDSLAM_BIN="$<TARGET_FILE:fieldslam>")
+add_dependencies(apps_demo fieldslam)
+fieldslam_cli_test(demo_bad_set 3 "sim.duraton_s.*did you mean 'duration_s'"
+                   $<TARGET_FILE:fieldslam> demo --out ${CMAKE_CURRENT_BINARY_DIR}/demo_bad_set
+                   --set sim.duraton_s=60)
 
 # fieldslam eval: the seed metrics on small fixtures (scores worked out in est_sections.csv)
 # and evo's former rpe-for-each on evo's example bag (its stored means, to 6 decimals).
