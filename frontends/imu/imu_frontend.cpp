@@ -59,16 +59,17 @@ void ImuFrontend::TryInitialize(EstimatorContext& ctx) {
     }
   }
   if (!r.success) return;
-  // An IMU cannot tell rest from constant velocity (or a steady turn, whose rate would pass as
-  // gyro bias): only a still window at the start of the data is a still start. A later one
-  // follows motion, so it gives the tilt only; the velocity prior is then wide and the biases
-  // start at zero.
+  // An IMU cannot tell rest from constant velocity: only a still window at the start of the
+  // data is a still start (velocity zero). A later one follows motion, so the velocity prior
+  // is wide. Its mean rate is kept as the gyro bias: in a straight cruise it is the bias, in a
+  // steady turn it also holds the turn rate, which nothing here can separate. Measured on the
+  // simulated canal started in motion with LiDAR + GNSS: 0.50 m APE keeping it, 12.6 m with
+  // zero biases (the canal axis and its coupled yaw are nearly invisible to the LiDAR).
   if (r.success && still_start_ && window.front().stamp_ns - first > window_ns / 10) {
     ctx.log().Warn("imu: the first still-looking window is at t=" +
                    core::FormatSeconds(window.front().stamp_ns) +
                    " s, after motion: the platform may be moving at constant velocity; "
-                   "attitude from it, velocity unknown, biases zero");
-    r.bias = core::ImuBias{};
+                   "attitude and gyro bias from it, velocity unknown");
     still_start_ = false;
   }
   core::NavState s;

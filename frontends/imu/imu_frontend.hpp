@@ -7,9 +7,10 @@
 /// `init_search_s` seconds, sliding the window; when none is found it uses the mean specific
 /// force of the latest window as gravity (with a warning: the platform was moving, so the
 /// tilt is rough and the velocity unknown: its prior is then wide, InitialVelocitySigma).
-/// Only a still window at the start of the data counts as a still start (zero velocity, the
-/// window's gyro bias): a still-looking window found after motion may be constant velocity or
-/// a steady turn, so it gives the tilt only, with the velocity unknown and zero biases.
+/// Only a still window at the start of the data counts as a still start (zero velocity): a
+/// still-looking window found after motion may be constant velocity, so it gives the tilt and
+/// the gyro bias (its mean rate, which in a steady turn also holds the turn rate) with the
+/// velocity unknown.
 
 #include <deque>
 #include <map>
