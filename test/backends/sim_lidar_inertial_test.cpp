@@ -255,6 +255,40 @@ TEST(SimLidarInertial, WithGnssNoJumpOnTheStraightStretch) {
   EXPECT_LE(s.max_step_error_straight_m, 0.1);
 }
 
+/// The same canal flown from t = 0 without the still start (60 s): a recording that starts in
+/// motion, where the IMU's first still-looking window is a cruise (frontends/imu).
+const std::string& FlightStartedInMotion() {
+  static const std::string dir =
+      test::GenerateFlight("sim_canal.yaml", "sim_canal_lidar_moving", [](sim::SimOptions& o) {
+        o.duration_s = 60.0;
+        o.camera.enabled = false;
+        o.trajectory.still_start_s = 0.0;
+      });
+  return dir;
+}
+
+// Measured 2026-12-13: APE 1.51 m, max 8.4 m, over the 600 frames (223 m); the error is in the
+// first seconds, before the GNSS alignment, while nothing measures the speed along the canal.
+// With the old rule (the cruise window taken as rest, velocity 0 +- 0.1 m/s): 1.78 m, max
+// 9.5 m. On the 150 s flight started in motion: 0.50 m (max 4.5 m); 12.6 m when the late
+// window's gyro bias was zeroed as well. The bound guards against that kind of divergence.
+TEST(SimLidarInertial, WithGnssStartedInMotion) {
+  const auto run = test::RunConfig(Configs() + "lidar_inertial_gnss.yaml", FlightStartedInMotion(),
+                                   Overrides());
+  const io::TrajectoryTable gt = io::ReadTum(FlightStartedInMotion() + "/groundtruth.tum");
+  eval::EvalOptions o;
+  o.alignment.mode = eval::AlignmentMode::kSE3;
+  const eval::EvalResult ape = eval::Evaluate(gt, io::FromTrajectory(run.trajectory, "est"), o);
+  bool warned = false;
+  for (const auto& r : run.log->records())
+    warned = warned || r.message.find("after motion") != std::string::npos;
+  std::printf("sim canal started in motion, LiDAR-inertial + GNSS: APE %.3f m (max %.3f m) over "
+              "%zu frames, %.0f m\n",
+              ape.stats.rmse, ape.stats.max, ape.stats.count, ape.ref_path_length_m);
+  EXPECT_TRUE(warned) << "the IMU should say its still window came after motion";
+  EXPECT_LE(ape.stats.rmse, 2.5);
+}
+
 TEST(SimLidarInertial, DISABLED_LidarOnlyRuns) {
   const auto run = test::RunConfig(Configs() + "lidar_only.yaml", Flight(), Overrides());
   const Scores s = Report("LiDAR only", run);
