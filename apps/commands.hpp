@@ -10,6 +10,8 @@
 #include <string>
 
 #include "apps/console.hpp"
+#include "sim/dataset.hpp"
+#include "sim/sim_options.hpp"
 
 namespace fieldslam::apps {
 
@@ -25,5 +27,10 @@ void AddDemoCommand(CLI::App& app, Console& console);
 void AddRunCommand(CLI::App& app, Console& console);
 /// `fieldslam simulate`: write a synthetic dataset with ground truth (sim/).
 void AddSimulateCommand(CLI::App& app, Console& console);
+
+/// sim::GenerateDataset into `dir` with a console progress line per stage, each labelled
+/// "<label> <stage>" (simulate_command.cpp; `fieldslam simulate` and `fieldslam demo`).
+sim::DatasetSummary GenerateWithProgress(const sim::SimOptions& options, const std::string& dir,
+                                         const std::string& label, Console& console);
 
 }  // namespace fieldslam::apps

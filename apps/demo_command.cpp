@@ -63,22 +63,7 @@ sim::DatasetSummary Simulate(const std::string& config,
                              const std::vector<core::ConfigOverride>& overrides,
                              const std::string& dataset, Console& console) {
   const sim::SimOptions options = sim::LoadSimOptions(config, overrides);
-  std::unique_ptr<Progress> progress;
-  std::string stage;
-  sim::GenerateHooks hooks;
-  hooks.logger = console.logger();
-  hooks.progress = [&](const std::string& s, std::uint64_t done, std::uint64_t total) {
-    if (s != stage) {
-      if (progress) progress->Finish();
-      stage = s;
-      progress = std::make_unique<Progress>(console, "demo: simulate " + s, total,
-                                            s == "lidar" ? "scans" : "steps");
-    }
-    progress->Update(done);
-  };
-  const sim::DatasetSummary summary = sim::GenerateDataset(options, dataset, hooks);
-  if (progress) progress->Finish();
-  return summary;
+  return GenerateWithProgress(options, dataset, "demo: simulate", console);
 }
 
 void Demo(const DemoArgs& args, Console& console) {

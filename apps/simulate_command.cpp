@@ -11,6 +11,28 @@
 
 namespace fieldslam::apps {
 
+sim::DatasetSummary GenerateWithProgress(const sim::SimOptions& options, const std::string& dir,
+                                         const std::string& label, Console& console) {
+  std::unique_ptr<Progress> progress;
+  std::string stage;
+  sim::GenerateHooks hooks;
+  hooks.logger = console.logger();
+  hooks.progress = [&](const std::string& s, std::uint64_t done, std::uint64_t total) {
+    if (s != stage) {
+      if (progress) progress->Finish();
+      stage = s;
+      progress = std::make_unique<Progress>(console, label + " " + s, total,
+                                            s == "lidar"    ? "scans"
+                                            : s == "camera" ? "frames"
+                                                            : "steps");
+    }
+    progress->Update(done);
+  };
+  const sim::DatasetSummary summary = sim::GenerateDataset(options, dir, hooks);
+  if (progress) progress->Finish();
+  return summary;
+}
+
 void AddSimulateCommand(CLI::App& app, Console& console) {
   struct Args {
     std::string config;
@@ -48,24 +70,9 @@ void AddSimulateCommand(CLI::App& app, Console& console) {
     } else {
       options = sim::LoadSimOptions(args->config, overrides);
     }
-    std::unique_ptr<Progress> progress;
-    std::string stage;
-    sim::GenerateHooks hooks;
-    hooks.logger = console.logger();
-    hooks.progress = [&](const std::string& s, std::uint64_t done, std::uint64_t total) {
-      if (s != stage) {
-        if (progress) progress->Finish();
-        stage = s;
-        progress = std::make_unique<Progress>(console, "simulate " + s, total,
-                                              s == "lidar"    ? "scans"
-                                              : s == "camera" ? "frames"
-                                                              : "steps");
-      }
-      progress->Update(done);
-    };
     const auto start = std::chrono::steady_clock::now();
-    const sim::DatasetSummary summary = sim::GenerateDataset(options, args->out, hooks);
-    if (progress) progress->Finish();
+    const sim::DatasetSummary summary =
+        GenerateWithProgress(options, args->out, "simulate", console);
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     console.Out("world " + options.world + ", seed " + std::to_string(options.seed) + ", " +
