@@ -187,12 +187,27 @@ void LidarFrontend::Register(const core::LidarScan& scan, const MotionPrediction
   f.information = ToBody(projected, T_body_lidar_);
   f.degenerate = degenerate;
   if (r.status == ScanStatus::kFirst) f.information.setZero();
-  if (degenerate != was_degenerate_) {
-    ctx.log().Warn(std::string("lidar: scan at t=") + core::FormatSeconds(scan.stamp_ns) + " s " +
-                   (degenerate ? "is degenerate; the LiDAR constrains only its well-constrained "
-                                 "directions"
-                               : "is well constrained again"));
-    was_degenerate_ = degenerate;
+  // Logged with hysteresis: a degenerate stretch starts at its first degenerate scan and ends
+  // after kWellConstrainedStreak well-constrained scans in a row (on a canal single scans flip
+  // back and forth, which would log every other scan).
+  constexpr int kWellConstrainedStreak = 10;
+  well_constrained_streak_ = degenerate ? 0 : well_constrained_streak_ + 1;
+  if (degenerate && !was_degenerate_) {
+    ctx.log().Warn("lidar: scan at t=" + core::FormatSeconds(scan.stamp_ns) +
+                   " s is degenerate; the LiDAR constrains only its well-constrained directions");
+    was_degenerate_ = true;
+    stretch_scans_ = stretch_degenerate_ = 0;
+  }
+  if (was_degenerate_) {
+    ++stretch_scans_;
+    if (degenerate) ++stretch_degenerate_;
+    if (well_constrained_streak_ >= kWellConstrainedStreak) {
+      ctx.log().Warn("lidar: scan at t=" + core::FormatSeconds(scan.stamp_ns) +
+                     " s: well constrained again (" + std::to_string(stretch_degenerate_) +
+                     " of the " + std::to_string(stretch_scans_) +
+                     " scans since the stretch began were degenerate)");
+      was_degenerate_ = false;
+    }
   }
   if (degenerate) counts_["degenerate_scans"] += 1.0;
   frames_[scan.stamp_ns] = f;

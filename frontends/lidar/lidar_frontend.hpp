@@ -137,7 +137,10 @@ class LidarFrontend final : public Frontend {
   std::map<core::Timestamp, Frame> frames_;
   std::optional<core::Timestamp> last_stamp_;
   std::map<std::string, double> counts_;
-  bool was_degenerate_ = false;
+  bool was_degenerate_ = false;     // in a degenerate stretch (as logged)
+  int well_constrained_streak_ = 0;  // well-constrained scans in a row
+  int stretch_scans_ = 0;            // scans since the degenerate stretch began
+  int stretch_degenerate_ = 0;       // of which degenerate
 };
 
 }  // namespace fieldslam::frontends::lidar

@@ -253,6 +253,14 @@ TEST(SimLidarInertial, WithGnssNoJumpOnTheStraightStretch) {
   const Scores s = Report("LiDAR-inertial + GNSS", run);
   ASSERT_GT(s.straight_frames, 50u);
   EXPECT_LE(s.max_step_error_straight_m, 0.1);
+  // The run log says when the LiDAR became degenerate, once per stretch (hysteresis: single
+  // scans flip back and forth on the canal; it logged 41 times on the demo's flight before).
+  int entered = 0;
+  for (const auto& r : run.log->records())
+    entered += r.message.find("is degenerate;") != std::string::npos ? 1 : 0;
+  std::printf("degenerate stretches logged: %d\n", entered);
+  EXPECT_GE(entered, 1);
+  EXPECT_LE(entered, 20);
 }
 
 /// The same canal flown from t = 0 without the still start (60 s): a recording that starts in
