@@ -21,9 +21,12 @@
 // poor fits, relocalized onto wrong fits). With solution remapping
 // (lidar.registration.remap_fraction 0.02, the default) ICP keeps the guess along the
 // near-null directions: from the truth worst 0.108 m / 0.84 deg (a lateral + roll mode of
-// ~0.05-0.1 m / 0.5-0.7 deg remains); the odometry alone 0.30 m / 1.49 deg mean, worst 1.59 m
-// / 13.4 deg, 1 poor fit: without an IMU nothing measures the speed along the canal, so the
-// constant velocity stays at the start's rest and the deskew is wrong by the speed.
+// ~0.05-0.1 m / 0.5-0.7 deg remains); the odometry alone (DISABLED test below) 0.30 m / 1.49
+// deg mean, worst 1.59 m / 13.4 deg, 1 poor fit, with constant-velocity deskew: without an IMU
+// nothing measures the speed along the canal, so the constant velocity stays at the start's
+// rest and the deskew is wrong by the speed. Re-measured after the flights' still start, with
+// the continuous-time deskew (the default since): 15.4 m / 69.6 deg mean, worst 32.9 m, 112
+// poor fits of 200: the sweep fits go poor once the platform moves along the invisible axis.
 //
 // Can ICP measure the canal axis where bushes are in view? Measured (2026-12-13, 20 s, the
 // odometry predicted and deskewed with the true motion, frame-to-frame error along the
