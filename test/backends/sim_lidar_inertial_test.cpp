@@ -27,7 +27,12 @@
 //     7.2 m (1.4 m with lidar_backend.information_inflation 1000, 4.0 m with 10000), so the
 //     LiDAR's relative poses carry a bias along the canal too; with the real IMU a larger
 //     inflation is worse (300: 24.9 m, 1000: 47.7 m, 3000: 31.1 m), and without the IMU's bias
-//     random walk it is 3.2 m.
+//     random walk it is 3.2 m. The perfect-IMU error goes through the bias estimates: with the
+//     estimator's biases pinned (imu.*_random_walk ~0, estimator.initial_*_bias_sigma ~0) it is
+//     1.97 m (accel pinned) and 0.43 m / 0.33 % (accel and gyro pinned): the LiDAR's relative
+//     poses pull the gyro bias (yaw is coupled to the canal axis). With the real IMU, scaling
+//     the LiDAR's rotation information down by 100 gave 9.2 m, by 10^4 19.5 m, and its
+//     translation information by 100 57.5 m.
 //   - LiDAR only (configs/lidar_only.yaml, continuous-time deskew): 2742 m APE (DISABLED, bound
 //     3 m): without an IMU nothing measures the canal axis, 1344 of 1500 scans are poor fits,
 //     and the relocalizer's recoveries jump up to 32 m.
