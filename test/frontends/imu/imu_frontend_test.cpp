@@ -11,26 +11,11 @@
 #include <string>
 #include <vector>
 
-#include "core/logger.hpp"
+#include "test/support/recording_context.hpp"
 
 namespace fieldslam::frontends::imu {
 namespace {
 
-class NullContext final : public EstimatorContext {
- public:
-  std::optional<core::NavState> PredictState(core::Timestamp) const override { return {}; }
-  bool GravityAligned() const override { return false; }
-  void ProposeKeyframe(core::Timestamp) override {}
-  void ReportFramePose(core::Timestamp, const core::SE3&) override {}
-  void AddRelativePose(const core::RelativePoseConstraint&) override {}
-  void AddPosition(const core::PositionConstraint&) override {}
-  void AddImu(const core::ImuConstraint&) override {}
-  void SetGeoAlignment(const GeoAlignment&) override {}
-  std::optional<GeoAlignment> CurrentGeoAlignment() const override { return {}; }
-  void SetGeoOrigin(const core::Geodetic&) override {}
-  core::Logger& log() override { return *logger; }
-  std::shared_ptr<core::MemoryLogger> logger = std::make_shared<core::MemoryLogger>();
-};
 
 constexpr double kRate = 200.0;
 constexpr double kG = 9.81;
@@ -54,7 +39,7 @@ std::vector<core::ImuSample> Samples(double duration_s, double gyro_bias_z,
 
 TEST(ImuFrontend, AStillWindowAtTheStartIsAStillStart) {
   ImuFrontend frontend(ImuOptions{});
-  NullContext ctx;
+  fieldslam::test::RecordingContext ctx;
   for (const auto& s : Samples(1.5, 0.004, [](double) { return Eigen::Vector4d::Zero(); }))
     frontend.Consume(s, ctx);
   ASSERT_TRUE(frontend.ReadyToStart());
@@ -67,7 +52,7 @@ TEST(ImuFrontend, AStillLookingWindowAfterMotionLeavesTheVelocityUnknown) {
   // 2 s of take-off (a 1 Hz sway of 1 m/s^2), then a straight cruise at constant speed: the
   // IMU reads gravity and its gyro bias, as it would at rest.
   ImuFrontend frontend(ImuOptions{});
-  NullContext ctx;
+  fieldslam::test::RecordingContext ctx;
   const auto samples = Samples(4.0, 0.003, [](double t) {
     return Eigen::Vector4d(t < 2.0 ? std::sin(2.0 * M_PI * t) : 0.0, 0.0, 0.0, 0.0);
   });

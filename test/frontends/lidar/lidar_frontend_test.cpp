@@ -13,6 +13,7 @@
 
 #include "frontends/lidar/lidar_frontend.hpp"
 #include "test/frontends/lidar/lidar_test_support.hpp"
+#include "test/support/recording_context.hpp"
 
 namespace fieldslam::frontends::lidar {
 namespace {
@@ -44,31 +45,17 @@ core::SE3 TruthBodyAt(double t) { return TruthLidarAt(t) * BodyLidar().Inverse()
 
 double Seconds(core::Timestamp t) { return 1e-9 * static_cast<double>(t); }
 
-// An estimator stand-in: an ideal motion model, keyframes at every proposal.
-class FakeContext final : public EstimatorContext {
- public:
-  bool gravity_aligned = true;
-  std::vector<core::Timestamp> proposals;
-  std::map<core::Timestamp, core::SE3> frames;
-  std::vector<core::RelativePoseConstraint> relative;
-  std::shared_ptr<core::MemoryLogger> logger = std::make_shared<core::MemoryLogger>();
-
-  std::optional<core::NavState> PredictState(core::Timestamp stamp) const override {
-    core::NavState s;
-    s.stamp_ns = stamp;
-    s.T_world_body = TruthBodyAt(Seconds(stamp));
-    return s;
+// An estimator stand-in with an ideal motion model (the true pose), gravity aligned.
+struct FakeContext : fieldslam::test::RecordingContext {
+  FakeContext() {
+    gravity_aligned = true;
+    predict = [](core::Timestamp stamp) {
+      core::NavState s;
+      s.stamp_ns = stamp;
+      s.T_world_body = TruthBodyAt(Seconds(stamp));
+      return std::optional<core::NavState>(s);
+    };
   }
-  bool GravityAligned() const override { return gravity_aligned; }
-  void ProposeKeyframe(core::Timestamp stamp) override { proposals.push_back(stamp); }
-  void ReportFramePose(core::Timestamp stamp, const core::SE3& T) override { frames[stamp] = T; }
-  void AddRelativePose(const core::RelativePoseConstraint& c) override { relative.push_back(c); }
-  void AddPosition(const core::PositionConstraint&) override {}
-  void AddImu(const core::ImuConstraint&) override {}
-  void SetGeoAlignment(const GeoAlignment&) override {}
-  std::optional<GeoAlignment> CurrentGeoAlignment() const override { return std::nullopt; }
-  void SetGeoOrigin(const core::Geodetic&) override {}
-  core::Logger& log() override { return *logger; }
 };
 
 // Feeds a measurement, then makes a keyframe at each new proposal (as the estimator does).
@@ -260,36 +247,19 @@ TEST(LidarFrontend, BeforeTheImuRunsItKeepsTheOdometrysModel) {
 TEST(LidarFrontend, ABrokenPropagationFallsBackWithAWarning) {
   // A propagation that is not finite over the sweep: the scan is deskewed with the odometry's
   // model, the run goes on, no NaN.
-  class Broken final : public EstimatorContext {
-   public:
-    FakeContext inner;
-    std::optional<core::NavState> PredictState(core::Timestamp stamp) const override {
-      auto s = inner.PredictState(stamp);
-      if (stamp % kTenHz != 0) s->T_world_body.translation.x() = std::nan("");
-      return s;
-    }
-    bool GravityAligned() const override { return true; }
-    void ProposeKeyframe(core::Timestamp stamp) override { inner.ProposeKeyframe(stamp); }
-    void ReportFramePose(core::Timestamp s, const core::SE3& T) override {
-      inner.ReportFramePose(s, T);
-    }
-    void AddRelativePose(const core::RelativePoseConstraint& c) override {
-      inner.AddRelativePose(c);
-    }
-    void AddPosition(const core::PositionConstraint&) override {}
-    void AddImu(const core::ImuConstraint&) override {}
-    void SetGeoAlignment(const GeoAlignment&) override {}
-    std::optional<GeoAlignment> CurrentGeoAlignment() const override { return std::nullopt; }
-    void SetGeoOrigin(const core::Geodetic&) override {}
-    core::Logger& log() override { return inner.log(); }
-  } ctx;
+  FakeContext ctx;
+  ctx.predict = [truth = ctx.predict](core::Timestamp stamp) {
+    auto s = truth(stamp);
+    if (stamp % kTenHz != 0) s->T_world_body.translation.x() = std::nan("");
+    return s;
+  };
   LidarFrontend frontend(LidarOdometryOptions{}, LidarFrontendOptions{}, BodyLidar(),
                          core::NullLogger());
   for (int k = 0; k < 3; ++k) frontend.Consume(ScanAt(k), ctx);
   frontend.Finish(ctx);
-  ASSERT_EQ(ctx.inner.frames.size(), 3u);
-  for (const auto& [stamp, T] : ctx.inner.frames) EXPECT_TRUE(T.translation.allFinite());
-  EXPECT_TRUE(ctx.inner.logger->Contains("no IMU propagation over the sweep"));
+  ASSERT_EQ(ctx.frames.size(), 3u);
+  for (const auto& [stamp, T] : ctx.frames) EXPECT_TRUE(T.translation.allFinite());
+  EXPECT_TRUE(ctx.logger->Contains("no IMU propagation over the sweep"));
   EXPECT_EQ(frontend.Diagnostics().at("imu_deskew_unavailable"), 3.0);
 }
 

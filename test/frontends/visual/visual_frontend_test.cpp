@@ -11,30 +11,11 @@
 #include "io/trajectory_io.hpp"
 #include "test/frontends/visual/visual_test_support.hpp"
 #include "test/support/data.hpp"
+#include "test/support/recording_context.hpp"
 
 namespace fieldslam::frontends::visual {
 namespace {
 
-// Records what the frontend tells the estimator; no motion model, not gravity aligned.
-class RecordingContext : public EstimatorContext {
- public:
-  std::optional<core::NavState> PredictState(core::Timestamp) const override { return {}; }
-  bool GravityAligned() const override { return false; }
-  void ProposeKeyframe(core::Timestamp stamp) override { proposed.push_back(stamp); }
-  void ReportFramePose(core::Timestamp stamp, const core::SE3& T) override { poses[stamp] = T; }
-  void AddRelativePose(const core::RelativePoseConstraint& c) override { constraints.push_back(c); }
-  void AddPosition(const core::PositionConstraint&) override {}
-  void AddImu(const core::ImuConstraint&) override {}
-  void SetGeoAlignment(const GeoAlignment&) override {}
-  std::optional<GeoAlignment> CurrentGeoAlignment() const override { return {}; }
-  void SetGeoOrigin(const core::Geodetic&) override {}
-  core::Logger& log() override { return *logger; }
-
-  core::LoggerPtr logger = std::make_shared<core::MemoryLogger>();
-  std::vector<core::Timestamp> proposed;
-  std::map<core::Timestamp, core::SE3> poses;
-  std::vector<core::RelativePoseConstraint> constraints;
-};
 
 TEST(VisualFrontend, KeyframeConstraintsOnKitti06) {
   FIELDSLAM_REQUIRE_SHARED_DATA("kitti06_stereo/sequences/06");
@@ -47,15 +28,15 @@ TEST(VisualFrontend, KeyframeConstraintsOnKitti06) {
   const core::SE3 T_body_camera(core::ExpSO3(Eigen::Vector3d(0.1, -1.2, 0.3)),
                                 Eigen::Vector3d(0.2, -0.1, 0.5));
   VisualFrontend frontend(sequence.calibration, {}, {}, T_body_camera, core::NullLogger());
-  RecordingContext ctx;
+  fieldslam::test::RecordingContext ctx;  // no motion model, not gravity aligned
   std::map<core::Timestamp, std::size_t> index;
   std::optional<core::Timestamp> last_keyframe;
   for (std::size_t i = 0; i < sequence.frames.size(); ++i) {
     index[sequence.frames[i].stamp_ns] = i;
-    const std::size_t before = ctx.proposed.size();
+    const std::size_t before = ctx.proposals.size();
     frontend.Consume(std::make_shared<const core::StereoFrame>(sequence.frames[i]), ctx);
     // The estimator's policy here: a keyframe at every third proposal (and the first frame).
-    if (i == 0 || (ctx.proposed.size() > before && ctx.proposed.size() % 3 == 0)) {
+    if (i == 0 || (ctx.proposals.size() > before && ctx.proposals.size() % 3 == 0)) {
       frontend.OnKeyframe(last_keyframe, sequence.frames[i].stamp_ns, ctx);
       last_keyframe = sequence.frames[i].stamp_ns;
     }
@@ -66,7 +47,7 @@ TEST(VisualFrontend, KeyframeConstraintsOnKitti06) {
     return T_body_camera * core::SE3::FromMatrix(T) * T_body_camera.Inverse();
   };
   std::vector<double> chi2, error_m;
-  for (const auto& c : ctx.constraints) {
+  for (const auto& c : ctx.relative) {
     const core::SE3 truth_rel = truth(c.from_ns).Inverse() * truth(c.to_ns);
     const Eigen::Vector3d dt = c.T_from_to.translation - truth_rel.translation;  // In `from`.
     const Eigen::Vector3d dphi = core::LogSO3(truth_rel.rotation.inverse() * c.T_from_to.rotation);
@@ -84,12 +65,12 @@ TEST(VisualFrontend, KeyframeConstraintsOnKitti06) {
   std::printf(
       "%zu keyframe constraints (3 frames each): translation error median %.1f mm, max "
       "%.1f mm; chi2 median %.1f (6 dof: 5.3)\n",
-      ctx.constraints.size(), 1e3 * error_m[error_m.size() / 2], 1e3 * error_m.back(),
+      ctx.relative.size(), 1e3 * error_m[error_m.size() / 2], 1e3 * error_m.back(),
       chi2[chi2.size() / 2]);
-  EXPECT_GE(ctx.constraints.size(), 14u);
+  EXPECT_GE(ctx.relative.size(), 14u);
   EXPECT_LT(error_m[error_m.size() / 2], 0.05);
   EXPECT_LT(chi2[chi2.size() / 2], 30.0);
-  EXPECT_EQ(ctx.poses.size(), sequence.frames.size());
+  EXPECT_EQ(ctx.frames.size(), sequence.frames.size());
   EXPECT_EQ(frontend.Diagnostics().at("lost"), 1.0);
 }
 
