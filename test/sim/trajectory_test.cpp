@@ -66,15 +66,16 @@ TEST(Trajectory, VelocityIsTheDerivativeOfPositionAndOmegaOfAttitude) {
   }
 }
 
-TEST(Trajectory, NoiselessImuIntegratesBackToTheTrajectory) {
-  const Trajectory traj(Wiggle(), 20.0, 1.0, 3.0, 9.81);
+/// Integrates a noise-free IMU log of `traj` (1 kHz, midpoint rule) from its start state and
+/// expects to land on its end state.
+void ExpectNoiselessImuIntegratesBack(const Trajectory& traj) {
   ImuOptions o;
   o.rate_hz = 1000.0;
   o.gyroscope_noise_density = o.gyroscope_random_walk = 0.0;
   o.accelerometer_noise_density = o.accelerometer_random_walk = 0.0;
   o.gyroscope_initial_bias_std = o.accelerometer_initial_bias_std = 0.0;
   const ImuLog log = SimulateImu(traj, o, 0, 1);
-  MotionState s0 = traj.Evaluate(0.0);
+  const MotionState s0 = traj.Evaluate(0.0);
   Eigen::Quaterniond q = s0.T_world_body.rotation;
   Eigen::Vector3d p = s0.T_world_body.translation, v = s0.v_world;
   const Eigen::Vector3d g(0, 0, -9.81);
@@ -83,10 +84,8 @@ TEST(Trajectory, NoiselessImuIntegratesBackToTheTrajectory) {
     // Midpoint integration with the average of consecutive samples.
     const auto& a0 = log.samples[i];
     const auto& a1 = log.samples[i + 1];
-    const Eigen::Quaterniond q_mid = q * core::ExpSO3(0.25 * dt * (a0.gyro + a1.gyro));
     const Eigen::Quaterniond q1 = q * core::ExpSO3(0.5 * dt * (a0.gyro + a1.gyro));
     const Eigen::Vector3d acc = 0.5 * (q * a0.accel + q1 * a1.accel) + g;
-    (void)q_mid;
     p += v * dt + 0.5 * acc * dt * dt;
     v += acc * dt;
     q = q1.normalized();
@@ -94,6 +93,10 @@ TEST(Trajectory, NoiselessImuIntegratesBackToTheTrajectory) {
   const MotionState s1 = traj.Evaluate(traj.duration());
   EXPECT_LT((p - s1.T_world_body.translation).norm(), 0.05);
   EXPECT_LT(core::AngleOf(q.conjugate() * s1.T_world_body.rotation), 1e-3);
+}
+
+TEST(Trajectory, NoiselessImuIntegratesBackToTheTrajectory) {
+  ExpectNoiselessImuIntegratesBack(Trajectory(Wiggle(), 20.0, 1.0, 3.0, 9.81));
 }
 
 TEST(Trajectory, AStillStartRestsThenLeavesRestSmoothly) {
@@ -117,30 +120,7 @@ TEST(Trajectory, AStillStartRestsThenLeavesRestSmoothly) {
 }
 
 TEST(Trajectory, NoiselessImuIntegratesBackToTheTrajectoryAfterAStillStart) {
-  const Trajectory traj(Wiggle(), 20.0, 1.0, 3.0, 9.81, 2.0);
-  ImuOptions o;
-  o.rate_hz = 1000.0;
-  o.gyroscope_noise_density = o.gyroscope_random_walk = 0.0;
-  o.accelerometer_noise_density = o.accelerometer_random_walk = 0.0;
-  o.gyroscope_initial_bias_std = o.accelerometer_initial_bias_std = 0.0;
-  const ImuLog log = SimulateImu(traj, o, 0, 1);
-  const MotionState s0 = traj.Evaluate(0.0);
-  Eigen::Quaterniond q = s0.T_world_body.rotation;
-  Eigen::Vector3d p = s0.T_world_body.translation, v = s0.v_world;
-  const Eigen::Vector3d g(0, 0, -9.81);
-  const double dt = 1.0 / o.rate_hz;
-  for (std::size_t i = 0; i + 1 < log.samples.size(); ++i) {
-    const auto& a0 = log.samples[i];
-    const auto& a1 = log.samples[i + 1];
-    const Eigen::Quaterniond q1 = q * core::ExpSO3(0.5 * dt * (a0.gyro + a1.gyro));
-    const Eigen::Vector3d acc = 0.5 * (q * a0.accel + q1 * a1.accel) + g;
-    p += v * dt + 0.5 * acc * dt * dt;
-    v += acc * dt;
-    q = q1.normalized();
-  }
-  const MotionState s1 = traj.Evaluate(traj.duration());
-  EXPECT_LT((p - s1.T_world_body.translation).norm(), 0.05);
-  EXPECT_LT(core::AngleOf(q.conjugate() * s1.T_world_body.rotation), 1e-3);
+  ExpectNoiselessImuIntegratesBack(Trajectory(Wiggle(), 20.0, 1.0, 3.0, 9.81, 2.0));
 }
 
 }  // namespace
