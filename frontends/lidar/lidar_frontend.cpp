@@ -46,12 +46,21 @@ core::Matrix6d ProjectWellConstrained(const core::Matrix6d& info, const Degenera
   return S_inv * kept * S_inv;
 }
 
+/// With the map following the optimized poses, every scan starts a keyframe of the local map
+/// (its own chunk), so each scan's points move with that scan's optimized pose: a chunk spanning
+/// several scans moves rigidly with the first one's (on the canal, 1.24 m RMS along it against
+/// 0.10 m with a chunk per scan, test/frontends/lidar/sim_canal_test.cpp).
+LidarOdometryOptions WithMapChunkPerScan(LidarOdometryOptions o, bool map_from_optimized) {
+  if (map_from_optimized) o.keyframe.max_interval_s = 1e-6;
+  return o;
+}
+
 }  // namespace
 
 LidarFrontend::LidarFrontend(const LidarOdometryOptions& odometry,
                              const LidarFrontendOptions& options, const core::SE3& T_body_lidar,
                              core::LoggerPtr logger)
-    : odometry_(odometry, std::move(logger)),
+    : odometry_(WithMapChunkPerScan(odometry, options.map_from_optimized), std::move(logger)),
       options_(options),
       T_body_lidar_(T_body_lidar),
       deskew_enabled_(odometry.preprocess.deskew) {}
@@ -211,9 +220,72 @@ void LidarFrontend::Register(const core::LidarScan& scan, const MotionPrediction
   }
   if (degenerate) counts_["degenerate_scans"] += 1.0;
   frames_[scan.stamp_ns] = f;
+  odom_poses_[scan.stamp_ns] = f.T_odom_body;
+  if (r.is_keyframe) map_keyframes_[r.keyframe_id] = scan.stamp_ns;
   ctx.ReportFramePose(scan.stamp_ns, f.T_odom_body);
   if (propose) ctx.ProposeKeyframe(scan.stamp_ns);
   EmitReady(ctx);
+}
+
+void LidarFrontend::OnOptimized(const std::vector<core::NavState>& window,
+                                EstimatorContext& ctx) {
+  (void)ctx;
+  if (!options_.map_from_optimized || window.empty()) return;
+  // Anchor: the oldest window keyframe the LiDAR registered. The optimized poses are taken
+  // relative to it, so the map older than the window stays where it is.
+  const core::NavState* anchor = nullptr;
+  for (const auto& s : window)
+    if (odom_poses_.count(s.stamp_ns) > 0) {
+      anchor = &s;
+      break;
+    }
+  if (anchor == nullptr) return;
+  const core::SE3 T_odom_world =
+      odom_poses_.at(anchor->stamp_ns) * anchor->T_world_body.Inverse();
+  // Left corrections C (odom frame, body poses): revised = C * registered.
+  std::map<core::Timestamp, core::SE3> corrections;
+  double largest_m = 0.0, largest_rad = 0.0;
+  for (const auto& s : window) {
+    const auto it = odom_poses_.find(s.stamp_ns);
+    if (it == odom_poses_.end()) continue;
+    const core::SE3 revised = T_odom_world * s.T_world_body;
+    if (!revised.translation.allFinite() || !revised.rotation.coeffs().allFinite()) return;
+    const core::SE3 c = revised * it->second.Inverse();
+    largest_m = std::max(largest_m, c.translation.norm());
+    largest_rad = std::max(largest_rad, core::AngleOf(c.rotation));
+    corrections[s.stamp_ns] = c;
+  }
+  if (largest_m < 1e-3 && largest_rad < 1e-4) return;
+  // The correction for a stamp: that of the latest corrected keyframe at or before it (the
+  // earliest for stamps before them all).
+  auto correction_at = [&](core::Timestamp t) -> const core::SE3& {
+    auto it = corrections.upper_bound(t);
+    return it == corrections.begin() ? it->second : std::prev(it)->second;
+  };
+  const core::Timestamp oldest = window.front().stamp_ns;
+  const core::SE3 T_lidar_body = T_body_lidar_.Inverse();
+  std::map<std::int64_t, core::SE3> revised_keyframes;
+  for (auto it = map_keyframes_.begin(); it != map_keyframes_.end();) {
+    if (it->second < oldest) {
+      it = map_keyframes_.erase(it);
+      continue;
+    }
+    if (const core::SE3* P = odometry_.local_map().KeyframePose(it->first)) {
+      // T_odom_body = T_bl T_map_scan T_bl^-1, so T_map_scan' = T_bl^-1 C T_bl T_map_scan.
+      revised_keyframes[it->first] =
+          T_lidar_body * correction_at(it->second) * T_body_lidar_ * *P;
+    }
+    ++it;
+  }
+  const core::SE3 last =
+      last_stamp_ ? T_lidar_body * correction_at(*last_stamp_) * T_body_lidar_ * odometry_.pose()
+                  : odometry_.pose();
+  odometry_.UpdateKeyframePoses(revised_keyframes, last);
+  odom_poses_.erase(odom_poses_.begin(), odom_poses_.lower_bound(oldest));
+  for (auto& [t, pose] : odom_poses_) pose = correction_at(t) * pose;
+  for (auto& [t, frame] : frames_)
+    if (t >= oldest) frame.T_odom_body = correction_at(t) * frame.T_odom_body;
+  counts_["map_revisions"] += 1.0;
 }
 
 void LidarFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,

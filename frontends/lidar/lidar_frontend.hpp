@@ -53,6 +53,7 @@ struct LidarFrontendOptions {
   double degenerate_rotation_sigma_deg = 5.0;   ///< Left about a degenerate axis, deg.
   bool imu_deskew = true;                       ///< Deskew with the IMU propagation (held scans).
   double imu_deskew_max_sweep_s = 0.5;          ///< Longer sweeps keep the odometry's model, s.
+  bool map_from_optimized = false;              ///< Re-place the local map with the window's poses.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("point_sigma_m", point_sigma_m,
@@ -81,6 +82,12 @@ struct LidarFrontendOptions {
                        "scans whose per-point times span longer than this are not held for the "
                        "IMU deskew (lidar.deskew_model instead)")
                 .Min(0.0));
+    v.Field("map_from_optimized", map_from_optimized,
+            core::Spec("",
+                       "after each window solve, re-place the local map (one chunk per scan) "
+                       "and the frames not yet handed out with the optimized poses, so the map "
+                       "follows the fused estimate, not the LiDAR's own drift (measured worse on "
+                       "the simulated canal with the IMU; docs/LIDAR.md)"));
   }
 };
 
@@ -96,6 +103,9 @@ class LidarFrontend final : public Frontend {
                   EstimatorContext& ctx) override;
   /// Registers a scan still held for its IMU deskew.
   void Finish(EstimatorContext& ctx) override;
+  /// With map_from_optimized: re-places the map's keyframes in the window's time span with
+  /// the optimized poses (relative to the window's oldest registered keyframe).
+  void OnOptimized(const std::vector<core::NavState>& window, EstimatorContext& ctx) override;
   std::map<std::string, double> Diagnostics() const override { return counts_; }
   /// The local map (LiDAR odometry frame), for export.
   std::vector<Eigen::Vector3d> MapPoints() const { return odometry_.MapPoints(); }
@@ -135,6 +145,8 @@ class LidarFrontend final : public Frontend {
   bool warned_long_sweep_ = false;
   bool warned_no_imu_motion_ = false;
   std::map<core::Timestamp, Frame> frames_;
+  std::map<core::Timestamp, core::SE3> odom_poses_;        // T_odom_body per registered scan
+  std::map<std::int64_t, core::Timestamp> map_keyframes_;  // odometry keyframe id -> scan stamp
   std::optional<core::Timestamp> last_stamp_;
   std::map<std::string, double> counts_;
   bool was_degenerate_ = false;     // in a degenerate stretch (as logged)

@@ -289,4 +289,10 @@ void LidarOdometry::UpdateKeyframePoses(const std::map<std::int64_t, core::SE3>&
   }
 }
 
+void LidarOdometry::UpdateKeyframePoses(const std::map<std::int64_t, core::SE3>& T_map_keyframe,
+                                        const core::SE3& T_map_last) {
+  arena_.execute([&] { local_map_.UpdatePoses(T_map_keyframe); });
+  last_pose_ = T_map_last;
+}
+
 }  // namespace fieldslam::frontends::lidar

@@ -166,6 +166,9 @@ class LidarOdometry {
   OdometryResult RegisterScan(const core::LidarScan& scan, const MotionPrediction& prediction);
   /// Applies revised keyframe poses (T_map_keyframe by id): re-places the map and the pose.
   void UpdateKeyframePoses(const std::map<std::int64_t, core::SE3>& T_map_keyframe);
+  /// The same, with the revised pose of the last registered scan given (T_map_scan).
+  void UpdateKeyframePoses(const std::map<std::int64_t, core::SE3>& T_map_keyframe,
+                           const core::SE3& T_map_last);
   /// The local map's points for export (map frame, m).
   std::vector<Eigen::Vector3d> MapPoints() const { return local_map_.Points(); }
   /// The last registered pose T_map_scan.

@@ -207,6 +207,53 @@ TEST(LidarFrontend, AScanHeldAtTheEndOfTheDataIsRegisteredAtFinish) {
   EXPECT_EQ(h.frontend.Diagnostics().at("imu_deskewed"), 3.0);
 }
 
+// lidar_backend.map_from_optimized: a window solve that moves the latest keyframe re-places
+// the map and the frames not yet handed out, so the next relative pose starts from the
+// optimized pose (the LIO-SAM way); a window with a non-finite pose changes nothing.
+TEST(LidarFrontend, TheMapFollowsTheOptimizedWindow) {
+  LidarFrontendOptions o;
+  o.map_from_optimized = true;
+  Harness h{o};
+  auto window_at = [](std::vector<double> seconds, const core::SE3& shift_last) {
+    std::vector<core::NavState> w;
+    for (const double t : seconds) {
+      core::NavState s;
+      s.stamp_ns = static_cast<core::Timestamp>(std::llround(t * 1e9));
+      s.T_world_body = TruthBodyAt(t);
+      w.push_back(s);
+    }
+    w.back().T_world_body = shift_last * w.back().T_world_body;
+    return w;
+  };
+  for (int k = 0; k < 3; ++k) h.Feed(ScanAt(k));
+  // A non-finite optimized pose: ignored.
+  core::SE3 bad;
+  bad.translation.x() = std::nan("");
+  h.frontend.OnOptimized(window_at({0.0, 0.1}, bad), h.ctx);
+  EXPECT_EQ(h.frontend.Diagnostics().count("map_revisions"), 0u);
+  // The window agrees with the LiDAR except keyframe 0.1 s, moved 0.2 m (world x).
+  const core::SE3 shift(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.2, 0.0, 0.0));
+  h.frontend.OnOptimized(window_at({0.0, 0.1}, shift), h.ctx);
+  EXPECT_EQ(h.frontend.Diagnostics().at("map_revisions"), 1.0);
+  h.Finish();
+  ASSERT_EQ(h.ctx.relative.size(), 2u);
+  // 0.1 -> 0.2 s: from the optimized pose at 0.1 s to scan 0.2 s, registered against the
+  // re-placed map, where chunk 0 (unmoved, the first scan's) dominates: measured 4.4 mm from
+  // optimized(0.1)^-1 * truth(0.2), 204 mm from the true relative pose.
+  const core::RelativePoseConstraint& c = h.ctx.relative.back();
+  ASSERT_EQ(c.from_ns, kTenHz);
+  const core::SE3 truth = TruthBodyAt(0.1).Inverse() * TruthBodyAt(0.2);
+  const core::SE3 optimized_from = shift * TruthBodyAt(0.1);
+  const double err_if_unrevised = TranslationError(c.T_from_to, truth);
+  const double err_if_revised =
+      TranslationError(c.T_from_to, optimized_from.Inverse() * TruthBodyAt(0.2));
+  std::cout << "relative 0.1 -> 0.2 s: " << 1000 * err_if_unrevised << " mm from the truth, "
+            << 1000 * err_if_revised << " mm from the optimized pose to the true 0.2 s pose\n";
+  EXPECT_TRUE(c.T_from_to.translation.allFinite());
+  EXPECT_GT(err_if_unrevised, 0.05);  // it did start from the moved pose
+  EXPECT_LT(err_if_revised, 0.03);
+}
+
 TEST(LidarFrontend, WithoutPerPointTimeItFallsBackWithAWarning) {
   auto logger = std::make_shared<core::MemoryLogger>();
   LidarFrontend frontend(LidarOdometryOptions{}, LidarFrontendOptions{}, BodyLidar(), logger);

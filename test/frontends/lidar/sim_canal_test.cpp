@@ -54,7 +54,9 @@
 #include <vector>
 
 #include "core/se3.hpp"
+#include "frontends/lidar/lidar_frontend.hpp"
 #include "frontends/lidar/lidar_odometry.hpp"
+#include "test/support/recording_context.hpp"
 #include "frontends/lidar/voxel_downsample.hpp"
 #include "io/dataset.hpp"
 #include "io/trajectory_io.hpp"
@@ -361,6 +363,89 @@ TEST(SimCanalLidar, ScanToScanFromTheTruthStaysNearIt) {
   EXPECT_LT(worst_t, 0.15);
   EXPECT_LT(worst_r, 1.0);
 }
+
+
+/// Relative poses a LidarFrontend hands out on the flight with a perfect estimator (IMU
+/// prediction, deskew and optimized windows from the ground truth): the error of their
+/// along-canal translation (keyframes moving > 0.2 m along it), mean and RMS, m.
+struct AlongCanalError {
+  double mean_m = 0.0;
+  double rms_m = 0.0;
+  std::size_t relative = 0;
+  double revisions = 0.0;
+};
+
+AlongCanalError RunWithAPerfectBackend(bool map_from_optimized) {
+  const Flown& f = Scans();
+  const GroundTruth gt(Flight() + "/groundtruth.tum");
+  const Centreline line = ReadCentreline(Flight() + "/ground_truth/canal_profile.csv");
+  // Fine voxels and no remapping: ICP measures the canal axis from the bushes (and is
+  // biased along it by its own map when nothing corrects that map).
+  LidarOdometryOptions lo;
+  lo.map.voxel_size_m = 0.5;
+  lo.source_voxel_m = 0.3;
+  lo.registration.remap_fraction = 0.0;
+  lo.deskew_model = "constant_velocity";
+  LidarFrontendOptions fo;
+  fo.map_from_optimized = map_from_optimized;
+  LidarFrontend frontend(lo, fo, f.T_body_lidar, core::NullLogger());
+  test::RecordingContext ctx;
+  ctx.gravity_aligned = true;
+  ctx.predict = [&](core::Timestamp t) {
+    core::NavState s;
+    s.stamp_ns = t;
+    s.T_world_body = gt.At(t);
+    return std::optional<core::NavState>(s);
+  };
+  std::vector<core::NavState> window;  // the last 10 keyframes, optimized = true
+  std::optional<core::Timestamp> previous;
+  for (const auto& scan : f.scans) {
+    frontend.Consume(scan, ctx);
+    frontend.OnKeyframe(previous, scan->stamp_ns, ctx);
+    previous = scan->stamp_ns;
+    window.push_back(*ctx.predict(scan->stamp_ns));
+    if (window.size() > 10) window.erase(window.begin());
+    frontend.OnOptimized(window, ctx);
+  }
+  frontend.Finish(ctx);
+  AlongCanalError e;
+  for (const auto& c : ctx.relative) {
+    const core::SE3 a = gt.At(c.from_ns), b = gt.At(c.to_ns);
+    const std::size_t i = line.Nearest(b.translation);
+    const Eigen::Vector3d tangent(std::cos(line.heading[i]), std::sin(line.heading[i]), 0.0);
+    if (std::abs((b.translation - a.translation).dot(tangent)) < 0.2) continue;
+    const core::SE3 truth = a.Inverse() * b;
+    const double along = (a.rotation * (c.T_from_to.translation - truth.translation)).dot(tangent);
+    e.mean_m += along;
+    e.rms_m += along * along;
+    ++e.relative;
+  }
+  const double n = static_cast<double>(std::max<std::size_t>(1, e.relative));
+  e.mean_m /= n;
+  e.rms_m = std::sqrt(e.rms_m / n);
+  const auto d = frontend.Diagnostics();
+  e.revisions = d.count("map_revisions") ? d.at("map_revisions") : 0.0;
+  std::printf("map from the optimized poses %s: %zu moving relative poses, along-canal error "
+              "mean %.3f m, RMS %.3f m; %.0f map revisions\n",
+              map_from_optimized ? "on" : "off", e.relative, e.mean_m, e.rms_m, e.revisions);
+  return e;
+}
+
+TEST(SimCanalLidar, TheMapFollowingAPerfectBackendMeasuresTheCanalAxisBetter) {
+  // lidar_backend.map_from_optimized re-places the local map with the window's poses. With a
+  // perfect backend the map is then the true one, and the bushes measure the axis: measured
+  // (2026-12-13) 0.101 m RMS (mean -0.024 m, a 6 % pull towards zero motion) against 0.273 m
+  // with the map built from the LiDAR's own poses. (In the estimator with the simulated IMU it
+  // measured worse, docs/LIDAR.md: the option is off by default.)
+  const AlongCanalError own = RunWithAPerfectBackend(false);
+  const AlongCanalError fed = RunWithAPerfectBackend(true);
+  ASSERT_GT(fed.relative, 100u);
+  EXPECT_EQ(own.revisions, 0.0);
+  EXPECT_GT(fed.revisions, 100.0);
+  EXPECT_LT(fed.rms_m, 0.15);
+  EXPECT_LT(fed.rms_m, 0.6 * own.rms_m);
+}
+
 
 }  // namespace
 }  // namespace fieldslam::frontends::lidar
