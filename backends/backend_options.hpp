@@ -107,6 +107,7 @@ struct EstimatorOptions {
   double initial_accel_bias_sigma = 0.1;    ///< Prior of its accel bias (IMU), m/s^2.
   double time_offset_prior_sigma_s = 1.0;   ///< Prior width of an estimated clock offset, s.
   double max_stamp_regression_s = 0.0;      ///< Older measurements than the newest are dropped.
+  double hold_alignment_after_m = 30.0;     ///< Window holds T_geo_world after this path; 0 never.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("frontends", frontends,
@@ -137,6 +138,13 @@ struct EstimatorOptions {
     v.Field("time_offset_prior_sigma_s", time_offset_prior_sigma_s,
             core::Spec("s", "prior width around the initial GNSS clock offset when estimated")
                 .Min(1e-6));
+    v.Field("hold_alignment_after_m", hold_alignment_after_m,
+            core::Spec("m",
+                       "with an IMU (yaw-only GNSS alignment): once the keyframes have "
+                       "travelled this far with the alignment in the window, the window holds "
+                       "it fixed, so the online world frame stops turning with it; the final "
+                       "batch still estimates it (0: never held)")
+                .Min(0.0));
     v.Field("max_stamp_regression_s", max_stamp_regression_s,
             core::Spec("s",
                        "measurements older than the newest by more are dropped with a "

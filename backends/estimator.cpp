@@ -394,6 +394,7 @@ void Estimator::CreateKeyframe(core::Timestamp stamp) {
   if (alignment_ && impl_->alignment_in_window) {
     alignment_->T_geo_world = AlignmentFromValues(window_.SharedBlock(BlockKind::kAlignment));
     alignment_->time_offset_s = window_.SharedBlock(BlockKind::kTimeOffset).at(0);
+    HoldAlignmentOnceKnown(stamp);
   }
   Publish(false);
   while (static_cast<int>(window_.size()) > window_options_.window_size) {
@@ -417,6 +418,30 @@ void Estimator::CreateKeyframe(core::Timestamp stamp) {
     context_->current_ = f->name();
     f->OnOptimized(states, *context_);
   }
+}
+
+void Estimator::HoldAlignmentOnceKnown(core::Timestamp stamp) {
+  // The world's heading and the alignment's yaw are one gauge with GNSS: the GNSS factors fix
+  // only their sum. In the window the sum is held, but the split drifts (the marginalization
+  // priors are linearized at old values), and the online world-frame trajectory turned with it:
+  // 1.7 deg over the demo's flight, 0.61 m APE against 0.083 m after the batch. Once the
+  // alignment has a baseline, the window keeps it and the keyframes follow the fixes. Only a
+  // yaw-only alignment (an IMU gives gravity): a full rotation from a short, nearly straight
+  // stretch leaves the roll about it open.
+  if (impl_->alignment_held || options_.hold_alignment_after_m <= 0.0 ||
+      !alignment_->estimate_alignment || !alignment_->yaw_only || window_.States().empty())
+    return;
+  const Eigen::Vector3d p = window_.States().back().second.T_world_body.translation;
+  if (impl_->alignment_path_last) impl_->alignment_path_m += (p - *impl_->alignment_path_last).norm();
+  impl_->alignment_path_last = p;
+  if (impl_->alignment_path_m < options_.hold_alignment_after_m) return;
+  window_.SetSharedBlock(BlockKind::kAlignment, window_.SharedBlock(BlockKind::kAlignment), true);
+  impl_->alignment_held = true;
+  counts_["alignment_held"] = 1.0;
+  logger_->Info("estimator: GNSS alignment held fixed in the window from t=" +
+                core::FormatSeconds(stamp) + " s, after " +
+                std::to_string(static_cast<int>(impl_->alignment_path_m)) +
+                " m with it (estimator.hold_alignment_after_m; the final batch still estimates it)");
 }
 
 }  // namespace fieldslam::backends

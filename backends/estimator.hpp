@@ -96,6 +96,8 @@ class Estimator {
   std::optional<core::SE3> FramePose(core::Timestamp stamp) const;
   void Publish(bool all_final);
   void AttachPositions(bool final);
+  // estimator.hold_alignment_after_m: the window holds the GNSS alignment once it has a baseline.
+  void HoldAlignmentOnceKnown(core::Timestamp stamp);
   void RunBatch();
   void FinishFrontends();  // Frontend::Finish; late relative poses into the archive
   void Time(const std::string& module, const std::string& kind, double ms);

@@ -58,6 +58,9 @@ void Estimator::AttachPositions(bool final) {
     }
     impl_->alignment_in_window = true;
     impl_->alignment_changed = false;
+    impl_->alignment_path_m = 0.0;
+    impl_->alignment_path_last.reset();
+    impl_->alignment_held = false;
   }
   KeyframeStamps in_window;
   for (const auto& [id, s] : window_.States()) in_window.emplace_back(id, s.stamp_ns);

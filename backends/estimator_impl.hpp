@@ -1,6 +1,8 @@
 #pragma once
 // Private state of backends::Estimator shared by estimator.cpp and estimator_finish.cpp.
 
+#include <Eigen/Core>
+#include <optional>
 #include <vector>
 
 #include "backends/estimator.hpp"
@@ -20,6 +22,11 @@ struct Estimator::Impl {
   std::vector<core::PositionConstraint> archive_positions;  // every GNSS position
   bool alignment_in_window = false;
   bool alignment_changed = false;
+  // Path of the window's newest keyframe since the alignment entered the window (m), the last
+  // position counted, and whether the window now holds the alignment fixed.
+  double alignment_path_m = 0.0;
+  std::optional<Eigen::Vector3d> alignment_path_last;
+  bool alignment_held = false;
 };
 
 }  // namespace fieldslam::backends

@@ -268,6 +268,26 @@ TEST(SimLidarInertial, WithGnssNoJumpOnTheStraightStretch) {
   EXPECT_LE(entered, 20);
 }
 
+// The online estimate (backend.final_batch: false: each keyframe as it leaves the window), what
+// an embedding program reads from the PoseBus while the data stream. The GNSS factors fix only
+// the sum of the world's heading and the alignment's yaw; while the window estimated both, the
+// split drifted and the online world frame turned with it (on the demo's flight 1.7 deg over
+// 270 m, 0.614 m APE against 0.083 m after the batch). estimator.hold_alignment_after_m (30 m)
+// holds the alignment once it has a baseline: 0.206 m on the demo's flight. Measured here
+// (2026-12-13): 0.178 m held, 0.304 m never held; after the batch 0.083 m either way.
+TEST(SimLidarInertial, WithGnssTheOnlineEstimateStaysNearTheBatch) {
+  std::vector<core::ConfigOverride> o = Overrides();
+  o.push_back(core::ParseOverride("backend.final_batch=false"));
+  const auto held = test::RunConfig(Configs() + "lidar_inertial_gnss.yaml", Flight(), o);
+  const Scores s = Report("LiDAR-inertial + GNSS, online (alignment held after 30 m)", held);
+  EXPECT_EQ(held.diagnostics.at("backend").count("alignment_held"), 1u);
+  EXPECT_LE(s.ape, 0.35);
+  o.push_back(core::ParseOverride("estimator.hold_alignment_after_m=0"));
+  const auto free = test::RunConfig(Configs() + "lidar_inertial_gnss.yaml", Flight(), o);
+  const Scores f = Report("LiDAR-inertial + GNSS, online (alignment never held)", free);
+  EXPECT_LT(s.ape, f.ape);
+}
+
 /// The same canal flown from t = 0 without the still start (60 s): a recording that starts in
 /// motion, where the IMU's first still-looking window is a cruise (frontends/imu).
 const std::string& FlightStartedInMotion() {
