@@ -220,8 +220,10 @@ void LidarFrontend::Register(const core::LidarScan& scan, const MotionPrediction
   }
   if (degenerate) counts_["degenerate_scans"] += 1.0;
   frames_[scan.stamp_ns] = f;
-  odom_poses_[scan.stamp_ns] = f.T_odom_body;
-  if (r.is_keyframe) map_keyframes_[r.keyframe_id] = scan.stamp_ns;
+  if (options_.map_from_optimized) {  // pruned to the window in OnOptimized
+    odom_poses_[scan.stamp_ns] = f.T_odom_body;
+    if (r.is_keyframe) map_keyframes_[r.keyframe_id] = scan.stamp_ns;
+  }
   ctx.ReportFramePose(scan.stamp_ns, f.T_odom_body);
   if (propose) ctx.ProposeKeyframe(scan.stamp_ns);
   EmitReady(ctx);
@@ -231,6 +233,11 @@ void LidarFrontend::OnOptimized(const std::vector<core::NavState>& window,
                                 EstimatorContext& ctx) {
   (void)ctx;
   if (!options_.map_from_optimized || window.empty()) return;
+  // Frames and map keyframes older than the window are left where they are.
+  const core::Timestamp oldest = window.front().stamp_ns;
+  odom_poses_.erase(odom_poses_.begin(), odom_poses_.lower_bound(oldest));
+  for (auto it = map_keyframes_.begin(); it != map_keyframes_.end();)
+    it = it->second < oldest ? map_keyframes_.erase(it) : std::next(it);
   // Anchor: the oldest window keyframe the LiDAR registered. The optimized poses are taken
   // relative to it, so the map older than the window stays where it is.
   const core::NavState* anchor = nullptr;
@@ -262,26 +269,18 @@ void LidarFrontend::OnOptimized(const std::vector<core::NavState>& window,
     auto it = corrections.upper_bound(t);
     return it == corrections.begin() ? it->second : std::prev(it)->second;
   };
-  const core::Timestamp oldest = window.front().stamp_ns;
   const core::SE3 T_lidar_body = T_body_lidar_.Inverse();
   std::map<std::int64_t, core::SE3> revised_keyframes;
-  for (auto it = map_keyframes_.begin(); it != map_keyframes_.end();) {
-    if (it->second < oldest) {
-      it = map_keyframes_.erase(it);
-      continue;
-    }
-    if (const core::SE3* P = odometry_.local_map().KeyframePose(it->first)) {
+  for (const auto& [id, stamp] : map_keyframes_) {
+    if (const core::SE3* P = odometry_.local_map().KeyframePose(id)) {
       // T_odom_body = T_bl T_map_scan T_bl^-1, so T_map_scan' = T_bl^-1 C T_bl T_map_scan.
-      revised_keyframes[it->first] =
-          T_lidar_body * correction_at(it->second) * T_body_lidar_ * *P;
+      revised_keyframes[id] = T_lidar_body * correction_at(stamp) * T_body_lidar_ * *P;
     }
-    ++it;
   }
   const core::SE3 last =
       last_stamp_ ? T_lidar_body * correction_at(*last_stamp_) * T_body_lidar_ * odometry_.pose()
                   : odometry_.pose();
   odometry_.UpdateKeyframePoses(revised_keyframes, last);
-  odom_poses_.erase(odom_poses_.begin(), odom_poses_.lower_bound(oldest));
   for (auto& [t, pose] : odom_poses_) pose = correction_at(t) * pose;
   for (auto& [t, frame] : frames_)
     if (t >= oldest) frame.T_odom_body = correction_at(t) * frame.T_odom_body;
