@@ -247,6 +247,20 @@ void LidarOdometry::RebuildFirstScanMap(const core::Vector6d& twist) {
 
 void LidarOdometry::UpdateState(const std::vector<Eigen::Vector3d>& map_points,
                                 std::int64_t stamp_ns, OdometryResult* result) {
+  if (initialized_ && options_.max_correction_m > 0.0) {
+    const double moved =
+        (result->T_map_scan.translation - result->T_map_predicted.translation).norm();
+    if (!(moved <= options_.max_correction_m)) {
+      std::ostringstream s;
+      s << "lidar scan at " << stamp_ns << " ns: the registration moved the pose " << moved
+        << " m from the prediction (lidar.max_correction_m = " << options_.max_correction_m
+        << "); rejected, the prediction is kept (tracking failure)";
+      result->note = s.str();
+      logger_->Warn(result->note);
+      result->T_map_scan = result->T_map_predicted;
+      result->status = ScanStatus::kPoorFit;
+    }
+  }
   const core::SE3& pose = result->T_map_scan;
   if (initialized_) {
     // A re-localized scan says nothing about the prediction error of normal tracking.

@@ -54,6 +54,8 @@ struct LidarOdometryOptions {
   KeyframeOptions keyframe;            ///< Keyframe policy.
   int num_threads = 0;                 ///< TBB threads; 0 = all cores.
   double max_gap_s = 1.0;              ///< Longer gaps between scans are reported, s.
+  double max_correction_m = 5.0;       ///< A registration moving the pose farther from the
+                                       ///< prediction is rejected (0: off), m.
   int min_points = 50;                 ///< Fewer usable points skip the scan, points.
   std::string deskew_model = "continuous_time";  ///< "continuous_time" | "constant_velocity".
   double deskew_begin_weight = 0.001;  ///< Continuous time: prior weight of the begin pose, 1.
@@ -74,6 +76,12 @@ struct LidarOdometryOptions {
     v.Section("keyframe", keyframe, "keyframe selection");
     v.Field("num_threads", num_threads,
             core::Spec("", "threads of the registration; 0 = all cores").Range(0, 256));
+    v.Field("max_correction_m", max_correction_m,
+            core::Spec("m",
+                       "a registration (or re-localization) that moves the pose farther than "
+                       "this from the prediction is rejected as a tracking failure and the "
+                       "prediction kept (a slide along a degenerate axis; 0: off)")
+                .Min(0.0));
     v.Field("max_gap_s", max_gap_s,
             core::Spec("s", "gaps between scans longer than this are reported").Min(0.0));
     v.Field("deskew_model", deskew_model,

@@ -33,9 +33,10 @@
 //     poses pull the gyro bias (yaw is coupled to the canal axis). With the real IMU, scaling
 //     the LiDAR's rotation information down by 100 gave 9.2 m, by 10^4 19.5 m, and its
 //     translation information by 100 57.5 m.
-//   - LiDAR only (configs/lidar_only.yaml, continuous-time deskew): 2742 m APE (DISABLED, bound
-//     3 m): without an IMU nothing measures the canal axis, 1344 of 1500 scans are poor fits,
-//     and the relocalizer's recoveries jump up to 32 m.
+//   - LiDAR only (configs/lidar_only.yaml, continuous-time deskew): 1935 m APE (DISABLED, bound
+//     3 m; 2742 m before lidar.max_correction_m rejected the relocalizer's jumps of up to 32 m):
+//     without an IMU nothing measures the canal axis and the sweep velocity along it runs away
+//     (worst step 26 m); with constant-velocity deskew 69.8 m (427 m before the limit).
 // Cause (test/frontends/lidar/sim_canal_test.cpp): the 16-ring sensor, tilted 30 deg and flown
 // below the bank tops, sees only the two bank slopes within 4-9 m, so the canal axis is nearly
 // unobservable (6x6 mode fraction 0.002-0.02) and ICP's remapping holds it at the prediction.

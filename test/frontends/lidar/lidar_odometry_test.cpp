@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <memory>
+#include <string>
 
 #include "test/frontends/lidar/lidar_test_support.hpp"
 
@@ -216,6 +218,40 @@ TEST(LidarOdometry, UpdateKeyframePosesMovesTheMapAndThePose) {
   EXPECT_LT(TranslationError(r.T_map_scan, shift * core::SE3(Eigen::Quaterniond::Identity(),
                                                              Eigen::Vector3d(0.9, 0, 0))),
             0.03);
+}
+
+// lidar.max_correction_m: a registration that moves the pose farther from the prediction than
+// this is a tracking failure (a slide along a degenerate axis, a re-localization onto a wrong
+// fit) and the prediction is kept. The same scan with a 0.3 m wrong prediction: corrected with
+// the default 5 m, rejected with 0.1 m.
+TEST(LidarOdometry, ACorrectionLargerThanTheLimitIsRejected) {
+  const testing::Scene scene = testing::Courtyard();
+  for (const double limit : {5.0, 0.1}) {
+    LidarOdometryOptions o;
+    o.max_correction_m = limit;
+    auto logger = std::make_shared<core::MemoryLogger>();
+    LidarOdometry odometry(o, logger);
+    for (int k = 0; k < 3; ++k)
+      odometry.RegisterScan(SimulateScan(scene, Pose(0.3 * k, 0, 0), {}, k * kTenHz),
+                            core::SE3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.3, 0, 0)));
+    // The true step is 0.3 m along x; the prediction says 0.6 m.
+    const core::SE3 wrong(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.6, 0, 0));
+    const OdometryResult r =
+        odometry.RegisterScan(SimulateScan(scene, Pose(0.9, 0, 0), {}, 3 * kTenHz), wrong);
+    const core::SE3 truth(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.9, 0, 0));
+    if (limit > 1.0) {
+      EXPECT_EQ(r.status, ScanStatus::kTracked);
+      EXPECT_LT(TranslationError(r.T_map_scan, truth), 0.03);
+    } else {
+      EXPECT_EQ(r.status, ScanStatus::kPoorFit);
+      EXPECT_LT(TranslationError(r.T_map_scan, r.T_map_predicted), 1e-12);
+      EXPECT_NE(r.note.find("max_correction_m"), std::string::npos) << r.note;
+      bool logged = false;
+      for (const auto& rec : logger->records())
+        logged = logged || rec.message.find("max_correction_m") != std::string::npos;
+      EXPECT_TRUE(logged);
+    }
+  }
 }
 
 TEST(LidarOdometryOptions, VisitDrivesAConfigSection) {
