@@ -432,7 +432,8 @@ void Estimator::HoldAlignmentOnceKnown(core::Timestamp stamp) {
       !alignment_->estimate_alignment || !alignment_->yaw_only || window_.States().empty())
     return;
   const Eigen::Vector3d p = window_.States().back().second.T_world_body.translation;
-  if (impl_->alignment_path_last) impl_->alignment_path_m += (p - *impl_->alignment_path_last).norm();
+  if (impl_->alignment_path_last)
+    impl_->alignment_path_m += (p - *impl_->alignment_path_last).norm();
   impl_->alignment_path_last = p;
   if (impl_->alignment_path_m < options_.hold_alignment_after_m) return;
   window_.SetSharedBlock(BlockKind::kAlignment, window_.SharedBlock(BlockKind::kAlignment), true);

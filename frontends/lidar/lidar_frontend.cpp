@@ -220,10 +220,8 @@ void LidarFrontend::Register(const core::LidarScan& scan, const MotionPrediction
   }
   if (degenerate) counts_["degenerate_scans"] += 1.0;
   frames_[scan.stamp_ns] = f;
-  if (options_.map_from_optimized) {  // pruned to the window in OnOptimized
-    odom_poses_[scan.stamp_ns] = f.T_odom_body;
-    if (r.is_keyframe) map_keyframes_[r.keyframe_id] = scan.stamp_ns;
-  }
+  // Pruned to the window in OnOptimized.
+  if (options_.map_from_optimized && r.is_keyframe) map_keyframes_[r.keyframe_id] = scan.stamp_ns;
   ctx.ReportFramePose(scan.stamp_ns, f.T_odom_body);
   if (propose) ctx.ProposeKeyframe(scan.stamp_ns);
   EmitReady(ctx);
@@ -235,29 +233,29 @@ void LidarFrontend::OnOptimized(const std::vector<core::NavState>& window,
   if (!options_.map_from_optimized || window.empty()) return;
   // Frames and map keyframes older than the window are left where they are.
   const core::Timestamp oldest = window.front().stamp_ns;
-  odom_poses_.erase(odom_poses_.begin(), odom_poses_.lower_bound(oldest));
+  frames_.erase(frames_.begin(), frames_.lower_bound(oldest));
   for (auto it = map_keyframes_.begin(); it != map_keyframes_.end();)
     it = it->second < oldest ? map_keyframes_.erase(it) : std::next(it);
   // Anchor: the oldest window keyframe the LiDAR registered. The optimized poses are taken
   // relative to it, so the map older than the window stays where it is.
   const core::NavState* anchor = nullptr;
   for (const auto& s : window)
-    if (odom_poses_.count(s.stamp_ns) > 0) {
+    if (frames_.count(s.stamp_ns) > 0) {
       anchor = &s;
       break;
     }
   if (anchor == nullptr) return;
   const core::SE3 T_odom_world =
-      odom_poses_.at(anchor->stamp_ns) * anchor->T_world_body.Inverse();
+      frames_.at(anchor->stamp_ns).T_odom_body * anchor->T_world_body.Inverse();
   // Left corrections C (odom frame, body poses): revised = C * registered.
   std::map<core::Timestamp, core::SE3> corrections;
   double largest_m = 0.0, largest_rad = 0.0;
   for (const auto& s : window) {
-    const auto it = odom_poses_.find(s.stamp_ns);
-    if (it == odom_poses_.end()) continue;
+    const auto it = frames_.find(s.stamp_ns);
+    if (it == frames_.end()) continue;
     const core::SE3 revised = T_odom_world * s.T_world_body;
     if (!revised.translation.allFinite() || !revised.rotation.coeffs().allFinite()) return;
-    const core::SE3 c = revised * it->second.Inverse();
+    const core::SE3 c = revised * it->second.T_odom_body.Inverse();
     largest_m = std::max(largest_m, c.translation.norm());
     largest_rad = std::max(largest_rad, core::AngleOf(c.rotation));
     corrections[s.stamp_ns] = c;
@@ -269,21 +267,18 @@ void LidarFrontend::OnOptimized(const std::vector<core::NavState>& window,
     auto it = corrections.upper_bound(t);
     return it == corrections.begin() ? it->second : std::prev(it)->second;
   };
-  const core::SE3 T_lidar_body = T_body_lidar_.Inverse();
+  // T_odom_body = T_bl T_map_scan T_bl^-1, so a LiDAR pose moves by T_bl^-1 C T_bl.
+  const auto revise_lidar = [&](core::Timestamp t, const core::SE3& T_map_scan) {
+    return T_body_lidar_.Inverse() * correction_at(t) * T_body_lidar_ * T_map_scan;
+  };
   std::map<std::int64_t, core::SE3> revised_keyframes;
-  for (const auto& [id, stamp] : map_keyframes_) {
-    if (const core::SE3* P = odometry_.local_map().KeyframePose(id)) {
-      // T_odom_body = T_bl T_map_scan T_bl^-1, so T_map_scan' = T_bl^-1 C T_bl T_map_scan.
-      revised_keyframes[id] = T_lidar_body * correction_at(stamp) * T_body_lidar_ * *P;
-    }
-  }
-  const core::SE3 last =
-      last_stamp_ ? T_lidar_body * correction_at(*last_stamp_) * T_body_lidar_ * odometry_.pose()
-                  : odometry_.pose();
-  odometry_.UpdateKeyframePoses(revised_keyframes, last);
-  for (auto& [t, pose] : odom_poses_) pose = correction_at(t) * pose;
-  for (auto& [t, frame] : frames_)
-    if (t >= oldest) frame.T_odom_body = correction_at(t) * frame.T_odom_body;
+  for (const auto& [id, stamp] : map_keyframes_)
+    if (const core::SE3* P = odometry_.local_map().KeyframePose(id))
+      revised_keyframes[id] = revise_lidar(stamp, *P);
+  const core::SE3& pose = odometry_.pose();
+  odometry_.UpdateKeyframePoses(revised_keyframes,
+                                last_stamp_ ? revise_lidar(*last_stamp_, pose) : pose);
+  for (auto& [t, frame] : frames_) frame.T_odom_body = correction_at(t) * frame.T_odom_body;
   counts_["map_revisions"] += 1.0;
 }
 
@@ -323,7 +318,8 @@ void LidarFrontend::Emit(core::Timestamp previous, core::Timestamp stamp, Estima
   c.information = B * b->second.information * B.transpose();
   if (c.information.isZero(0.0)) return;
   ctx.AddRelativePose(c);
-  frames_.erase(frames_.begin(), a);
+  // With map_from_optimized the window's frames stay for OnOptimized, which prunes them.
+  if (!options_.map_from_optimized) frames_.erase(frames_.begin(), a);
 }
 
 }  // namespace fieldslam::frontends::lidar

@@ -145,7 +145,6 @@ class LidarFrontend final : public Frontend {
   bool warned_long_sweep_ = false;
   bool warned_no_imu_motion_ = false;
   std::map<core::Timestamp, Frame> frames_;
-  std::map<core::Timestamp, core::SE3> odom_poses_;        // T_odom_body per registered scan
   std::map<std::int64_t, core::Timestamp> map_keyframes_;  // odometry keyframe id -> scan stamp
   std::optional<core::Timestamp> last_stamp_;
   std::map<std::string, double> counts_;

@@ -259,6 +259,8 @@ void LidarOdometry::UpdateState(const std::vector<Eigen::Vector3d>& map_points,
       logger_->Warn(result->note);
       result->T_map_scan = result->T_map_predicted;
       result->status = ScanStatus::kPoorFit;
+      // The registration's information described the rejected pose, not the kept one.
+      result->registration.hessian.setZero();
     }
   }
   const core::SE3& pose = result->T_map_scan;
@@ -293,14 +295,13 @@ void LidarOdometry::UpdateState(const std::vector<Eigen::Vector3d>& map_points,
 }
 
 void LidarOdometry::UpdateKeyframePoses(const std::map<std::int64_t, core::SE3>& T_map_keyframe) {
+  // The pose moves with its keyframe.
   const core::SE3* current = local_map_.KeyframePose(keyframe_id_);
-  const std::optional<core::SE3> old_keyframe =
-      current != nullptr ? std::optional<core::SE3>(*current) : std::nullopt;
-  arena_.execute([&] { local_map_.UpdatePoses(T_map_keyframe); });
   const auto it = T_map_keyframe.find(keyframe_id_);
-  if (old_keyframe && it != T_map_keyframe.end()) {
-    last_pose_ = it->second * (old_keyframe->Inverse() * last_pose_);
-  }
+  const core::SE3 last = current != nullptr && it != T_map_keyframe.end()
+                             ? it->second * (current->Inverse() * last_pose_)
+                             : last_pose_;
+  UpdateKeyframePoses(T_map_keyframe, last);
 }
 
 void LidarOdometry::UpdateKeyframePoses(const std::map<std::int64_t, core::SE3>& T_map_keyframe,

@@ -245,6 +245,7 @@ TEST(LidarOdometry, ACorrectionLargerThanTheLimitIsRejected) {
     } else {
       EXPECT_EQ(r.status, ScanStatus::kPoorFit);
       EXPECT_LT(TranslationError(r.T_map_scan, r.T_map_predicted), 1e-12);
+      EXPECT_TRUE(r.registration.hessian.isZero(0.0));  // it described the rejected pose
       EXPECT_NE(r.note.find("max_correction_m"), std::string::npos) << r.note;
       bool logged = false;
       for (const auto& rec : logger->records())
