@@ -10,7 +10,7 @@ RegistrationResult RegisterScanPair(const std::vector<Eigen::Vector3d>& source,
   RegistrationResult result;
   result.T_target_source = guess;
   int iterations = 0;
-  for (const double voxel : options.voxel_sizes_m) {
+  for (const double& voxel : options.voxel_sizes_m) {
     VoxelHashMap map(voxel, options.max_points_per_voxel);
     map.AddPoints(target);
     const std::vector<Eigen::Vector3d> sampled = VoxelDownsample(source, 0.5 * voxel);

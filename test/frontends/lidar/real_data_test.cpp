@@ -54,6 +54,10 @@ TEST(RealData, ScanPairMatchesTheReferenceTransform) {
   EXPECT_LT(mm, 25.0);
   EXPECT_LT(deg, 0.5);
   EXPECT_TRUE(r.converged);
+  // The finest stage's information comes with the result (it was never filled before: the
+  // stage loop compared the address of a copy with the last stage's).
+  EXPECT_GT(r.hessian.trace(), 0.0);
+  EXPECT_GT(r.degeneracy.modes.eigenvalues.maxCoeff(), 0.0);
 }
 
 TEST(RealData, CarPairConvergesFromTheIdentity) {
