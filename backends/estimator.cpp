@@ -357,7 +357,14 @@ void Estimator::CreateKeyframe(core::Timestamp stamp) {
     }
     WindowFactor f = MakeRelativePoseFactor(c, *a, *b);
     impl_->archive.push_back(f);
-    if (window_.Contains(*a) && window_.Contains(*b)) window_.AddFactor(std::move(f));
+    if (window_.Contains(*a) && window_.Contains(*b)) {
+      window_.AddFactor(std::move(f));
+    } else if (window_.Contains(*b)) {
+      // From a keyframe that left the window (a loop closure): it is held at its estimate.
+      window_.AddFactor(
+          MakeAnchoredRelativePoseFactor(c, history_.at(*a).state.T_world_body, *b));
+      counts_["anchored_relative_poses"] += 1.0;
+    }
   }
   for (const auto& c : impl_->new_imu) {
     const auto a = id_at(c.preintegrated.start_ns);

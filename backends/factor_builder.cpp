@@ -72,6 +72,18 @@ WindowFactor MakeRelativePoseFactor(const core::RelativePoseConstraint& c, std::
   return f;
 }
 
+WindowFactor MakeAnchoredRelativePoseFactor(const core::RelativePoseConstraint& c,
+                                            const core::SE3& T_world_from, std::int64_t to_id) {
+  // With T_world_from held, the relative residual [R_from^T (t_to - t_from) - t_meas; rot] is
+  // the prior residual [t_to - t_prior; rot] with its translation rotated by R_from^T.
+  core::Matrix6d D = core::Matrix6d::Identity();
+  D.topLeftCorner<3, 3>() = T_world_from.rotation.toRotationMatrix();
+  const core::Matrix6d information = D * c.information * D.transpose();
+  WindowFactor f = MakePosePrior(to_id, T_world_from * c.T_from_to, information);
+  f.source = c.source;
+  return f;
+}
+
 WindowFactor MakeImuFactor(const core::ImuConstraint& c, std::int64_t i, std::int64_t j) {
   WindowFactor f;
   f.cost.reset(factors::ImuFactor::Create(c.preintegrated));

@@ -22,6 +22,12 @@ Eigen::MatrixXd SqrtInformation(const Eigen::MatrixXd& information);
 /// Relative pose between two keyframes.
 WindowFactor MakeRelativePoseFactor(const core::RelativePoseConstraint& c, std::int64_t from_id,
                                     std::int64_t to_id);
+/// A relative pose whose earlier keyframe left the window (a loop closure to an earlier pass):
+/// a prior on the later keyframe at T_world_from * T_from_to, the earlier pose held at its
+/// estimate `T_world_from` (the information carried over exactly: only its translation rows
+/// rotate into the world).
+WindowFactor MakeAnchoredRelativePoseFactor(const core::RelativePoseConstraint& c,
+                                            const core::SE3& T_world_from, std::int64_t to_id);
 /// Preintegrated IMU between two keyframes.
 WindowFactor MakeImuFactor(const core::ImuConstraint& c, std::int64_t i, std::int64_t j);
 

@@ -6,6 +6,7 @@ fieldslam_add_library(frontends_lidar SOURCES
   lidar_odometry.cpp
   lidar_odometry_sweep.cpp
   local_map.cpp
+  loop_closure.cpp
   preprocessor.cpp
   registration.cpp
   relocalizer.cpp

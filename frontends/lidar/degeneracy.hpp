@@ -71,4 +71,12 @@ struct DegeneracyReport {
 DegeneracyReport AnalyzeDegeneracy(const core::Matrix6d& hessian, const HessianSums& sums,
                                    double mode_fraction, double block_fraction);
 
+/// Keeps `info` (tangent (rho, phi) of the source) only along the modes of `m` flagged in
+/// `keep`; along the others it puts a weak floor, sigma^2 = |v_t|^2 st^2 + |v_r|^2 (L sr)^2 in
+/// the modes' y = (rho, L phi) units (st in m, sr in rad), or nothing when st <= 0. Sets
+/// `*dropped` (if given) when some mode was not kept.
+core::Matrix6d ProjectOntoModes(const core::Matrix6d& info, const HessianModes& m,
+                                const std::array<bool, 6>& keep, double floor_translation_m,
+                                double floor_rotation_rad, bool* dropped = nullptr);
+
 }  // namespace fieldslam::frontends::lidar

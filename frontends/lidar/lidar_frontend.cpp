@@ -21,29 +21,11 @@ core::Matrix6d ToBody(const core::Matrix6d& M, const core::SE3& T_body_lidar) {
 
 /// Keeps only the components of `info` (tangent (rho, phi) of the scan) along the
 /// well-constrained 6x6 modes of the degeneracy report, the ones ICP solved; along the others
-/// (held at the prediction) only a weak floor: sigma^2 = |v_t|^2 st^2 + |v_r|^2 (L sr)^2 in
-/// the report's y = (rho, L phi) units.
+/// (held at the prediction) only the configured weak floor.
 core::Matrix6d ProjectWellConstrained(const core::Matrix6d& info, const DegeneracyReport& d,
                                       const LidarFrontendOptions& o, bool* degenerate) {
-  const HessianModes& m = d.modes;
-  const core::Matrix6d S = m.Scale();
-  const core::Matrix6d info_y = S * info * S;  // x = S y
-  const double st = o.degenerate_translation_sigma_m;
-  const double sr = o.degenerate_rotation_sigma_deg * M_PI / 180.0 * m.range_scale_m;
-  core::Matrix6d kept = core::Matrix6d::Zero();
-  *degenerate = false;
-  for (int i = 0; i < 6; ++i) {
-    const core::Vector6d v = m.directions.col(i);
-    if (d.well_constrained[static_cast<std::size_t>(i)]) {
-      kept += v * (v.dot(info_y * v)) * v.transpose();
-    } else {
-      const double s2 = v.head<3>().squaredNorm() * st * st + v.tail<3>().squaredNorm() * sr * sr;
-      kept += v * v.transpose() / s2;
-      *degenerate = true;
-    }
-  }
-  const core::Matrix6d S_inv = S.inverse();
-  return S_inv * kept * S_inv;
+  return ProjectOntoModes(info, d.modes, d.well_constrained, o.degenerate_translation_sigma_m,
+                          o.degenerate_rotation_sigma_deg * M_PI / 180.0, degenerate);
 }
 
 /// With the map following the optimized poses, every scan starts a keyframe of the local map
@@ -63,7 +45,8 @@ LidarFrontend::LidarFrontend(const LidarOdometryOptions& odometry,
     : odometry_(WithMapChunkPerScan(odometry, options.map_from_optimized), std::move(logger)),
       options_(options),
       T_body_lidar_(T_body_lidar),
-      deskew_enabled_(odometry.preprocess.deskew) {}
+      deskew_enabled_(odometry.preprocess.deskew),
+      loop_(options.loop_closure, options.point_sigma_m) {}
 
 void LidarFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
   const auto* scan_ptr = std::get_if<std::shared_ptr<const core::LidarScan>>(&m);
@@ -220,6 +203,11 @@ void LidarFrontend::Register(const core::LidarScan& scan, const MotionPrediction
   }
   if (degenerate) counts_["degenerate_scans"] += 1.0;
   frames_[scan.stamp_ns] = f;
+  if (options_.loop_closure.enabled) {
+    std::vector<Eigen::Vector3d>& body = scan_points_[scan.stamp_ns];
+    body.reserve(r.points.size());
+    for (const auto& p : r.points) body.push_back(T_body_lidar_ * p);
+  }
   // Pruned to the window in OnOptimized.
   if (options_.map_from_optimized && r.is_keyframe) map_keyframes_[r.keyframe_id] = scan.stamp_ns;
   ctx.ReportFramePose(scan.stamp_ns, f.T_odom_body);
@@ -316,10 +304,38 @@ void LidarFrontend::Emit(core::Timestamp previous, core::Timestamp stamp, Estima
   core::Matrix6d B = core::Matrix6d::Identity();
   B.topLeftCorner<3, 3>() = c.T_from_to.rotation.toRotationMatrix();
   c.information = B * b->second.information * B.transpose();
+  if (options_.loop_closure.enabled) CloseLoop(stamp, ctx);
   if (c.information.isZero(0.0)) return;
   ctx.AddRelativePose(c);
   // With map_from_optimized the window's frames stay for OnOptimized, which prunes them.
   if (!options_.map_from_optimized) frames_.erase(frames_.begin(), a);
+}
+
+void LidarFrontend::CloseLoop(core::Timestamp stamp, EstimatorContext& ctx) {
+  const auto points = scan_points_.find(stamp);
+  if (points == scan_points_.end()) return;
+  loop_.AddKeyframe(stamp, points->second);
+  scan_points_.erase(scan_points_.begin(), std::next(points));
+  const LoopAttempt attempt = loop_.Detect(stamp, [&ctx](core::Timestamp t) {
+    const std::optional<core::NavState> s = ctx.PredictState(t);
+    return s ? std::optional<core::SE3>(s->T_world_body) : std::nullopt;
+  });
+  if (!attempt.tried) return;
+  counts_["loop_attempts"] += 1.0;
+  const std::string what = "lidar: loop closure of the keyframe at t=" +
+                           core::FormatSeconds(stamp) + " s with the one at t=" +
+                           core::FormatSeconds(attempt.constraint.from_ns) + " s";
+  if (!attempt.accepted) {
+    counts_["loop_rejected"] += 1.0;
+    ctx.log().Debug(what + " rejected: " + attempt.reason);
+    return;
+  }
+  counts_["loop_closures"] += 1.0;
+  std::ostringstream s;
+  s.precision(3);
+  s << what << " (moved the estimate " << attempt.correction_m << " m)";
+  ctx.log().Info(s.str());
+  ctx.AddRelativePose(attempt.constraint);
 }
 
 }  // namespace fieldslam::frontends::lidar

@@ -31,6 +31,12 @@
 /// measurement, and a LiDAR-only run is still held), and the log says so. The split
 /// translation/rotation projection used before leaked the coupled canal mode through the
 /// cross terms.
+///
+/// Loop closure (`loop_closure`, frontends/lidar/loop_closure.hpp): each keyframe's deskewed
+/// scan is kept (body frame); when a keyframe comes back near earlier ones, a relative pose
+/// from the earlier keyframe goes out too ("lidar_loop"). The estimator holds an earlier
+/// keyframe that left the window at its estimate (a prior on the new one) and keeps the
+/// constraint for the final batch.
 
 #include <map>
 #include <memory>
@@ -41,6 +47,7 @@
 #include "core/se3.hpp"
 #include "frontends/frontend.hpp"
 #include "frontends/lidar/lidar_odometry.hpp"
+#include "frontends/lidar/loop_closure.hpp"
 
 namespace fieldslam::frontends::lidar {
 
@@ -54,6 +61,7 @@ struct LidarFrontendOptions {
   bool imu_deskew = true;                       ///< Deskew with the IMU propagation (held scans).
   double imu_deskew_max_sweep_s = 0.5;          ///< Longer sweeps keep the odometry's model, s.
   bool map_from_optimized = false;              ///< Re-place the local map with the window's poses.
+  LoopClosureOptions loop_closure;              ///< Registration against earlier passes.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("point_sigma_m", point_sigma_m,
@@ -88,6 +96,8 @@ struct LidarFrontendOptions {
                        "and the frames not yet handed out with the optimized poses, so the map "
                        "follows the fused estimate, not the LiDAR's own drift (measured worse on "
                        "the simulated canal with the IMU; docs/LIDAR.md)"));
+    v.Section("loop_closure", loop_closure,
+              "keyframes registered against the earlier keyframes of the same place");
   }
 };
 
@@ -135,6 +145,8 @@ class LidarFrontend final : public Frontend {
   // Hands out the relative poses of keyframe pairs whose scans are all registered.
   void EmitReady(EstimatorContext& ctx);
   void Emit(core::Timestamp previous, core::Timestamp stamp, EstimatorContext& ctx);
+  // Stores keyframe `stamp`'s scan for loop closure and hands out a closure if one is found.
+  void CloseLoop(core::Timestamp stamp, EstimatorContext& ctx);
 
   LidarOdometry odometry_;
   LidarFrontendOptions options_;
@@ -145,7 +157,9 @@ class LidarFrontend final : public Frontend {
   bool warned_long_sweep_ = false;
   bool warned_no_imu_motion_ = false;
   std::map<core::Timestamp, Frame> frames_;
-  std::map<std::int64_t, core::Timestamp> map_keyframes_;  // odometry keyframe id -> scan stamp
+  std::map<std::int64_t, core::Timestamp> map_keyframes_;
+  LoopCloser loop_;
+  std::map<core::Timestamp, std::vector<Eigen::Vector3d>> scan_points_;  // body frame, for loop_  // odometry keyframe id -> scan stamp
   std::optional<core::Timestamp> last_stamp_;
   std::map<std::string, double> counts_;
   bool was_degenerate_ = false;     // in a degenerate stretch (as logged)

@@ -144,6 +144,9 @@ struct OdometryResult {
   std::size_t num_kept = 0;                  ///< Returns after crop and NaN rejection.
   std::size_t num_source = 0;                ///< Points registered.
   bool deskewed = false;                     ///< Per-point time was applied.
+  /// The deskewed points added to the map (scan frame at the stamp, map_input_voxel_m), m;
+  /// empty for skipped scans.
+  std::vector<Eigen::Vector3d> points;
   std::string note;                          ///< Why a scan was skipped or flagged (empty if fine).
 };
 

@@ -4,6 +4,7 @@ fieldslam_add_test(frontends_lidar_test
     lidar_frontend_test.cpp
     lidar_odometry_test.cpp
     local_map_test.cpp
+    loop_closure_test.cpp
     map_export_test.cpp
     preprocessor_test.cpp
     real_data_test.cpp

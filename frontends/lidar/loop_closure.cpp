@@ -1,0 +1,136 @@
+#include "frontends/lidar/loop_closure.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+#include <sstream>
+
+#include "frontends/lidar/scan_pair_registration.hpp"
+#include "frontends/lidar/voxel_downsample.hpp"
+
+namespace fieldslam::frontends::lidar {
+
+LoopCloser::LoopCloser(const LoopClosureOptions& options, double point_sigma_m)
+    : options_(options), point_sigma_m_(point_sigma_m) {}
+
+void LoopCloser::AddKeyframe(core::Timestamp stamp,
+                             const std::vector<Eigen::Vector3d>& points_body) {
+  const std::vector<Eigen::Vector3d> kept = VoxelDownsample(points_body, options_.store_voxel_m);
+  std::vector<Eigen::Vector3f>& out = keyframes_[stamp];
+  out.clear();
+  out.reserve(kept.size());
+  for (const auto& p : kept) out.push_back(p.cast<float>());
+}
+
+std::optional<std::pair<core::Timestamp, core::SE3>> LoopCloser::Nearest(
+    const Eigen::Vector3d& p_world, core::Timestamp newest, const PoseOf& pose_of) const {
+  std::optional<std::pair<core::Timestamp, core::SE3>> best;
+  double best_d2 = options_.search_radius_m * options_.search_radius_m;
+  for (auto it = keyframes_.begin(); it != keyframes_.end() && it->first <= newest; ++it) {
+    const std::optional<core::SE3> T = pose_of(it->first);
+    if (!T) continue;
+    const double d2 = (T->translation - p_world).squaredNorm();
+    if (d2 <= best_d2) {
+      best_d2 = d2;
+      best = std::make_pair(it->first, *T);
+    }
+  }
+  return best;
+}
+
+std::vector<Eigen::Vector3d> LoopCloser::Submap(core::Timestamp centre_stamp,
+                                                const core::SE3& T_centre_world,
+                                                core::Timestamp newest,
+                                                const PoseOf& pose_of) const {
+  const auto centre = keyframes_.find(centre_stamp);
+  auto first = centre, last = std::next(centre);
+  for (int i = 0; i < options_.submap_keyframes && first != keyframes_.begin(); ++i) --first;
+  for (int i = 0; i < options_.submap_keyframes && last != keyframes_.end() &&
+                  last->first <= newest;
+       ++i)
+    ++last;
+  std::vector<Eigen::Vector3d> submap;
+  for (auto it = first; it != last; ++it) {
+    const std::optional<core::SE3> T = pose_of(it->first);
+    if (!T) continue;
+    const core::SE3 T_centre_k = T_centre_world * *T;
+    for (const auto& p : it->second) submap.push_back(T_centre_k * p.cast<double>());
+  }
+  // The keyframes overlap: one point per store voxel of their union.
+  return VoxelDownsample(submap, options_.store_voxel_m);
+}
+
+LoopAttempt LoopCloser::Detect(core::Timestamp stamp, const PoseOf& pose_of) {
+  LoopAttempt attempt;
+  const auto self = keyframes_.find(stamp);
+  if (!options_.enabled || self == keyframes_.end() || self->second.empty()) return attempt;
+  if (last_attempt_ && stamp - *last_attempt_ < core::FromSeconds(options_.min_interval_s))
+    return attempt;
+  const std::optional<core::SE3> T_world_new = pose_of(stamp);
+  if (!T_world_new || !T_world_new->translation.allFinite()) return attempt;
+
+  const core::Timestamp newest_candidate = stamp - core::FromSeconds(options_.min_age_s);
+  const std::optional<std::pair<core::Timestamp, core::SE3>> best =
+      Nearest(T_world_new->translation, newest_candidate, pose_of);
+  if (!best) return attempt;
+  last_attempt_ = stamp;
+  const core::SE3 T_best_world = best->second.Inverse();
+  const std::vector<Eigen::Vector3d> submap =
+      Submap(best->first, T_best_world, newest_candidate, pose_of);
+  std::vector<Eigen::Vector3d> source;
+  source.reserve(self->second.size());
+  for (const auto& p : self->second) source.push_back(p.cast<double>());
+
+  ScanPairOptions pair;
+  pair.voxel_sizes_m = options_.voxel_sizes_m;
+  pair.registration.remap_fraction = options_.weak_mode_fraction;
+  pair.registration.max_iterations = options_.max_iterations;
+  pair.registration.convergence_threshold = 1e-3;
+  const core::SE3 guess = T_best_world * *T_world_new;
+  const RegistrationResult r = RegisterScanPair(source, submap, guess, pair);
+  attempt.tried = true;
+  const core::SE3 moved = guess.Inverse() * r.T_target_source;
+  attempt.correction_m = moved.translation.norm();
+  const double rotation_deg = core::AngleOf(moved.rotation) * 180.0 / M_PI;
+  VoxelHashMap fine(options_.voxel_sizes_m.empty() ? 0.5 : options_.voxel_sizes_m.back(), 20);
+  fine.AddPoints(submap);
+  attempt.inlier_ratio =
+      EvaluateFit(source, fine, r.T_target_source, options_.fit_radius_m).inlier_ratio;
+
+  core::RelativePoseConstraint& c = attempt.constraint;
+  c.from_ns = best->first;
+  c.to_ns = stamp;
+  c.T_from_to = r.T_target_source;
+  c.source = "lidar_loop";
+  // The Hessian's rho is in the new keyframe's frame; the factor's translation residual is in
+  // the earlier one's, its rotation on the right of the new one: B = diag(R_ab, I).
+  core::Matrix6d B = core::Matrix6d::Identity();
+  B.topLeftCorner<3, 3>() = c.T_from_to.rotation.toRotationMatrix();
+  // Only the modes ICP solved (no floor along the held ones: the odometry carries that). The
+  // report's modes are flagged at the registration's remap fraction, weak_mode_fraction.
+  const bool any = std::find(r.degeneracy.well_constrained.begin(),
+                             r.degeneracy.well_constrained.end(),
+                             true) != r.degeneracy.well_constrained.end();
+  const core::Matrix6d H =
+      ProjectOntoModes(r.hessian, r.degeneracy.modes, r.degeneracy.well_constrained, 0.0, 0.0);
+  c.information = B * H * B.transpose() /
+                  (point_sigma_m_ * point_sigma_m_ * options_.information_inflation);
+
+  std::ostringstream why;
+  if (!r.T_target_source.translation.allFinite() || !c.information.allFinite()) {
+    why << "not finite";
+  } else if (!any) {
+    why << "no well-constrained direction";
+  } else if (attempt.inlier_ratio < options_.min_inlier_ratio) {
+    why << "poor fit (" << attempt.inlier_ratio << " of the points within "
+        << options_.fit_radius_m << " m)";
+  } else if (attempt.correction_m > options_.max_correction_m ||
+             rotation_deg > options_.max_rotation_deg) {
+    why << "moved the guess " << attempt.correction_m << " m, " << rotation_deg << " deg";
+  }
+  attempt.reason = why.str();
+  attempt.accepted = attempt.reason.empty();
+  return attempt;
+}
+
+}  // namespace fieldslam::frontends::lidar

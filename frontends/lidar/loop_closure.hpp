@@ -1,0 +1,152 @@
+#pragma once
+/// LiDAR loop closure: when the estimate comes back to a place its keyframes passed earlier
+/// (the next lap under a canopy, the return leg of a flight along a canal, the next row of a
+/// field), the new keyframe's scan is registered against a submap of the earlier keyframes
+/// there, placed with their current estimates, and the result is handed to the graph as a
+/// relative pose from the earlier keyframe (LidarFrontend, `lidar_backend.loop_closure`).
+///
+/// Per keyframe (at most one attempt per `min_interval_s`): the candidate is the stored
+/// keyframe nearest in position to the new one's estimate among those at least `min_age_s`
+/// older, within `search_radius_m`; the submap is that keyframe and its `submap_keyframes`
+/// neighbours on each side (in time), in the candidate's body frame, one point per
+/// `store_voxel_m`. The registration is coarse to fine (RegisterScanPair, `voxel_sizes_m`)
+/// from the estimates' relative pose, with the odometry's solution remapping: modes below
+/// `weak_mode_fraction` keep the guess. It is accepted when at least `min_inlier_ratio` of the
+/// points lie within `fit_radius_m` of the submap and the registration moved the guess by at
+/// most `max_correction_m` / `max_rotation_deg`. The information is the finest stage's
+/// point-to-plane Hessian divided by point_sigma^2 (lidar_backend.point_sigma_m) and
+/// `information_inflation`, kept only along the modes ICP solved (no floor along the others:
+/// the odometry carries one). So along a canal axis a closure hands out nothing: measured on
+/// the simulated canal, registering the return leg against the outbound keyframes placed the
+/// axis 1.0 m RMS off the truth where the estimate's guess was 0.19 m off (docs/LIDAR.md).
+///
+/// The search trusts the estimate: a closure is only looked for within `search_radius_m` of
+/// it, and the inlier test cannot tell places apart where the scene repeats along an axis (the
+/// canal's banks fit anywhere along it), which the weak-mode projection then covers: without
+/// GNSS the canal's online estimate drifts metres along the axis, so closures pair keyframes
+/// metres apart along it and hand out only the directions across it.
+///
+/// Frames: points and poses are the estimator's body frame (the frontend converts the scan
+/// from the LiDAR frame); poses come from EstimatorContext::PredictState, i.e. the keyframes'
+/// current estimates (optimized ones once they were in a solve).
+
+#include <Eigen/Core>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/config.hpp"
+#include "core/graph_constraints.hpp"
+#include "core/se3.hpp"
+#include "core/time.hpp"
+#include "frontends/lidar/registration.hpp"
+
+namespace fieldslam::frontends::lidar {
+
+/// Options of LoopCloser (YAML `lidar_backend.loop_closure:`).
+struct LoopClosureOptions {
+  bool enabled = false;             ///< Look for loop closures at all.
+  double min_age_s = 10.0;          ///< Candidates are at least this much older, s.
+  double search_radius_m = 10.0;    ///< Candidate within this of the new keyframe's estimate, m.
+  double min_interval_s = 1.0;      ///< At most one attempt per this time, s.
+  int submap_keyframes = 20;        ///< Keyframes on each side of the candidate in the submap.
+  double store_voxel_m = 0.3;       ///< Keyframe scans are stored at this voxel size, m.
+  std::vector<double> voxel_sizes_m = {4.0, 2.0, 1.0, 0.5};  ///< Registration stages, m.
+  int max_iterations = 30;          ///< ICP steps per stage at most.
+  double weak_mode_fraction = 0.02;  ///< Modes below this fraction are held and not handed out.
+  double fit_radius_m = 0.3;        ///< Inlier radius of the acceptance test, m.
+  double min_inlier_ratio = 0.5;    ///< Accepted when at least this fraction fits, 1.
+  double max_correction_m = 3.0;    ///< Rejected when the registration moved the guess farther, m.
+  double max_rotation_deg = 3.0;    ///< Rejected when it rotated the guess more, deg.
+  double information_inflation = 100.0;  ///< Divides the information (correlated residuals).
+
+  void Visit(core::ConfigVisitor& v) {
+    v.Field("enabled", enabled,
+            core::Spec("",
+                       "register keyframes against the earlier keyframes of the same place "
+                       "(the return leg of a flight) and hand the result to the graph"));
+    v.Field("min_age_s", min_age_s,
+            core::Spec("s", "loop candidates are keyframes at least this much older").Min(0.0));
+    v.Field("search_radius_m", search_radius_m,
+            core::Spec("m", "a candidate lies within this distance of the new keyframe's estimate")
+                .Min(0.1));
+    v.Field("min_interval_s", min_interval_s,
+            core::Spec("s", "at most one loop-closure attempt per this time").Min(0.0));
+    v.Field("submap_keyframes", submap_keyframes,
+            core::Spec("", "keyframes on each side of the candidate that make up its submap")
+                .Range(0, 1000));
+    v.Field("store_voxel_m", store_voxel_m,
+            core::Spec("m", "voxel size of the keyframe scans kept for loop closure").Min(0.05));
+    v.Field("voxel_sizes_m", voxel_sizes_m,
+            core::Spec("m", "voxel sizes of the coarse-to-fine registration stages, coarse first")
+                .Min(0.05));
+    v.Field("max_iterations", max_iterations,
+            core::Spec("", "Gauss-Newton steps per registration stage at most").Range(1, 1000));
+    v.Field("weak_mode_fraction", weak_mode_fraction,
+            core::Spec("",
+                       "normalized 6x6 Hessian eigenvalue below which a mode of the closure is "
+                       "held at the guess during ICP and given no information (a canal axis: "
+                       "the earlier pass does not measure it better than the estimate)")
+                .Range(0.0, 1.0));
+    v.Field("fit_radius_m", fit_radius_m,
+            core::Spec("m", "inlier radius of the acceptance test").Min(0.01));
+    v.Field("min_inlier_ratio", min_inlier_ratio,
+            core::Spec("", "a closure is accepted when this fraction of the points fits")
+                .Range(0.0, 1.0));
+    v.Field("max_correction_m", max_correction_m,
+            core::Spec("m", "a closure that moves the estimate's guess farther is rejected")
+                .Min(0.0));
+    v.Field("max_rotation_deg", max_rotation_deg,
+            core::Spec("deg", "a closure that rotates the estimate's guess more is rejected")
+                .Min(0.0));
+    v.Field("information_inflation", information_inflation,
+            core::Spec("", "the closure's information is divided by this").Min(1.0));
+  }
+};
+
+/// What one attempt did (for counters and the log).
+struct LoopAttempt {
+  bool tried = false;     ///< A candidate was registered.
+  bool accepted = false;  ///< The constraint is valid.
+  core::RelativePoseConstraint constraint;  ///< from = the earlier keyframe, to = the new one.
+  double correction_m = 0.0;    ///< How far the registration moved the guess, m.
+  double inlier_ratio = 0.0;    ///< Fit at fit_radius_m, 1.
+  std::string reason;           ///< Why it was rejected (empty if accepted).
+};
+
+/// Keyframe scans and the loop-closure search (see the file comment).
+class LoopCloser {
+ public:
+  /// Current pose estimate of a keyframe (nullopt: unknown).
+  using PoseOf = std::function<std::optional<core::SE3>(core::Timestamp)>;
+
+  /// `point_sigma_m`: noise of one point-to-plane residual, m.
+  LoopCloser(const LoopClosureOptions& options, double point_sigma_m);
+
+  /// Stores the scan of a keyframe (body frame, m), downsampled at store_voxel_m.
+  void AddKeyframe(core::Timestamp stamp, const std::vector<Eigen::Vector3d>& points_body);
+  /// Looks for a closure of keyframe `stamp` (stored before); `pose_of` gives the estimates.
+  LoopAttempt Detect(core::Timestamp stamp, const PoseOf& pose_of);
+  /// Stored keyframes.
+  std::size_t size() const { return keyframes_.size(); }
+
+ private:
+  // The stored keyframe at or before `newest` nearest to p_world within the search radius,
+  // with its pose.
+  std::optional<std::pair<core::Timestamp, core::SE3>> Nearest(const Eigen::Vector3d& p_world,
+                                                               core::Timestamp newest,
+                                                               const PoseOf& pose_of) const;
+  // The points of `centre_stamp` and its neighbours (at or before `newest`) in its frame.
+  std::vector<Eigen::Vector3d> Submap(core::Timestamp centre_stamp, const core::SE3& T_centre_world,
+                                      core::Timestamp newest, const PoseOf& pose_of) const;
+
+  LoopClosureOptions options_;
+  double point_sigma_m_ = 0.05;
+  std::map<core::Timestamp, std::vector<Eigen::Vector3f>> keyframes_;
+  std::optional<core::Timestamp> last_attempt_;
+};
+
+}  // namespace fieldslam::frontends::lidar
