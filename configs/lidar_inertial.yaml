@@ -22,7 +22,19 @@ lidar_backend:
   # 0.004 m worst step on the straight stretches (constant velocity alone: 0.173 m, 0.004 m;
   # continuous time alone: 0.187 m, 1.40 m worst step; IMU deskew over continuous time: 0.179 m).
   imu_deskew: true
+  # Each keyframe registered against the earlier keyframes of the same place (the next lap,
+  # the return leg; docs/LIDAR.md). Without GNSS, final batch: sim forest 100 s 0.529 -> 0.225 m
+  # APE, sim canal 3.78 -> 3.63 m. Online it keeps the estimate consistent with the earlier
+  # pass, not more accurate. About 0.1 s per attempt, one a second. (Off with GNSS:
+  # configs/lidar_inertial_gnss.yaml.)
+  loop_closure:
+    enabled: true
 lidar:
   # Before the IMU initializes (and for scans it cannot deskew): constant velocity, not the
   # continuous-time default, which measured worse on the canal (above) at about 5x the cost.
   deskew_model: constant_velocity
+  # Registered points at 0.6 m, not the 1.2 m default tuned on KITTI's 64-ring streets: on a
+  # 16-ring sensor among trunks or bushes 1.2 m leaves a handful of points per object and
+  # biases yaw (sim forest 100 s, no GNSS: 3.33 -> 0.53 m APE; sim canal without GNSS
+  # 10.9 -> 3.8 m), at about twice the registration time.
+  source_voxel_m: 0.6

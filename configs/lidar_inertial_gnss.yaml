@@ -21,7 +21,14 @@ lidar_backend:
   # 0.004 m worst step on the straight stretches (constant velocity alone: 0.173 m, 0.004 m;
   # continuous time alone: 0.187 m, 1.40 m worst step; IMU deskew over continuous time: 0.179 m).
   imu_deskew: true
+  # Loop closure (on in configs/lidar_inertial.yaml) is off with GNSS: the fixes bound the
+  # drift and the closures measured mixed here (sim canal test flight APE 0.083 -> 0.073 m,
+  # drift 0.27 -> 0.18 %; the demo's flight APE 0.083 -> 0.078 m but drift 0.24 -> 0.34 % and
+  # RPE over 10 m 0.047 -> 0.067 m; online 0.178 -> 0.193 m).
 lidar:
   # Before the IMU initializes (and for scans it cannot deskew): constant velocity, not the
   # continuous-time default, which measured worse on the canal (above) at about 5x the cost.
   deskew_model: constant_velocity
+  # configs/lidar_inertial.yaml registers at 0.6 m source voxels; with GNSS the 1.2 m default
+  # stays: 0.6 m gained little here (sim canal 0.087 -> 0.083 m APE) and a flight started in
+  # motion (velocity unknown at the start) measured 5.9 m APE at 0.6 m against 1.5 m at 1.2 m.

@@ -18,6 +18,11 @@
 //     frame, the 31 frames before the first keyframe placed by the LiDAR alone during the
 //     take-off); deskew variants then: constant velocity 0.173 m, continuous time 0.187 m with
 //     a 1.40 m step. IMU + GNSS alone: 0.24-0.31 m.
+//   - LiDAR-inertial without GNSS, configs/lidar_inertial.yaml's 0.6 m source voxels and loop
+//     closure: 3.63 m APE, 1.96 % drift (3.78 m without closures; the return leg's closures hand
+//     out only the directions across the canal). With GNSS, loop closure measured 0.073 m, 0.18 %
+//     (online 0.193 m) against 0.083 m, 0.27 % (0.178 m) and is off in lidar_inertial_gnss.yaml
+//     (mixed on the demo's flight). What follows was measured with 1.2 m voxels, no closures.
 //   - LiDAR-inertial without GNSS: 10.9 m APE, 6.6 % drift with the IMU deskew, 14.1 m / 7.8 %
 //     with constant velocity (DISABLED; bounds 1 m and 0.3 %). Without the still start 1603 m
 //     (6974 m at constant velocity): the velocity estimate grew from 2.2 to 13 m/s after the

@@ -1,0 +1,82 @@
+// LiDAR-inertial without GNSS under the canopy of a simulated forest (configs/sim_forest.yaml,
+// 100 s: two closed laps of about 100 m around the stand, 16-ring LiDAR, camera off), through
+// configs/lidar_inertial.yaml: the second lap's keyframes close loops with the first's.
+//
+// Measured 2026-12-13 (APE over the written frames, SE(3)-aligned; KITTI drift over 100 and
+// 150 m segments):
+//   - configs/lidar_inertial.yaml (lidar.source_voxel_m 0.6, loop closure on): 0.225 m APE,
+//     0.167 % drift, 44 closures of 52 attempts;
+//   - the same without loop closure: 0.529 m, 0.755 %;
+//   - with the odometry's 1.2 m source voxels (the KITTI-tuned default) and no loop closure:
+//     3.33 m APE, 9.9 deg/100 m: a handful of points per trunk biased the yaw of every
+//     registration (docs/LIDAR.md);
+//   - for comparison, configs/lidar_only.yaml (continuous-time deskew, whose sweep points are
+//     0.3 m): 0.031 m. The LiDAR-inertial runs are worse than the LiDAR alone here; the IMU
+//     prediction hurts the registration (with it, continuous time measured 1.28 m against
+//     0.071 m without). Not understood yet.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+
+#include "eval/evaluate.hpp"
+#include "eval/kitti_drift.hpp"
+#include "io/trajectory_io.hpp"
+#include "sim/sim_options.hpp"
+#include "test/backends/run_support.hpp"
+
+namespace fieldslam {
+namespace {
+
+const std::string& Flight() {
+  static const std::string dir =
+      test::GenerateFlight("sim_forest.yaml", "sim_forest_lidar_flight", [](sim::SimOptions& o) {
+        o.duration_s = 100.0;
+        o.camera.enabled = false;
+      });
+  return dir;
+}
+
+struct Scores {
+  double ape = 0.0;
+  double drift_percent = 0.0;
+  double closures = 0.0;
+};
+
+Scores RunForest(bool loop_closure) {
+  const std::vector<core::ConfigOverride> overrides = {core::ParseOverride(
+      std::string("lidar_backend.loop_closure.enabled=") + (loop_closure ? "true" : "false"))};
+  const auto run =
+      test::RunConfig(test::Configs() + "lidar_inertial.yaml", Flight(), overrides);
+  const io::TrajectoryTable gt = io::ReadTum(Flight() + "/groundtruth.tum");
+  eval::EvalOptions o;
+  o.alignment.mode = eval::AlignmentMode::kSE3;
+  const auto est = io::FromTrajectory(run.trajectory, "est");
+  const eval::EvalResult ape = eval::Evaluate(gt, est, o);
+  const auto aligned = eval::AssociateAndAlign(gt, est, o);
+  eval::KittiDriftOptions d;
+  d.lengths_m = {100, 150};
+  Scores s;
+  s.ape = ape.stats.rmse;
+  s.drift_percent = eval::ComputeKittiDrift(*aligned.ref, aligned.est, d).t_drift_percent;
+  const auto& lidar = run.diagnostics.at("lidar");
+  s.closures = lidar.count("loop_closures") ? lidar.at("loop_closures") : 0.0;
+  std::printf("sim forest %.0f m, LiDAR-inertial, no GNSS, loop closure %s: APE %.3f m, KITTI "
+              "drift %.3f %%, %.0f closures of %.0f attempts\n",
+              ape.ref_path_length_m, loop_closure ? "on" : "off", s.ape, s.drift_percent,
+              s.closures, lidar.count("loop_attempts") ? lidar.at("loop_attempts") : 0.0);
+  return s;
+}
+
+TEST(SimForestLidar, LoopClosureBoundsTheDriftUnderTheCanopy) {
+  const Scores on = RunForest(true);
+  const Scores off = RunForest(false);
+  EXPECT_GE(on.closures, 10.0);
+  EXPECT_EQ(off.closures, 0.0);
+  EXPECT_LE(on.ape, 0.35);
+  EXPECT_LE(on.drift_percent, 0.3);
+  EXPECT_LT(on.ape, 0.7 * off.ape);
+}
+
+}  // namespace
+}  // namespace fieldslam
