@@ -314,7 +314,15 @@ void LidarFrontend::Emit(core::Timestamp previous, core::Timestamp stamp, Estima
 void LidarFrontend::CloseLoop(core::Timestamp stamp, EstimatorContext& ctx) {
   const auto points = scan_points_.find(stamp);
   if (points == scan_points_.end()) return;
+  const std::size_t forgotten = loop_.forgotten();
   loop_.AddKeyframe(stamp, points->second);
+  if (loop_.forgotten() > forgotten) {
+    if (forgotten == 0)
+      ctx.log().Warn("lidar: loop closure keeps lidar_backend.loop_closure.max_stored_points; "
+                     "from t=" + core::FormatSeconds(stamp) +
+                     " s on the oldest keyframes are forgotten (no closures with them)");
+    counts_["loop_keyframes_forgotten"] += static_cast<double>(loop_.forgotten() - forgotten);
+  }
   scan_points_.erase(scan_points_.begin(), std::next(points));
   const LoopAttempt attempt = loop_.Detect(stamp, [&ctx](core::Timestamp t) {
     const std::optional<core::NavState> s = ctx.PredictState(t);

@@ -17,9 +17,17 @@ void LoopCloser::AddKeyframe(core::Timestamp stamp,
                              const std::vector<Eigen::Vector3d>& points_body) {
   const std::vector<Eigen::Vector3d> kept = VoxelDownsample(points_body, options_.store_voxel_m);
   std::vector<Eigen::Vector3f>& out = keyframes_[stamp];
+  stored_points_ -= out.size();
   out.clear();
   out.reserve(kept.size());
   for (const auto& p : kept) out.push_back(p.cast<float>());
+  stored_points_ += out.size();
+  const std::size_t cap = static_cast<std::size_t>(std::max(0, options_.max_stored_points));
+  while (stored_points_ > cap && keyframes_.size() > 1) {
+    stored_points_ -= keyframes_.begin()->second.size();
+    keyframes_.erase(keyframes_.begin());
+    ++forgotten_;
+  }
 }
 
 std::optional<std::pair<core::Timestamp, core::SE3>> LoopCloser::Nearest(

@@ -54,6 +54,7 @@ struct LoopClosureOptions {
   double min_interval_s = 1.0;      ///< At most one attempt per this time, s.
   int submap_keyframes = 20;        ///< Keyframes on each side of the candidate in the submap.
   double store_voxel_m = 0.3;       ///< Keyframe scans are stored at this voxel size, m.
+  int max_stored_points = 20000000;  ///< Beyond, the oldest keyframes are forgotten (12 B each).
   std::vector<double> voxel_sizes_m = {4.0, 2.0, 1.0, 0.5};  ///< Registration stages, m.
   int max_iterations = 30;          ///< ICP steps per stage at most.
   double weak_mode_fraction = 0.02;  ///< Modes below this fraction are held and not handed out.
@@ -80,6 +81,11 @@ struct LoopClosureOptions {
                 .Range(0, 1000));
     v.Field("store_voxel_m", store_voxel_m,
             core::Spec("m", "voxel size of the keyframe scans kept for loop closure").Min(0.05));
+    v.Field("max_stored_points", max_stored_points,
+            core::Spec("",
+                       "points kept for loop closure at most (12 bytes each); beyond, the "
+                       "oldest keyframes are forgotten")
+                .Min(1000));
     v.Field("voxel_sizes_m", voxel_sizes_m,
             core::Spec("m", "voxel sizes of the coarse-to-fine registration stages, coarse first")
                 .Min(0.05));
@@ -126,12 +132,15 @@ class LoopCloser {
   /// `point_sigma_m`: noise of one point-to-plane residual, m.
   LoopCloser(const LoopClosureOptions& options, double point_sigma_m);
 
-  /// Stores the scan of a keyframe (body frame, m), downsampled at store_voxel_m.
+  /// Stores the scan of a keyframe (body frame, m), downsampled at store_voxel_m; forgets the
+  /// oldest keyframes while more than max_stored_points are kept.
   void AddKeyframe(core::Timestamp stamp, const std::vector<Eigen::Vector3d>& points_body);
   /// Looks for a closure of keyframe `stamp` (stored before); `pose_of` gives the estimates.
   LoopAttempt Detect(core::Timestamp stamp, const PoseOf& pose_of);
   /// Stored keyframes.
   std::size_t size() const { return keyframes_.size(); }
+  /// Keyframes forgotten to stay within max_stored_points.
+  std::size_t forgotten() const { return forgotten_; }
 
  private:
   // The stored keyframe at or before `newest` nearest to p_world within the search radius,
@@ -147,6 +156,8 @@ class LoopCloser {
   double point_sigma_m_ = 0.05;
   std::map<core::Timestamp, std::vector<Eigen::Vector3f>> keyframes_;
   std::optional<core::Timestamp> last_attempt_;
+  std::size_t stored_points_ = 0;
+  std::size_t forgotten_ = 0;
 };
 
 }  // namespace fieldslam::frontends::lidar

@@ -159,5 +159,18 @@ TEST(LoopCloser, DisabledOrUnknownKeyframesDoNothing) {
   EXPECT_FALSE(on.closer.Detect(100 * kSecond, on.PoseOf()).tried);  // never stored
 }
 
+TEST(LoopCloser, ForgetsTheOldestKeyframesBeyondItsPointBudget) {
+  const testing::Scene scene = Courtyard();
+  LoopClosureOptions o = Enabled();
+  o.max_stored_points = 1000;  // fewer than one courtyard keyframe holds
+  Pass capped(o);
+  FlyFirstPass(scene, 0.0, &capped);
+  EXPECT_EQ(capped.closer.size(), 1u);  // the newest is always kept
+  EXPECT_EQ(capped.closer.forgotten(), 20u);
+  // The forgotten places are not closed against any more.
+  capped.Add(scene, 100 * kSecond, Pose(-10, 0, 0), Pose(-10, 0, 0));
+  EXPECT_FALSE(capped.closer.Detect(100 * kSecond, capped.PoseOf()).tried);
+}
+
 }  // namespace
 }  // namespace fieldslam::frontends::lidar
