@@ -163,7 +163,7 @@ void Estimator::FinishFrontends() {
   for (const auto& c : impl_->new_relative) {
     const auto a = id_of_stamp_.find(c.from_ns);
     const auto b = id_of_stamp_.find(c.to_ns);
-    if (a == id_of_stamp_.end() || b == id_of_stamp_.end() ||
+    if (a == id_of_stamp_.end() || b == id_of_stamp_.end() || a->second == b->second ||
         !c.T_from_to.translation.allFinite() || !c.information.allFinite()) {
       counts_["dropped_constraints"] += 1.0;
       continue;
@@ -348,11 +348,12 @@ void Estimator::CreateKeyframe(core::Timestamp stamp) {
   for (const auto& c : impl_->new_relative) {
     const auto a = id_at(c.from_ns);
     const auto b = id_at(c.to_ns);
-    if (!a || !b || !c.T_from_to.translation.allFinite() || !c.information.allFinite()) {
+    if (!a || !b || *a == *b || !c.T_from_to.translation.allFinite() ||
+        !c.information.allFinite()) {
       counts_["dropped_constraints"] += 1.0;
       logger_->Warn("estimator: " + c.source + " relative pose " + core::FormatSeconds(c.from_ns) +
                     " -> " + core::FormatSeconds(c.to_ns) +
-                    " s dropped: not between keyframes or not finite");
+                    " s dropped: not between two keyframes or not finite");
       continue;
     }
     WindowFactor f = MakeRelativePoseFactor(c, *a, *b);

@@ -46,7 +46,9 @@ LidarFrontend::LidarFrontend(const LidarOdometryOptions& odometry,
       options_(options),
       T_body_lidar_(T_body_lidar),
       deskew_enabled_(odometry.preprocess.deskew),
-      loop_(options.loop_closure, options.point_sigma_m) {}
+      loop_(options.loop_closure, options.point_sigma_m) {
+  odometry_.set_keep_points(options.loop_closure.enabled);
+}
 
 void LidarFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
   const auto* scan_ptr = std::get_if<std::shared_ptr<const core::LidarScan>>(&m);
@@ -207,6 +209,10 @@ void LidarFrontend::Register(const core::LidarScan& scan, const MotionPrediction
     std::vector<Eigen::Vector3d>& body = scan_points_[scan.stamp_ns];
     body.reserve(r.points.size());
     for (const auto& p : r.points) body.push_back(T_body_lidar_ * p);
+    // A scan's keyframe is decided within a few scans; before the first keyframe (the IMU
+    // still initializing) none is, so only the latest scans are kept.
+    constexpr std::size_t kRecentScans = 32;
+    while (scan_points_.size() > kRecentScans) scan_points_.erase(scan_points_.begin());
   }
   // Pruned to the window in OnOptimized.
   if (options_.map_from_optimized && r.is_keyframe) map_keyframes_[r.keyframe_id] = scan.stamp_ns;
@@ -293,6 +299,8 @@ void LidarFrontend::EmitReady(EstimatorContext& ctx) {
 void LidarFrontend::Emit(core::Timestamp previous, core::Timestamp stamp, EstimatorContext& ctx) {
   const auto a = frames_.find(previous);
   const auto b = frames_.find(stamp);
+  // Also after a keyframe that is not at a scan (IMU forced): the scan's place is kept.
+  if (options_.loop_closure.enabled && b != frames_.end()) CloseLoop(stamp, ctx);
   if (a == frames_.end() || b == frames_.end()) return;  // keyframe not at a scan (IMU forced)
   core::RelativePoseConstraint c;
   c.from_ns = previous;
@@ -304,7 +312,6 @@ void LidarFrontend::Emit(core::Timestamp previous, core::Timestamp stamp, Estima
   core::Matrix6d B = core::Matrix6d::Identity();
   B.topLeftCorner<3, 3>() = c.T_from_to.rotation.toRotationMatrix();
   c.information = B * b->second.information * B.transpose();
-  if (options_.loop_closure.enabled) CloseLoop(stamp, ctx);
   if (c.information.isZero(0.0)) return;
   ctx.AddRelativePose(c);
   // With map_from_optimized the window's frames stay for OnOptimized, which prunes them.

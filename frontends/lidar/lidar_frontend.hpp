@@ -157,9 +157,10 @@ class LidarFrontend final : public Frontend {
   bool warned_long_sweep_ = false;
   bool warned_no_imu_motion_ = false;
   std::map<core::Timestamp, Frame> frames_;
-  std::map<std::int64_t, core::Timestamp> map_keyframes_;
+  std::map<std::int64_t, core::Timestamp> map_keyframes_;  // odometry keyframe id -> scan stamp
   LoopCloser loop_;
-  std::map<core::Timestamp, std::vector<Eigen::Vector3d>> scan_points_;  // body frame, for loop_  // odometry keyframe id -> scan stamp
+  // The latest scans' deskewed points (body frame), until their keyframe is decided (loop_).
+  std::map<core::Timestamp, std::vector<Eigen::Vector3d>> scan_points_;
   std::optional<core::Timestamp> last_stamp_;
   std::map<std::string, double> counts_;
   bool was_degenerate_ = false;     // in a degenerate stretch (as logged)

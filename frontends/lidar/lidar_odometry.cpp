@@ -263,7 +263,7 @@ void LidarOdometry::UpdateState(const std::vector<Eigen::Vector3d>& map_points,
       result->registration.hessian.setZero();
     }
   }
-  result->points = map_points;
+  if (keep_points_) result->points = map_points;
   const core::SE3& pose = result->T_map_scan;
   if (initialized_) {
     // A re-localized scan says nothing about the prediction error of normal tracking.

@@ -144,8 +144,8 @@ struct OdometryResult {
   std::size_t num_kept = 0;                  ///< Returns after crop and NaN rejection.
   std::size_t num_source = 0;                ///< Points registered.
   bool deskewed = false;                     ///< Per-point time was applied.
-  /// The deskewed points added to the map (scan frame at the stamp, map_input_voxel_m), m;
-  /// empty for skipped scans.
+  /// The deskewed points added to the map (scan frame at the stamp, map_input_voxel_m), m,
+  /// when LidarOdometry::set_keep_points is on (loop closure); else empty.
   std::vector<Eigen::Vector3d> points;
   std::string note;                          ///< Why a scan was skipped or flagged (empty if fine).
 };
@@ -188,6 +188,8 @@ class LidarOdometry {
   const LocalMap& local_map() const { return local_map_; }
   /// Forgets all state (map, velocity, keyframes).
   void Reset();
+  /// Whether results carry the scan's deskewed points (OdometryResult::points; off by default).
+  void set_keep_points(bool on) { keep_points_ = on; }
 
  private:
   OdometryResult Process(const core::LidarScan& scan, const MotionPrediction& prediction);
@@ -211,6 +213,7 @@ class LidarOdometry {
 
   LidarOdometryOptions options_;
   core::LoggerPtr logger_;
+  bool keep_points_ = false;
   tbb::task_arena arena_;
   LocalMap local_map_;
   AdaptiveThreshold threshold_;

@@ -1,6 +1,7 @@
 #include "frontends/lidar/loop_closure.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iterator>
 #include <sstream>
@@ -9,6 +10,14 @@
 #include "frontends/lidar/voxel_downsample.hpp"
 
 namespace fieldslam::frontends::lidar {
+
+namespace {
+
+bool Finite(const core::SE3& T) {
+  return T.translation.allFinite() && T.rotation.coeffs().allFinite();
+}
+
+}  // namespace
 
 LoopCloser::LoopCloser(const LoopClosureOptions& options, double point_sigma_m)
     : options_(options), point_sigma_m_(point_sigma_m) {}
@@ -36,7 +45,7 @@ std::optional<std::pair<core::Timestamp, core::SE3>> LoopCloser::Nearest(
   double best_d2 = options_.search_radius_m * options_.search_radius_m;
   for (auto it = keyframes_.begin(); it != keyframes_.end() && it->first <= newest; ++it) {
     const std::optional<core::SE3> T = pose_of(it->first);
-    if (!T) continue;
+    if (!T || !Finite(*T)) continue;
     const double d2 = (T->translation - p_world).squaredNorm();
     if (d2 <= best_d2) {
       best_d2 = d2;
@@ -60,7 +69,7 @@ std::vector<Eigen::Vector3d> LoopCloser::Submap(core::Timestamp centre_stamp,
   std::vector<Eigen::Vector3d> submap;
   for (auto it = first; it != last; ++it) {
     const std::optional<core::SE3> T = pose_of(it->first);
-    if (!T) continue;
+    if (!T || !Finite(*T)) continue;
     const core::SE3 T_centre_k = T_centre_world * *T;
     for (const auto& p : it->second) submap.push_back(T_centre_k * p.cast<double>());
   }
@@ -72,12 +81,17 @@ LoopAttempt LoopCloser::Detect(core::Timestamp stamp, const PoseOf& pose_of) {
   LoopAttempt attempt;
   const auto self = keyframes_.find(stamp);
   if (!options_.enabled || self == keyframes_.end() || self->second.empty()) return attempt;
-  if (last_attempt_ && stamp - *last_attempt_ < core::FromSeconds(options_.min_interval_s))
+  if (options_.voxel_sizes_m.empty()) return attempt;
+  // In seconds: a huge min_interval_s or min_age_s does not overflow the stamps.
+  if (last_attempt_ && core::ToSeconds(stamp - *last_attempt_) < options_.min_interval_s)
     return attempt;
   const std::optional<core::SE3> T_world_new = pose_of(stamp);
-  if (!T_world_new || !T_world_new->translation.allFinite()) return attempt;
-
-  const core::Timestamp newest_candidate = stamp - core::FromSeconds(options_.min_age_s);
+  if (!T_world_new || !Finite(*T_world_new)) return attempt;
+  if (!(core::ToSeconds(stamp - keyframes_.begin()->first) >= options_.min_age_s))
+    return attempt;  // nothing old enough (also keeps the stamp arithmetic below in range)
+  // Strictly older than the new keyframe, also with min_age_s 0 (no closure with itself).
+  const core::Timestamp newest_candidate =
+      std::min(stamp - 1, stamp - core::FromSeconds(options_.min_age_s));
   const std::optional<std::pair<core::Timestamp, core::SE3>> best =
       Nearest(T_world_new->translation, newest_candidate, pose_of);
   if (!best) return attempt;
@@ -100,7 +114,7 @@ LoopAttempt LoopCloser::Detect(core::Timestamp stamp, const PoseOf& pose_of) {
   const core::SE3 moved = guess.Inverse() * r.T_target_source;
   attempt.correction_m = moved.translation.norm();
   const double rotation_deg = core::AngleOf(moved.rotation) * 180.0 / M_PI;
-  VoxelHashMap fine(options_.voxel_sizes_m.empty() ? 0.5 : options_.voxel_sizes_m.back(), 20);
+  VoxelHashMap fine(options_.voxel_sizes_m.back(), 20);
   fine.AddPoints(submap);
   attempt.inlier_ratio =
       EvaluateFit(source, fine, r.T_target_source, options_.fit_radius_m).inlier_ratio;
@@ -114,13 +128,14 @@ LoopAttempt LoopCloser::Detect(core::Timestamp stamp, const PoseOf& pose_of) {
   // the earlier one's, its rotation on the right of the new one: B = diag(R_ab, I).
   core::Matrix6d B = core::Matrix6d::Identity();
   B.topLeftCorner<3, 3>() = c.T_from_to.rotation.toRotationMatrix();
-  // Only the modes ICP solved (no floor along the held ones: the odometry carries that). The
-  // report's modes are flagged at the registration's remap fraction, weak_mode_fraction.
-  const bool any = std::find(r.degeneracy.well_constrained.begin(),
-                             r.degeneracy.well_constrained.end(),
-                             true) != r.degeneracy.well_constrained.end();
-  const core::Matrix6d H =
-      ProjectOntoModes(r.hessian, r.degeneracy.modes, r.degeneracy.well_constrained, 0.0, 0.0);
+  // Only the modes ICP solved (no floor along the held ones: the odometry carries that).
+  std::array<bool, 6> keep{};
+  bool any = false;
+  for (std::size_t i = 0; i < keep.size(); ++i) {
+    keep[i] = r.degeneracy.modes.eigenvalues(static_cast<int>(i)) >= options_.weak_mode_fraction;
+    any = any || keep[i];
+  }
+  const core::Matrix6d H = ProjectOntoModes(r.hessian, r.degeneracy.modes, keep, 0.0, 0.0);
   c.information = B * H * B.transpose() /
                   (point_sigma_m_ * point_sigma_m_ * options_.information_inflation);
 

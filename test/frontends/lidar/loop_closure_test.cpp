@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <limits>
 #include <map>
 
 #include "test/frontends/lidar/lidar_test_support.hpp"
@@ -157,6 +158,24 @@ TEST(LoopCloser, DisabledOrUnknownKeyframesDoNothing) {
   EXPECT_FALSE(pass.closer.Detect(100 * kSecond, pass.PoseOf()).tried);
   Pass on(Enabled());
   EXPECT_FALSE(on.closer.Detect(100 * kSecond, on.PoseOf()).tried);  // never stored
+}
+
+TEST(LoopCloser, NeverClosesWithItselfOrThroughNonFinitePoses) {
+  const testing::Scene scene = Courtyard();
+  LoopClosureOptions o = Enabled();
+  o.min_age_s = 0.0;
+  Pass pass(o);
+  FlyFirstPass(scene, 0.0, &pass);
+  // A neighbour with a broken estimate is left out of the submap, not a crash.
+  pass.poses[9 * kSecond].translation.x() = std::numeric_limits<double>::quiet_NaN();
+  const LoopAttempt a = pass.closer.Detect(20 * kSecond, pass.PoseOf());
+  ASSERT_TRUE(a.tried);
+  EXPECT_LT(a.constraint.from_ns, a.constraint.to_ns);
+  EXPECT_TRUE(a.constraint.information.allFinite());
+  // A new keyframe whose own estimate is not finite is not looked up at all.
+  pass.Add(scene, 100 * kSecond, Pose(0, 0, 0), Pose(0, 0, 0));
+  pass.poses[100 * kSecond].rotation.w() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(pass.closer.Detect(100 * kSecond, pass.PoseOf()).tried);
 }
 
 TEST(LoopCloser, ForgetsTheOldestKeyframesBeyondItsPointBudget) {
