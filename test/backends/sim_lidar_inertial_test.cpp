@@ -274,6 +274,20 @@ TEST(SimLidarInertial, WithGnssNoJumpOnTheStraightStretch) {
   EXPECT_LE(entered, 20);
 }
 
+// The same without GNSS (configs/lidar_inertial.yaml): the estimate drifts along the canal
+// (3.63 m APE, the DISABLED test above), but smoothly: it must not jump on the straight stretches
+// where the LiDAR is degenerate along the axis. Measured (2026-12-13): worst frame-to-frame step
+// error there 0.096 m against the truth's step (0.295 m overall, in the flight's last
+// second); 1486 of 1500 scans degenerate.
+TEST(SimLidarInertial, WithoutGnssNoJumpOnTheStraightStretch) {
+  const auto run = test::RunConfig(Configs() + "lidar_inertial.yaml", Flight(), Overrides());
+  const Scores s = Report("LiDAR-inertial, no GNSS", run);
+  ASSERT_GT(s.straight_frames, 50u);
+  EXPECT_LE(s.max_step_error_straight_m, 0.15);
+  const auto& lidar = run.diagnostics.at("lidar");
+  EXPECT_GT(lidar.count("degenerate_scans") ? lidar.at("degenerate_scans") : 0.0, 100.0);
+}
+
 // The online estimate (backend.final_batch: false: each keyframe as it leaves the window), what
 // an embedding program reads from the PoseBus while the data stream. The GNSS factors fix only
 // the sum of the world's heading and the alignment's yaw; while the window estimated both, the
