@@ -58,6 +58,8 @@ gnss:
   lever_arm_m: [0.0, 0.0, 0.15]
 lidar:
   deskew_model: constant_velocity
+  threshold:
+    min_sigma_m: 2.0
 )yaml";
 
 }  // namespace fieldslam::apps

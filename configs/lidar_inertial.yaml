@@ -23,8 +23,8 @@ lidar_backend:
   # continuous time alone: 0.187 m, 1.40 m worst step; IMU deskew over continuous time: 0.179 m).
   imu_deskew: true
   # Each keyframe registered against the earlier keyframes of the same place (the next lap,
-  # the return leg; docs/LIDAR.md). Without GNSS, final batch: sim forest 100 s 0.529 -> 0.225 m
-  # APE, sim canal 3.78 -> 3.63 m. Online it keeps the estimate consistent with the earlier
+  # the return leg; docs/LIDAR.md). Without GNSS, final batch: sim forest 100 s 0.114 -> 0.090 m
+  # APE, sim canal 4.07 -> 1.08 m. Online it keeps the estimate consistent with the earlier
   # pass, not more accurate. About 0.1 s per attempt, one a second. (Off with GNSS:
   # configs/lidar_inertial_gnss.yaml.)
   loop_closure:
@@ -38,3 +38,10 @@ lidar:
   # biases yaw (sim forest 100 s, no GNSS: 3.33 -> 0.53 m APE; sim canal without GNSS
   # 10.9 -> 3.8 m), at about twice the registration time.
   source_voxel_m: 0.6
+  # With the IMU prediction the prediction errors stay below lidar.threshold.min_motion_m and
+  # the adaptive correspondence sigma falls to a few cm: the radius then rejects correct
+  # matches to the map's sparser points and ICP stops short of the fit (under-corrected steps
+  # that add up). Floored at 2 m (a fixed radius). Sim forest 100 s, no GNSS: 0.225 -> 0.090 m
+  # APE (without loop closure 0.529 -> 0.114 m); sim canal no GNSS 3.63 -> 1.08 m (docs/LIDAR.md).
+  threshold:
+    min_sigma_m: 2.0

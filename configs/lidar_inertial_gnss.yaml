@@ -32,3 +32,10 @@ lidar:
   # configs/lidar_inertial.yaml registers at 0.6 m source voxels; with GNSS the 1.2 m default
   # stays: 0.6 m gained little here (sim canal 0.087 -> 0.083 m APE) and a flight started in
   # motion (velocity unknown at the start) measured 5.9 m APE at 0.6 m against 1.5 m at 1.2 m.
+  # With the IMU prediction the prediction errors stay below lidar.threshold.min_motion_m and
+  # the adaptive correspondence sigma falls to a few cm: the radius then rejects correct
+  # matches to the map's sparser points and ICP stops short of the fit (under-corrected steps
+  # that add up). Floored at 2 m (a fixed radius). Sim canal + GNSS: 0.083 -> 0.085 m APE;
+  # started in motion 1.51 -> 1.10 m; no-GNSS and forest figures in configs/lidar_inertial.yaml.
+  threshold:
+    min_sigma_m: 2.0

@@ -4,16 +4,20 @@
 //
 // Measured 2026-12-13 (APE over the written frames, SE(3)-aligned; KITTI drift over 100 and
 // 150 m segments):
-//   - configs/lidar_inertial.yaml (lidar.source_voxel_m 0.6, loop closure on): 0.225 m APE,
-//     0.167 % drift, 44 closures of 52 attempts;
-//   - the same without loop closure: 0.529 m, 0.755 %;
-//   - with the odometry's 1.2 m source voxels (the KITTI-tuned default) and no loop closure:
-//     3.33 m APE, 9.9 deg/100 m: a handful of points per trunk biased the yaw of every
+//   - configs/lidar_inertial.yaml (lidar.source_voxel_m 0.6, lidar.threshold.min_sigma_m 2 m,
+//     loop closure on): 0.090 m APE, 0.082 % drift, 53 closures of 53 attempts;
+//   - the same without loop closure: 0.114 m, 0.127 % (150 s, three laps: 0.060 m with
+//     closures, 0.095 m without);
+//   - before the 2 m sigma floor the IMU prediction hurt: its errors stayed below
+//     lidar.threshold.min_motion_m, the adaptive sigma fell towards its 5 cm clamp and the
+//     registration under-corrected every step: 0.225 m with closures, 0.529 m without (floor
+//     0.25 / 0.5 / 1.0 m without closures: 0.890 / 0.190 / 0.099 m; min_motion_m 0: 1.65 m);
+//   - with the odometry's 1.2 m source voxels (the KITTI-tuned default), no floor and no loop
+//     closure: 3.33 m APE, 9.9 deg/100 m: a handful of points per trunk biased the yaw of every
 //     registration (docs/LIDAR.md);
 //   - for comparison, configs/lidar_only.yaml (continuous-time deskew, whose sweep points are
-//     0.3 m): 0.031 m. The LiDAR-inertial runs are worse than the LiDAR alone here; the IMU
-//     prediction hurts the registration (with it, continuous time measured 1.28 m against
-//     0.071 m without). Not understood yet.
+//     0.3 m): 0.031 m (150 s: 0.017 m). The LiDAR alone is still better here; 0.3 m source
+//     voxels in the LiDAR-inertial run gave 0.088 m, so it is not the voxels.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -73,9 +77,11 @@ TEST(SimForestLidar, LoopClosureBoundsTheDriftUnderTheCanopy) {
   const Scores off = RunForest(false);
   EXPECT_GE(on.closures, 10.0);
   EXPECT_EQ(off.closures, 0.0);
-  EXPECT_LE(on.ape, 0.35);
-  EXPECT_LE(on.drift_percent, 0.3);
-  EXPECT_LT(on.ape, 0.7 * off.ape);
+  EXPECT_LE(on.ape, 0.15);
+  EXPECT_LE(on.drift_percent, 0.15);
+  // The odometry alone stays bounded too, and the closures improve on it.
+  EXPECT_LE(off.ape, 0.2);
+  EXPECT_LT(on.ape, off.ape);
 }
 
 }  // namespace

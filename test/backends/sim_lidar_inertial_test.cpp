@@ -18,8 +18,13 @@
 //     frame, the 31 frames before the first keyframe placed by the LiDAR alone during the
 //     take-off); deskew variants then: constant velocity 0.173 m, continuous time 0.187 m with
 //     a 1.40 m step. IMU + GNSS alone: 0.24-0.31 m.
-//   - LiDAR-inertial without GNSS, configs/lidar_inertial.yaml's 0.6 m source voxels and loop
-//     closure: 3.63 m APE, 1.96 % drift (3.78 m without closures; the return leg's closures hand
+//   - LiDAR-inertial without GNSS, configs/lidar_inertial.yaml (0.6 m source voxels, loop
+//     closure, lidar.threshold.min_sigma_m 2 m): 1.075 m APE, 0.89 % drift (DISABLED; bounds
+//     1 m and 0.3 %). Not robust: the same flight with sim.seed 2 measured 4.20 m, and floors of
+//     1.0 / 1.5 / 3.0 m measured 7.4 / 5.4 / 30.8 m here; without closures 4.07 m. With GNSS the
+//     floor changed little (0.085 m, 0.27 %; online 0.177 m; started in motion 1.10 m, was
+//     1.50 m). Before the floor (adaptive sigma down to 5 cm behind the IMU prediction):
+//     3.63 m APE, 1.96 % drift (3.78 m without closures; the return leg's closures hand
 //     out only the directions across the canal). With GNSS, loop closure measured 0.073 m, 0.18 %
 //     (online 0.193 m) against 0.083 m, 0.27 % (0.178 m) and is off in lidar_inertial_gnss.yaml
 //     (mixed on the demo's flight). What follows was measured with 1.2 m voxels, no closures.
@@ -275,15 +280,15 @@ TEST(SimLidarInertial, WithGnssNoJumpOnTheStraightStretch) {
 }
 
 // The same without GNSS (configs/lidar_inertial.yaml): the estimate drifts along the canal
-// (3.63 m APE, the DISABLED test above), but smoothly: it must not jump on the straight stretches
+// (1.08 m APE, the DISABLED test above), but smoothly: it must not jump on the straight stretches
 // where the LiDAR is degenerate along the axis. Measured (2026-12-13): worst frame-to-frame step
-// error there 0.096 m against the truth's step (0.295 m overall, in the flight's last
-// second); 1486 of 1500 scans degenerate.
+// error there 0.031 m against the truth's step (0.031 m overall); 1487 of 1500 scans degenerate.
+// Before lidar.threshold.min_sigma_m 2 m: 0.096 m there, 0.295 m overall.
 TEST(SimLidarInertial, WithoutGnssNoJumpOnTheStraightStretch) {
   const auto run = test::RunConfig(Configs() + "lidar_inertial.yaml", Flight(), Overrides());
   const Scores s = Report("LiDAR-inertial, no GNSS", run);
   ASSERT_GT(s.straight_frames, 50u);
-  EXPECT_LE(s.max_step_error_straight_m, 0.15);
+  EXPECT_LE(s.max_step_error_straight_m, 0.1);
   const auto& lidar = run.diagnostics.at("lidar");
   EXPECT_GT(lidar.count("degenerate_scans") ? lidar.at("degenerate_scans") : 0.0, 100.0);
 }
@@ -320,7 +325,8 @@ const std::string& FlightStartedInMotion() {
   return dir;
 }
 
-// Measured 2026-12-13: APE 1.51 m, max 8.4 m, over the 600 frames (223 m); the error is in the
+// Measured 2026-12-13: APE 1.10 m, max 6.3 m, over the 600 frames (223 m; 1.51 m, max 8.4 m
+// before lidar.threshold.min_sigma_m 2 m in configs/lidar_inertial_gnss.yaml); the error is in the
 // first seconds, before the GNSS alignment, while nothing measures the speed along the canal.
 // With the old rule (the cruise window taken as rest, velocity 0 +- 0.1 m/s): 1.78 m, max
 // 9.5 m. On the 150 s flight started in motion: 0.50 m (max 4.5 m); 12.6 m when the late
