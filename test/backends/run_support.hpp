@@ -11,7 +11,10 @@
 #include "backends/estimator.hpp"
 #include "backends/frontend_registry.hpp"
 #include "core/config.hpp"
+#include "eval/evaluate.hpp"
+#include "eval/kitti_drift.hpp"
 #include "io/dataset.hpp"
+#include "io/trajectory_io.hpp"
 #include "sim/dataset.hpp"
 #include "sim/sim_options.hpp"
 #include "test/support/files.hpp"
@@ -77,6 +80,29 @@ inline ConfigRun RunConfig(const std::string& config, const std::string& dataset
   run.diagnostics = estimator.Diagnostics();
   run.timing = estimator.timing();
   return run;
+}
+
+/// APE (SE(3)-aligned) and KITTI-metric drift of an estimate against a dataset's
+/// groundtruth.tum: what the simulated-flight tests score.
+struct TrajectoryScore {
+  eval::EvalResult ape;          ///< Per-pose errors, positions and statistics.
+  double drift_percent = 0.0;    ///< Mean translational drift over `drift_lengths_m`, %.
+};
+
+inline TrajectoryScore ScoreAgainstGroundTruth(const std::string& dataset,
+                                               const core::Trajectory& est,
+                                               const std::vector<double>& drift_lengths_m) {
+  const io::TrajectoryTable gt = io::ReadTum(dataset + "/groundtruth.tum");
+  const io::TrajectoryTable table = io::FromTrajectory(est, "est");
+  eval::EvalOptions o;
+  o.alignment.mode = eval::AlignmentMode::kSE3;
+  TrajectoryScore s;
+  s.ape = eval::Evaluate(gt, table, o);
+  const auto aligned = eval::AssociateAndAlign(gt, table, o);
+  eval::KittiDriftOptions d;
+  d.lengths_m = drift_lengths_m;
+  s.drift_percent = eval::ComputeKittiDrift(*aligned.ref, aligned.est, d).t_drift_percent;
+  return s;
 }
 
 }  // namespace fieldslam::test

@@ -23,9 +23,6 @@
 #include <cstdio>
 #include <string>
 
-#include "eval/evaluate.hpp"
-#include "eval/kitti_drift.hpp"
-#include "io/trajectory_io.hpp"
 #include "sim/sim_options.hpp"
 #include "test/backends/run_support.hpp"
 
@@ -52,17 +49,12 @@ Scores RunForest(bool loop_closure) {
       std::string("lidar_backend.loop_closure.enabled=") + (loop_closure ? "true" : "false"))};
   const auto run =
       test::RunConfig(test::Configs() + "lidar_inertial.yaml", Flight(), overrides);
-  const io::TrajectoryTable gt = io::ReadTum(Flight() + "/groundtruth.tum");
-  eval::EvalOptions o;
-  o.alignment.mode = eval::AlignmentMode::kSE3;
-  const auto est = io::FromTrajectory(run.trajectory, "est");
-  const eval::EvalResult ape = eval::Evaluate(gt, est, o);
-  const auto aligned = eval::AssociateAndAlign(gt, est, o);
-  eval::KittiDriftOptions d;
-  d.lengths_m = {100, 150};
+  const test::TrajectoryScore scored =
+      test::ScoreAgainstGroundTruth(Flight(), run.trajectory, {100, 150});
+  const eval::EvalResult& ape = scored.ape;
   Scores s;
   s.ape = ape.stats.rmse;
-  s.drift_percent = eval::ComputeKittiDrift(*aligned.ref, aligned.est, d).t_drift_percent;
+  s.drift_percent = scored.drift_percent;
   const auto& lidar = run.diagnostics.at("lidar");
   s.closures = lidar.count("loop_closures") ? lidar.at("loop_closures") : 0.0;
   std::printf("sim forest %.0f m, LiDAR-inertial, no GNSS, loop closure %s: APE %.3f m, KITTI "

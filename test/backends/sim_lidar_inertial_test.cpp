@@ -146,17 +146,13 @@ std::vector<core::ConfigOverride> Overrides() {
 }
 
 Scores Score(const core::Trajectory& est) {
-  const io::TrajectoryTable gt = io::ReadTum(Flight() + "/groundtruth.tum");
-  eval::EvalOptions o;
-  o.alignment.mode = eval::AlignmentMode::kSE3;
-  const auto aligned = eval::AssociateAndAlign(gt, io::FromTrajectory(est, "est"), o);
-  const eval::EvalResult ape = eval::Evaluate(gt, io::FromTrajectory(est, "est"), o);
+  const test::TrajectoryScore scored =
+      test::ScoreAgainstGroundTruth(Flight(), est, {100, 200, 300, 400});
+  const eval::EvalResult& ape = scored.ape;
   Scores s;
   s.ape = ape.stats.rmse;
   s.path_m = ape.ref_path_length_m;
-  eval::KittiDriftOptions d;
-  d.lengths_m = {100, 200, 300, 400};
-  s.drift_percent = eval::ComputeKittiDrift(*aligned.ref, aligned.est, d).t_drift_percent;
+  s.drift_percent = scored.drift_percent;
   // Jumps: the frame-to-frame position step against the truth's (alignment-free but for the
   // rotation, which does not change a step's length).
   for (std::size_t k = 1; k < ape.est_positions.size(); ++k) {
