@@ -24,8 +24,9 @@ lidar_backend:
   imu_deskew: true
   # Each keyframe registered against the earlier keyframes of the same place (the next lap,
   # the return leg; docs/LIDAR.md). Without GNSS, final batch: sim forest 100 s 0.114 -> 0.090 m
-  # APE, sim canal 4.07 -> 1.08 m. Online it keeps the estimate consistent with the earlier
-  # pass, not more accurate. About 0.1 s per attempt, one a second. (Off with GNSS:
+  # APE; sim canal 4.07 -> 4.70 m (seed 3: 22.2 -> 7.15 m). Online it keeps the estimate
+  # consistent with the earlier pass, not more accurate. About 0.1 s per attempt, one a second,
+  # as a background task (loop_closure.background). (Off with GNSS:
   # configs/lidar_inertial_gnss.yaml.)
   loop_closure:
     enabled: true
@@ -42,6 +43,7 @@ lidar:
   # the adaptive correspondence sigma falls to a few cm: the radius then rejects correct
   # matches to the map's sparser points and ICP stops short of the fit (under-corrected steps
   # that add up). Floored at 2 m (a fixed radius). Sim forest 100 s, no GNSS: 0.225 -> 0.090 m
-  # APE (without loop closure 0.529 -> 0.114 m); sim canal no GNSS 3.63 -> 1.08 m (docs/LIDAR.md).
+  # APE (without loop closure 0.529 -> 0.114 m); sim canal no GNSS 3.63 -> 1.08 m with the closures
+  # on the scan's thread (4.70 m in the background: the canal swings by metres; docs/LIDAR.md).
   threshold:
     min_sigma_m: 2.0

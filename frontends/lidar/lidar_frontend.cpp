@@ -50,6 +50,15 @@ LidarFrontend::LidarFrontend(const LidarOdometryOptions& odometry,
   odometry_.set_keep_points(options.loop_closure.enabled);
 }
 
+LidarFrontend::~LidarFrontend() {
+  // An attempt still running reads loop_ and writes loop_result_: it ends before they go.
+  try {
+    loop_task_->wait();
+  } catch (...) {
+    // Its result (or failure) has nobody left to go to.
+  }
+}
+
 void LidarFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
   const auto* scan_ptr = std::get_if<std::shared_ptr<const core::LidarScan>>(&m);
   // A held scan goes once a measurement past its sweep's end arrived (the IMU samples up to
@@ -156,6 +165,8 @@ void LidarFrontend::Release(EstimatorContext& ctx) {
 void LidarFrontend::Finish(EstimatorContext& ctx) {
   if (held_) Release(ctx);
   EmitReady(ctx);
+  // A background closure still running goes to the final batch.
+  if (loop_pending_) DeliverPending(ctx);
 }
 
 void LidarFrontend::Register(const core::LidarScan& scan, const MotionPrediction& prediction,
@@ -325,21 +336,48 @@ void LidarFrontend::CloseLoop(core::Timestamp stamp, EstimatorContext& ctx) {
   loop_.AddKeyframe(stamp, points->second);
   if (loop_.forgotten() > forgotten) {
     if (forgotten == 0)
-      ctx.log().Warn("lidar: loop closure keeps lidar_backend.loop_closure.max_stored_points; "
-                     "from t=" + core::FormatSeconds(stamp) +
-                     " s on the oldest keyframes are forgotten (no closures with them)");
+      ctx.log().Warn(
+          "lidar: loop closure keeps lidar_backend.loop_closure.max_stored_points; "
+          "from t=" +
+          core::FormatSeconds(stamp) +
+          " s on the oldest keyframes are forgotten (no closures with them)");
     counts_["loop_keyframes_forgotten"] += static_cast<double>(loop_.forgotten() - forgotten);
   }
   scan_points_.erase(scan_points_.begin(), std::next(points));
-  const LoopAttempt attempt = loop_.Detect(stamp, [&ctx](core::Timestamp t) {
+  if (loop_pending_) {
+    // Due after a fixed number of keyframes, not when the task happens to finish: the same
+    // data give the same graph.
+    if (++loop_pending_age_ < options_.loop_closure.deliver_after_keyframes) return;
+    DeliverPending(ctx);
+  }
+  std::optional<LoopJob> job = loop_.Prepare(stamp, [&ctx](core::Timestamp t) {
     const std::optional<core::NavState> s = ctx.PredictState(t);
     return s ? std::optional<core::SE3>(s->T_world_body) : std::nullopt;
   });
+  if (!job) return;
+  if (!options_.loop_closure.background) {
+    Deliver(loop_.Solve(*job), ctx);
+    return;
+  }
+  loop_job_ = std::move(*job);
+  loop_pending_ = true;
+  loop_pending_age_ = 0;
+  // A TBB worker runs it while the scans go on (or this thread at the wait, if none is free).
+  loop_task_->run([this] { loop_result_ = loop_.Solve(loop_job_); });
+}
+
+void LidarFrontend::DeliverPending(EstimatorContext& ctx) {
+  loop_pending_ = false;
+  loop_task_->wait();
+  Deliver(loop_result_, ctx);
+}
+
+void LidarFrontend::Deliver(const LoopAttempt& attempt, EstimatorContext& ctx) {
   if (!attempt.tried) return;
   counts_["loop_attempts"] += 1.0;
-  const std::string what = "lidar: loop closure of the keyframe at t=" +
-                           core::FormatSeconds(stamp) + " s with the one at t=" +
-                           core::FormatSeconds(attempt.constraint.from_ns) + " s";
+  const std::string what =
+      "lidar: loop closure of the keyframe at t=" + core::FormatSeconds(attempt.constraint.to_ns) +
+      " s with the one at t=" + core::FormatSeconds(attempt.constraint.from_ns) + " s";
   if (!attempt.accepted) {
     counts_["loop_rejected"] += 1.0;
     ctx.log().Debug(what + " rejected: " + attempt.reason);

@@ -36,7 +36,11 @@
 /// scan is kept (body frame); when a keyframe comes back near earlier ones, a relative pose
 /// from the earlier keyframe goes out too ("lidar_loop"). The estimator holds an earlier
 /// keyframe that left the window at its estimate (a prior on the new one) and keeps the
-/// constraint for the final batch.
+/// constraint for the final batch. With `loop_closure.background` the registration runs as a
+/// TBB task and its result goes out `deliver_after_keyframes` keyframes later (waiting for
+/// it if needed: the same data give the same graph).
+
+#include <tbb/task_group.h>
 
 #include <map>
 #include <memory>
@@ -106,6 +110,10 @@ class LidarFrontend final : public Frontend {
  public:
   LidarFrontend(const LidarOdometryOptions& odometry, const LidarFrontendOptions& options,
                 const core::SE3& T_body_lidar, core::LoggerPtr logger);
+  /// Waits for a background loop-closure attempt still running.
+  ~LidarFrontend() override;
+  LidarFrontend(const LidarFrontend&) = delete;
+  LidarFrontend& operator=(const LidarFrontend&) = delete;
 
   std::string name() const override { return "lidar"; }
   void Consume(const core::Measurement& m, EstimatorContext& ctx) override;
@@ -145,8 +153,13 @@ class LidarFrontend final : public Frontend {
   // Hands out the relative poses of keyframe pairs whose scans are all registered.
   void EmitReady(EstimatorContext& ctx);
   void Emit(core::Timestamp previous, core::Timestamp stamp, EstimatorContext& ctx);
-  // Stores keyframe `stamp`'s scan for loop closure and hands out a closure if one is found.
+  // Stores keyframe `stamp`'s scan for loop closure, hands out a finished background closure
+  // that is due and starts the next attempt (on the worker, or here).
   void CloseLoop(core::Timestamp stamp, EstimatorContext& ctx);
+  // Counts, logs and hands out one attempt's result.
+  void Deliver(const LoopAttempt& attempt, EstimatorContext& ctx);
+  // Waits for the background attempt and hands out its result.
+  void DeliverPending(EstimatorContext& ctx);
 
   LidarOdometry odometry_;
   LidarFrontendOptions options_;
@@ -161,6 +174,15 @@ class LidarFrontend final : public Frontend {
   LoopCloser loop_;
   // The latest scans' deskewed points (body frame), until their keyframe is decided (loop_).
   std::map<core::Timestamp, std::vector<Eigen::Vector3d>> scan_points_;
+  // The background attempt (loop_closure.background): a TBB task (the library starts no
+  // threads of its own) that reads loop_job_ and writes loop_result_, which nothing else
+  // touches until loop_task_.wait(); keyframes stored since it started.
+  // (Held by pointer: tbb::task_group's destructor may throw; ours waits first.)
+  std::unique_ptr<tbb::task_group> loop_task_ = std::make_unique<tbb::task_group>();
+  bool loop_pending_ = false;
+  LoopJob loop_job_;
+  LoopAttempt loop_result_;
+  int loop_pending_age_ = 0;
   std::optional<core::Timestamp> last_stamp_;
   std::map<std::string, double> counts_;
   bool was_degenerate_ = false;     // in a degenerate stretch (as logged)

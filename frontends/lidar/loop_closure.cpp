@@ -78,50 +78,61 @@ std::vector<Eigen::Vector3d> LoopCloser::Submap(core::Timestamp centre_stamp,
 }
 
 LoopAttempt LoopCloser::Detect(core::Timestamp stamp, const PoseOf& pose_of) {
-  LoopAttempt attempt;
+  const std::optional<LoopJob> job = Prepare(stamp, pose_of);
+  return job ? Solve(*job) : LoopAttempt();
+}
+
+std::optional<LoopJob> LoopCloser::Prepare(core::Timestamp stamp, const PoseOf& pose_of) {
   const auto self = keyframes_.find(stamp);
-  if (!options_.enabled || self == keyframes_.end() || self->second.empty()) return attempt;
-  if (options_.voxel_sizes_m.empty()) return attempt;
+  if (!options_.enabled || self == keyframes_.end() || self->second.empty()) return std::nullopt;
+  if (options_.voxel_sizes_m.empty()) return std::nullopt;
   // In seconds: a huge min_interval_s or min_age_s does not overflow the stamps.
   if (last_attempt_ && core::ToSeconds(stamp - *last_attempt_) < options_.min_interval_s)
-    return attempt;
+    return std::nullopt;
   const std::optional<core::SE3> T_world_new = pose_of(stamp);
-  if (!T_world_new || !Finite(*T_world_new)) return attempt;
+  if (!T_world_new || !Finite(*T_world_new)) return std::nullopt;
   if (!(core::ToSeconds(stamp - keyframes_.begin()->first) >= options_.min_age_s))
-    return attempt;  // nothing old enough (also keeps the stamp arithmetic below in range)
+    return std::nullopt;  // nothing old enough (also keeps the stamp arithmetic below in range)
   // Strictly older than the new keyframe, also with min_age_s 0 (no closure with itself).
   const core::Timestamp newest_candidate =
       std::min(stamp - 1, stamp - core::FromSeconds(options_.min_age_s));
   const std::optional<std::pair<core::Timestamp, core::SE3>> best =
       Nearest(T_world_new->translation, newest_candidate, pose_of);
-  if (!best) return attempt;
+  if (!best) return std::nullopt;
   last_attempt_ = stamp;
+  LoopJob job;
+  job.from_ns = best->first;
+  job.to_ns = stamp;
   const core::SE3 T_best_world = best->second.Inverse();
-  const std::vector<Eigen::Vector3d> submap =
-      Submap(best->first, T_best_world, newest_candidate, pose_of);
-  std::vector<Eigen::Vector3d> source;
-  source.reserve(self->second.size());
-  for (const auto& p : self->second) source.push_back(p.cast<double>());
+  job.submap = Submap(best->first, T_best_world, newest_candidate, pose_of);
+  job.source.reserve(self->second.size());
+  for (const auto& p : self->second) job.source.push_back(p.cast<double>());
+  job.guess = T_best_world * *T_world_new;
+  return job;
+}
 
+LoopAttempt LoopCloser::Solve(const LoopJob& job) const {
+  LoopAttempt attempt;
   ScanPairOptions pair;
   pair.voxel_sizes_m = options_.voxel_sizes_m;
   pair.registration.remap_fraction = options_.weak_mode_fraction;
   pair.registration.max_iterations = options_.max_iterations;
   pair.registration.convergence_threshold = 1e-3;
-  const core::SE3 guess = T_best_world * *T_world_new;
-  const RegistrationResult r = RegisterScanPair(source, submap, guess, pair);
+  const core::SE3& guess = job.guess;
+  const std::vector<Eigen::Vector3d>& source = job.source;
+  const RegistrationResult r = RegisterScanPair(source, job.submap, guess, pair);
   attempt.tried = true;
   const core::SE3 moved = guess.Inverse() * r.T_target_source;
   attempt.correction_m = moved.translation.norm();
   const double rotation_deg = core::AngleOf(moved.rotation) * 180.0 / M_PI;
   VoxelHashMap fine(options_.voxel_sizes_m.back(), 20);
-  fine.AddPoints(submap);
+  fine.AddPoints(job.submap);
   attempt.inlier_ratio =
       EvaluateFit(source, fine, r.T_target_source, options_.fit_radius_m).inlier_ratio;
 
   core::RelativePoseConstraint& c = attempt.constraint;
-  c.from_ns = best->first;
-  c.to_ns = stamp;
+  c.from_ns = job.from_ns;
+  c.to_ns = job.to_ns;
   c.T_from_to = r.T_target_source;
   c.source = "lidar_loop";
   // The Hessian's rho is in the new keyframe's frame; the factor's translation residual is in

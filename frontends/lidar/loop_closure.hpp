@@ -26,6 +26,10 @@
 /// GNSS the canal's online estimate drifts metres along the axis, so closures pair keyframes
 /// metres apart along it and hand out only the directions across it.
 ///
+/// Threads: Prepare (the search and the submap, which read the estimates) runs on the caller's
+/// thread; Solve (the registration and the decision) reads only its LoopJob and the options,
+/// so it may run on a worker while AddKeyframe goes on (LidarFrontend's background mode).
+///
 /// Frames: points and poses are the estimator's body frame (the frontend converts the scan
 /// from the LiDAR frame); poses come from EstimatorContext::PredictState, i.e. the keyframes'
 /// current estimates (optimized ones once they were in a solve).
@@ -48,21 +52,23 @@ namespace fieldslam::frontends::lidar {
 
 /// Options of LoopCloser (YAML `lidar_backend.loop_closure:`).
 struct LoopClosureOptions {
-  bool enabled = false;             ///< Look for loop closures at all.
-  double min_age_s = 10.0;          ///< Candidates are at least this much older, s.
-  double search_radius_m = 10.0;    ///< Candidate within this of the new keyframe's estimate, m.
-  double min_interval_s = 1.0;      ///< At most one attempt per this time, s.
-  int submap_keyframes = 20;        ///< Keyframes on each side of the candidate in the submap.
-  double store_voxel_m = 0.3;       ///< Keyframe scans are stored at this voxel size, m.
+  bool enabled = false;              ///< Look for loop closures at all.
+  double min_age_s = 10.0;           ///< Candidates are at least this much older, s.
+  double search_radius_m = 10.0;     ///< Candidate within this of the new keyframe's estimate, m.
+  double min_interval_s = 1.0;       ///< At most one attempt per this time, s.
+  int submap_keyframes = 20;         ///< Keyframes on each side of the candidate in the submap.
+  double store_voxel_m = 0.3;        ///< Keyframe scans are stored at this voxel size, m.
   int max_stored_points = 20000000;  ///< Beyond, the oldest keyframes are forgotten (12 B each).
   std::vector<double> voxel_sizes_m = {4.0, 2.0, 1.0, 0.5};  ///< Registration stages, m.
-  int max_iterations = 30;          ///< ICP steps per stage at most.
+  int max_iterations = 30;                                   ///< ICP steps per stage at most.
   double weak_mode_fraction = 0.02;  ///< Modes below this fraction are held and not handed out.
-  double fit_radius_m = 0.3;        ///< Inlier radius of the acceptance test, m.
-  double min_inlier_ratio = 0.5;    ///< Accepted when at least this fraction fits, 1.
-  double max_correction_m = 3.0;    ///< Rejected when the registration moved the guess farther, m.
-  double max_rotation_deg = 3.0;    ///< Rejected when it rotated the guess more, deg.
+  double fit_radius_m = 0.3;         ///< Inlier radius of the acceptance test, m.
+  double min_inlier_ratio = 0.5;     ///< Accepted when at least this fraction fits, 1.
+  double max_correction_m = 3.0;     ///< Rejected when the registration moved the guess farther, m.
+  double max_rotation_deg = 3.0;     ///< Rejected when it rotated the guess more, deg.
   double information_inflation = 100.0;  ///< Divides the information (correlated residuals).
+  bool background = true;                ///< Register as a TBB task beside the scans.
+  int deliver_after_keyframes = 3;  ///< A background result goes out this many keyframes later.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("enabled", enabled,
@@ -102,25 +108,45 @@ struct LoopClosureOptions {
     v.Field("min_inlier_ratio", min_inlier_ratio,
             core::Spec("", "a closure is accepted when this fraction of the points fits")
                 .Range(0.0, 1.0));
-    v.Field("max_correction_m", max_correction_m,
-            core::Spec("m", "a closure that moves the estimate's guess farther is rejected")
-                .Min(0.0));
-    v.Field("max_rotation_deg", max_rotation_deg,
-            core::Spec("deg", "a closure that rotates the estimate's guess more is rejected")
-                .Min(0.0));
+    v.Field(
+        "max_correction_m", max_correction_m,
+        core::Spec("m", "a closure that moves the estimate's guess farther is rejected").Min(0.0));
+    v.Field(
+        "max_rotation_deg", max_rotation_deg,
+        core::Spec("deg", "a closure that rotates the estimate's guess more is rejected").Min(0.0));
     v.Field("information_inflation", information_inflation,
             core::Spec("", "the closure's information is divided by this").Min(1.0));
+    v.Field("background", background,
+            core::Spec("",
+                       "register as a TBB task while the scans go on (the result goes to "
+                       "the graph deliver_after_keyframes keyframes later); false: on the "
+                       "scan's thread"));
+    v.Field("deliver_after_keyframes", deliver_after_keyframes,
+            core::Spec("",
+                       "a background closure is handed to the graph this many keyframes after "
+                       "its own (waiting for the worker if it is not done: runs repeat exactly)")
+                .Range(1, 1000));
   }
 };
 
 /// What one attempt did (for counters and the log).
 struct LoopAttempt {
-  bool tried = false;     ///< A candidate was registered.
-  bool accepted = false;  ///< The constraint is valid.
+  bool tried = false;                       ///< A candidate was registered.
+  bool accepted = false;                    ///< The constraint is valid.
   core::RelativePoseConstraint constraint;  ///< from = the earlier keyframe, to = the new one.
-  double correction_m = 0.0;    ///< How far the registration moved the guess, m.
-  double inlier_ratio = 0.0;    ///< Fit at fit_radius_m, 1.
-  std::string reason;           ///< Why it was rejected (empty if accepted).
+  double correction_m = 0.0;                ///< How far the registration moved the guess, m.
+  double inlier_ratio = 0.0;                ///< Fit at fit_radius_m, 1.
+  std::string reason;                       ///< Why it was rejected (empty if accepted).
+};
+
+/// One registration to run, with everything it reads (owned): LoopCloser::Solve may run it
+/// on another thread.
+struct LoopJob {
+  core::Timestamp from_ns = 0;          ///< The earlier keyframe (the submap's centre).
+  core::Timestamp to_ns = 0;            ///< The new keyframe.
+  std::vector<Eigen::Vector3d> source;  ///< The new keyframe's points, its body frame.
+  std::vector<Eigen::Vector3d> submap;  ///< The earlier keyframes' points, from_ns's frame.
+  core::SE3 guess;                      ///< T_from_to from the estimates.
 };
 
 /// Keyframe scans and the loop-closure search (see the file comment).
@@ -136,7 +162,14 @@ class LoopCloser {
   /// oldest keyframes while more than max_stored_points are kept.
   void AddKeyframe(core::Timestamp stamp, const std::vector<Eigen::Vector3d>& points_body);
   /// Looks for a closure of keyframe `stamp` (stored before); `pose_of` gives the estimates.
+  /// Prepare + Solve.
   LoopAttempt Detect(core::Timestamp stamp, const PoseOf& pose_of);
+  /// The candidate search (rate limit, nearest earlier keyframe, submap): the registration to
+  /// run, or nullopt when there is none now. An attempt counts from here (min_interval_s).
+  std::optional<LoopJob> Prepare(core::Timestamp stamp, const PoseOf& pose_of);
+  /// Registers a job and decides on it. Reads only the options: safe on another thread while
+  /// this LoopCloser goes on storing keyframes.
+  LoopAttempt Solve(const LoopJob& job) const;
   /// Stored keyframes.
   std::size_t size() const { return keyframes_.size(); }
   /// Keyframes forgotten to stay within max_stored_points.
@@ -152,8 +185,8 @@ class LoopCloser {
   std::vector<Eigen::Vector3d> Submap(core::Timestamp centre_stamp, const core::SE3& T_centre_world,
                                       core::Timestamp newest, const PoseOf& pose_of) const;
 
-  LoopClosureOptions options_;
-  double point_sigma_m_ = 0.05;
+  const LoopClosureOptions options_;
+  const double point_sigma_m_ = 0.05;
   std::map<core::Timestamp, std::vector<Eigen::Vector3f>> keyframes_;
   std::optional<core::Timestamp> last_attempt_;
   std::size_t stored_points_ = 0;

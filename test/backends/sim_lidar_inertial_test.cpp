@@ -19,9 +19,11 @@
 //     take-off); deskew variants then: constant velocity 0.173 m, continuous time 0.187 m with
 //     a 1.40 m step. IMU + GNSS alone: 0.24-0.31 m.
 //   - LiDAR-inertial without GNSS, configs/lidar_inertial.yaml (0.6 m source voxels, loop
-//     closure, lidar.threshold.min_sigma_m 2 m): 1.075 m APE, 0.89 % drift (DISABLED; bounds
-//     1 m and 0.3 %). Not robust: the same flight with sim.seed 2 measured 4.20 m, and floors of
-//     1.0 / 1.5 / 3.0 m measured 7.4 / 5.4 / 30.8 m here; without closures 4.07 m. With GNSS the
+//     closure in the background, lidar.threshold.min_sigma_m 2 m): 4.70 m APE, 2.38 % drift
+//     (DISABLED; bounds 1 m and 0.3 %). It swings by metres with any change: closures on the
+//     scan's thread (delivered three keyframes earlier) 1.08 m, 0.89 %; sim.seed 2 / 3 6.31 /
+//     7.15 m (4.20 / 8.57 m on the scan's thread); floors of 1.0 / 1.5 / 3.0 m 7.4 / 5.4 /
+//     30.8 m; without closures 4.07 m (seeds 2 / 3: 2.81 / 22.2 m). With GNSS the
 //     floor changed little (0.085 m, 0.27 %; online 0.177 m; started in motion 1.10 m, was
 //     1.50 m). Before the floor (adaptive sigma down to 5 cm behind the IMU prediction):
 //     3.63 m APE, 1.96 % drift (3.78 m without closures; the return leg's closures hand
@@ -276,10 +278,11 @@ TEST(SimLidarInertial, WithGnssNoJumpOnTheStraightStretch) {
 }
 
 // The same without GNSS (configs/lidar_inertial.yaml): the estimate drifts along the canal
-// (1.08 m APE, the DISABLED test above), but smoothly: it must not jump on the straight stretches
+// (4.70 m APE, the DISABLED test above), but smoothly: it must not jump on the straight stretches
 // where the LiDAR is degenerate along the axis. Measured (2026-12-13): worst frame-to-frame step
-// error there 0.031 m against the truth's step (0.031 m overall); 1487 of 1500 scans degenerate.
-// Before lidar.threshold.min_sigma_m 2 m: 0.096 m there, 0.295 m overall.
+// error there 0.059 m against the truth's step (0.155 m overall, in the last second); 1466 of
+// 1500 scans degenerate. Before lidar.threshold.min_sigma_m 2 m: 0.096 m there, 0.295 m
+// overall.
 TEST(SimLidarInertial, WithoutGnssNoJumpOnTheStraightStretch) {
   const auto run = test::RunConfig(Configs() + "lidar_inertial.yaml", Flight(), Overrides());
   const Scores s = Report("LiDAR-inertial, no GNSS", run);

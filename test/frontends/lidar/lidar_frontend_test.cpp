@@ -10,6 +10,7 @@
 #include <functional>
 #include <iostream>
 #include <memory>
+#include <vector>
 
 #include "frontends/lidar/lidar_frontend.hpp"
 #include "test/frontends/lidar/lidar_test_support.hpp"
@@ -308,6 +309,100 @@ TEST(LidarFrontend, ABrokenPropagationFallsBackWithAWarning) {
   for (const auto& [stamp, T] : ctx.frames) EXPECT_TRUE(T.translation.allFinite());
   EXPECT_TRUE(ctx.logger->Contains("no IMU propagation over the sweep"));
   EXPECT_EQ(frontend.Diagnostics().at("imu_deskew_unavailable"), 3.0);
+}
+
+// Loop closure in the background (lidar_backend.loop_closure.background): a circle of 3 m in
+// the courtyard, about 1.4 laps; the registration runs as a TBB task and its constraint goes
+// out deliver_after_keyframes keyframes after its own. Against the same run on the scan's
+// thread: the same closures, bit for bit, each handed out three keyframes later, and the last
+// one still running at the end of the data is handed out by Finish.
+constexpr int kCircleScans = 73;
+constexpr core::Timestamp kLastScan = (kCircleScans - 1) * kTenHz;
+core::SE3 CircleLidarAt(double t) {
+  const double yaw = 1.2 * t;
+  return Pose(-8.0 + 3.0 * std::sin(yaw), 3.0 - 3.0 * std::cos(yaw), yaw * 180.0 / M_PI);
+}
+
+std::vector<core::RelativePoseConstraint> RunCircle(bool background,
+                                                    std::vector<core::Timestamp>* delivered_at) {
+  const auto lidar_at = CircleLidarAt;
+  fieldslam::test::RecordingContext ctx;
+  ctx.gravity_aligned = true;
+  ctx.predict = [&](core::Timestamp stamp) {
+    core::NavState st;
+    st.stamp_ns = stamp;
+    st.T_world_body = lidar_at(Seconds(stamp)) * BodyLidar().Inverse();
+    return std::optional<core::NavState>(st);
+  };
+  LidarFrontendOptions o;
+  o.loop_closure.enabled = true;
+  o.loop_closure.min_age_s = 2.0;
+  o.loop_closure.background = background;
+  LidarFrontend frontend(LidarOdometryOptions{}, o, BodyLidar(), core::NullLogger());
+  std::optional<core::Timestamp> last_keyframe;
+  std::vector<core::RelativePoseConstraint> loops;
+  const auto feed = [&](const core::Measurement* m) {
+    if (m != nullptr) {
+      frontend.Consume(*m, ctx);
+    } else {
+      frontend.Finish(ctx);
+    }
+    for (const core::Timestamp p : ctx.proposals) {
+      if (last_keyframe && p <= *last_keyframe) continue;
+      frontend.OnKeyframe(last_keyframe, p, ctx);
+      last_keyframe = p;
+    }
+    ctx.proposals.clear();
+    for (const auto& c : ctx.relative) {
+      if (c.source != "lidar_loop") continue;
+      loops.push_back(c);
+      delivered_at->push_back(last_keyframe.value_or(0));
+    }
+    ctx.relative.clear();
+  };
+  for (int k = 0; k < kCircleScans; ++k) {
+    const double t0 = 0.1 * k;
+    core::LidarScan scan = testing::SimulateScanAlong(
+        testing::Courtyard(), [&](double t) { return lidar_at(t0 + t); }, {}, k * kTenHz);
+    const core::Measurement m = std::make_shared<const core::LidarScan>(std::move(scan));
+    feed(&m);
+    // The last scan's sweep gets no IMU samples: it is registered (and its closure, if any,
+    // started) at Finish.
+    for (core::Timestamp t = kImuPeriod; t < kTenHz && k + 1 < kCircleScans; t += kImuPeriod) {
+      const core::Measurement imu = ImuAt(k * kTenHz + t);
+      feed(&imu);
+    }
+  }
+  feed(nullptr);
+  EXPECT_EQ(frontend.Diagnostics().at("loop_attempts"), static_cast<double>(loops.size()));
+  return loops;
+}
+
+TEST(LidarFrontend, ABackgroundLoopClosureIsTheSameClosureAFixedNumberOfKeyframesLater) {
+  std::vector<core::Timestamp> at_here, at_worker;
+  const auto here = RunCircle(false, &at_here);
+  const auto worker = RunCircle(true, &at_worker);
+  ASSERT_GE(here.size(), 3u);
+  ASSERT_EQ(worker.size(), here.size());
+  for (std::size_t i = 0; i < here.size(); ++i) {
+    EXPECT_EQ(worker[i].from_ns, here[i].from_ns);
+    EXPECT_EQ(worker[i].to_ns, here[i].to_ns);
+    EXPECT_EQ(worker[i].T_from_to.translation, here[i].T_from_to.translation);
+    EXPECT_EQ(worker[i].information, here[i].information);
+    // On the scan's thread with its keyframe's relative pose (handed out once the next
+    // keyframe came); in the background three keyframes (one a scan here) later, or by
+    // Finish when the data end before.
+    EXPECT_EQ(at_here[i], here[i].to_ns + kTenHz);
+    EXPECT_EQ(at_worker[i], std::min(at_here[i] + 3 * kTenHz, kLastScan));
+  }
+  EXPECT_EQ(at_worker.back(), kLastScan) << "the last closure should still run at the end";
+  // The estimates are the truth here: the closures agree with it.
+  for (const auto& c : here) {
+    const core::SE3 truth = (CircleLidarAt(Seconds(c.from_ns)) * BodyLidar().Inverse()).Inverse() *
+                            (CircleLidarAt(Seconds(c.to_ns)) * BodyLidar().Inverse());
+    EXPECT_LT(TranslationError(c.T_from_to, truth), 0.02);
+    EXPECT_LT(RotationErrorDeg(c.T_from_to, truth), 0.1);
+  }
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <future>
 #include <limits>
 #include <map>
 
@@ -94,6 +95,47 @@ TEST(LoopCloser, ClosesARevisitFromAnOffsetGuess) {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(
       a.constraint.information.topLeftCorner<3, 3>());
   EXPECT_GT(eig.eigenvalues().minCoeff(), 1.0);
+}
+
+// LidarFrontend's background mode: Prepare on the scan's thread, Solve on a worker while the
+// closer goes on storing keyframes; the result is Detect's, bit for bit.
+TEST(LoopCloser, AJobSolvedOnAnotherThreadWhileKeyframesArriveIsDetectsResult) {
+  const testing::Scene scene = Courtyard();
+  Pass here(Enabled()), worker(Enabled());
+  FlyFirstPass(scene, 2.0, &here);
+  FlyFirstPass(scene, 2.0, &worker);
+  const core::SE3 truth = Pose(0.3, -0.8, 200.0);
+  const core::SE3 guess = truth * Offset(0.5, -0.3, 3.0);
+  here.Add(scene, 100 * kSecond, truth, guess);
+  worker.Add(scene, 100 * kSecond, truth, guess);
+  const LoopAttempt expected = here.closer.Detect(100 * kSecond, here.PoseOf());
+  std::optional<LoopJob> job = worker.closer.Prepare(100 * kSecond, worker.PoseOf());
+  ASSERT_TRUE(job.has_value());
+  EXPECT_EQ(job->from_ns, 10 * kSecond);
+  // Within min_interval_s of the attempt: no second job.
+  LoopClosureOptions rate_limited = Enabled();
+  rate_limited.min_interval_s = 5.0;
+  Pass limited(rate_limited);
+  FlyFirstPass(scene, 2.0, &limited);
+  limited.Add(scene, 100 * kSecond, truth, guess);
+  limited.Add(scene, 101 * kSecond, truth, guess);
+  ASSERT_TRUE(limited.closer.Prepare(100 * kSecond, limited.PoseOf()).has_value());
+  EXPECT_FALSE(limited.closer.Prepare(101 * kSecond, limited.PoseOf()).has_value());
+
+  std::future<LoopAttempt> pending =
+      std::async(std::launch::async, [&worker, &job] { return worker.closer.Solve(*job); });
+  for (int k = 101; k <= 110; ++k)
+    worker.Add(scene, k * kSecond, Pose(0.3 + 0.5 * (k - 100), -0.8, 200.0), guess);
+  const LoopAttempt a = pending.get();
+  ASSERT_TRUE(a.tried);
+  EXPECT_TRUE(a.accepted) << a.reason;
+  EXPECT_EQ(a.constraint.from_ns, expected.constraint.from_ns);
+  EXPECT_EQ(a.constraint.to_ns, expected.constraint.to_ns);
+  EXPECT_EQ(a.constraint.T_from_to.translation, expected.constraint.T_from_to.translation);
+  EXPECT_EQ(a.constraint.T_from_to.rotation.coeffs(),
+            expected.constraint.T_from_to.rotation.coeffs());
+  EXPECT_EQ(a.constraint.information, expected.constraint.information);
+  EXPECT_EQ(a.inlier_ratio, expected.inlier_ratio);
 }
 
 TEST(LoopCloser, LooksOnlyAtKeyframesOldEnoughAndNearEnough) {
