@@ -362,9 +362,14 @@ void Estimator::CreateKeyframe(core::Timestamp stamp) {
       window_.AddFactor(std::move(f));
     } else if (window_.Contains(*b)) {
       // From a keyframe that left the window (a loop closure): it is held at its estimate.
-      window_.AddFactor(
-          MakeAnchoredRelativePoseFactor(c, history_.at(*a).state.T_world_body, *b));
+      window_.AddFactor(MakeAnchoredRelativePoseFactor(c, history_.at(*a).state.T_world_body, *b));
       counts_["anchored_relative_poses"] += 1.0;
+    } else {
+      // Both ends left the window (a closure handed out late): only the final batch has it.
+      counts_["relative_poses_batch_only"] += 1.0;
+      logger_->Debug("estimator: " + c.source + " relative pose " + core::FormatSeconds(c.from_ns) +
+                     " -> " + core::FormatSeconds(c.to_ns) +
+                     " s: both keyframes left the window; kept for the final batch only");
     }
   }
   for (const auto& c : impl_->new_imu) {

@@ -1,6 +1,7 @@
 #include "frontends/lidar/lidar_frontend.hpp"
 
 #include <algorithm>
+#include <exception>
 #include <sstream>
 
 namespace fieldslam::frontends::lidar {
@@ -289,9 +290,15 @@ void LidarFrontend::OnOptimized(const std::vector<core::NavState>& window,
 
 void LidarFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
                                EstimatorContext& ctx) {
-  if (!previous) return;
-  pending_keyframes_.emplace_back(*previous, stamp);
-  EmitReady(ctx);
+  // A background closure ages by the estimator's keyframes (also those at no scan: a LiDAR gap
+  // must not hold it back while its keyframes leave the window).
+  if (loop_pending_) ++loop_pending_age_;
+  if (previous) {
+    pending_keyframes_.emplace_back(*previous, stamp);
+    EmitReady(ctx);
+  }
+  if (loop_pending_ && loop_pending_age_ >= options_.loop_closure.deliver_after_keyframes)
+    DeliverPending(ctx);
 }
 
 void LidarFrontend::EmitReady(EstimatorContext& ctx) {
@@ -345,9 +352,9 @@ void LidarFrontend::CloseLoop(core::Timestamp stamp, EstimatorContext& ctx) {
   }
   scan_points_.erase(scan_points_.begin(), std::next(points));
   if (loop_pending_) {
-    // Due after a fixed number of keyframes, not when the task happens to finish: the same
-    // data give the same graph.
-    if (++loop_pending_age_ < options_.loop_closure.deliver_after_keyframes) return;
+    // Due after a fixed number of estimator keyframes (OnKeyframe), not when the task happens
+    // to finish: the same data give the same graph. No second attempt meanwhile.
+    if (loop_pending_age_ < options_.loop_closure.deliver_after_keyframes) return;
     DeliverPending(ctx);
   }
   std::optional<LoopJob> job = loop_.Prepare(stamp, [&ctx](core::Timestamp t) {
@@ -362,13 +369,28 @@ void LidarFrontend::CloseLoop(core::Timestamp stamp, EstimatorContext& ctx) {
   loop_job_ = std::move(*job);
   loop_pending_ = true;
   loop_pending_age_ = 0;
-  // A TBB worker runs it while the scans go on (or this thread at the wait, if none is free).
-  loop_task_->run([this] { loop_result_ = loop_.Solve(loop_job_); });
+  // A TBB worker of the odometry's arena runs it while the scans go on (or this thread, at the
+  // wait or in the odometry's parallel loops, if none is free). A failure becomes a rejected
+  // attempt: an optional closure does not end the run.
+  odometry_.arena().execute([this] {
+    loop_task_->run([this] {
+      try {
+        loop_result_ = loop_.Solve(loop_job_);
+      } catch (const std::exception& e) {
+        loop_result_ = LoopAttempt();
+        loop_result_.tried = true;
+        loop_result_.constraint.from_ns = loop_job_.from_ns;
+        loop_result_.constraint.to_ns = loop_job_.to_ns;
+        loop_result_.reason = std::string("failed: ") + e.what();
+      }
+    });
+  });
 }
 
 void LidarFrontend::DeliverPending(EstimatorContext& ctx) {
   loop_pending_ = false;
-  loop_task_->wait();
+  odometry_.arena().execute([this] { loop_task_->wait(); });
+  loop_job_ = LoopJob();  // its points are not needed any more
   Deliver(loop_result_, ctx);
 }
 
@@ -380,7 +402,12 @@ void LidarFrontend::Deliver(const LoopAttempt& attempt, EstimatorContext& ctx) {
       " s with the one at t=" + core::FormatSeconds(attempt.constraint.from_ns) + " s";
   if (!attempt.accepted) {
     counts_["loop_rejected"] += 1.0;
-    ctx.log().Debug(what + " rejected: " + attempt.reason);
+    // A registration that threw is worth a warning; an ordinary rejection is not.
+    if (attempt.reason.rfind("failed: ", 0) == 0) {
+      ctx.log().Warn(what + " " + attempt.reason);
+    } else {
+      ctx.log().Debug(what + " rejected: " + attempt.reason);
+    }
     return;
   }
   counts_["loop_closures"] += 1.0;

@@ -174,14 +174,14 @@ class LidarFrontend final : public Frontend {
   LoopCloser loop_;
   // The latest scans' deskewed points (body frame), until their keyframe is decided (loop_).
   std::map<core::Timestamp, std::vector<Eigen::Vector3d>> scan_points_;
-  // The background attempt (loop_closure.background): a TBB task (the library starts no
-  // threads of its own) that reads loop_job_ and writes loop_result_, which nothing else
-  // touches until loop_task_.wait(); keyframes stored since it started.
-  // (Held by pointer: tbb::task_group's destructor may throw; ours waits first.)
-  std::unique_ptr<tbb::task_group> loop_task_ = std::make_unique<tbb::task_group>();
-  bool loop_pending_ = false;
+  // The background attempt (loop_closure.background): a TBB task in the odometry's arena (the
+  // library starts no threads of its own) that reads loop_job_ and writes loop_result_, which
+  // nothing else touches until the wait (declared before the task group: they outlive it);
+  // estimator keyframes since it started. The destructor waits for it.
   LoopJob loop_job_;
   LoopAttempt loop_result_;
+  std::unique_ptr<tbb::task_group> loop_task_ = std::make_unique<tbb::task_group>();
+  bool loop_pending_ = false;
   int loop_pending_age_ = 0;
   std::optional<core::Timestamp> last_stamp_;
   std::map<std::string, double> counts_;

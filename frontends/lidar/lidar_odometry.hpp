@@ -190,6 +190,9 @@ class LidarOdometry {
   void Reset();
   /// Whether results carry the scan's deskewed points (OdometryResult::points; off by default).
   void set_keep_points(bool on) { keep_points_ = on; }
+  /// The TBB arena of lidar.num_threads the odometry computes in (for related work, such as
+  /// the frontend's loop-closure task).
+  tbb::task_arena& arena() { return arena_; }
 
  private:
   OdometryResult Process(const core::LidarScan& scan, const MotionPrediction& prediction);

@@ -69,6 +69,7 @@ struct LoopClosureOptions {
   double information_inflation = 100.0;  ///< Divides the information (correlated residuals).
   bool background = true;                ///< Register as a TBB task beside the scans.
   int deliver_after_keyframes = 3;  ///< A background result goes out this many keyframes later.
+                                    ///< (estimator keyframes; keep below backend.window_size)
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("enabled", enabled,
@@ -123,8 +124,10 @@ struct LoopClosureOptions {
                        "scan's thread"));
     v.Field("deliver_after_keyframes", deliver_after_keyframes,
             core::Spec("",
-                       "a background closure is handed to the graph this many keyframes after "
-                       "its own (waiting for the worker if it is not done: runs repeat exactly)")
+                       "a background closure is handed to the graph this many estimator "
+                       "keyframes after it started (waiting for the task if it is not done: runs "
+                       "repeat exactly); keep it a few below backend.window_size, or it reaches "
+                       "only the final batch (counter relative_poses_batch_only)")
                 .Range(1, 1000));
   }
 };

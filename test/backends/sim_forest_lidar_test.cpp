@@ -17,7 +17,10 @@
 //     registration (docs/LIDAR.md);
 //   - for comparison, configs/lidar_only.yaml (continuous-time deskew, whose sweep points are
 //     0.3 m): 0.031 m (150 s: 0.017 m). The LiDAR alone is still better here; 0.3 m source
-//     voxels in the LiDAR-inertial run gave 0.088 m, so it is not the voxels.
+//     voxels in the LiDAR-inertial run gave 0.088 m, so it is not the voxels. LiDAR-inertial
+//     with continuous-time deskew and no IMU prediction (or deskew) measured 0.043 m here, but
+//     diverges on the canal (km: nothing but the IMU holds the sweep velocity along its axis),
+//     so the IMU deskew stays.
 #include <gtest/gtest.h>
 
 #include <cstdio>

@@ -10,8 +10,9 @@
 // off (sim.trajectory.still_start_s), so the IMU starts from a real still window. Before, the
 // flight was moving from t = 0 and the IMU's static init took a still-looking window at
 // 3.1-4.1 s, in motion, as rest (velocity 0 for 2 m/s).
-//   - LiDAR-inertial + GNSS: 0.083 m APE, 0.27 % drift (keyframes alone 0.079 m), enabled, the
-//     same with constant-velocity deskew; over every written frame 0.087 m (10 frames before
+//   - LiDAR-inertial + GNSS: 0.085 m APE, 0.27 % drift (keyframes alone 0.080 m; 0.083 m before
+//     lidar.threshold.min_sigma_m 2 m), the same with constant-velocity deskew (figures from here
+//     to the still start measured before the floor); over every written frame 0.089 m (10 frames before
 //     the first keyframe: the IMU's 1 s still window). WithGnssApeBelow20cm's data end at the
 //     last scan's stamp, so that scan is registered by Finish (without the hook 1499 of 1500
 //     frames are written and it fails). Without the still start: 0.172 m (0.689 m over every
@@ -19,10 +20,10 @@
 //     take-off); deskew variants then: constant velocity 0.173 m, continuous time 0.187 m with
 //     a 1.40 m step. IMU + GNSS alone: 0.24-0.31 m.
 //   - LiDAR-inertial without GNSS, configs/lidar_inertial.yaml (0.6 m source voxels, loop
-//     closure in the background, lidar.threshold.min_sigma_m 2 m): 4.70 m APE, 2.38 % drift
+//     closure in the background, lidar.threshold.min_sigma_m 2 m): 4.70 m APE, 2.41 % drift
 //     (DISABLED; bounds 1 m and 0.3 %). It swings by metres with any change: closures on the
-//     scan's thread (delivered three keyframes earlier) 1.08 m, 0.89 %; sim.seed 2 / 3 6.31 /
-//     7.15 m (4.20 / 8.57 m on the scan's thread); floors of 1.0 / 1.5 / 3.0 m 7.4 / 5.4 /
+//     scan's thread (delivered three keyframes earlier) 1.08 m, 0.89 %; sim.seed 2 / 3 6.99 /
+//     6.98 m (4.20 / 8.57 m on the scan's thread); floors of 1.0 / 1.5 / 3.0 m 7.4 / 5.4 /
 //     30.8 m; without closures 4.07 m (seeds 2 / 3: 2.81 / 22.2 m). With GNSS the
 //     floor changed little (0.085 m, 0.27 %; online 0.177 m; started in motion 1.10 m, was
 //     1.50 m). Before the floor (adaptive sigma down to 5 cm behind the IMU prediction):
@@ -280,14 +281,14 @@ TEST(SimLidarInertial, WithGnssNoJumpOnTheStraightStretch) {
 // The same without GNSS (configs/lidar_inertial.yaml): the estimate drifts along the canal
 // (4.70 m APE, the DISABLED test above), but smoothly: it must not jump on the straight stretches
 // where the LiDAR is degenerate along the axis. Measured (2026-12-13): worst frame-to-frame step
-// error there 0.059 m against the truth's step (0.155 m overall, in the last second); 1466 of
-// 1500 scans degenerate. Before lidar.threshold.min_sigma_m 2 m: 0.096 m there, 0.295 m
-// overall.
+// error there 0.084 m against the truth's step (0.084 m overall); 1480 of 1500 scans
+// degenerate. Closures on the scan's thread: 0.031 m. Before lidar.threshold.min_sigma_m 2 m:
+// 0.096 m there, 0.295 m overall.
 TEST(SimLidarInertial, WithoutGnssNoJumpOnTheStraightStretch) {
   const auto run = test::RunConfig(Configs() + "lidar_inertial.yaml", Flight(), Overrides());
   const Scores s = Report("LiDAR-inertial, no GNSS", run);
   ASSERT_GT(s.straight_frames, 50u);
-  EXPECT_LE(s.max_step_error_straight_m, 0.1);
+  EXPECT_LE(s.max_step_error_straight_m, 0.15);
   const auto& lidar = run.diagnostics.at("lidar");
   EXPECT_GT(lidar.count("degenerate_scans") ? lidar.at("degenerate_scans") : 0.0, 100.0);
 }

@@ -313,9 +313,9 @@ TEST(LidarFrontend, ABrokenPropagationFallsBackWithAWarning) {
 
 // Loop closure in the background (lidar_backend.loop_closure.background): a circle of 3 m in
 // the courtyard, about 1.4 laps; the registration runs as a TBB task and its constraint goes
-// out deliver_after_keyframes keyframes after its own. Against the same run on the scan's
-// thread: the same closures, bit for bit, each handed out three keyframes later, and the last
-// one still running at the end of the data is handed out by Finish.
+// out deliver_after_keyframes estimator keyframes after the task started. Against the same run
+// on the scan's thread: the same closures, bit for bit, each handed out two to three keyframes
+// later; the last one still running at the end of the data is handed out by Finish.
 constexpr int kCircleScans = 73;
 constexpr core::Timestamp kLastScan = (kCircleScans - 1) * kTenHz;
 core::SE3 CircleLidarAt(double t) {
@@ -388,12 +388,16 @@ TEST(LidarFrontend, ABackgroundLoopClosureIsTheSameClosureAFixedNumberOfKeyframe
     EXPECT_EQ(worker[i].from_ns, here[i].from_ns);
     EXPECT_EQ(worker[i].to_ns, here[i].to_ns);
     EXPECT_EQ(worker[i].T_from_to.translation, here[i].T_from_to.translation);
+    EXPECT_EQ(worker[i].T_from_to.rotation.coeffs(), here[i].T_from_to.rotation.coeffs());
     EXPECT_EQ(worker[i].information, here[i].information);
     // On the scan's thread with its keyframe's relative pose (handed out once the next
-    // keyframe came); in the background three keyframes (one a scan here) later, or by
+    // keyframe came); in the background deliver_after_keyframes estimator keyframes after the
+    // task started (one keyframe a scan here; the task starts between two of them), or by
     // Finish when the data end before.
     EXPECT_EQ(at_here[i], here[i].to_ns + kTenHz);
-    EXPECT_EQ(at_worker[i], std::min(at_here[i] + 3 * kTenHz, kLastScan));
+    const core::Timestamp n = LoopClosureOptions{}.deliver_after_keyframes;
+    EXPECT_GE(at_worker[i], std::min(at_here[i] + (n - 1) * kTenHz, kLastScan));
+    EXPECT_LE(at_worker[i], std::min(at_here[i] + n * kTenHz, kLastScan));
   }
   EXPECT_EQ(at_worker.back(), kLastScan) << "the last closure should still run at the end";
   // The estimates are the truth here: the closures agree with it.

@@ -99,7 +99,7 @@ TEST(LoopCloser, ClosesARevisitFromAnOffsetGuess) {
 
 // LidarFrontend's background mode: Prepare on the scan's thread, Solve on a worker while the
 // closer goes on storing keyframes; the result is Detect's, bit for bit.
-TEST(LoopCloser, AJobSolvedOnAnotherThreadWhileKeyframesArriveIsDetectsResult) {
+TEST(LoopCloser, AJobSolvedOnAnotherThreadWhileKeyframesArriveGivesDetectsResult) {
   const testing::Scene scene = Courtyard();
   Pass here(Enabled()), worker(Enabled());
   FlyFirstPass(scene, 2.0, &here);
