@@ -172,7 +172,7 @@ void LidarFrontend::Finish(EstimatorContext& ctx) {
 
 void LidarFrontend::Register(const core::LidarScan& scan, const MotionPrediction& prediction,
                              bool propose, EstimatorContext& ctx) {
-  const OdometryResult r = odometry_.RegisterScan(scan, prediction);
+  OdometryResult r = odometry_.RegisterScan(scan, prediction);
   if (r.status == ScanStatus::kSkipped) {
     counts_["skipped"] += 1.0;
     EmitReady(ctx);
@@ -218,9 +218,9 @@ void LidarFrontend::Register(const core::LidarScan& scan, const MotionPrediction
   if (degenerate) counts_["degenerate_scans"] += 1.0;
   frames_[scan.stamp_ns] = f;
   if (options_.loop_closure.enabled) {
-    std::vector<Eigen::Vector3d>& body = scan_points_[scan.stamp_ns];
-    body.reserve(r.points.size());
-    for (const auto& p : r.points) body.push_back(T_body_lidar_ * p);
+    // The odometry's copy of the points, moved here and placed in the body frame.
+    for (auto& p : r.points) p = T_body_lidar_ * p;
+    scan_points_[scan.stamp_ns] = std::move(r.points);
     // A scan's keyframe is decided within a few scans; before the first keyframe (the IMU
     // still initializing) none is, so only the latest scans are kept.
     constexpr std::size_t kRecentScans = 32;
@@ -381,6 +381,7 @@ void LidarFrontend::CloseLoop(core::Timestamp stamp, EstimatorContext& ctx) {
         loop_result_.tried = true;
         loop_result_.constraint.from_ns = loop_job_.from_ns;
         loop_result_.constraint.to_ns = loop_job_.to_ns;
+        loop_result_.failed = true;
         loop_result_.reason = std::string("failed: ") + e.what();
       }
     });
@@ -403,7 +404,7 @@ void LidarFrontend::Deliver(const LoopAttempt& attempt, EstimatorContext& ctx) {
   if (!attempt.accepted) {
     counts_["loop_rejected"] += 1.0;
     // A registration that threw is worth a warning; an ordinary rejection is not.
-    if (attempt.reason.rfind("failed: ", 0) == 0) {
+    if (attempt.failed) {
       ctx.log().Warn(what + " " + attempt.reason);
     } else {
       ctx.log().Debug(what + " rejected: " + attempt.reason);

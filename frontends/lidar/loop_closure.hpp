@@ -136,6 +136,7 @@ struct LoopClosureOptions {
 struct LoopAttempt {
   bool tried = false;                       ///< A candidate was registered.
   bool accepted = false;                    ///< The constraint is valid.
+  bool failed = false;                      ///< The registration threw (reason says what).
   core::RelativePoseConstraint constraint;  ///< from = the earlier keyframe, to = the new one.
   double correction_m = 0.0;                ///< How far the registration moved the guess, m.
   double inlier_ratio = 0.0;                ///< Fit at fit_radius_m, 1.
