@@ -21,6 +21,8 @@ struct WindowOptions {
   int batch_max_iterations = 50;              ///< Iterations of the final batch solve.
   std::string gnss_loss = "huber";            ///< Robust loss of GNSS residuals.
   double gnss_loss_scale = 3.0;               ///< Whitened norm where it turns robust, sigma.
+  std::string loop_loss = "cauchy";           ///< Robust loss of loop closures.
+  double loop_loss_scale = 3.0;               ///< Whitened norm where it turns robust, sigma.
   double marginalization_eigen_threshold = 1e-8;  ///< Relative eigenvalue cut of the prior.
   std::string landmark_loss = "huber";             ///< Robust loss of stereo reprojections.
   double landmark_loss_scale = 1.5;                ///< Whitened norm where it turns robust.
@@ -61,6 +63,14 @@ struct WindowOptions {
     v.Field(
         "gnss_loss_scale", gnss_loss_scale,
         core::Spec("sigma", "whitened GNSS residual norm where the loss turns robust").Min(1e-3));
+    v.Field("loop_loss", loop_loss,
+            core::Spec("",
+                       "robust loss of loop-closure relative poses (a wrong closure is "
+                       "down-weighted instead of bending the trajectory)")
+                .Choices({"none", "huber", "cauchy"}));
+    v.Field("loop_loss_scale", loop_loss_scale,
+            core::Spec("sigma", "whitened loop-closure residual norm where the loss turns robust")
+                .Min(1e-3));
     v.Field("marginalization_eigen_threshold", marginalization_eigen_threshold,
             core::Spec("",
                        "eigenvalues of the marginal information below this fraction of "

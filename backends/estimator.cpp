@@ -168,7 +168,9 @@ void Estimator::FinishFrontends() {
       counts_["dropped_constraints"] += 1.0;
       continue;
     }
-    impl_->archive.push_back(MakeRelativePoseFactor(c, a->second, b->second));
+    WindowFactor f = MakeRelativePoseFactor(c, a->second, b->second);
+    if (c.loop_closure) f.loss = LoopLossOf(window_options_);
+    impl_->archive.push_back(std::move(f));
   }
   impl_->new_relative.clear();
 }
@@ -357,12 +359,16 @@ void Estimator::CreateKeyframe(core::Timestamp stamp) {
       continue;
     }
     WindowFactor f = MakeRelativePoseFactor(c, *a, *b);
+    if (c.loop_closure) f.loss = LoopLossOf(window_options_);
     impl_->archive.push_back(f);
     if (window_.Contains(*a) && window_.Contains(*b)) {
       window_.AddFactor(std::move(f));
     } else if (window_.Contains(*b)) {
       // From a keyframe that left the window (a loop closure): it is held at its estimate.
-      window_.AddFactor(MakeAnchoredRelativePoseFactor(c, history_.at(*a).state.T_world_body, *b));
+      WindowFactor anchored =
+          MakeAnchoredRelativePoseFactor(c, history_.at(*a).state.T_world_body, *b);
+      anchored.loss = f.loss;
+      window_.AddFactor(std::move(anchored));
       counts_["anchored_relative_poses"] += 1.0;
     } else {
       // Both ends left the window (a closure handed out late): only the final batch has it.

@@ -32,6 +32,16 @@ std::shared_ptr<ceres::LossFunction> LandmarkLossOf(const WindowOptions& o) {
   return nullptr;
 }
 
+}  // namespace
+
+std::shared_ptr<ceres::LossFunction> LoopLossOf(const WindowOptions& o) {
+  if (o.loop_loss == "huber") return std::make_shared<ceres::HuberLoss>(o.loop_loss_scale);
+  if (o.loop_loss == "cauchy") return std::make_shared<ceres::CauchyLoss>(o.loop_loss_scale);
+  return nullptr;
+}
+
+namespace {
+
 factors::StereoCamera CameraOf(const core::StereoCameraModel& c) {
   factors::StereoCamera out;
   out.fx = c.fx;

@@ -19,6 +19,11 @@ namespace fieldslam::backends {
 /// with non-positive eigenvalues get no weight.
 Eigen::MatrixXd SqrtInformation(const Eigen::MatrixXd& information);
 
+/// The robust loss of loop closures (WindowOptions::loop_loss), or null for "none". The
+/// estimator puts it on relative poses with RelativePoseConstraint::loop_closure, in the
+/// window, anchored and in the final batch.
+std::shared_ptr<ceres::LossFunction> LoopLossOf(const WindowOptions& options);
+
 /// Relative pose between two keyframes.
 WindowFactor MakeRelativePoseFactor(const core::RelativePoseConstraint& c, std::int64_t from_id,
                                     std::int64_t to_id);

@@ -26,6 +26,9 @@ struct RelativePoseConstraint {
   /// with zero information (degenerate directions) carry no constraint.
   Matrix6d information = Matrix6d::Identity();
   std::string source;  ///< Frontend name, for logs and timing ("lidar", "odometry", ...).
+  /// A place-recognition result (a loop closure), which can be wrong where odometry is not:
+  /// the estimator gives it backend.loop_loss.
+  bool loop_closure = false;
 };
 
 /// A measured position of a point on the body (a GNSS antenna) in a geo-frame that may differ

@@ -135,6 +135,7 @@ LoopAttempt LoopCloser::Solve(const LoopJob& job) const {
   c.to_ns = job.to_ns;
   c.T_from_to = r.T_target_source;
   c.source = "lidar_loop";
+  c.loop_closure = true;
   // The Hessian's rho is in the new keyframe's frame; the factor's translation residual is in
   // the earlier one's, its rotation on the right of the new one: B = diag(R_ab, I).
   core::Matrix6d B = core::Matrix6d::Identity();

@@ -5,7 +5,8 @@
 // Measured 2026-12-13 (APE over the written frames, SE(3)-aligned; KITTI drift over 100 and
 // 150 m segments):
 //   - configs/lidar_inertial.yaml (lidar.source_voxel_m 0.6, lidar.threshold.min_sigma_m 2 m,
-//     loop closure on): 0.090 m APE, 0.082 % drift, 53 closures of 53 attempts;
+//     loop closure on, backend.loop_loss cauchy): 0.080 m APE, 0.056 % drift, 53 closures of
+//     53 attempts (0.090 m, 0.082 % with the closures as plain least squares);
 //   - the same without loop closure: 0.114 m, 0.127 % (150 s, three laps: 0.060 m with
 //     closures, 0.095 m without);
 //   - before the 2 m sigma floor the IMU prediction hurt: its errors stayed below

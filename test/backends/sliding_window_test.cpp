@@ -181,5 +181,82 @@ TEST(SlidingWindow, RejectsFactorsOnMissingBlocks) {
   EXPECT_THROW(w.AddKeyframe(0, Zero(1)), core::Error);
 }
 
+TEST(SlidingWindow, TheLoopLossKeepsAWrongClosureFromBendingTheTrajectory) {
+  // A square loop of 40 keyframes (odometry with noise), two correct closures back to the start
+  // and one wrong one (3 m off, as a closure to the wrong place along a repeating scene). With
+  // backend.loop_loss cauchy the wrong closure is down-weighted; without it it bends the loop.
+  const int K = 40;
+  std::vector<core::SE3> truth;
+  for (int k = 0; k < K; ++k) {
+    const double a = 2.0 * M_PI * k / K;
+    truth.emplace_back(Eigen::Quaterniond(Eigen::AngleAxisd(a + M_PI / 2, Eigen::Vector3d::UnitZ())),
+                       Eigen::Vector3d(10.0 * std::cos(a), 10.0 * std::sin(a), 0.0));
+  }
+  const auto solve = [&](const std::string& loss, bool wrong) {
+    std::mt19937 rng(7);  // the same odometry noise in every solve
+    std::normal_distribution<double> n(0.0, 1.0);
+    WindowOptions wo = Exact();
+    wo.loop_loss = loss;
+    std::vector<WindowFactor> factors;
+    factors.push_back(MakePosePrior(0, truth[0], core::Matrix6d::Identity() * 1e6));
+    std::vector<core::SE3> guess = {truth[0]};
+    for (int k = 1; k < K; ++k) {
+      core::Vector6d xi;
+      for (int i = 0; i < 6; ++i) xi(i) = (i < 3 ? 0.02 : 0.002) * n(rng);
+      core::RelativePoseConstraint c;
+      c.from_ns = k - 1;
+      c.to_ns = k;
+      c.T_from_to = truth[k - 1].Inverse() * truth[k] * core::ExpSE3(xi);
+      c.information.diagonal() << 2500, 2500, 2500, 250000, 250000, 250000;
+      factors.push_back(MakeRelativePoseFactor(c, k - 1, k));
+      guess.push_back(guess.back() * c.T_from_to);
+    }
+    const auto closure = [&](int from, int to, const Eigen::Vector3d& error) {
+      core::RelativePoseConstraint c;
+      c.from_ns = from;
+      c.to_ns = to;
+      c.T_from_to = truth[static_cast<std::size_t>(from)].Inverse() *
+                    truth[static_cast<std::size_t>(to)];
+      c.T_from_to.translation += error;
+      c.information.diagonal() << 400, 400, 400, 40000, 40000, 40000;
+      c.loop_closure = true;
+      WindowFactor f = MakeRelativePoseFactor(c, from, to);
+      f.loss = LoopLossOf(wo);
+      factors.push_back(f);
+    };
+    closure(0, K - 1, Eigen::Vector3d::Zero());
+    closure(1, K - 2, Eigen::Vector3d::Zero());
+    if (wrong) closure(K / 4, 3 * K / 4, Eigen::Vector3d(3.0, 0.0, 0.0));
+    SlidingWindow batch(wo);
+    for (int k = 0; k < K; ++k) {
+      core::NavState s;
+      s.stamp_ns = k;
+      s.T_world_body = guess[static_cast<std::size_t>(k)];
+      batch.AddKeyframe(k, s);
+    }
+    for (const auto& f : factors) batch.AddFactor(f);
+    batch.Solve(100);
+    double worst = 0.0;
+    for (int k = 0; k < K; ++k)
+      worst = std::max(worst, (batch.State(k).T_world_body.translation -
+                               truth[static_cast<std::size_t>(k)].translation)
+                                  .norm());
+    return worst;
+  };
+  WindowOptions none = Exact();
+  none.loop_loss = "none";
+  EXPECT_EQ(LoopLossOf(none), nullptr);
+  EXPECT_NE(LoopLossOf(Exact()), nullptr) << "cauchy is the default";
+  const double clean = solve("none", false);
+  const double plain = solve("none", true);
+  const double robust = solve("cauchy", true);
+  std::printf(
+      "worst position error: correct closures only %.3f m; with a wrong one, no loss %.3f m, "
+      "cauchy %.3f m\n",
+      clean, plain, robust);
+  EXPECT_GT(plain, clean + 0.4);
+  EXPECT_LT(robust, clean + 0.05);
+}
+
 }  // namespace
 }  // namespace fieldslam::backends
