@@ -2,6 +2,7 @@
 
 #include <set>
 
+#include "backends/backend_options.hpp"
 #include "core/error.hpp"
 #include "frontends/gnss/gnss_frontend.hpp"
 #include "frontends/imu/imu_frontend.hpp"
@@ -77,6 +78,23 @@ FrontendRegistry DefaultFrontendRegistry() {
                s.load_section("lidar", core::VisitOf(o));
                frontends::lidar::LidarFrontendOptions b;
                s.load_section("lidar_backend", core::VisitOf(b));
+               // A background closure goes out deliver_after_keyframes keyframes late: at the
+               // window's size or beyond, both its keyframes have left the window by then and
+               // only the final batch would ever use it.
+               WindowOptions window;
+               s.load_section("backend", core::VisitOf(window));
+               const frontends::lidar::LoopClosureOptions& loop = b.loop_closure;
+               if (loop.enabled && loop.background &&
+                   loop.deliver_after_keyframes >= window.window_size) {
+                 core::ErrorLocation at;
+                 at.key = "lidar_backend.loop_closure.deliver_after_keyframes";
+                 throw core::Error(
+                     core::ErrorKind::kConfig, at,
+                     std::to_string(loop.deliver_after_keyframes) +
+                         " keyframes must be below backend.window_size (" +
+                         std::to_string(window.window_size) +
+                         "): a closure handed out that late reaches only the final batch");
+               }
                core::SE3 T_body_lidar;
                for (const char* name : {"velodyne", "lidar0", "lidar", "os1", "ouster"}) {
                  if (auto T = s.calibration.BodySensor(name)) {

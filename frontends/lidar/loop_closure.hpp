@@ -69,7 +69,7 @@ struct LoopClosureOptions {
   double information_inflation = 100.0;  ///< Divides the information (correlated residuals).
   bool background = true;                ///< Register as a TBB task beside the scans.
   int deliver_after_keyframes = 3;  ///< A background result goes out this many keyframes later.
-                                    ///< (estimator keyframes; keep below backend.window_size)
+                                    ///< (estimator keyframes; below backend.window_size)
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("enabled", enabled,
@@ -126,8 +126,9 @@ struct LoopClosureOptions {
             core::Spec("",
                        "a background closure is handed to the graph this many estimator "
                        "keyframes after it started (waiting for the task if it is not done: runs "
-                       "repeat exactly); keep it a few below backend.window_size, or it reaches "
-                       "only the final batch (counter relative_poses_batch_only)")
+                       "repeat exactly); must be below backend.window_size (checked when the "
+                       "frontend is built), and a few below it, or it reaches only the final "
+                       "batch (counter relative_poses_batch_only)")
                 .Range(1, 1000));
   }
 };

@@ -136,6 +136,16 @@ fieldslam_cli_test(run_unknown_frontend 3 "estimator.frontends.*unknown frontend
                    $<TARGET_FILE:fieldslam> run --config ${PROJECT_SOURCE_DIR}/configs/sim_imu_gnss.yaml
                    --set estimator.frontends=[foo]
                    --dataset /nonexistent/sim_flight --out ${CMAKE_CURRENT_BINARY_DIR}/run_missing)
+# A background loop closure delivered at or beyond the window's size would reach only the
+# final batch: a config error naming the key (checked when the frontends are built).
+if(EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans)
+  fieldslam_cli_test(run_loop_delivery_beyond_window 3
+                     "deliver_after_keyframes.*3 keyframes must be below backend.window_size \\(3\\)"
+                     $<TARGET_FILE:fieldslam> run --config ${PROJECT_SOURCE_DIR}/configs/lidar_only.yaml
+                     --dataset ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans
+                     --set lidar_backend.loop_closure.enabled=true --set backend.window_size=3
+                     --out ${CMAKE_CURRENT_BINARY_DIR}/run_loop_delivery)
+endif()
 fieldslam_cli_test(run_no_dataset_option 2 "--dataset is required"
                    $<TARGET_FILE:fieldslam> run --config ${PROJECT_SOURCE_DIR}/configs/sim_imu_gnss.yaml
                    --out ${CMAKE_CURRENT_BINARY_DIR}/run_missing)
