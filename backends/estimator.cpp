@@ -160,6 +160,20 @@ void Estimator::FinishFrontends() {
     context_->current_ = f->name();
     f->Finish(*context_);
   }
+  ArchiveNewRelative();
+}
+
+bool Estimator::AfterBatchFrontends() {
+  bool added = false;
+  for (auto& f : frontends_) {
+    context_->current_ = f->name();
+    added = f->AfterBatch(*context_) || added;
+  }
+  ArchiveNewRelative();
+  return added;
+}
+
+void Estimator::ArchiveNewRelative() {
   for (const auto& c : impl_->new_relative) {
     const auto a = id_of_stamp_.find(c.from_ns);
     const auto b = id_of_stamp_.find(c.to_ns);

@@ -100,6 +100,8 @@ class Estimator {
   void HoldAlignmentOnceKnown(core::Timestamp stamp);
   void RunBatch();
   void FinishFrontends();  // Frontend::Finish; late relative poses into the archive
+  void ArchiveNewRelative();
+  bool AfterBatchFrontends();  // Frontend::AfterBatch; true when a second batch is due  // the relative poses added since into the final batch's archive
   void Time(const std::string& module, const std::string& kind, double ms);
 
   EstimatorOptions options_;

@@ -156,7 +156,17 @@ void Estimator::Finish() {
   FinishFrontends();
   if (!history_.empty()) {
     AttachPositions(true);
-    if (window_options_.final_batch && history_.size() >= 2) RunBatch();
+    if (window_options_.final_batch && history_.size() >= 2) {
+      RunBatch();
+      // Constraints the frontends find from the batch's estimates: a second batch with them.
+      // Repeated while they find more, at most kMaxBatchPasses times in all.
+      constexpr int kMaxBatchPasses = 10;
+      counts_["batch_passes"] = 1.0;
+      while (counts_["batch_passes"] < kMaxBatchPasses && AfterBatchFrontends()) {
+        counts_["batch_passes"] += 1.0;
+        RunBatch();
+      }
+    }
   }
   Publish(true);
   bus_.Close();

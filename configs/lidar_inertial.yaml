@@ -24,8 +24,9 @@ lidar_backend:
   imu_deskew: true
   # Each keyframe registered against the earlier keyframes of the same place (the next lap,
   # the return leg; docs/LIDAR.md). Without GNSS, final batch: sim forest 100 s 0.114 -> 0.080 m
-  # APE; sim canal 4.07 -> 2.91 m (seed 3: 22.2 -> 6.81 m), under backend.loop_loss (Cauchy,
-  # 3 sigma; without it 0.090 m and 4.70 m). Online it keeps the estimate
+  # APE; sim canal 4.07 -> 1.17 m (seed 3: 22.2 -> 8.05 m), under backend.loop_loss (Cauchy,
+  # 3 sigma; without it 0.090 m and 4.70 m) and with one more search after the final batch
+  # (loop_closure.batch_passes; without it 0.080 m, 2.91 m). Online it keeps the estimate
   # consistent with the earlier pass, not more accurate. About 0.1 s per attempt, one a second,
   # as a background task (loop_closure.background). (Off with GNSS:
   # configs/lidar_inertial_gnss.yaml.)

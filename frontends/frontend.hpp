@@ -105,6 +105,13 @@ class Frontend {
   /// The data ended: hand out what is still held (LiDAR: a scan waiting for the IMU samples
   /// of its sweep); relative poses added here go into the final batch.
   virtual void Finish(EstimatorContext& ctx) { (void)ctx; }
+  /// Once after the final batch, with its estimates in ctx.PredictState: relative poses added
+  /// here go into a second batch solve (LiDAR: the loop closures searched again from the
+  /// batch's consistent estimate). Returns true when it added any.
+  virtual bool AfterBatch(EstimatorContext& ctx) {
+    (void)ctx;
+    return false;
+  }
   /// Counters for the run summary (accepted, rejected, ...).
   virtual std::map<std::string, double> Diagnostics() const { return {}; }
 };

@@ -1,5 +1,7 @@
 #include "frontends/lidar/lidar_frontend.hpp"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <exception>
 #include <sstream>
@@ -168,6 +170,56 @@ void LidarFrontend::Finish(EstimatorContext& ctx) {
   EmitReady(ctx);
   // A background closure still running goes to the final batch.
   if (loop_pending_) DeliverPending(ctx);
+}
+
+bool LidarFrontend::AfterBatch(EstimatorContext& ctx) {
+  if (!options_.loop_closure.enabled || batch_passes_ >= options_.loop_closure.batch_passes)
+    return false;
+  ++batch_passes_;
+  if (loop_pending_) DeliverPending(ctx);
+  const auto pose_of = [&ctx](core::Timestamp t) {
+    const std::optional<core::NavState> s = ctx.PredictState(t);
+    return s ? std::optional<core::SE3>(s->T_world_body) : std::nullopt;
+  };
+  // The candidates in stamp order (the rate limit as online), registered in parallel a chunk
+  // at a time (each job holds its submap).
+  constexpr std::size_t kChunk = 8;
+  loop_.ResetRateLimit();
+  std::vector<LoopAttempt> attempts;
+  std::vector<LoopJob> jobs;
+  const auto solve = [&] {
+    const std::size_t first = attempts.size();
+    attempts.resize(first + jobs.size());
+    odometry_.arena().execute([&] {
+      tbb::parallel_for(std::size_t{0}, jobs.size(), [&](std::size_t i) {
+        LoopAttempt& a = attempts[first + i];
+        try {
+          a = loop_.Solve(jobs[i]);
+        } catch (const std::exception& e) {
+          a = LoopAttempt();
+          a.tried = true;
+          a.constraint.from_ns = jobs[i].from_ns;
+          a.constraint.to_ns = jobs[i].to_ns;
+          a.failed = true;
+          a.reason = std::string("failed: ") + e.what();
+        }
+      });
+    });
+    jobs.clear();
+  };
+  for (const core::Timestamp stamp : loop_.Stamps()) {
+    if (loop_closed_.count(stamp) > 0) continue;
+    if (std::optional<LoopJob> job = loop_.Prepare(stamp, pose_of)) jobs.push_back(std::move(*job));
+    if (jobs.size() == kChunk) solve();
+  }
+  solve();
+  const double closed = counts_["loop_closures"];
+  for (const LoopAttempt& a : attempts) {
+    counts_["loop_batch_attempts"] += 1.0;
+    Deliver(a, ctx);
+  }
+  counts_["loop_batch_closures"] += counts_["loop_closures"] - closed;
+  return counts_["loop_closures"] > closed;
 }
 
 void LidarFrontend::Register(const core::LidarScan& scan, const MotionPrediction& prediction,
@@ -412,6 +464,7 @@ void LidarFrontend::Deliver(const LoopAttempt& attempt, EstimatorContext& ctx) {
     return;
   }
   counts_["loop_closures"] += 1.0;
+  loop_closed_.insert(attempt.constraint.to_ns);
   std::ostringstream s;
   s.precision(3);
   s << what << " (moved the estimate " << attempt.correction_m << " m)";

@@ -43,6 +43,7 @@
 #include <tbb/task_group.h>
 
 #include <map>
+#include <set>
 #include <memory>
 #include <optional>
 #include <utility>
@@ -121,6 +122,7 @@ class LidarFrontend final : public Frontend {
                   EstimatorContext& ctx) override;
   /// Registers a scan still held for its IMU deskew.
   void Finish(EstimatorContext& ctx) override;
+  bool AfterBatch(EstimatorContext& ctx) override;
   /// With map_from_optimized: re-places the map's keyframes in the window's time span with
   /// the optimized poses (relative to the window's oldest registered keyframe).
   void OnOptimized(const std::vector<core::NavState>& window, EstimatorContext& ctx) override;
@@ -182,6 +184,8 @@ class LidarFrontend final : public Frontend {
   LoopAttempt loop_result_;
   std::unique_ptr<tbb::task_group> loop_task_ = std::make_unique<tbb::task_group>();
   bool loop_pending_ = false;
+  std::set<core::Timestamp> loop_closed_;  // Keyframes with an accepted closure (the newer one).
+  int batch_passes_ = 0;                   // AfterBatch calls that searched.
   int loop_pending_age_ = 0;
   std::optional<core::Timestamp> last_stamp_;
   std::map<std::string, double> counts_;

@@ -77,6 +77,13 @@ std::vector<Eigen::Vector3d> LoopCloser::Submap(core::Timestamp centre_stamp,
   return VoxelDownsample(submap, options_.store_voxel_m);
 }
 
+std::vector<core::Timestamp> LoopCloser::Stamps() const {
+  std::vector<core::Timestamp> out;
+  out.reserve(keyframes_.size());
+  for (const auto& [stamp, points] : keyframes_) out.push_back(stamp);
+  return out;
+}
+
 LoopAttempt LoopCloser::Detect(core::Timestamp stamp, const PoseOf& pose_of) {
   const std::optional<LoopJob> job = Prepare(stamp, pose_of);
   return job ? Solve(*job) : LoopAttempt();

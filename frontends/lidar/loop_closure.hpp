@@ -68,6 +68,7 @@ struct LoopClosureOptions {
   double max_rotation_deg = 3.0;     ///< Rejected when it rotated the guess more, deg.
   double information_inflation = 100.0;  ///< Divides the information (correlated residuals).
   bool background = true;                ///< Register as a TBB task beside the scans.
+  int batch_passes = 1;  ///< Searches again after the final batch, from its estimates (0: off).
   int deliver_after_keyframes = 3;  ///< A background result goes out this many keyframes later.
                                     ///< (estimator keyframes; below backend.window_size)
 
@@ -122,6 +123,13 @@ struct LoopClosureOptions {
                        "register as a TBB task while the scans go on (the result goes to "
                        "the graph deliver_after_keyframes keyframes later); false: on the "
                        "scan's thread"));
+    v.Field("batch_passes", batch_passes,
+            core::Spec("",
+                       "after the final batch, look for closures again at every stored keyframe "
+                       "not closed yet (at most one a min_interval_s) from the batch's estimates "
+                       "and solve the batch again with the new ones; at most this many times, "
+                       "fewer when a pass finds none (0: off)")
+                .Range(0, 100));
     v.Field("deliver_after_keyframes", deliver_after_keyframes,
             core::Spec("",
                        "a background closure is handed to the graph this many estimator "
@@ -177,6 +185,10 @@ class LoopCloser {
   LoopAttempt Solve(const LoopJob& job) const;
   /// Stored keyframes.
   std::size_t size() const { return keyframes_.size(); }
+  /// The stored keyframes' stamps, oldest first.
+  std::vector<core::Timestamp> Stamps() const;
+  /// Forgets the last attempt's stamp (a second pass over the stored keyframes).
+  void ResetRateLimit() { last_attempt_.reset(); }
   /// Keyframes forgotten to stay within max_stored_points.
   std::size_t forgotten() const { return forgotten_; }
 

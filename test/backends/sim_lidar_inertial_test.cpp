@@ -20,9 +20,10 @@
 //     take-off); deskew variants then: constant velocity 0.173 m, continuous time 0.187 m with
 //     a 1.40 m step. IMU + GNSS alone: 0.24-0.31 m.
 //   - LiDAR-inertial without GNSS, configs/lidar_inertial.yaml (0.6 m source voxels, loop
-//     closure in the background under backend.loop_loss cauchy, lidar.threshold.min_sigma_m
-//     2 m): 2.91 m APE, 1.80 % drift (DISABLED; bounds 1 m and 0.3 %); seeds 2 / 3 2.66 /
-//     6.81 m. Without the loop loss 4.70 m, 2.41 %. It swings by metres with any change: closures on the
+//     closure in the background under backend.loop_loss cauchy and one closure pass after the
+//     final batch, lidar.threshold.min_sigma_m 2 m): 1.17 m APE, 1.02 % drift (DISABLED;
+//     bounds 1 m and 0.3 %); seeds 2 / 3 3.17 / 8.05 m. Without the pass 2.91 m, 1.80 %
+//     (seeds 2 / 3 2.66 / 6.81 m); without the loop loss 4.70 m, 2.41 %. It swings by metres with any change: closures on the
 //     scan's thread (delivered three keyframes earlier) 1.08 m, 0.89 %; sim.seed 2 / 3 6.99 /
 //     6.98 m (4.20 / 8.57 m on the scan's thread); floors of 1.0 / 1.5 / 3.0 m 7.4 / 5.4 /
 //     30.8 m; without closures 4.07 m (seeds 2 / 3: 2.81 / 22.2 m). With GNSS the
@@ -280,9 +281,9 @@ TEST(SimLidarInertial, WithGnssNoJumpOnTheStraightStretch) {
 }
 
 // The same without GNSS (configs/lidar_inertial.yaml): the estimate drifts along the canal
-// (2.91 m APE, the DISABLED test above), but smoothly: it must not jump on the straight stretches
+// (1.17 m APE, the DISABLED test above), but smoothly: it must not jump on the straight stretches
 // where the LiDAR is degenerate along the axis. Measured (2026-12-13): worst frame-to-frame step
-// error there 0.049 m against the truth's step (0.083 m overall; without the loop loss 0.084 m
+// error there 0.048 m against the truth's step (0.083 m overall; without the loop loss 0.084 m
 // there); 1480 of 1500 scans
 // degenerate. Closures on the scan's thread: 0.031 m. Before lidar.threshold.min_sigma_m 2 m:
 // 0.096 m there, 0.295 m overall.

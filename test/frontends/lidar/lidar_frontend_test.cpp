@@ -10,6 +10,7 @@
 #include <functional>
 #include <iostream>
 #include <memory>
+#include <set>
 #include <vector>
 
 #include "frontends/lidar/lidar_frontend.hpp"
@@ -323,8 +324,11 @@ core::SE3 CircleLidarAt(double t) {
   return Pose(-8.0 + 3.0 * std::sin(yaw), 3.0 - 3.0 * std::cos(yaw), yaw * 180.0 / M_PI);
 }
 
-std::vector<core::RelativePoseConstraint> RunCircle(bool background,
-                                                    std::vector<core::Timestamp>* delivered_at) {
+/// With `after_batch`, AfterBatch runs after Finish (the truth as the batch's estimates) and
+/// its closures go there.
+std::vector<core::RelativePoseConstraint> RunCircle(
+    bool background, std::vector<core::Timestamp>* delivered_at,
+    std::vector<core::RelativePoseConstraint>* after_batch = nullptr) {
   const auto lidar_at = CircleLidarAt;
   fieldslam::test::RecordingContext ctx;
   ctx.gravity_aligned = true;
@@ -375,6 +379,16 @@ std::vector<core::RelativePoseConstraint> RunCircle(bool background,
   }
   feed(nullptr);
   EXPECT_EQ(frontend.Diagnostics().at("loop_attempts"), static_cast<double>(loops.size()));
+  if (after_batch != nullptr) {
+    EXPECT_TRUE(frontend.AfterBatch(ctx));
+    for (const auto& c : ctx.relative)
+      if (c.source == "lidar_loop") after_batch->push_back(c);
+    ctx.relative.clear();
+    EXPECT_FALSE(frontend.AfterBatch(ctx)) << "one pass by default";
+    EXPECT_TRUE(ctx.relative.empty());
+    EXPECT_EQ(frontend.Diagnostics().at("loop_batch_closures"),
+              static_cast<double>(after_batch->size()));
+  }
   return loops;
 }
 
@@ -402,6 +416,32 @@ TEST(LidarFrontend, ABackgroundLoopClosureIsTheSameClosureAFixedNumberOfKeyframe
   EXPECT_EQ(at_worker.back(), kLastScan) << "the last closure should still run at the end";
   // The estimates are the truth here: the closures agree with it.
   for (const auto& c : here) {
+    const core::SE3 truth = (CircleLidarAt(Seconds(c.from_ns)) * BodyLidar().Inverse()).Inverse() *
+                            (CircleLidarAt(Seconds(c.to_ns)) * BodyLidar().Inverse());
+    EXPECT_LT(TranslationError(c.T_from_to, truth), 0.02);
+    EXPECT_LT(RotationErrorDeg(c.T_from_to, truth), 0.1);
+  }
+}
+
+TEST(LidarFrontend, AfterTheBatchTheKeyframesNotClosedYetAreClosedFromItsEstimates) {
+  // After the final batch the frontend searches again at every stored keyframe that has no
+  // closure yet (one a min_interval_s), from the batch's estimates (the truth here), and
+  // registers them in parallel: the new closures skip the keyframes closed online, agree with
+  // the truth, and a second call (batch_passes 1) finds nothing.
+  std::vector<core::Timestamp> at;
+  std::vector<core::RelativePoseConstraint> batch;
+  const auto online = RunCircle(true, &at, &batch);
+  ASSERT_GE(online.size(), 3u);
+  ASSERT_GE(batch.size(), 1u);
+  std::set<core::Timestamp> closed;
+  for (const auto& c : online) closed.insert(c.to_ns);
+  core::Timestamp previous = 0;
+  for (const auto& c : batch) {
+    EXPECT_EQ(closed.count(c.to_ns), 0u) << "keyframe " << c.to_ns << " was closed online";
+    EXPECT_GE(Seconds(c.to_ns) - Seconds(previous), LoopClosureOptions{}.min_interval_s - 1e-9)
+        << "rate limit";
+    previous = c.to_ns;
+    EXPECT_TRUE(c.loop_closure);
     const core::SE3 truth = (CircleLidarAt(Seconds(c.from_ns)) * BodyLidar().Inverse()).Inverse() *
                             (CircleLidarAt(Seconds(c.to_ns)) * BodyLidar().Inverse());
     EXPECT_LT(TranslationError(c.T_from_to, truth), 0.02);
