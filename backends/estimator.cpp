@@ -164,16 +164,15 @@ void Estimator::FinishFrontends() {
 }
 
 bool Estimator::AfterBatchFrontends() {
-  bool added = false;
   for (auto& f : frontends_) {
     context_->current_ = f->name();
-    added = f->AfterBatch(*context_) || added;
+    f->AfterBatch(*context_);
   }
-  ArchiveNewRelative();
-  return added;
+  return ArchiveNewRelative() > 0;
 }
 
-void Estimator::ArchiveNewRelative() {
+std::size_t Estimator::ArchiveNewRelative() {
+  std::size_t archived = 0;
   for (const auto& c : impl_->new_relative) {
     const auto a = id_of_stamp_.find(c.from_ns);
     const auto b = id_of_stamp_.find(c.to_ns);
@@ -185,8 +184,10 @@ void Estimator::ArchiveNewRelative() {
     WindowFactor f = MakeRelativePoseFactor(c, a->second, b->second);
     if (c.loop_closure) f.loss = LoopLossOf(window_options_);
     impl_->archive.push_back(std::move(f));
+    ++archived;
   }
   impl_->new_relative.clear();
+  return archived;
 }
 
 bool Estimator::AcceptProposal(core::Timestamp stamp) const {

@@ -98,10 +98,11 @@ class Estimator {
   void AttachPositions(bool final);
   // estimator.hold_alignment_after_m: the window holds the GNSS alignment once it has a baseline.
   void HoldAlignmentOnceKnown(core::Timestamp stamp);
-  void RunBatch();
+  bool RunBatch();  // false when the batch was not usable (the window estimates stay)
   void FinishFrontends();  // Frontend::Finish; late relative poses into the archive
-  void ArchiveNewRelative();
-  bool AfterBatchFrontends();  // Frontend::AfterBatch; true when a second batch is due  // the relative poses added since into the final batch's archive
+  // The relative poses added since into the final batch's archive; how many went in.
+  std::size_t ArchiveNewRelative();
+  bool AfterBatchFrontends();  // Frontend::AfterBatch; true when it archived new factors
   void Time(const std::string& module, const std::string& kind, double ms);
 
   EstimatorOptions options_;

@@ -109,7 +109,7 @@ void Estimator::Publish(bool all_final) {
   if (!batch.empty()) bus_.Publish(batch);
 }
 
-void Estimator::RunBatch() {
+bool Estimator::RunBatch() {
   const auto t0 = std::chrono::steady_clock::now();
   WindowOptions options = window_options_;
   options.linear_solver = "sparse_normal_cholesky";
@@ -140,7 +140,7 @@ void Estimator::RunBatch() {
     if (!report.usable) {
       logger_->Warn("backend: final batch solve not usable (" + report.message +
                     "); keeping the window estimates");
-      return;
+      return false;
     }
     for (const auto& [id, s] : batch.States()) history_[id].state = s;
     if (impl_->alignment_in_window) {
@@ -150,6 +150,7 @@ void Estimator::RunBatch() {
   }
   Time("backend", "batch",
        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  return true;
 }
 
 void Estimator::Finish() {
@@ -157,14 +158,16 @@ void Estimator::Finish() {
   if (!history_.empty()) {
     AttachPositions(true);
     if (window_options_.final_batch && history_.size() >= 2) {
-      RunBatch();
-      // Constraints the frontends find from the batch's estimates: a second batch with them.
-      // Repeated while they find more, at most kMaxBatchPasses times in all.
-      constexpr int kMaxBatchPasses = 10;
+      // Constraints the frontends find from a usable batch's estimates: another batch with
+      // them, while they find more (each frontend limits its own passes, e.g.
+      // lidar_backend.loop_closure.batch_passes; kMaxBatchPasses guards against one that
+      // never stops).
+      constexpr int kMaxBatchPasses = 101;
       counts_["batch_passes"] = 1.0;
-      while (counts_["batch_passes"] < kMaxBatchPasses && AfterBatchFrontends()) {
+      bool usable = RunBatch();
+      while (usable && counts_["batch_passes"] < kMaxBatchPasses && AfterBatchFrontends()) {
         counts_["batch_passes"] += 1.0;
-        RunBatch();
+        usable = RunBatch();
       }
     }
   }

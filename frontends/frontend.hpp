@@ -105,13 +105,11 @@ class Frontend {
   /// The data ended: hand out what is still held (LiDAR: a scan waiting for the IMU samples
   /// of its sweep); relative poses added here go into the final batch.
   virtual void Finish(EstimatorContext& ctx) { (void)ctx; }
-  /// Once after the final batch, with its estimates in ctx.PredictState: relative poses added
-  /// here go into a second batch solve (LiDAR: the loop closures searched again from the
-  /// batch's consistent estimate). Returns true when it added any.
-  virtual bool AfterBatch(EstimatorContext& ctx) {
-    (void)ctx;
-    return false;
-  }
+  /// After each usable final batch, with its estimates in ctx.PredictState: relative poses
+  /// added here go into another batch solve, and this is called again after it, until a call
+  /// adds none (LiDAR: the loop closures searched again from the batch's consistent estimate,
+  /// at most lidar_backend.loop_closure.batch_passes times).
+  virtual void AfterBatch(EstimatorContext& ctx) { (void)ctx; }
   /// Counters for the run summary (accepted, rejected, ...).
   virtual std::map<std::string, double> Diagnostics() const { return {}; }
 };

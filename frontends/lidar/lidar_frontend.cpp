@@ -172,9 +172,9 @@ void LidarFrontend::Finish(EstimatorContext& ctx) {
   if (loop_pending_) DeliverPending(ctx);
 }
 
-bool LidarFrontend::AfterBatch(EstimatorContext& ctx) {
+void LidarFrontend::AfterBatch(EstimatorContext& ctx) {
   if (!options_.loop_closure.enabled || batch_passes_ >= options_.loop_closure.batch_passes)
-    return false;
+    return;
   ++batch_passes_;
   if (loop_pending_) DeliverPending(ctx);
   const auto pose_of = [&ctx](core::Timestamp t) {
@@ -219,7 +219,6 @@ bool LidarFrontend::AfterBatch(EstimatorContext& ctx) {
     Deliver(a, ctx);
   }
   counts_["loop_batch_closures"] += counts_["loop_closures"] - closed;
-  return counts_["loop_closures"] > closed;
 }
 
 void LidarFrontend::Register(const core::LidarScan& scan, const MotionPrediction& prediction,

@@ -122,7 +122,7 @@ class LidarFrontend final : public Frontend {
                   EstimatorContext& ctx) override;
   /// Registers a scan still held for its IMU deskew.
   void Finish(EstimatorContext& ctx) override;
-  bool AfterBatch(EstimatorContext& ctx) override;
+  void AfterBatch(EstimatorContext& ctx) override;
   /// With map_from_optimized: re-places the map's keyframes in the window's time span with
   /// the optimized poses (relative to the window's oldest registered keyframe).
   void OnOptimized(const std::vector<core::NavState>& window, EstimatorContext& ctx) override;

@@ -128,7 +128,7 @@ struct LoopClosureOptions {
                        "after the final batch, look for closures again at every stored keyframe "
                        "not closed yet (at most one a min_interval_s) from the batch's estimates "
                        "and solve the batch again with the new ones; at most this many times, "
-                       "fewer when a pass finds none (0: off)")
+                       "fewer when a pass finds none or the batch is not usable (0: off)")
                 .Range(0, 100));
     v.Field("deliver_after_keyframes", deliver_after_keyframes,
             core::Spec("",

@@ -380,12 +380,12 @@ std::vector<core::RelativePoseConstraint> RunCircle(
   feed(nullptr);
   EXPECT_EQ(frontend.Diagnostics().at("loop_attempts"), static_cast<double>(loops.size()));
   if (after_batch != nullptr) {
-    EXPECT_TRUE(frontend.AfterBatch(ctx));
+    frontend.AfterBatch(ctx);
     for (const auto& c : ctx.relative)
       if (c.source == "lidar_loop") after_batch->push_back(c);
     ctx.relative.clear();
-    EXPECT_FALSE(frontend.AfterBatch(ctx)) << "one pass by default";
-    EXPECT_TRUE(ctx.relative.empty());
+    frontend.AfterBatch(ctx);
+    EXPECT_TRUE(ctx.relative.empty()) << "one pass by default";
     EXPECT_EQ(frontend.Diagnostics().at("loop_batch_closures"),
               static_cast<double>(after_batch->size()));
   }
