@@ -3,7 +3,6 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <exception>
 #include <sstream>
 
 namespace fieldslam::frontends::lidar {
@@ -192,17 +191,7 @@ void LidarFrontend::AfterBatch(EstimatorContext& ctx) {
     attempts.resize(first + jobs.size());
     odometry_.arena().execute([&] {
       tbb::parallel_for(std::size_t{0}, jobs.size(), [&](std::size_t i) {
-        LoopAttempt& a = attempts[first + i];
-        try {
-          a = loop_.Solve(jobs[i]);
-        } catch (const std::exception& e) {
-          a = LoopAttempt();
-          a.tried = true;
-          a.constraint.from_ns = jobs[i].from_ns;
-          a.constraint.to_ns = jobs[i].to_ns;
-          a.failed = true;
-          a.reason = std::string("failed: ") + e.what();
-        }
+        attempts[first + i] = loop_.TrySolve(jobs[i]);
       });
     });
     jobs.clear();
@@ -424,18 +413,7 @@ void LidarFrontend::CloseLoop(core::Timestamp stamp, EstimatorContext& ctx) {
   // wait or in the odometry's parallel loops, if none is free). A failure becomes a rejected
   // attempt: an optional closure does not end the run.
   odometry_.arena().execute([this] {
-    loop_task_->run([this] {
-      try {
-        loop_result_ = loop_.Solve(loop_job_);
-      } catch (const std::exception& e) {
-        loop_result_ = LoopAttempt();
-        loop_result_.tried = true;
-        loop_result_.constraint.from_ns = loop_job_.from_ns;
-        loop_result_.constraint.to_ns = loop_job_.to_ns;
-        loop_result_.failed = true;
-        loop_result_.reason = std::string("failed: ") + e.what();
-      }
-    });
+    loop_task_->run([this] { loop_result_ = loop_.TrySolve(loop_job_); });
   });
 }
 

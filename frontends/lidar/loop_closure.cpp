@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <exception>
 #include <iterator>
 #include <sstream>
 
@@ -116,6 +117,20 @@ std::optional<LoopJob> LoopCloser::Prepare(core::Timestamp stamp, const PoseOf& 
   for (const auto& p : self->second) job.source.push_back(p.cast<double>());
   job.guess = T_best_world * *T_world_new;
   return job;
+}
+
+LoopAttempt LoopCloser::TrySolve(const LoopJob& job) const {
+  try {
+    return Solve(job);
+  } catch (const std::exception& e) {
+    LoopAttempt a;
+    a.tried = true;
+    a.constraint.from_ns = job.from_ns;
+    a.constraint.to_ns = job.to_ns;
+    a.failed = true;
+    a.reason = std::string("failed: ") + e.what();
+    return a;
+  }
 }
 
 LoopAttempt LoopCloser::Solve(const LoopJob& job) const {

@@ -183,6 +183,9 @@ class LoopCloser {
   /// Registers a job and decides on it. Reads only the options: safe on another thread while
   /// this LoopCloser goes on storing keyframes.
   LoopAttempt Solve(const LoopJob& job) const;
+  /// Solve that does not throw: a registration that throws becomes a failed attempt
+  /// (LoopAttempt::failed, reason "failed: ..."), as an optional closure must not end a run.
+  LoopAttempt TrySolve(const LoopJob& job) const;
   /// Stored keyframes.
   std::size_t size() const { return keyframes_.size(); }
   /// The stored keyframes' stamps, oldest first.
