@@ -223,16 +223,9 @@ void LidarFrontend::Register(const core::LidarScan& scan, const MotionPrediction
   last_stamp_ = scan.stamp_ns;
   Frame f;
   f.T_odom_body = T_body_lidar_ * r.T_map_scan * T_body_lidar_.Inverse();
-  // Hessian tangent: (rho, phi) in the LiDAR frame -> the body frame (with the lever arm).
-  const core::Matrix6d H =
-      r.registration.hessian /
-      (options_.point_sigma_m * options_.point_sigma_m * options_.information_inflation);
   bool degenerate = false;
-  const core::Matrix6d projected =
-      ProjectWellConstrained(H, r.registration.degeneracy, options_, &degenerate);
-  f.information = ToBody(projected, T_body_lidar_);
-  f.degenerate = degenerate;
-  if (r.status == ScanStatus::kFirst) f.information.setZero();
+  ProjectWellConstrained(r.registration.hessian, r.registration.degeneracy, options_, &degenerate);
+  if (r.status == ScanStatus::kFirst) degenerate = false;  // nothing registered: no relative pose
   // Logged with hysteresis: a degenerate stretch starts at its first degenerate scan and ends
   // after kWellConstrainedStreak well-constrained scans in a row (on a canal single scans flip
   // back and forth, which would log every other scan).
@@ -256,6 +249,20 @@ void LidarFrontend::Register(const core::LidarScan& scan, const MotionPrediction
     }
   }
   if (degenerate) counts_["degenerate_scans"] += 1.0;
+  // Hessian tangent: (rho, phi) in the LiDAR frame -> the body frame (with the lever arm).
+  // Inside a degenerate stretch the solved modes' errors are correlated from scan to scan too
+  // (on the simulated canal the relative yaw's errors share their sign over stretches): less
+  // information there (docs/LIDAR_CANAL.md).
+  const double inflation = was_degenerate_ ? options_.degenerate_information_inflation
+                                           : options_.information_inflation;
+  if (was_degenerate_) counts_["scans_in_degenerate_stretches"] += 1.0;
+  const core::Matrix6d H = r.registration.hessian /
+                           (options_.point_sigma_m * options_.point_sigma_m * inflation);
+  f.information =
+      ToBody(ProjectWellConstrained(H, r.registration.degeneracy, options_, &degenerate),
+             T_body_lidar_);
+  if (r.status == ScanStatus::kFirst) f.information.setZero();
+  f.degenerate = degenerate;
   frames_[scan.stamp_ns] = f;
   if (options_.loop_closure.enabled) {
     // The odometry's copy of the points, moved here and placed in the body frame.

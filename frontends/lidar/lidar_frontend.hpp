@@ -22,7 +22,9 @@
 /// Information of the relative pose a -> b handed to the graph: the point-to-plane Hessian H of
 /// b's registration (tangent (rho, phi) on the right, 1/m^2; registration.hpp) divided by the
 /// point noise sigma^2 and by `information_inflation` (neighbouring point residuals are not
-/// independent: without it a scan of thousands of planes claims millimetres), expressed in the
+/// independent: without it a scan of thousands of planes claims millimetres; inside a logged
+/// degenerate stretch by `degenerate_information_inflation`, since there the solved modes'
+/// errors are correlated from scan to scan as well), expressed in the
 /// factor's tangent [dt in a, dphi] by rotating rho into a, and projected onto the
 /// well-constrained 6x6 modes of the degeneracy report, the same modes ICP's solution
 /// remapping solved (degeneracy.hpp): along a mode ICP held at the prediction (a canal or
@@ -59,7 +61,8 @@ namespace fieldslam::frontends::lidar {
 /// How the registration becomes a measurement for the graph (`lidar_backend:` section).
 struct LidarFrontendOptions {
   double point_sigma_m = 0.05;                  ///< Noise of one point-to-plane residual, m.
-  double information_inflation = 100.0;         ///< Divides the information (correlated residuals).
+  double information_inflation = 3.0;           ///< Divides the information (correlated residuals).
+  double degenerate_information_inflation = 100.0;  ///< The same inside a degenerate stretch.
   bool use_imu_prediction = true;               ///< Predict with the IMU when one runs.
   double degenerate_translation_sigma_m = 1.0;  ///< Left along a degenerate translation, m.
   double degenerate_rotation_sigma_deg = 5.0;   ///< Left about a degenerate axis, deg.
@@ -74,7 +77,13 @@ struct LidarFrontendOptions {
     v.Field("information_inflation", information_inflation,
             core::Spec("",
                        "the registration information is divided by this "
-                       "(neighbouring residuals are correlated)")
+                       "(neighbouring residuals are correlated); outside degenerate stretches")
+                .Min(1.0));
+    v.Field("degenerate_information_inflation", degenerate_information_inflation,
+            core::Spec("",
+                       "the same inside a degenerate stretch (from a scan with a held mode until "
+                       "10 well-constrained scans in a row), where the errors of the solved "
+                       "modes are correlated too (docs/LIDAR_CANAL.md)")
                 .Min(1.0));
     v.Field("degenerate_translation_sigma_m", degenerate_translation_sigma_m,
             core::Spec("m",

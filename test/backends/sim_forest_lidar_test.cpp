@@ -5,11 +5,12 @@
 // Measured 2026-12-13 (APE over the written frames, SE(3)-aligned; KITTI drift over 100 and
 // 150 m segments):
 //   - configs/lidar_inertial.yaml (lidar.source_voxel_m 0.6, lidar.threshold.min_sigma_m 2 m,
-//     loop closure on, backend.loop_loss cauchy, one closure pass after the final batch):
-//     0.069 m APE, 0.052 % drift, 105 closures of 105 attempts (53 online; without the pass
-//     0.080 m, 0.056 %; with the closures as plain least squares 0.090 m, 0.082 %);
-//   - the same without loop closure: 0.114 m, 0.127 % (150 s, three laps: 0.060 m with
-//     closures, 0.095 m without);
+//     loop closure on, backend.loop_loss cauchy, one closure pass after the final batch,
+//     lidar_backend.information_inflation 3): 0.044 m APE, 0.046 % drift, 103 closures of 105
+//     attempts; the same without loop closure 0.054 m, 0.078 %;
+//   - with the information inflation at 100 (before 2026-12-14): 0.069 m, 0.052 % (without the
+//     pass 0.080 m, 0.056 %; with the closures as plain least squares 0.090 m, 0.082 %); without
+//     loop closure 0.114 m, 0.127 % (150 s, three laps: 0.060 m with closures, 0.095 m without);
 //   - before the 2 m sigma floor the IMU prediction hurt: its errors stayed below
 //     lidar.threshold.min_motion_m, the adaptive sigma fell towards its 5 cm clamp and the
 //     registration under-corrected every step: 0.225 m with closures, 0.529 m without (floor

@@ -1,6 +1,7 @@
 fieldslam_add_test(frontends_lidar_test
   SOURCES
     deskew_test.cpp
+    lidar_frontend_information_test.cpp
     lidar_frontend_test.cpp
     lidar_odometry_test.cpp
     local_map_test.cpp
