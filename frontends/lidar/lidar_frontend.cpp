@@ -258,9 +258,9 @@ void LidarFrontend::Register(const core::LidarScan& scan, const MotionPrediction
   if (was_degenerate_) counts_["scans_in_degenerate_stretches"] += 1.0;
   const core::Matrix6d H = r.registration.hessian /
                            (options_.point_sigma_m * options_.point_sigma_m * inflation);
+  bool held = false;  // the same modes as above
   f.information =
-      ToBody(ProjectWellConstrained(H, r.registration.degeneracy, options_, &degenerate),
-             T_body_lidar_);
+      ToBody(ProjectWellConstrained(H, r.registration.degeneracy, options_, &held), T_body_lidar_);
   if (r.status == ScanStatus::kFirst) f.information.setZero();
   f.degenerate = degenerate;
   frames_[scan.stamp_ns] = f;
