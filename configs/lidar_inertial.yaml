@@ -22,13 +22,17 @@ lidar_backend:
   # 0.004 m worst step on the straight stretches (constant velocity alone: 0.173 m, 0.004 m;
   # continuous time alone: 0.187 m, 1.40 m worst step; IMU deskew over continuous time: 0.179 m).
   imu_deskew: true
-  # The registration information is divided by lidar_backend.information_inflation (3), by
-  # degenerate_information_inflation (100) inside a degenerate stretch (docs/LIDAR.md): sim forest
-  # 0.069 -> 0.044 m APE at 3 instead of 100; the canal, degenerate throughout, keeps 100.
+  # The registration information is divided by 3 (information_inflation, the default), by 100
+  # inside a degenerate stretch (degenerate_information_inflation, the default; docs/LIDAR.md):
+  # sim forest 0.069 -> 0.044 m APE at 3 instead of 100; the canal, degenerate throughout,
+  # keeps 100.
+  information_inflation: 3.0
+  degenerate_information_inflation: 100.0
   # Each keyframe registered against the earlier keyframes of the same place (the next lap,
-  # the return leg; docs/LIDAR.md). Without GNSS, final batch (inflation 100 throughout): sim forest 100 s 0.114 -> 0.080 m
-  # APE; sim canal 4.07 -> 1.17 m (seed 3: 22.2 -> 8.05 m), under backend.loop_loss (Cauchy,
-  # 3 sigma; without it 0.090 m and 4.70 m) and with one more search after the final batch
+  # the return leg; docs/LIDAR.md). Without GNSS, final batch (the inflation 100 for every scan
+  # then): sim forest 100 s 0.114 -> 0.080 m APE; sim canal 4.07 -> 1.17 m (seed 3: 22.2 ->
+  # 8.05 m), under backend.loop_loss (Cauchy, 3 sigma; without it 0.090 m and 4.70 m) and with
+  # one more search after the final batch
   # (loop_closure.batch_passes; without it 0.080 m, 2.91 m). Online it keeps the estimate
   # consistent with the earlier pass, not more accurate. About 0.1 s per attempt, one a second,
   # as a background task (loop_closure.background). (Off with GNSS:

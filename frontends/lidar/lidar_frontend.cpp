@@ -25,7 +25,7 @@ core::Matrix6d ToBody(const core::Matrix6d& M, const core::SE3& T_body_lidar) {
 /// well-constrained 6x6 modes of the degeneracy report, the ones ICP solved; along the others
 /// (held at the prediction) only the configured weak floor.
 core::Matrix6d ProjectWellConstrained(const core::Matrix6d& info, const DegeneracyReport& d,
-                                      const LidarFrontendOptions& o, bool* degenerate) {
+                                      const LidarFrontendOptions& o, bool* degenerate = nullptr) {
   return ProjectOntoModes(info, d.modes, d.well_constrained, o.degenerate_translation_sigma_m,
                           o.degenerate_rotation_sigma_deg * M_PI / 180.0, degenerate);
 }
@@ -223,13 +223,16 @@ void LidarFrontend::Register(const core::LidarScan& scan, const MotionPrediction
   last_stamp_ = scan.stamp_ns;
   Frame f;
   f.T_odom_body = T_body_lidar_ * r.T_map_scan * T_body_lidar_.Inverse();
-  bool degenerate = false;
-  ProjectWellConstrained(r.registration.hessian, r.registration.degeneracy, options_, &degenerate);
-  if (r.status == ScanStatus::kFirst) degenerate = false;  // nothing registered: no relative pose
+  // Degenerate: a mode held at the prediction (the first scan, registered against nothing, is
+  // not: it hands no relative pose).
+  const auto& kept = r.registration.degeneracy.well_constrained;
+  const bool degenerate = r.status != ScanStatus::kFirst &&
+                          std::find(kept.begin(), kept.end(), false) != kept.end();
   // Logged with hysteresis: a degenerate stretch starts at its first degenerate scan and ends
   // after kWellConstrainedStreak well-constrained scans in a row (on a canal single scans flip
-  // back and forth, which would log every other scan).
-  constexpr int kWellConstrainedStreak = 10;
+  // back and forth, which would log every other scan); the scan that ends it is the stretch's
+  // last (counted in the log's stretch and in scans_in_degenerate_stretches).
+  constexpr int kWellConstrainedStreak = LidarFrontendOptions::kWellConstrainedStreak;
   well_constrained_streak_ = degenerate ? 0 : well_constrained_streak_ + 1;
   if (degenerate && !was_degenerate_) {
     ctx.log().Warn("lidar: scan at t=" + core::FormatSeconds(scan.stamp_ns) +
@@ -237,6 +240,7 @@ void LidarFrontend::Register(const core::LidarScan& scan, const MotionPrediction
     was_degenerate_ = true;
     stretch_scans_ = stretch_degenerate_ = 0;
   }
+  const bool in_stretch = was_degenerate_;
   if (was_degenerate_) {
     ++stretch_scans_;
     if (degenerate) ++stretch_degenerate_;
@@ -253,14 +257,13 @@ void LidarFrontend::Register(const core::LidarScan& scan, const MotionPrediction
   // Inside a degenerate stretch the solved modes' errors are correlated from scan to scan too
   // (on the simulated canal the relative yaw's errors share their sign over stretches): less
   // information there (docs/LIDAR_CANAL.md).
-  const double inflation = was_degenerate_ ? options_.degenerate_information_inflation
-                                           : options_.information_inflation;
-  if (was_degenerate_) counts_["scans_in_degenerate_stretches"] += 1.0;
+  const double inflation = in_stretch ? options_.degenerate_information_inflation
+                                      : options_.information_inflation;
+  if (in_stretch) counts_["scans_in_degenerate_stretches"] += 1.0;
   const core::Matrix6d H = r.registration.hessian /
                            (options_.point_sigma_m * options_.point_sigma_m * inflation);
-  bool held = false;  // the same modes as above
-  f.information =
-      ToBody(ProjectWellConstrained(H, r.registration.degeneracy, options_, &held), T_body_lidar_);
+  f.information = ToBody(ProjectWellConstrained(H, r.registration.degeneracy, options_),
+                         T_body_lidar_);
   if (r.status == ScanStatus::kFirst) f.information.setZero();
   f.degenerate = degenerate;
   frames_[scan.stamp_ns] = f;

@@ -45,9 +45,10 @@
 #include <tbb/task_group.h>
 
 #include <map>
-#include <set>
 #include <memory>
 #include <optional>
+#include <set>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -60,9 +61,14 @@ namespace fieldslam::frontends::lidar {
 
 /// How the registration becomes a measurement for the graph (`lidar_backend:` section).
 struct LidarFrontendOptions {
-  double point_sigma_m = 0.05;                  ///< Noise of one point-to-plane residual, m.
-  double information_inflation = 3.0;           ///< Divides the information (correlated residuals).
-  double degenerate_information_inflation = 100.0;  ///< The same inside a degenerate stretch.
+  /// A degenerate stretch ends after this many well-constrained scans in a row.
+  static constexpr int kWellConstrainedStreak = 10;
+
+  double point_sigma_m = 0.05;  ///< Noise of one point-to-plane residual, m.
+  /// Divides the information (correlated residuals), outside degenerate stretches.
+  double information_inflation = 3.0;
+  /// The same inside a degenerate stretch.
+  double degenerate_information_inflation = 100.0;
   bool use_imu_prediction = true;               ///< Predict with the IMU when one runs.
   double degenerate_translation_sigma_m = 1.0;  ///< Left along a degenerate translation, m.
   double degenerate_rotation_sigma_deg = 5.0;   ///< Left about a degenerate axis, deg.
@@ -81,9 +87,10 @@ struct LidarFrontendOptions {
                 .Min(1.0));
     v.Field("degenerate_information_inflation", degenerate_information_inflation,
             core::Spec("",
-                       "the same inside a degenerate stretch (from a scan with a held mode until "
-                       "10 well-constrained scans in a row), where the errors of the solved "
-                       "modes are correlated too (docs/LIDAR_CANAL.md)")
+                       "the same inside a degenerate stretch (from a scan with a held mode to "
+                       "the " + std::to_string(kWellConstrainedStreak) +
+                           "th well-constrained scan in a row), where the errors of the solved "
+                           "modes are correlated too (docs/LIDAR_CANAL.md)")
                 .Min(1.0));
     v.Field("degenerate_translation_sigma_m", degenerate_translation_sigma_m,
             core::Spec("m",

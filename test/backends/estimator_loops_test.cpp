@@ -6,8 +6,13 @@
 //     another batch, and only while it adds some.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
+#include <optional>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "backends/estimator.hpp"
@@ -36,8 +41,9 @@ core::SE3 Truth(int k) {
 // the loop open by itself).
 std::vector<core::SE3> Odometry(double yaw_error_rad) {
   std::vector<core::SE3> out = {Truth(0)};
-  const core::SE3 turn(Eigen::Quaterniond(Eigen::AngleAxisd(yaw_error_rad, Eigen::Vector3d::UnitZ())),
-                       Eigen::Vector3d::Zero());
+  const core::SE3 turn(
+      Eigen::Quaterniond(Eigen::AngleAxisd(yaw_error_rad, Eigen::Vector3d::UnitZ())),
+      Eigen::Vector3d::Zero());
   for (int k = 1; k < kKeyframes; ++k)
     out.push_back(out.back() * Truth(k - 1).Inverse() * Truth(k) * turn);
   return out;
@@ -144,6 +150,9 @@ void ExpectTheLossHoldsTheWrongClosure(const Closure& wrong, bool final_batch, b
   EXPECT_GT(none.worst_m, 0.2);
   EXPECT_LT(cauchy.worst_m, 0.05);
   EXPECT_EQ(cauchy.anchored > 0.0, anchored);
+  // With the final batch its result is the one scored (one batch: the frontends add nothing).
+  EXPECT_EQ(none.batch_passes, final_batch ? 1.0 : 0.0);
+  EXPECT_EQ(cauchy.batch_passes, final_batch ? 1.0 : 0.0);
 }
 
 TEST(EstimatorLoops, TheLoopLossHoldsAWrongClosureInTheWindow) {

@@ -2,12 +2,13 @@
 // 100 s: two closed laps of about 100 m around the stand, 16-ring LiDAR, camera off), through
 // configs/lidar_inertial.yaml: the second lap's keyframes close loops with the first's.
 //
-// Measured 2026-12-13 (APE over the written frames, SE(3)-aligned; KITTI drift over 100 and
-// 150 m segments):
-//   - configs/lidar_inertial.yaml (lidar.source_voxel_m 0.6, lidar.threshold.min_sigma_m 2 m,
-//     loop closure on, backend.loop_loss cauchy, one closure pass after the final batch,
-//     lidar_backend.information_inflation 3): 0.044 m APE, 0.046 % drift, 103 closures of 105
-//     attempts; the same without loop closure 0.054 m, 0.078 %;
+// Measured 2026-12-13 and 2026-12-14 (APE over the written frames, SE(3)-aligned; KITTI drift
+// over 100 and 150 m segments):
+//   - (2026-12-14) configs/lidar_inertial.yaml (lidar.source_voxel_m 0.6,
+//     lidar.threshold.min_sigma_m 2 m, loop closure on, backend.loop_loss cauchy, one closure
+//     pass after the final batch, lidar_backend.information_inflation 3): 0.044 m APE,
+//     0.046 % drift, 103 closures of 105 attempts; the same without loop closure 0.054 m,
+//     0.078 %;
 //   - with the information inflation at 100 (before 2026-12-14): 0.069 m, 0.052 % (without the
 //     pass 0.080 m, 0.056 %; with the closures as plain least squares 0.090 m, 0.082 %); without
 //     loop closure 0.114 m, 0.127 % (150 s, three laps: 0.060 m with closures, 0.095 m without);
@@ -75,10 +76,12 @@ TEST(SimForestLidar, LoopClosureBoundsTheDriftUnderTheCanopy) {
   const Scores off = RunForest(false);
   EXPECT_GE(on.closures, 10.0);
   EXPECT_EQ(off.closures, 0.0);
-  EXPECT_LE(on.ape, 0.15);
+  // 0.044 / 0.054 m measured; 0.069 / 0.114 m with the information inflation at 100 for
+  // every scan, which these bounds catch.
+  EXPECT_LE(on.ape, 0.06);
   EXPECT_LE(on.drift_percent, 0.15);
   // The odometry alone stays bounded too, and the closures improve on it.
-  EXPECT_LE(off.ape, 0.2);
+  EXPECT_LE(off.ape, 0.08);
   EXPECT_LT(on.ape, off.ape);
 }
 

@@ -39,7 +39,8 @@
 //     static init in motion. Now the error is mostly the IMU's dead reckoning along the canal:
 //     2 m along it after 15 s, 4.5 m after 37 s, 20 m at the end. Nothing measures the axis.
 //     It is not the IMU alone: with a noise-free, bias-free simulated IMU the run measures
-//     7.2 m (1.4 m with lidar_backend.information_inflation 1000, 4.0 m with 10000), so the
+//     7.2 m (1.4 m with the information inflation at 1000, 4.0 m at 10000; then every scan's
+//     lidar_backend.information_inflation, now degenerate_information_inflation here), so the
 //     LiDAR's relative poses carry a bias along the canal too; with the real IMU a larger
 //     inflation is worse (300: 24.9 m, 1000: 47.7 m, 3000: 31.1 m), and without the IMU's bias
 //     random walk it is 3.2 m. The perfect-IMU error goes through the bias estimates: with the
@@ -284,9 +285,10 @@ TEST(SimLidarInertial, WithGnssNoJumpOnTheStraightStretch) {
 // (1.17 m APE, the DISABLED test above), but smoothly: it must not jump on the straight stretches
 // where the LiDAR is degenerate along the axis. Measured (2026-12-13): worst frame-to-frame step
 // error there 0.048 m against the truth's step (0.083 m overall; without the loop loss 0.084 m
-// there); 1480 of 1500 scans
-// degenerate. Closures on the scan's thread: 0.031 m. Before lidar.threshold.min_sigma_m 2 m:
-// 0.096 m there, 0.295 m overall.
+// there); 1480 of 1500 scans degenerate (the test's flight; 1485 of `fieldslam run` on seed 1,
+// 1499 in degenerate stretches: every scan's information divided by
+// lidar_backend.degenerate_information_inflation). Closures on the scan's thread: 0.031 m.
+// Before lidar.threshold.min_sigma_m 2 m: 0.096 m there, 0.295 m overall.
 TEST(SimLidarInertial, WithoutGnssNoJumpOnTheStraightStretch) {
   const auto run = test::RunConfig(Configs() + "lidar_inertial.yaml", Flight(), Overrides());
   const Scores s = Report("LiDAR-inertial, no GNSS", run);

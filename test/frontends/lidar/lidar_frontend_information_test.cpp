@@ -33,6 +33,7 @@ Information InformationAlong(const testing::Scene& scene, const LidarFrontendOpt
   const auto truth = [](double t) { return Pose(-5.0 + t, 0.5, 0); };
   LidarFrontend frontend(LidarOdometryOptions{}, o, core::SE3(), core::NullLogger());
   fieldslam::test::RecordingContext ctx;
+  ctx.gravity_aligned = true;  // an IMU-like motion model: the frontend predicts with it
   ctx.predict = [&](core::Timestamp stamp) {
     core::NavState s;
     s.stamp_ns = stamp;
@@ -77,7 +78,8 @@ TEST(LidarFrontend, TheInformationIsInflatedMoreInsideADegenerateStretch) {
     };
     int same = 0, inflated = 0;
     for (std::size_t i = 0; i < a.relative.size(); ++i) {
-      EXPECT_TRUE(a.relative[i].T_from_to.translation.isApprox(b.relative[i].T_from_to.translation));
+      EXPECT_TRUE(
+          a.relative[i].T_from_to.translation.isApprox(b.relative[i].T_from_to.translation));
       const core::Matrix6d& ia = a.relative[i].information;
       const core::Matrix6d& ib = b.relative[i].information;
       ASSERT_GT(ib.norm(), 0.0);
