@@ -203,10 +203,8 @@ void LidarFrontend::AfterBatch(EstimatorContext& ctx) {
   }
   solve();
   const double closed = counts_["loop_closures"];
-  for (const LoopAttempt& a : attempts) {
-    counts_["loop_batch_attempts"] += 1.0;
-    Deliver(a, ctx);
-  }
+  counts_["loop_batch_attempts"] += static_cast<double>(attempts.size());
+  for (const LoopAttempt& a : attempts) Deliver(a, ctx);
   counts_["loop_batch_closures"] += counts_["loop_closures"] - closed;
 }
 
@@ -225,14 +223,12 @@ void LidarFrontend::Register(const core::LidarScan& scan, const MotionPrediction
   f.T_odom_body = T_body_lidar_ * r.T_map_scan * T_body_lidar_.Inverse();
   // Degenerate: a mode held at the prediction (the first scan, registered against nothing, is
   // not: it hands no relative pose).
-  const auto& kept = r.registration.degeneracy.well_constrained;
-  const bool degenerate = r.status != ScanStatus::kFirst &&
-                          std::find(kept.begin(), kept.end(), false) != kept.end();
+  const bool degenerate =
+      r.status != ScanStatus::kFirst && r.registration.degeneracy.degenerate_modes;
   // Logged with hysteresis: a degenerate stretch starts at its first degenerate scan and ends
   // after kWellConstrainedStreak well-constrained scans in a row (on a canal single scans flip
   // back and forth, which would log every other scan); the scan that ends it is the stretch's
   // last (counted in the log's stretch and in scans_in_degenerate_stretches).
-  constexpr int kWellConstrainedStreak = LidarFrontendOptions::kWellConstrainedStreak;
   well_constrained_streak_ = degenerate ? 0 : well_constrained_streak_ + 1;
   if (degenerate && !was_degenerate_) {
     ctx.log().Warn("lidar: scan at t=" + core::FormatSeconds(scan.stamp_ns) +
@@ -244,7 +240,7 @@ void LidarFrontend::Register(const core::LidarScan& scan, const MotionPrediction
   if (was_degenerate_) {
     ++stretch_scans_;
     if (degenerate) ++stretch_degenerate_;
-    if (well_constrained_streak_ >= kWellConstrainedStreak) {
+    if (well_constrained_streak_ >= LidarFrontendOptions::kWellConstrainedStreak) {
       ctx.log().Warn("lidar: scan at t=" + core::FormatSeconds(scan.stamp_ns) +
                      " s: well constrained again (" + std::to_string(stretch_degenerate_) +
                      " of the " + std::to_string(stretch_scans_) +
@@ -265,7 +261,6 @@ void LidarFrontend::Register(const core::LidarScan& scan, const MotionPrediction
   f.information = ToBody(ProjectWellConstrained(H, r.registration.degeneracy, options_),
                          T_body_lidar_);
   if (r.status == ScanStatus::kFirst) f.information.setZero();
-  f.degenerate = degenerate;
   frames_[scan.stamp_ns] = f;
   if (options_.loop_closure.enabled) {
     // The odometry's copy of the points, moved here and placed in the body frame.

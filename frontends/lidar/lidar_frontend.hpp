@@ -150,7 +150,6 @@ class LidarFrontend final : public Frontend {
   struct Frame {
     core::SE3 T_odom_body;
     core::Matrix6d information = core::Matrix6d::Zero();  // [rho (body), phi], scaled
-    bool degenerate = false;
   };
 
   /// A scan waiting for the IMU samples of its sweep.
