@@ -225,16 +225,25 @@ bool World::MarchBlock(const Eigen::Vector3d& o, const Eigen::Vector3d& d, int b
       }
       const double fn = f(tn);
       if (fn <= 0.0) {  // crossing in [tc, tn]
+        // Illinois regula falsi: plain regula falsi keeps one end fixed on a convex f (the
+        // bilinear height along a ray is quadratic), and returning that end placed hits at
+        // the cell's exit, up to a cell length behind the surface (3 cm RMS vertically on the
+        // canal banks, view-dependent). Halving the fixed end's value converges both ends.
         double lo = tc, hi = tn, flo = fc, fhi = fn;
-        for (int it = 0; it < 4; ++it) {
+        int side = 0;
+        for (int it = 0; it < 40 && hi - lo > 1e-7; ++it) {
           const double tm = lo + (hi - lo) * flo / (flo - fhi);
           const double fm = f(tm);
           if (fm > 0.0) {
             lo = tm;
             flo = fm;
+            if (side == 1) fhi *= 0.5;
+            side = 1;
           } else {
             hi = tm;
             fhi = fm;
+            if (side == -1) flo *= 0.5;
+            side = -1;
           }
         }
         best_t = hi;

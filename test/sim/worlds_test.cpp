@@ -67,6 +67,43 @@ TEST(CanalWorld, ProfileWidthIsTheWaterSeenAcrossTheCanal) {
   }
 }
 
+TEST(CanalWorld, TerrainHitsLieOnTheSurfaceAtTheFirstCrossing) {
+  // Rays from a UAV 2.5 m above the water fanned over the banks: a terrain hit must be on the
+  // heightfield (within 1 mm) at the ray's first crossing, found independently by a dense march.
+  // Plain regula falsi used to return the cell's exit: hits up to 0.13 m behind the surface,
+  // 3 cm RMS vertically on the banks, depending on the view.
+  SimOptions o;
+  o.canal.length_m = 150.0;
+  o.canal.bushes_per_100m = 0.0;
+  o.canal.floating_objects_per_100m = 0.0;
+  const Scene s = BuildCanalScene(o, kEnu);
+  const Eigen::Vector3d origin(60.0, 0.0, 2.5);
+  double worst_dz = 0.0, worst_dt = 0.0;
+  int hits = 0;
+  for (int a = 0; a < 360; a += 3) {
+    for (int e = -30; e <= 10; e += 4) {
+      const double az = a * M_PI / 180.0, el = e * M_PI / 180.0;
+      const Eigen::Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
+                              std::sin(el));
+      Hit hit;
+      if (!s.world->Raycast(origin, d, 60.0, &hit) || hit.cls == kClassWater) continue;
+      ++hits;
+      worst_dz = std::max(worst_dz,
+                          std::abs(hit.point.z() - s.world->HeightAt(hit.point.x(), hit.point.y())));
+      double t = 0.0;
+      while (t < 60.0) {
+        const Eigen::Vector3d p = origin + t * d;
+        if (p.z() <= s.world->HeightAt(p.x(), p.y())) break;
+        t += 1e-4;
+      }
+      worst_dt = std::max(worst_dt, std::abs(hit.t - t));
+    }
+  }
+  ASSERT_GT(hits, 500);
+  EXPECT_LT(worst_dz, 1e-3);
+  EXPECT_LT(worst_dt, 2e-3);
+}
+
 TEST(ForestWorld, TreesAreWhereTheListSays) {
   SimOptions o;
   o.world = "forest";
