@@ -231,9 +231,13 @@ bool World::MarchBlock(const Eigen::Vector3d& o, const Eigen::Vector3d& d, int b
         // canal banks, view-dependent). Halving the fixed end's value converges both ends.
         double lo = tc, hi = tn, flo = fc, fhi = fn;
         int side = 0;
-        for (int it = 0; it < 40 && hi - lo > 1e-7; ++it) {
+        for (int it = 0; it < 40 && hi - lo > 1e-6; ++it) {
           const double tm = lo + (hi - lo) * flo / (flo - fhi);
           const double fm = f(tm);
+          if (std::abs(fm) < 1e-6) {  // 1 um from the surface, vertically
+            lo = hi = tm;
+            break;
+          }
           if (fm > 0.0) {
             lo = tm;
             flo = fm;
