@@ -70,7 +70,9 @@ struct LidarFrontendOptions {
   /// The same inside a degenerate stretch.
   double degenerate_information_inflation = 100.0;
   bool use_imu_prediction = true;               ///< Predict with the IMU when one runs.
-  double degenerate_translation_sigma_m = 1.0;  ///< Left along a degenerate translation, m.
+  /// Left along a degenerate translation, m. A held mode hands the prediction back: at 1 m per
+  /// scan (ten a second) it kept a wrong IMU velocity along the simulated canal (docs/LIDAR_CANAL.md).
+  double degenerate_translation_sigma_m = 10.0;
   double degenerate_rotation_sigma_deg = 5.0;   ///< Left about a degenerate axis, deg.
   bool imu_deskew = true;                       ///< Deskew with the IMU propagation (held scans).
   double imu_deskew_max_sweep_s = 0.5;          ///< Longer sweeps keep the odometry's model, s.
@@ -94,8 +96,9 @@ struct LidarFrontendOptions {
                 .Min(1.0));
     v.Field("degenerate_translation_sigma_m", degenerate_translation_sigma_m,
             core::Spec("m",
-                       "weak 1-sigma kept along a degenerate translation direction "
-                       "(the IMU or GNSS decide there)")
+                       "weak 1-sigma kept along a degenerate translation direction, where the "
+                       "registration only hands the prediction back (the IMU or GNSS decide "
+                       "there)")
                 .Min(1e-3));
     v.Field("degenerate_rotation_sigma_deg", degenerate_rotation_sigma_deg,
             core::Spec("deg", "weak 1-sigma kept about a degenerate rotation axis").Min(1e-3));

@@ -19,6 +19,13 @@
 //     frame, the 31 frames before the first keyframe placed by the LiDAR alone during the
 //     take-off); deskew variants then: constant velocity 0.173 m, continuous time 0.187 m with
 //     a 1.40 m step. IMU + GNSS alone: 0.24-0.31 m.
+//   - Re-measured 2026-12-14 after the simulator's ray cast was fixed (hits had been up to a
+//     0.1 m cell behind the surface, snapped to the heightfield's cell edges: a world-fixed
+//     pattern the registration could use along the canal; docs/LIDAR_CANAL.md, first section),
+//     with lidar_backend.degenerate_translation_sigma_m 10 m (was 1 m): with GNSS 0.083-0.085 m,
+//     0.24 % (the same at 1 m); without GNSS 2.93 m, 1.87 % (DISABLED test; 14.9 m at the
+//     1 m floor on the 150 s seed 1), seeds 2 / 3 of the 150 s run 2.46 / 14.1 m; worst step on
+//     the straight stretches without GNSS 0.052 m. The figures below predate the fix.
 //   - LiDAR-inertial without GNSS, configs/lidar_inertial.yaml (0.6 m source voxels, loop
 //     closure in the background under backend.loop_loss cauchy and one closure pass after the
 //     final batch, lidar.threshold.min_sigma_m 2 m): 1.17 m APE, 1.02 % drift (DISABLED;
@@ -330,6 +337,11 @@ const std::string& FlightStartedInMotion() {
   return dir;
 }
 
+// Measured 2026-12-14 on the fixed simulator (docs/LIDAR_CANAL.md, first section): 1.96 m, max
+// 10.4 m, with lidar_backend.degenerate_translation_sigma_m 10 m; at 1 m 5.92 m, max 21.5 m: the
+// held canal axis handed the prediction back at 1 m per scan and kept the unknown velocity
+// backwards along the canal (GNSS then aligned the world to the backwards track, RMS 3.8 m).
+// Before the fix (its cell-edge pattern let the LiDAR see motion along the canal):
 // Measured 2026-12-13: APE 1.10 m, max 6.3 m, over the 600 frames (223 m; 1.51 m, max 8.4 m
 // before lidar.threshold.min_sigma_m 2 m in configs/lidar_inertial_gnss.yaml); the error is in the
 // first seconds, before the GNSS alignment, while nothing measures the speed along the canal.
