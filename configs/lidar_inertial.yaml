@@ -29,8 +29,9 @@ lidar_backend:
   information_inflation: 3.0
   degenerate_information_inflation: 100.0
   # Along a held (degenerate) direction the registration only hands the prediction back; at
-  # 1 m per scan that kept a wrong IMU velocity (sim canal without GNSS, seeds 1 / 2 / 3:
-  # 14.9 / 16.3 / 9.1 m at 1 m, 2.96 / 2.46 / 14.1 m at 10 m; docs/LIDAR_CANAL.md, first section).
+  # 1 m per scan that kept a wrong IMU velocity (sim canal started in motion, with GNSS: 5.92 ->
+  # 1.96 m APE at 10 m; without GNSS, seeds 1 / 2 / 3: 14.9 / 16.3 / 9.1 m at 1 m, 2.96 / 2.46 /
+  # 14.1 m at 10 m, within the canal's spread; docs/LIDAR_CANAL.md, first section).
   # The figures in the comments here predate that section's simulator fix.
   degenerate_translation_sigma_m: 10.0
   # Each keyframe registered against the earlier keyframes of the same place (the next lap,

@@ -71,7 +71,8 @@ struct LidarFrontendOptions {
   double degenerate_information_inflation = 100.0;
   bool use_imu_prediction = true;               ///< Predict with the IMU when one runs.
   /// Left along a degenerate translation, m. A held mode hands the prediction back: at 1 m per
-  /// scan (ten a second) it kept a wrong IMU velocity along the simulated canal (docs/LIDAR_CANAL.md).
+  /// scan (ten a second) it kept a wrong IMU velocity along the simulated canal
+  /// (docs/LIDAR_CANAL.md).
   double degenerate_translation_sigma_m = 10.0;
   double degenerate_rotation_sigma_deg = 5.0;   ///< Left about a degenerate axis, deg.
   bool imu_deskew = true;                       ///< Deskew with the IMU propagation (held scans).

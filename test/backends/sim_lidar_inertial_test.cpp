@@ -20,9 +20,9 @@
 //     take-off); deskew variants then: constant velocity 0.173 m, continuous time 0.187 m with
 //     a 1.40 m step. IMU + GNSS alone: 0.24-0.31 m.
 //   - Re-measured 2026-12-14 after the simulator's ray cast was fixed (hits had been up to a
-//     0.1 m cell behind the surface, snapped to the heightfield's cell edges: a world-fixed
+//     cell behind the surface, 0.145 m along the ray, snapped to the cell edges: a world-fixed
 //     pattern the registration could use along the canal; docs/LIDAR_CANAL.md, first section),
-//     with lidar_backend.degenerate_translation_sigma_m 10 m (was 1 m): with GNSS 0.083-0.085 m,
+//     with lidar_backend.degenerate_translation_sigma_m 10 m (was 1 m): with GNSS 0.085 m,
 //     0.24 % (the same at 1 m); without GNSS 2.93 m, 1.87 % (DISABLED test; 14.9 m at the
 //     1 m floor on the 150 s seed 1), seeds 2 / 3 of the 150 s run 2.46 / 14.1 m; worst step on
 //     the straight stretches without GNSS 0.052 m. The figures below predate the fix.
@@ -289,8 +289,10 @@ TEST(SimLidarInertial, WithGnssNoJumpOnTheStraightStretch) {
 }
 
 // The same without GNSS (configs/lidar_inertial.yaml): the estimate drifts along the canal
-// (1.17 m APE, the DISABLED test above), but smoothly: it must not jump on the straight stretches
-// where the LiDAR is degenerate along the axis. Measured (2026-12-13): worst frame-to-frame step
+// (2.93 m APE, the DISABLED test above), but smoothly: it must not jump on the straight stretches
+// where the LiDAR is degenerate along the axis. Measured 2026-12-14 (the simulator fixed, the
+// degenerate floor 10 m): worst frame-to-frame step error there 0.052 m, 1499 of 1500 scans
+// degenerate. Before the fix (2026-12-13, 1.17 m APE then): worst frame-to-frame step
 // error there 0.048 m against the truth's step (0.083 m overall; without the loop loss 0.084 m
 // there); 1480 of 1500 scans degenerate (the test's flight; 1485 of `fieldslam run` on seed 1,
 // 1499 in degenerate stretches: every scan's information divided by

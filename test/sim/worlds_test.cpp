@@ -70,8 +70,8 @@ TEST(CanalWorld, ProfileWidthIsTheWaterSeenAcrossTheCanal) {
 TEST(CanalWorld, TerrainHitsLieOnTheSurfaceAtTheFirstCrossing) {
   // Rays from a UAV 2.5 m above the water fanned over the banks: a terrain hit must be on the
   // heightfield (within 1 mm) at the ray's first crossing, found independently by a dense march.
-  // Plain regula falsi used to return the cell's exit: hits up to 0.13 m behind the surface,
-  // 3 cm RMS vertically on the banks, depending on the view.
+  // Plain regula falsi used to return the cell's exit: hits up to a cell behind the surface
+  // (here 0.145 m along the ray, 0.166 m vertically; 3.2 cm RMS vertically on the banks).
   SimOptions o;
   o.canal.length_m = 150.0;
   o.canal.bushes_per_100m = 0.0;
@@ -88,8 +88,8 @@ TEST(CanalWorld, TerrainHitsLieOnTheSurfaceAtTheFirstCrossing) {
       Hit hit;
       if (!s.world->Raycast(origin, d, 60.0, &hit) || hit.cls == kClassWater) continue;
       ++hits;
-      worst_dz = std::max(worst_dz,
-                          std::abs(hit.point.z() - s.world->HeightAt(hit.point.x(), hit.point.y())));
+      const Eigen::Vector3d& q = hit.point;
+      worst_dz = std::max(worst_dz, std::abs(q.z() - s.world->HeightAt(q.x(), q.y())));
       double t = 0.0;
       while (t < 60.0) {
         const Eigen::Vector3d p = origin + t * d;
@@ -101,7 +101,7 @@ TEST(CanalWorld, TerrainHitsLieOnTheSurfaceAtTheFirstCrossing) {
   }
   ASSERT_GT(hits, 500);
   EXPECT_LT(worst_dz, 1e-3);
-  EXPECT_LT(worst_dt, 2e-3);
+  EXPECT_LT(worst_dt, 5e-4);
 }
 
 TEST(ForestWorld, TreesAreWhereTheListSays) {

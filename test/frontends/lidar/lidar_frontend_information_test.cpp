@@ -180,14 +180,15 @@ TEST(LidarFrontend, ADegenerateStretchEndsAfterTenWellConstrainedScans) {
   }
   EXPECT_EQ(opened, 1);
   EXPECT_EQ(closed, 1);
+  // The stretch ends at the 10th well-constrained scan in a row: the corridor's scans are all
+  // degenerate, so every scan of the stretch but its last 10 is.
+  const int degenerate = static_cast<int>(a.counts.at("degenerate_scans"));
+  EXPECT_EQ(degenerate, in_stretch - LidarFrontendOptions::kWellConstrainedStreak);
   // The log counts the scans of the stretch as the counter does, the closing scan among them.
-  EXPECT_NE(closing.find("of the " + std::to_string(in_stretch) + " scans"), std::string::npos)
+  EXPECT_NE(closing.find("(" + std::to_string(degenerate) + " of the " +
+                         std::to_string(in_stretch) + " scans"),
+            std::string::npos)
       << closing;
-  // The stretch ends at the 10th well-constrained scan in a row: the 10 before its end are not
-  // degenerate, the one before them is.
-  const double degenerate = a.counts.at("degenerate_scans");
-  EXPECT_GE(degenerate, 1.0);
-  EXPECT_LE(degenerate, in_stretch - LidarFrontendOptions::kWellConstrainedStreak);
 }
 
 }  // namespace
