@@ -228,8 +228,8 @@ bool World::MarchBlock(const Eigen::Vector3d& o, const Eigen::Vector3d& d, int b
         // Illinois regula falsi: plain regula falsi keeps one end fixed on a convex f (the
         // bilinear height along a ray is quadratic), and returning that end placed hits at
         // the cell's exit, up to a cell behind the surface (3.2 cm RMS vertically on the canal
-        // banks, view-dependent). A ray dipping below and back above within one cell is still
-        // missed (both ends above). Halving the fixed end's value converges both ends.
+        // banks, view-dependent). Halving the fixed end's value converges both ends. A ray
+        // dipping below and back above within one cell is still missed (both ends above).
         double lo = tc, hi = tn, flo = fc, fhi = fn;
         int side = 0;
         for (int it = 0; it < 40 && hi - lo > 1e-6; ++it) {

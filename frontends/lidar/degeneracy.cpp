@@ -65,20 +65,18 @@ DegeneracyReport AnalyzeDegeneracy(const core::Matrix6d& hessian, const HessianS
 
 core::Matrix6d ProjectOntoModes(const core::Matrix6d& info, const HessianModes& m,
                                 const std::array<bool, 6>& keep, double floor_translation_m,
-                                double floor_rotation_rad, bool* dropped) {
+                                double floor_rotation_rad) {
   const core::Matrix6d S = m.Scale();
   const core::Matrix6d info_y = S * info * S;  // x = S y
   const double st = floor_translation_m;
   const double sr = floor_rotation_rad * m.range_scale_m;
   core::Matrix6d kept = core::Matrix6d::Zero();
-  if (dropped != nullptr) *dropped = false;
   for (int i = 0; i < 6; ++i) {
     const core::Vector6d v = m.directions.col(i);
     if (keep[static_cast<std::size_t>(i)]) {
       kept += v * (v.dot(info_y * v)) * v.transpose();
       continue;
     }
-    if (dropped != nullptr) *dropped = true;
     if (st > 0.0) {
       const double s2 = v.head<3>().squaredNorm() * st * st + v.tail<3>().squaredNorm() * sr * sr;
       kept += v * v.transpose() / s2;

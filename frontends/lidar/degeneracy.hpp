@@ -73,10 +73,9 @@ DegeneracyReport AnalyzeDegeneracy(const core::Matrix6d& hessian, const HessianS
 
 /// Keeps `info` (tangent (rho, phi) of the source) only along the modes of `m` flagged in
 /// `keep`; along the others it puts a weak floor, sigma^2 = |v_t|^2 st^2 + |v_r|^2 (L sr)^2 in
-/// the modes' y = (rho, L phi) units (st in m, sr in rad), or nothing when st <= 0. Sets
-/// `*dropped` (if given) when some mode was not kept.
+/// the modes' y = (rho, L phi) units (st in m, sr in rad), or nothing when st <= 0.
 core::Matrix6d ProjectOntoModes(const core::Matrix6d& info, const HessianModes& m,
                                 const std::array<bool, 6>& keep, double floor_translation_m,
-                                double floor_rotation_rad, bool* dropped = nullptr);
+                                double floor_rotation_rad);
 
 }  // namespace fieldslam::frontends::lidar

@@ -25,9 +25,9 @@ core::Matrix6d ToBody(const core::Matrix6d& M, const core::SE3& T_body_lidar) {
 /// well-constrained 6x6 modes of the degeneracy report, the ones ICP solved; along the others
 /// (held at the prediction) only the configured weak floor.
 core::Matrix6d ProjectWellConstrained(const core::Matrix6d& info, const DegeneracyReport& d,
-                                      const LidarFrontendOptions& o, bool* degenerate = nullptr) {
+                                      const LidarFrontendOptions& o) {
   return ProjectOntoModes(info, d.modes, d.well_constrained, o.degenerate_translation_sigma_m,
-                          o.degenerate_rotation_sigma_deg * M_PI / 180.0, degenerate);
+                          o.degenerate_rotation_sigma_deg * M_PI / 180.0);
 }
 
 /// With the map following the optimized poses, every scan starts a keyframe of the local map

@@ -39,12 +39,17 @@ const std::string& Layer(const Scene& s, const std::string& name) {
   return empty;
 }
 
-TEST(CanalWorld, ProfileWidthIsTheWaterSeenAcrossTheCanal) {
+/// A 150 m canal with neither bushes nor floating objects: banks, water and ground only.
+Scene BareCanal() {
   SimOptions o;
   o.canal.length_m = 150.0;
   o.canal.bushes_per_100m = 0.0;
   o.canal.floating_objects_per_100m = 0.0;
-  const Scene s = BuildCanalScene(o, kEnu);
+  return BuildCanalScene(o, kEnu);
+}
+
+TEST(CanalWorld, ProfileWidthIsTheWaterSeenAcrossTheCanal) {
+  const Scene s = BareCanal();
   // chainage, x, y, heading, width, height, level, wet
   for (const auto& r : Rows(Layer(s, "canal_profile.csv"))) {
     if (r[0] < 10 || r[0] > 140 || std::fmod(r[0], 10.0) != 0.0) continue;
@@ -72,11 +77,7 @@ TEST(CanalWorld, TerrainHitsLieOnTheSurfaceAtTheFirstCrossing) {
   // heightfield (within 1 mm) at the ray's first crossing, found independently by a dense march.
   // Plain regula falsi used to return the cell's exit: hits up to a cell behind the surface
   // (here 0.145 m along the ray, 0.166 m vertically; 3.2 cm RMS vertically on the banks).
-  SimOptions o;
-  o.canal.length_m = 150.0;
-  o.canal.bushes_per_100m = 0.0;
-  o.canal.floating_objects_per_100m = 0.0;
-  const Scene s = BuildCanalScene(o, kEnu);
+  const Scene s = BareCanal();
   const Eigen::Vector3d origin(60.0, 0.0, 2.5);
   double worst_dz = 0.0, worst_dt = 0.0;
   int hits = 0;

@@ -100,18 +100,14 @@ TEST(LidarFrontend, TheInformationIsInflatedMoreInsideADegenerateStretch) {
     const auto count = [&](const char* key) {
       return a.counts.count(key) ? a.counts.at(key) : 0.0;
     };
-    int same = 0, inflated = 0;
     for (std::size_t i = 0; i < a.relative.size(); ++i) {
       EXPECT_TRUE(
           a.relative[i].T_from_to.translation.isApprox(b.relative[i].T_from_to.translation));
-      const core::Matrix6d& ia = a.relative[i].information;
-      const core::Matrix6d& ib = b.relative[i].information;
-      ASSERT_GT(ib.norm(), 0.0);
-      if ((ia - ib).norm() < 1e-9 * ib.norm())
-        ++same;
-      else if ((ia - ib * (100.0 / 3.0)).norm() < 1e-9 * ia.norm())
-        ++inflated;
+      ASSERT_GT(b.relative[i].information.norm(), 0.0);
     }
+    const std::vector<int> kind = CompareInflations(a, b);
+    const int same = static_cast<int>(std::count(kind.begin(), kind.end(), 1));
+    const int inflated = static_cast<int>(std::count(kind.begin(), kind.end(), -1));
     std::printf("%s: %zu relative poses, %.0f degenerate scans, %.0f in degenerate stretches: "
                 "%d with the same information, %d with 100/3 of it\n",
                 corridor ? "corridor" : "courtyard", a.relative.size(), count("degenerate_scans"),
