@@ -5,10 +5,13 @@
 #   fieldslam run --config configs/lidar_inertial.yaml --dataset SIM_DATASET --out OUT
 estimator:
   frontends: [imu, lidar]
-  # Every scan (0.4 m apart at 4 m/s) a keyframe: frames between keyframes are placed with the
-  # LiDAR odometry alone, whose lateral/roll noise (0.1 m, 0.3 m at the sim canal's turn-around)
-  # then showed as jumps; as keyframes the IMU smooths them (worst step error 0.30 -> 0.14 m).
-  keyframe_min_translation_m: 0.3
+  # Every scan a keyframe: frames between keyframes are placed with the LiDAR odometry alone,
+  # whose lateral/roll noise (0.1 m, 0.3 m at the sim canal's turn-around) then showed as jumps;
+  # as keyframes the IMU smooths them (worst step error 0.30 -> 0.14 m). No translation
+  # threshold: without GNSS the odometry's along-canal step is held at the IMU's prediction,
+  # whose velocity drifts (down to 0.08 m per scan for 0.405 m), so a 0.3 m threshold skipped
+  # scans and placed them with that step: 0.2-0.37 m jumps (docs/LIDAR_CANAL.md, 11th session).
+  keyframe_min_translation_m: 0.0
   keyframe_min_rotation_deg: 5.0
   keyframe_max_interval_s: 0.5
 backend:
@@ -31,7 +34,7 @@ lidar_backend:
   # Along a held (degenerate) direction the registration only hands the prediction back; at
   # 1 m per scan that kept a wrong IMU velocity (sim canal started in motion, with GNSS: 5.92 ->
   # 1.96 m APE at 10 m; without GNSS, seeds 1 / 2 / 3: 14.9 / 16.3 / 9.1 m at 1 m, 2.96 / 2.46 /
-  # 14.1 m at 10 m, within the canal's spread; docs/LIDAR_CANAL.md, first section).
+  # 14.1 m at 10 m, within the canal's spread; docs/LIDAR_CANAL.md, "The simulator's ray hits").
   # The figures in the comments here predate that section's simulator fix.
   degenerate_translation_sigma_m: 10.0
   # Each keyframe registered against the earlier keyframes of the same place (the next lap,
@@ -62,3 +65,10 @@ lidar:
   # on the scan's thread (4.70 m in the background: the canal swings by metres; docs/LIDAR.md).
   threshold:
     min_sigma_m: 2.0
+  # ICP holds (and the frontend floors) only the 6x6 modes below 0.005 of the largest, not
+  # 0.02: on the canal the bushes and bends then measure the axis in about a fifth of the scans
+  # (0.02-0.04 m per scan where the held prediction erred by 0.3 m). No GNSS, 150 s, seeds 1-5,
+  # with keyframes every scan: 1.79 / 1.66 / 0.47 / 4.01 / 8.76 m APE against 5.95 / 1.22 /
+  # 3.43 / 1.28 / 23.2 m at 0.02 (docs/LIDAR_CANAL.md, 11th session).
+  registration:
+    remap_fraction: 0.005

@@ -21,11 +21,19 @@
 //     a 1.40 m step. IMU + GNSS alone: 0.24-0.31 m.
 //   - Re-measured 2026-12-14 after the simulator's ray cast was fixed (hits had been up to a
 //     cell behind the surface, 0.145 m along the ray, snapped to the cell edges: a world-fixed
-//     pattern the registration could use along the canal; docs/LIDAR_CANAL.md, first section),
+//     pattern the registration could use along the canal; docs/LIDAR_CANAL.md, ray-hit section),
 //     with lidar_backend.degenerate_translation_sigma_m 10 m (was 1 m): with GNSS 0.085 m,
 //     0.24 % (the same at 1 m); without GNSS 2.93 m, 1.87 % (DISABLED test; 14.9 m at the
 //     1 m floor on the 150 s seed 1), seeds 2 / 3 of the 150 s run 2.46 / 14.1 m; worst step on
 //     the straight stretches without GNSS 0.052 m. The figures below predate the fix.
+//   - Later on 2026-12-14, configs/lidar_inertial.yaml with every scan a keyframe
+//     (estimator.keyframe_min_translation_m 0; at 0.3 m, scans the odometry placed with the
+//     IMU's drifting along-canal step jumped 0.2-0.37 m) and lidar.registration.remap_fraction
+//     0.005 (the bushes and bends then measure the axis in about a fifth of the scans): without
+//     GNSS 2.63 m, 1.45 % (DISABLED test), worst step on the straight stretches 0.035 m; with
+//     GNSS unchanged (lidar_inertial_gnss.yaml keeps 0.02 and 0.3 m). 150 s runs, seeds 1-5:
+//     1.79 / 1.66 / 0.47 / 4.01 / 8.76 m (5.95 / 1.22 / 3.43 / 1.28 / 23.2 m with the keyframes
+//     alone; 2.96 / 2.46 / 14.1 / 25.8 / 7.48 m before both; docs/LIDAR_CANAL.md).
 //   - LiDAR-inertial without GNSS, configs/lidar_inertial.yaml (0.6 m source voxels, loop
 //     closure in the background under backend.loop_loss cauchy and one closure pass after the
 //     final batch, lidar.threshold.min_sigma_m 2 m): 1.17 m APE, 1.02 % drift (DISABLED;
@@ -289,11 +297,13 @@ TEST(SimLidarInertial, WithGnssNoJumpOnTheStraightStretch) {
 }
 
 // The same without GNSS (configs/lidar_inertial.yaml): the estimate drifts along the canal
-// (2.93 m APE, the DISABLED test above), but smoothly: it must not jump on the straight stretches
-// where the LiDAR is degenerate along the axis. Measured 2026-12-14 (the simulator fixed, the
-// degenerate floor 10 m): worst frame-to-frame step error there 0.052 m, 1499 of 1500 scans
-// degenerate. Before the fix (2026-12-13, 1.17 m APE then): worst frame-to-frame step
-// error there 0.048 m against the truth's step (0.083 m overall; without the loop loss 0.084 m
+// (2.63 m APE, the DISABLED test above), but smoothly: it must not jump on the straight stretches
+// where the LiDAR is degenerate along the axis. Measured later on 2026-12-14 (remap_fraction
+// 0.005, every scan a keyframe): 0.035 m there, 1151 of 1500 scans degenerate; at 0.005 with
+// 0.3 m keyframes it failed here at 0.370 m (75.2 s, by the turn-around). Earlier on 2026-12-14
+// (the simulator fixed, the degenerate floor 10 m): worst frame-to-frame step error there
+// 0.052 m, 1499 of 1500 scans degenerate. Before the fix (2026-12-13, 1.17 m APE then): worst
+// frame-to-frame step error there 0.048 m against the truth's step (0.083 m overall; without the loop loss 0.084 m
 // there); 1480 of 1500 scans degenerate (the test's flight; 1485 of `fieldslam run` on seed 1,
 // 1499 in degenerate stretches: every scan's information divided by
 // lidar_backend.degenerate_information_inflation). Closures on the scan's thread: 0.031 m.
@@ -339,7 +349,7 @@ const std::string& FlightStartedInMotion() {
   return dir;
 }
 
-// Measured 2026-12-14 on the fixed simulator (docs/LIDAR_CANAL.md, first section): 1.96 m, max
+// Measured 2026-12-14 on the fixed simulator (docs/LIDAR_CANAL.md, ray-hit section): 1.96 m, max
 // 10.4 m, with lidar_backend.degenerate_translation_sigma_m 10 m; at 1 m 5.92 m, max 21.5 m: the
 // held canal axis handed the prediction back at 1 m per scan and kept the unknown velocity
 // backwards along the canal (GNSS then aligned the world to the backwards track, RMS 3.8 m).
