@@ -10,7 +10,7 @@ estimator:
   # as keyframes the IMU smooths them (worst step error 0.30 -> 0.14 m). No translation
   # threshold: without GNSS the odometry's along-canal step is held at the IMU's prediction,
   # whose velocity drifts (down to 0.08 m per scan for 0.405 m), so a 0.3 m threshold skipped
-  # scans and placed them with that step: 0.2-0.37 m jumps (docs/LIDAR_CANAL.md, 11th session).
+  # scans and placed them with that step: 0.16-0.37 m jumps (docs/LIDAR_CANAL.md, 11th session).
   keyframe_min_translation_m: 0.0
   keyframe_min_rotation_deg: 5.0
   keyframe_max_interval_s: 0.5

@@ -6,10 +6,10 @@
 // over 100 and 150 m segments):
 //   - (2026-12-14 later, every scan a keyframe and lidar.registration.remap_fraction 0.005 in
 //     configs/lidar_inertial.yaml, for the canal without GNSS) 0.050 m APE, 0.049 % drift, 98
-//     closures of 106 attempts; without loop closure 0.083 m, 0.081 %. The keyframes cost it:
-//     the window's 10 keyframes then span 1 s instead of up to 1.5 s (`fieldslam run` on the
-//     same flight without closures: 0.063 m at 0.3 m keyframes, 0.067 m at every scan; the
-//     remap threshold alone changed nothing). The bound without closures went 0.08 -> 0.09 m.
+//     closures of 106 attempts; without loop closure 0.083 m, 0.081 %. The keyframes cost it
+//     (the window's 10 keyframes then span less time): with 0.3 m keyframes and 0.005 this test
+//     measured 0.047 / 0.063 m (103 closures), with every scan and 0.02 0.050 / 0.083 m. The
+//     bound without closures went 0.08 -> 0.09 m.
 //   - (2026-12-14) configs/lidar_inertial.yaml (lidar.source_voxel_m 0.6,
 //     lidar.threshold.min_sigma_m 2 m, loop closure on, backend.loop_loss cauchy, one closure
 //     pass after the final batch, lidar_backend.information_inflation 3): 0.044 m APE,
@@ -82,7 +82,7 @@ TEST(SimForestLidar, LoopClosureBoundsTheDriftUnderTheCanopy) {
   const Scores off = RunForest(false);
   EXPECT_GE(on.closures, 10.0);
   EXPECT_EQ(off.closures, 0.0);
-  // 0.050 / 0.083 m measured (0.044 / 0.054 m at 0.3 m keyframes); 0.069 / 0.114 m with the
+  // 0.050 / 0.083 m measured (0.047 / 0.063 m at 0.3 m keyframes); 0.069 / 0.114 m with the
   // information inflation at 100 for every scan, which these bounds catch.
   EXPECT_LE(on.ape, 0.06);
   EXPECT_LE(on.drift_percent, 0.15);

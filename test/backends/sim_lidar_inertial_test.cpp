@@ -28,7 +28,7 @@
 //     the straight stretches without GNSS 0.052 m. The figures below predate the fix.
 //   - Later on 2026-12-14, configs/lidar_inertial.yaml with every scan a keyframe
 //     (estimator.keyframe_min_translation_m 0; at 0.3 m, scans the odometry placed with the
-//     IMU's drifting along-canal step jumped 0.2-0.37 m) and lidar.registration.remap_fraction
+//     IMU's drifting along-canal step jumped 0.16-0.37 m) and lidar.registration.remap_fraction
 //     0.005 (the bushes and bends then measure the axis in about a fifth of the scans): without
 //     GNSS 2.63 m, 1.45 % (DISABLED test), worst step on the straight stretches 0.035 m; with
 //     GNSS unchanged (lidar_inertial_gnss.yaml keeps 0.02 and 0.3 m). 150 s runs, seeds 1-5:
@@ -303,9 +303,9 @@ TEST(SimLidarInertial, WithGnssNoJumpOnTheStraightStretch) {
 // 0.3 m keyframes it failed here at 0.370 m (75.2 s, by the turn-around). Earlier on 2026-12-14
 // (the simulator fixed, the degenerate floor 10 m): worst frame-to-frame step error there
 // 0.052 m, 1499 of 1500 scans degenerate. Before the fix (2026-12-13, 1.17 m APE then): worst
-// frame-to-frame step error there 0.048 m against the truth's step (0.083 m overall; without the loop loss 0.084 m
-// there); 1480 of 1500 scans degenerate (the test's flight; 1485 of `fieldslam run` on seed 1,
-// 1499 in degenerate stretches: every scan's information divided by
+// frame-to-frame step error there 0.048 m against the truth's step (0.083 m overall; without
+// the loop loss 0.084 m there); 1480 of 1500 scans degenerate (the test's flight; 1485 of
+// `fieldslam run` on seed 1, 1499 in degenerate stretches: every scan's information divided by
 // lidar_backend.degenerate_information_inflation). Closures on the scan's thread: 0.031 m.
 // Before lidar.threshold.min_sigma_m 2 m: 0.096 m there, 0.295 m overall.
 TEST(SimLidarInertial, WithoutGnssNoJumpOnTheStraightStretch) {
