@@ -67,7 +67,8 @@
 //   - LiDAR only (configs/lidar_only.yaml, continuous-time deskew): 1935 m APE (DISABLED, bound
 //     3 m; 2742 m before lidar.max_correction_m rejected the relocalizer's jumps of up to 32 m):
 //     without an IMU nothing measures the canal axis and the sweep velocity along it runs away
-//     (worst step 26 m); with constant-velocity deskew 69.8 m (427 m before the limit).
+//     (worst step 26 m); with constant-velocity deskew 69.8 m (427 m before the limit). On the
+//     fixed simulator (2026-12-14): 3146 m here (below, at DISABLED_LidarOnlyRuns).
 // Cause (test/frontends/lidar/sim_canal_test.cpp): the 16-ring sensor, tilted 30 deg and flown
 // below the bank tops, sees only the two bank slopes within 4-9 m, so the canal axis is nearly
 // unobservable (6x6 mode fraction 0.002-0.02) and ICP's remapping holds it at the prediction.
@@ -377,6 +378,10 @@ TEST(SimLidarInertial, WithGnssStartedInMotion) {
   EXPECT_LE(ape.stats.rmse, 2.5);
 }
 
+// Disabled: configs/lidar_only.yaml on the canal runs away along it. Measured 2026-12-14: 3146 m
+// APE on this flight. `fieldslam run` on sim.seed 1 gave 2798 m (continuous-time deskew, the
+// default) and 2983 m (constant velocity): 0.26 m/s while the platform rests, 12 m/s at 10 s,
+// 170 m/s at 39 s (docs/LIDAR_CANAL.md). Kept as the target.
 TEST(SimLidarInertial, DISABLED_LidarOnlyRuns) {
   const auto run = test::RunConfig(Configs() + "lidar_only.yaml", Flight(), Overrides());
   const Scores s = Report("LiDAR only", run);

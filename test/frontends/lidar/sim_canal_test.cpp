@@ -181,6 +181,12 @@ TEST(SimCanalLidar, ReturnsLandOnTheWorldSurface) {
   EXPECT_LT(static_cast<double>(far), 0.001 * static_cast<double>(n));
 }
 
+// Disabled: LiDAR-only odometry (no IMU, default options) on the canal is not bounded along it.
+// Measured 2026-12-14 (--gtest_also_run_disabled_tests): already 0.02-0.12 m per frame while
+// the platform rests, then growing to 28 m per frame; mean error 7.8 m / 77 deg per frame, 106
+// poor fits in 200 frames, 449 m end-point error over a 2 m path. The canal's axis is not
+// observable from the LiDAR there, and the constant-velocity prediction the held direction
+// keeps integrates what leaks into it (docs/LIDAR_CANAL.md). Kept as the target.
 TEST(SimCanalLidar, DISABLED_OdometryFollowsTheGroundTruthFrameToFrame) {
   const Flown& f = Scans();
   const GroundTruth gt(Flight() + "/groundtruth.tum");
