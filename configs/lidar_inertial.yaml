@@ -65,10 +65,15 @@ lidar:
   # on the scan's thread (4.70 m in the background: the canal swings by metres; docs/LIDAR.md).
   threshold:
     min_sigma_m: 2.0
-  # ICP holds (and the frontend floors) only the 6x6 modes below 0.005 of the largest, not
-  # 0.02: on the canal the bushes and bends then measure the axis in about a fifth of the scans
-  # (0.02-0.04 m per scan where the held prediction erred by 0.3 m). No GNSS, 150 s, seeds 1-5,
-  # with keyframes every scan: 1.79 / 1.66 / 0.47 / 4.01 / 8.76 m APE against 5.95 / 1.22 /
-  # 3.43 / 1.28 / 23.2 m at 0.02 (docs/LIDAR_CANAL.md, 11th session).
+  # A voxel holding one ring's row of points is a line, not a plane (lidar.map.
+  # line_rejection_ratio): its "normal" follows the viewpoint it was seen from and pulls each
+  # scan back towards the previous one, which on the canal shortened the along-canal steps by
+  # half against the odometry's own map. With lines rejected, ICP holds (and the frontend
+  # floors) only the 6x6 modes below 0.001 of the largest (was 0.005, 0.02 before): the bushes
+  # then measure the canal axis on most scans. No GNSS, 150 s, seeds 1-8: 1.14 / 0.49 / 0.48 /
+  # 4.40 / 0.51 / 0.78 / 0.77 / 2.01 m APE against 1.79 / 1.66 / 0.47 / 4.01 / 8.76 / 3.23 /
+  # 0.92 / 3.44 m at 0.005 without the test (docs/LIDAR_CANAL.md, 13th session).
+  map:
+    line_rejection_ratio: 0.05
   registration:
-    remap_fraction: 0.005
+    remap_fraction: 0.001

@@ -5,6 +5,7 @@ namespace fieldslam::frontends::lidar {
 LocalMap::LocalMap(const LocalMapOptions& options)
     : options_(options), voxels_(options.voxel_size_m, options.max_points_per_voxel) {
   voxels_.SetOctantSearch(options.octant_search);
+  voxels_.SetLineRejection(options.line_rejection_ratio);
 }
 
 void LocalMap::AddKeyframe(std::int64_t id, const core::SE3& T_map_keyframe) {

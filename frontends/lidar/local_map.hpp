@@ -25,6 +25,7 @@ struct LocalMapOptions {
   int max_points_per_voxel = 30;  ///< Capacity of one voxel, points.
   double max_distance_m = 100.0;  ///< Voxels farther from the current pose are dropped, m.
   bool octant_search = true;      ///< Search 2x2x2 voxels per query, not 3x3x3.
+  double line_rejection_ratio = 0.0;  ///< Middle/largest PCA eigenvalue of a line (0: off), 1.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("voxel_size_m", voxel_size_m,
@@ -37,6 +38,12 @@ struct LocalMapOptions {
             core::Spec("",
                        "nearest neighbours from the 2x2x2 voxels around a query (exact "
                        "within half a voxel) instead of 3x3x3"));
+    v.Field("line_rejection_ratio", line_rejection_ratio,
+            core::Spec("",
+                       "a voxel whose middle PCA eigenvalue is below this fraction of the "
+                       "largest is a line of points (one ring of a sparse sensor), not a plane: "
+                       "it gets no normal and no point-to-plane match (0: off)")
+                .Range(0.0, 1.0));
   }
 };
 

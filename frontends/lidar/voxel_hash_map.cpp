@@ -80,7 +80,9 @@ void VoxelHashMap::UpdateNormal(std::size_t voxel) {
   }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
   eig.computeDirect(cov);
-  if (eig.eigenvalues()[0] < 0.1 * eig.eigenvalues()[1]) {
+  const Eigen::Vector3d& l = eig.eigenvalues();  // ascending
+  const bool line = line_rejection_ratio_ > 0.0 && l[1] < line_rejection_ratio_ * l[2];
+  if (l[0] < 0.1 * l[1] && !line) {
     normals_[voxel] = eig.eigenvectors().col(0).normalized().cast<float>();
   }
 }

@@ -10,7 +10,14 @@
 /// nearest of those 8 voxels beyond: 3.4x fewer lookups, enough for point-to-plane ICP). Points are
 /// stored as float in map coordinates, m. Each voxel also caches the normal of its points (PCA,
 /// smallest eigenvector) when they are planar (at least 4 points, smallest spread below a tenth of
-/// the middle one); it is recomputed only for voxels that gain points.
+/// the middle one); it is recomputed only for voxels that gain points. With
+/// SetLineRejection(ratio) a voxel whose middle eigenvalue is below `ratio` times the largest is
+/// a line, not a plane, and gets no normal: a sparse sensor's ring crosses a voxel as one row of
+/// points, and the "normal" of that row is set by the range noise along the line of sight, so it
+/// turns with the viewpoint. Matched from a nearby pose, such rows pull the scan towards the pose
+/// they were seen from (measured on the simulated canal, 16 rings: scan to scan 10 scans apart
+/// from the true relative pose, the median along-canal error -3.40 m of a 3.93 m step without
+/// the test, -0.08 m with a ratio of 0.05; test/frontends/lidar/sim_canal_test.cpp).
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -45,6 +52,10 @@ class VoxelHashMap {
   void Clear();
   /// Always search the 2x2x2 block (see above).
   void SetOctantSearch(bool octant_only) { octant_only_ = octant_only; }
+  /// Voxels whose middle PCA eigenvalue is below `ratio` times the largest get no normal (a line
+  /// of points; see above); 0 (the default) keeps every planar voxel. Applies to voxels that gain
+  /// points from now on.
+  void SetLineRejection(double ratio) { line_rejection_ratio_ = ratio; }
 
   /// The map point closest to query_map within max_distance_m (m).
   Neighbor ClosestNeighbor(const Eigen::Vector3d& query_map, double max_distance_m) const;
@@ -76,6 +87,7 @@ class VoxelHashMap {
   double inv_voxel_size_;
   int max_points_;
   bool octant_only_ = false;
+  double line_rejection_ratio_ = 0.0;
   float min_point_distance2_;
   VoxelIndex index_;
   std::vector<Eigen::Vector3f> points_;   // Voxel v owns [v * max_points_, v * max_points_ + n).

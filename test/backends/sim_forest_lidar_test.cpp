@@ -4,6 +4,9 @@
 //
 // Measured 2026-12-13 and 2026-12-14 (APE over the written frames, SE(3)-aligned; KITTI drift
 // over 100 and 150 m segments):
+//   - (2026-12-14, 13th session: lidar.map.line_rejection_ratio 0.05 and remap_fraction 0.001
+//     in configs/lidar_inertial.yaml, for the canal) 0.036 m APE, 0.035 % drift, 104 closures of
+//     106 attempts; without loop closure 0.073 m, 0.069 %.
 //   - (2026-12-14 later, every scan a keyframe and lidar.registration.remap_fraction 0.005 in
 //     configs/lidar_inertial.yaml, for the canal without GNSS) 0.050 m APE, 0.049 % drift, 98
 //     closures of 106 attempts; without loop closure 0.083 m, 0.081 %. The keyframes cost it
@@ -82,7 +85,8 @@ TEST(SimForestLidar, LoopClosureBoundsTheDriftUnderTheCanopy) {
   const Scores off = RunForest(false);
   EXPECT_GE(on.closures, 10.0);
   EXPECT_EQ(off.closures, 0.0);
-  // 0.050 / 0.083 m measured (0.047 / 0.063 m at 0.3 m keyframes); 0.069 / 0.114 m with the
+  // 0.036 / 0.073 m measured (0.050 / 0.083 m before the row test; 0.047 / 0.063 m at 0.3 m
+  // keyframes); 0.069 / 0.114 m with the
   // information inflation at 100 for every scan, which these bounds catch.
   EXPECT_LE(on.ape, 0.06);
   EXPECT_LE(on.drift_percent, 0.15);

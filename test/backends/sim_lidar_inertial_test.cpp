@@ -4,6 +4,13 @@
 // figures, the worst frame-to-frame step error and a digest of the trajectory (equal digests:
 // bit-identical runs). FIELDSLAM_SIM_LIDAR_OVERRIDES="key=value;..." measures variants.
 //
+// Measured 2026-12-14, 13th session: configs/lidar_inertial.yaml gives a voxel holding one
+// ring's row of points no normal (lidar.map.line_rejection_ratio 0.05) and holds only the modes
+// below 0.001 (remap_fraction, was 0.005): without GNSS 0.552 m APE, 0.464 % drift (was 2.63 m,
+// 1.45 %); with GNSS (configs/lidar_inertial_gnss.yaml, unchanged) 0.085 m. The row's "normal"
+// followed the viewpoint and pulled each scan back to the last: the along-canal steps against
+// the odometry's own map fell short by up to half (docs/LIDAR_CANAL.md, 13th session).
+// The entries below are older.
 // Measured 2026-12-13 (configs/lidar_inertial*.yaml: every return deskewed with the IMU
 // propagation once the IMU runs, constant velocity before; every scan a keyframe; APE over the
 // written frames from the first keyframe on). The simulated flight rests 2 s before it sets
@@ -297,9 +304,13 @@ TEST(SimLidarInertial, WithGnssNoJumpOnTheStraightStretch) {
   EXPECT_LE(entered, 20);
 }
 
-// The same without GNSS (configs/lidar_inertial.yaml): the estimate drifts along the canal
-// (2.63 m APE, the DISABLED test above), but smoothly: it must not jump on the straight stretches
-// where the LiDAR is degenerate along the axis. Measured later on 2026-12-14 (remap_fraction
+// The same without GNSS (configs/lidar_inertial.yaml): the APE bound (1 m; its drift
+// bound, 0.3 %, is the DISABLED test above), and no jump on the straight stretches where the
+// LiDAR is degenerate along the axis. Measured 2026-12-14, 13th session (lidar.map.
+// line_rejection_ratio 0.05, remap_fraction 0.001): 0.552 m APE, 0.464 % drift, worst step
+// 0.025 m on the straight stretches, 790 of 1500 scans degenerate. Not every flight is this
+// good: `fieldslam run` on the 150 s flights of sim.seed 1-8 measured 1.26 / 0.41 / 0.63 /
+// 4.35 / 0.49 / 1.20 / 1.43 / 1.56 m (docs/LIDAR_CANAL.md). Measured later on 2026-12-14 (remap_fraction
 // 0.005, every scan a keyframe): 0.035 m there, 1151 of 1500 scans degenerate; at 0.005 with
 // 0.3 m keyframes it failed here at 0.370 m (75.2 s, by the turn-around). Earlier on 2026-12-14
 // (the simulator fixed, the degenerate floor 10 m): worst frame-to-frame step error there
@@ -309,9 +320,10 @@ TEST(SimLidarInertial, WithGnssNoJumpOnTheStraightStretch) {
 // `fieldslam run` on seed 1, 1499 in degenerate stretches: every scan's information divided by
 // lidar_backend.degenerate_information_inflation). Closures on the scan's thread: 0.031 m.
 // Before lidar.threshold.min_sigma_m 2 m: 0.096 m there, 0.295 m overall.
-TEST(SimLidarInertial, WithoutGnssNoJumpOnTheStraightStretch) {
+TEST(SimLidarInertial, WithoutGnssApeBelow1mAndNoJumpOnTheStraightStretch) {
   const auto run = test::RunConfig(Configs() + "lidar_inertial.yaml", Flight(), Overrides());
   const Scores s = Report("LiDAR-inertial, no GNSS", run);
+  EXPECT_LE(s.ape, 1.0);
   ASSERT_GT(s.straight_frames, 50u);
   EXPECT_LE(s.max_step_error_straight_m, 0.15);
   const auto& lidar = run.diagnostics.at("lidar");

@@ -77,6 +77,40 @@ TEST(VoxelHashMap, RemoveFarFromKeepsNearVoxelsAndStaysSearchable) {
   EXPECT_FALSE(map.ClosestNeighbor(kept.front(), 0.1).found);
 }
 
+TEST(VoxelHashMap, LineRejectionDropsTheNormalOfARowNotOfAPatch) {
+  // One ring's row across a voxel (along x), its range noise along the line of sight from a
+  // sensor at (0.5, -10, 2): the PCA "plane" of the row is spanned by the row and that line of
+  // sight, so without the test it counts as planar with a normal that belongs to the viewpoint.
+  const Eigen::Vector3d sensor(0.5, -10.0, 2.0);
+  std::vector<Eigen::Vector3d> row;
+  for (int i = 0; i < 5; ++i) {
+    const Eigen::Vector3d p(0.1 + 0.2 * i, 0.5, 0.5);
+    row.push_back(p + ((i % 2 == 0) ? 0.02 : -0.02) * (p - sensor).normalized());
+  }
+  // A patch of the ground (z = 0.5) seen from the same place, with the same noise.
+  std::vector<Eigen::Vector3d> patch;
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < 4; ++j) {
+      const Eigen::Vector3d p(0.1 + 0.25 * i, 0.1 + 0.25 * j, 0.5);
+      patch.push_back(p + (((i + j) % 2 == 0) ? 0.01 : -0.01) * (p - sensor).normalized());
+    }
+  }
+  const Eigen::Vector3d query(0.5, 0.5, 0.5);
+  for (const double ratio : {0.0, 0.05}) {
+    VoxelHashMap rows(1.0, 30), patches(1.0, 30);
+    rows.SetLineRejection(ratio);
+    patches.SetLineRejection(ratio);
+    rows.AddPoints(row);
+    patches.AddPoints(patch);
+    const Neighbor r = rows.ClosestNeighbor(query, 1.0);
+    const Neighbor p = patches.ClosestNeighbor(query, 1.0);
+    ASSERT_TRUE(r.found && p.found);
+    EXPECT_EQ(r.planar, ratio == 0.0) << "ratio " << ratio;
+    ASSERT_TRUE(p.planar) << "ratio " << ratio;
+    EXPECT_GT(std::abs(p.normal.z()), 0.99) << "ratio " << ratio;
+  }
+}
+
 TEST(VoxelHashMap, RejectsBadParameters) {
   EXPECT_THROW(VoxelHashMap(0.0, 5), std::exception);
   EXPECT_THROW(VoxelHashMap(1.0, 0), std::exception);
