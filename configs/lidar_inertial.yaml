@@ -70,8 +70,8 @@ lidar:
   # scan back towards the previous one, which on the canal shortened the along-canal steps by
   # half against the odometry's own map. With lines rejected, ICP holds (and the frontend
   # floors) only the 6x6 modes below 0.001 of the largest (was 0.005, 0.02 before): the bushes
-  # then measure the canal axis on most scans. No GNSS, 150 s, seeds 1-8: 1.14 / 0.49 / 0.48 /
-  # 4.40 / 0.51 / 0.78 / 0.77 / 2.01 m APE against 1.79 / 1.66 / 0.47 / 4.01 / 8.76 / 3.23 /
+  # then measure the canal axis on most scans. No GNSS, 150 s, seeds 1-8: 1.26 / 0.41 / 0.63 /
+  # 4.35 / 0.49 / 1.20 / 1.43 / 1.56 m APE against 1.79 / 1.66 / 0.47 / 4.01 / 8.76 / 3.23 /
   # 0.92 / 3.44 m at 0.005 without the test (docs/LIDAR_CANAL.md, 13th session).
   map:
     line_rejection_ratio: 0.05
