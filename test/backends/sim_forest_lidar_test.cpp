@@ -86,8 +86,8 @@ TEST(SimForestLidar, LoopClosureBoundsTheDriftUnderTheCanopy) {
   EXPECT_GE(on.closures, 10.0);
   EXPECT_EQ(off.closures, 0.0);
   // 0.036 / 0.073 m measured (0.050 / 0.083 m before the row test; 0.047 / 0.063 m at 0.3 m
-  // keyframes); 0.069 / 0.114 m with the
-  // information inflation at 100 for every scan, which these bounds catch.
+  // keyframes); 0.069 / 0.114 m with the information inflation at 100 for every scan, which
+  // these bounds catch.
   EXPECT_LE(on.ape, 0.06);
   EXPECT_LE(on.drift_percent, 0.15);
   // The odometry alone stays bounded too, and the closures improve on it.
