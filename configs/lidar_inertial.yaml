@@ -52,11 +52,17 @@ lidar:
   # Before the IMU initializes (and for scans it cannot deskew): constant velocity, not the
   # continuous-time default, which measured worse on the canal (above) at about 5x the cost.
   deskew_model: constant_velocity
-  # Registered points at 0.6 m, not the 1.2 m default tuned on KITTI's 64-ring streets: on a
-  # 16-ring sensor among trunks or bushes 1.2 m leaves a handful of points per object and
-  # biases yaw (sim forest 100 s, no GNSS: 3.33 -> 0.53 m APE; sim canal without GNSS
-  # 10.9 -> 3.8 m), at about twice the registration time.
-  source_voxel_m: 0.6
+  # Registered points at 0.3 m, not the 1.2 m default tuned on KITTI's 64-ring streets: a
+  # 16-ring sensor leaves a handful of points per bush or trunk at 1.2 m, which biased yaw
+  # (sim forest 100 s, no GNSS: 3.33 -> 0.53 m APE at 0.6 m). From 0.6 to 0.3 m the odometry's per-scan
+  # lateral error fell by 27-52 % and its yaw error by 11-38 % on the canal (seeds 1 / 5 / 6),
+  # and over the 150 s canal flights of seeds 1-16 without GNSS the APE went from 1.02 m
+  # mean (0.60 m median, 4.35 m worst) to 0.49 m (0.30 m, 1.39 m) and the KITTI drift from
+  # 0.66 % (0.49 %) to 0.37 % (0.28 %): 10 of the 16 flights within 0.3 % instead of 2 (0.4 m:
+  # 0.64 %, 0.5 m: 2.30 % mean with one flight at 41.7 m; docs/LIDAR_CANAL.md, 14th session).
+  # On seeds 17-24, simulated after that choice: 0.61 -> 0.56 % mean drift (1 -> 2 of 8 within
+  # 0.3 %). Sim forest: 0.036 -> 0.022 m APE. About a quarter more time per scan.
+  source_voxel_m: 0.3
   # With the IMU prediction the prediction errors stay below lidar.threshold.min_motion_m and
   # the adaptive correspondence sigma falls to a few cm: the radius then rejects correct
   # matches to the map's sparser points and ICP stops short of the fit (under-corrected steps
@@ -70,9 +76,10 @@ lidar:
   # scan back towards the previous one, which on the canal shortened the along-canal steps by
   # half against the odometry's own map. With lines rejected, ICP holds (and the frontend
   # floors) only the 6x6 modes below 0.001 of the largest (was 0.005, 0.02 before): the bushes
-  # then measure the canal axis on most scans. No GNSS, 150 s, seeds 1-8: 1.26 / 0.41 / 0.63 /
-  # 4.35 / 0.49 / 1.20 / 1.43 / 1.56 m APE against 1.79 / 1.66 / 0.47 / 4.01 / 8.76 / 3.23 /
-  # 0.92 / 3.44 m at 0.005 without the test (docs/LIDAR_CANAL.md, 13th session).
+  # then measure the canal axis on most scans. No GNSS, 150 s, seeds 1-8, at 0.6 m source
+  # voxels: 0.55 / 0.48 / 1.73 / 4.35 / 0.49 / 1.20 / 1.43 / 1.56 m APE against 2.65 / 6.54 /
+  # 3.59 / 4.01 / 8.76 / 3.23 / 0.92 / 3.44 m at 0.005 without the test (docs/LIDAR_CANAL.md,
+  # 13th session; seeds 1-3 re-measured in the 14th on flights simulated after the ray fix).
   map:
     line_rejection_ratio: 0.05
   registration:

@@ -4,6 +4,9 @@
 //
 // Measured 2026-12-13 and 2026-12-14 (APE over the written frames, SE(3)-aligned; KITTI drift
 // over 100 and 150 m segments):
+//   - (2026-12-14, 14th session: lidar.source_voxel_m 0.3 in configs/lidar_inertial.yaml, for
+//     the canal) 0.022 m APE, 0.025 % drift, 103 closures of 106 attempts; without loop closure
+//     0.047 m, 0.053 %.
 //   - (2026-12-14, 13th session: lidar.map.line_rejection_ratio 0.05 and remap_fraction 0.001
 //     in configs/lidar_inertial.yaml, for the canal) 0.036 m APE, 0.035 % drift, 104 closures of
 //     106 attempts; without loop closure 0.073 m, 0.069 %.
@@ -85,9 +88,9 @@ TEST(SimForestLidar, LoopClosureBoundsTheDriftUnderTheCanopy) {
   const Scores off = RunForest(false);
   EXPECT_GE(on.closures, 10.0);
   EXPECT_EQ(off.closures, 0.0);
-  // 0.036 / 0.073 m measured (0.050 / 0.083 m before the row test; 0.047 / 0.063 m at 0.3 m
-  // keyframes); 0.069 / 0.114 m with the information inflation at 100 for every scan, which
-  // these bounds catch.
+  // 0.022 / 0.047 m measured with 0.3 m source voxels (0.036 / 0.073 m at 0.6 m; 0.050 /
+  // 0.083 m before the row test; 0.047 / 0.063 m at 0.3 m keyframes); 0.069 / 0.114 m with the
+  // information inflation at 100 for every scan, which these bounds catch.
   EXPECT_LE(on.ape, 0.06);
   EXPECT_LE(on.drift_percent, 0.15);
   // The odometry alone stays bounded too, and the closures improve on it.

@@ -4,6 +4,10 @@
 // figures, the worst frame-to-frame step error and a digest of the trajectory (equal digests:
 // bit-identical runs). FIELDSLAM_SIM_LIDAR_OVERRIDES="key=value;..." measures variants.
 //
+// Measured 2026-12-14, 14th session: configs/lidar_inertial.yaml registers points at 0.3 m
+// voxels (lidar.source_voxel_m, was 0.6): without GNSS the drift bound is met on this flight
+// (WithoutGnssDriftAndApeBoundedAndNoJumpOnTheStraightStretch; the DISABLED drift test it
+// replaces ran the same config a second time). With GNSS unchanged (lidar_inertial_gnss.yaml).
 // Measured 2026-12-14, 13th session: configs/lidar_inertial.yaml gives a voxel holding one
 // ring's row of points no normal (lidar.map.line_rejection_ratio 0.05) and holds only the modes
 // below 0.001 (remap_fraction, was 0.005): without GNSS 0.552 m APE, 0.464 % drift (was 2.63 m,
@@ -247,13 +251,6 @@ Scores Report(const char* what, const test::ConfigRun& run) {
   return s;
 }
 
-TEST(SimLidarInertial, DISABLED_WithoutGnssDriftAndApeStaySmall) {
-  const auto run = test::RunConfig(Configs() + "lidar_inertial.yaml", Flight(), Overrides());
-  const Scores s = Report("LiDAR-inertial, no GNSS", run);
-  EXPECT_LE(s.drift_percent, 0.3);
-  EXPECT_LE(s.ape, 1.0);
-}
-
 /// Stamp of the flight's last scan (mav0/lidar0/data.csv: "stamp,file" lines), ns; 0 if none.
 core::Timestamp LastScanStamp() {
   std::ifstream in(Flight() + "/mav0/lidar0/data.csv");
@@ -304,13 +301,17 @@ TEST(SimLidarInertial, WithGnssNoJumpOnTheStraightStretch) {
   EXPECT_LE(entered, 20);
 }
 
-// The same without GNSS (configs/lidar_inertial.yaml): the APE bound (1 m; its drift
-// bound, 0.3 %, is the DISABLED test above), and no jump on the straight stretches where the
-// LiDAR is degenerate along the axis. Measured 2026-12-14, 13th session (lidar.map.
-// line_rejection_ratio 0.05, remap_fraction 0.001): 0.552 m APE, 0.464 % drift, worst step
-// 0.025 m on the straight stretches, 790 of 1500 scans degenerate. Not every flight is this
-// good: `fieldslam run` on the 150 s flights of sim.seed 1-8 measured 1.26 / 0.41 / 0.63 /
-// 4.35 / 0.49 / 1.20 / 1.43 / 1.56 m (docs/LIDAR_CANAL.md). Measured later on 2026-12-14 (remap_fraction
+// The same without GNSS (configs/lidar_inertial.yaml): the bounds (KITTI drift 0.3 %,
+// APE 1 m) and no jump on the straight stretches where the LiDAR is degenerate along the axis.
+// Measured 2026-12-14, 14th session (lidar.source_voxel_m 0.3, was 0.6): 0.110 m APE, 0.228 %
+// drift, worst step 0.006 m on the straight stretches, 654 of 1500 scans degenerate (0.173 m,
+// 0.269 % at 0.4 m; 0.552 m, 0.464 % at 0.6 m; `fieldslam run`: 0.110 m, 0.218 %). It holds
+// on this flight, not on every one: `fieldslam run` on the 150 s flights of sim.seed 1-16
+// measured 0.37 % mean drift (0.28 % median, 0.93 % worst; 10 of 16 within 0.3 %) and 0.49 m
+// mean APE (1.39 m worst); seeds 17-24, simulated after the choice, 0.56 % mean drift (2 of 8
+// within 0.3 %; docs/LIDAR_CANAL.md, 14th session). 13th session (line_rejection_ratio
+// 0.05, remap_fraction 0.001, 0.6 m): worst step 0.025 m on the straight stretches, 790 of 1500
+// scans degenerate. The entries below are older. Measured later on 2026-12-14 (remap_fraction
 // 0.005, every scan a keyframe): 0.035 m there, 1151 of 1500 scans degenerate; at 0.005 with
 // 0.3 m keyframes it failed here at 0.370 m (75.2 s, by the turn-around). Earlier on 2026-12-14
 // (the simulator fixed, the degenerate floor 10 m): worst frame-to-frame step error there
@@ -320,9 +321,10 @@ TEST(SimLidarInertial, WithGnssNoJumpOnTheStraightStretch) {
 // `fieldslam run` on seed 1, 1499 in degenerate stretches: every scan's information divided by
 // lidar_backend.degenerate_information_inflation). Closures on the scan's thread: 0.031 m.
 // Before lidar.threshold.min_sigma_m 2 m: 0.096 m there, 0.295 m overall.
-TEST(SimLidarInertial, WithoutGnssApeBelow1mAndNoJumpOnTheStraightStretch) {
+TEST(SimLidarInertial, WithoutGnssDriftAndApeBoundedAndNoJumpOnTheStraightStretch) {
   const auto run = test::RunConfig(Configs() + "lidar_inertial.yaml", Flight(), Overrides());
   const Scores s = Report("LiDAR-inertial, no GNSS", run);
+  EXPECT_LE(s.drift_percent, 0.3);
   EXPECT_LE(s.ape, 1.0);
   ASSERT_GT(s.straight_frames, 50u);
   EXPECT_LE(s.max_step_error_straight_m, 0.15);
