@@ -54,14 +54,16 @@ lidar:
   deskew_model: constant_velocity
   # Registered points at 0.3 m, not the 1.2 m default tuned on KITTI's 64-ring streets: a
   # 16-ring sensor leaves a handful of points per bush or trunk at 1.2 m, which biased yaw
-  # (sim forest 100 s, no GNSS: 3.33 -> 0.53 m APE at 0.6 m). From 0.6 to 0.3 m the odometry's per-scan
-  # lateral error fell by 27-52 % and its yaw error by 11-38 % on the canal (seeds 1 / 5 / 6),
-  # and over the 150 s canal flights of seeds 1-16 without GNSS the APE went from 1.02 m
-  # mean (0.60 m median, 4.35 m worst) to 0.49 m (0.30 m, 1.39 m) and the KITTI drift from
-  # 0.66 % (0.49 %) to 0.37 % (0.28 %): 10 of the 16 flights within 0.3 % instead of 2 (0.4 m:
-  # 0.64 %, 0.5 m: 2.30 % mean with one flight at 41.7 m; docs/LIDAR_CANAL.md, 14th session).
-  # On seeds 17-24, simulated after that choice: 0.61 -> 0.56 % mean drift (1 -> 2 of 8 within
-  # 0.3 %). Sim forest: 0.036 -> 0.022 m APE. About a quarter more time per scan.
+  # (sim forest 100 s, no GNSS: 3.33 -> 0.53 m APE at 0.6 m). From 0.6 to 0.3 m the
+  # odometry's per-scan lateral error fell by 27-52 % and its yaw error by 11-38 % on the canal
+  # (seeds 1 / 5 / 6), and over the 150 s canal flights of seeds 1-16 without GNSS the APE
+  # went from 1.02 m mean (0.60 m median, 4.35 m worst) to 0.49 m (0.30 m, 1.39 m) and the
+  # KITTI drift from 0.66 % (0.49 %) to 0.37 % (0.28 %): 10 of the 16 flights within 0.3 %
+  # instead of 2 (0.4 m: 0.64 %, 0.5 m: 2.30 % mean with one flight at 41.7 m;
+  # docs/LIDAR_CANAL.md, 14th session). On seeds 17-24, simulated after that choice: 0.61 ->
+  # 0.56 % mean drift (1 -> 2 of 8 within 0.3 %). Sim forest: 0.036 -> 0.022 m APE. The
+  # registration takes about a fifth longer; the window and the final batch solve faster
+  # (bench/BENCHMARK.md).
   source_voxel_m: 0.3
   # With the IMU prediction the prediction errors stay below lidar.threshold.min_motion_m and
   # the adaptive correspondence sigma falls to a few cm: the radius then rejects correct
@@ -80,6 +82,7 @@ lidar:
   # voxels: 0.55 / 0.48 / 1.73 / 4.35 / 0.49 / 1.20 / 1.43 / 1.56 m APE against 2.65 / 6.54 /
   # 3.59 / 4.01 / 8.76 / 3.23 / 0.92 / 3.44 m at 0.005 without the test (docs/LIDAR_CANAL.md,
   # 13th session; seeds 1-3 re-measured in the 14th on flights simulated after the ray fix).
+  # At 0.3 m source voxels without the test every flight runs away (seeds 1-8: 26-69 m).
   map:
     line_rejection_ratio: 0.05
   registration:
