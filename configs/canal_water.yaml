@@ -15,7 +15,7 @@ dataset:
   stereo: false
 gnss:
   lever_arm_m: [0.0, 0.0, 0.15]
-lidar_backend:
+lidar_frontend:
   imu_deskew: true
 lidar:
   deskew_model: constant_velocity

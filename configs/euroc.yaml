@@ -17,17 +17,11 @@ dataset:
     stereo_sync_tolerance_ns: 0   # [ns] largest |t_left - t_right| of a pair
 
 # IMU frontend (frontends/imu/imu_options.hpp; keys equal the ImuOptions field names).
-# Noise inflation: the white-noise densities are EuRoC's nominal ADIS16448 values
-# (mav0/imu0/sensor.yaml: gyro 1.6968e-4 rad/s/sqrt(Hz), accel 2.0e-3 m/s^2/sqrt(Hz)) times
-# k = 10: the order of inflation over datasheet/Allan densities advised for real platforms
-# (Kalibr IMU noise-model wiki), below VINS-Mono's EuRoC config (acc_n 0.08 = 40x, gyr_n 0.004 =
-# 24x, which gives a mean NEES of 0.8 here). The nominal values describe a still sensor on a bench;
-# on the flying MAV the 1 s preintegration errors against the
-# ground truth also carry ground-truth pose/velocity error, IMU-to-ground-truth timing error and
-# vibration, so with k = 1 the mean NEES over the V1_02 excerpt is ~1100 for 9 dof; with k = 10 it
-# is ~11 (test/frontends/imu/euroc_preintegration_test.cpp loads this section and checks 3..27).
-# The bias random walks stay nominal: the ground-truth biases drift by 4e-5 rad/s and 1.5e-3 m/s^2
-# over the 40 s, inside the nominal random walks' 1-sigma (1.2e-4 rad/s, 1.9e-2 m/s^2).
+# White-noise densities: EuRoC's nominal ADIS16448 values (mav0/imu0/sensor.yaml) times 10, the
+# inflation advised for real platforms (Kalibr's IMU noise-model wiki): the nominal values
+# describe a still sensor on a bench, while a flying MAV adds vibration and ground-truth and
+# timing error (test/frontends/imu/euroc_preintegration_test.cpp checks the resulting NEES).
+# The bias random walks stay nominal: the ground truth's biases drift within their 1-sigma.
 imu:
   gyro_noise_density: 1.6968e-3    # [rad/s/sqrt(Hz)] 10 x sensor.yaml
   accel_noise_density: 2.0e-2      # [m/s^2/sqrt(Hz)] 10 x sensor.yaml

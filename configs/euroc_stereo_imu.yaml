@@ -18,10 +18,9 @@ imu:
   accel_noise_density: 2.0e-2
   gyro_random_walk: 1.9393e-5
   accel_random_walk: 3.0e-3
-  # A MAV standing on the ground with its rotors running vibrates: on EuRoC V1_01 the gyro
-  # std over 1 s reaches 0.08 rad/s and the accel std 1.1 m/s^2 although the camera does not
-  # move (rotor vibration). The still test only has
-  # to reject real motion; the 1 s means stay good to ~0.004 rad/s.
+  # A MAV standing on the ground with its rotors running vibrates (EuRoC V1_01: gyro std up to
+  # 0.08 rad/s, accel std 1.1 m/s^2 while the camera does not move). The still test only has
+  # to reject real motion; the 1 s means stay good.
   static_init_max_gyro_std: 0.2
   static_init_max_accel_std: 1.5
 visual:

@@ -4,8 +4,7 @@
 # Inputs: a KITTI sequence folder (velodyne/*.bin), a simulated dataset (mav0/lidar0), or a
 # plain folder of .pcd/.ply/.bin scans with an optional times.txt.
 # Not for a featureless canal or corridor: nothing observes its axis without an IMU, and the
-# estimate runs away along it (sim canal: 2798 m APE; docs/LIDAR_CANAL.md). Use
-# configs/lidar_inertial.yaml there.
+# estimate runs away along it (docs/LIDAR_CANAL.md). Use configs/lidar_inertial.yaml there.
 estimator:
   frontends: [lidar]
   keyframe_min_translation_m: 0.5
