@@ -1,4 +1,5 @@
 # The fieldslam command: the only place that parses command lines, prints and exits.
+add_subdirectory(eval_cli)
 add_executable(fieldslam
   main.cpp
   console.cpp
@@ -12,7 +13,7 @@ add_executable(fieldslam
   run_outputs.cpp
   simulate_command.cpp)
 target_include_directories(fieldslam PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(fieldslam PRIVATE fieldslam::core fieldslam::io fieldslam::eval
+target_link_libraries(fieldslam PRIVATE fieldslam::core fieldslam::io fieldslam::eval fieldslam::eval_cli
                                         fieldslam::factors fieldslam::frontends
                                         fieldslam::backends fieldslam::mappers
                                         fieldslam::sim

@@ -62,7 +62,7 @@ void AddConfigCommand(CLI::App& app, Console& console) {
                 "With --defaults: print them as a commented YAML file to start an experiment "
                 "from");
   cmd->add_flag("--markdown", *markdown,
-                "With --defaults: print them as a Markdown table (the README's config reference)");
+                "With --defaults: print them as a Markdown table (docs/CONFIG.md)");
   cmd->add_option("--check", *file,
                   "Load this YAML file strictly (unknown keys, wrong types and out-of-range "
                   "values are errors naming file:line) and print the resolved config")
@@ -97,7 +97,8 @@ void AddConfigCommand(CLI::App& app, Console& console) {
       }
       return;
     }
-    core::LoadYamlFile(*file, overrides, core::VisitOf(config));
+    for (const auto& w : core::LoadYamlFile(*file, overrides, core::VisitOf(config)))
+      console.logger()->Warn(w);
     const std::string resolved =
         core::WriteYaml(core::VisitOf(config), std::string(kConfigHeader) + "\nresolved from " +
                                                    *file);

@@ -11,7 +11,7 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/strings.hpp"
-#include "eval/evo_cli.hpp"
+#include "apps/eval_cli/evo_cli.hpp"
 #include "eval/kitti_drift.hpp"
 #include "eval/report.hpp"
 #include "eval/rpe_for_each.hpp"

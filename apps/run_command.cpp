@@ -3,19 +3,25 @@
 // timing, diagnostics, the evaluation against ground truth and the log into O/
 // (apps/run_outputs.hpp lists the files).
 #include <memory>
+#include <string>
 
 #include "apps/commands.hpp"
 #include "apps/run_job.hpp"
+#include "frontends/builtin_frontends.hpp"
 
 namespace fieldslam::apps {
 
 void AddRunCommand(CLI::App& app, Console& console) {
   auto args = std::make_shared<RunJob>();
+  std::string frontends;
+  for (const auto& [name, doc] : frontends::DefaultFrontendRegistry().Names())
+    frontends += (frontends.empty() ? "" : ", ") + name;
   CLI::App* cmd = app.add_subcommand(
-      "run",
-      "Run the estimator over a dataset (the config's frontends: imu, gnss, lidar, odometry) and "
-      "write the trajectory (TUM, KITTI, ENU, WGS84, UTM), the resolved config, timing, "
-      "diagnostics and, with ground truth, the APE/RPE report into the output folder");
+      "run", "Run the estimator over a dataset (the config's estimator.frontends, of " +
+                 frontends +
+                 ") and write the trajectory (TUM, KITTI, ENU, WGS84, UTM), the resolved "
+                 "config, timing, diagnostics, the mappers' layers and, with ground truth, the "
+                 "APE/RPE report into the output folder");
   cmd->add_option("-c,--config", args->config, "Experiment YAML (e.g. configs/sim_imu_gnss.yaml)")
       ->required();
   cmd->add_option("-d,--dataset", args->dataset,

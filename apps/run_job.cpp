@@ -15,10 +15,11 @@
 
 #include "apps/app_config.hpp"
 #include "backends/estimator.hpp"
-#include "backends/frontend_registry.hpp"
 #include "core/atomic_file.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
+#include "frontends/builtin_frontends.hpp"
+#include "frontends/visual/visual_options.hpp"
 #include "io/dataset.hpp"
 #include "mappers/mapper_registry.hpp"
 
@@ -61,19 +62,9 @@ void Add(backends::ModuleTiming& t, double ms) {
 }
 
 /// Config errors before any data is touched: every name of estimator.frontends registered.
-void CheckFrontendNames(const backends::FrontendRegistry& registry,
+void CheckFrontendNames(const frontends::FrontendRegistry& registry,
                         const std::vector<std::string>& names, const std::string& config) {
-  const auto known = registry.Names();
-  for (const auto& name : names) {
-    if (known.count(name)) continue;
-    std::string list;
-    for (const auto& [n, doc] : known) list += (list.empty() ? "" : ", ") + n;
-    core::ErrorLocation loc;
-    loc.file = config;
-    loc.key = "estimator.frontends";
-    throw core::Error(core::ErrorKind::kConfig, loc,
-                      "unknown frontend '" + name + "' (known: " + list + ")");
-  }
+  registry.Check(names, config);
   if (names.empty()) {
     core::ErrorLocation loc;
     loc.file = config;
@@ -160,7 +151,7 @@ void Estimate(const RunJob& job, RunRecord& r, backends::Estimator& estimator,
 /// The mappers of mapping.mappers fed by `estimator` (nullptr when none is named).
 std::unique_ptr<mappers::MapperHost> MakeMapperHost(const mappers::MappingOptions& options,
                                                     const mappers::MapperRegistry& registry,
-                                                    const backends::FrontendSetup& setup,
+                                                    const frontends::FrontendSetup& setup,
                                                     backends::Estimator& estimator) {
   if (options.mappers.empty()) return nullptr;
   mappers::MapperSetup ms;
@@ -217,21 +208,26 @@ RunResult RunEstimator(const RunJob& job, Console& console) {
   r.command = job.command;
   r.config_path = job.config;
   r.dataset_path = job.dataset;
-  core::LoadYamlFile(job.config, overrides, core::VisitOf(r.config));
-  const backends::FrontendRegistry registry = backends::DefaultFrontendRegistry();
+  const std::vector<std::string> config_warnings =
+      core::LoadYamlFile(job.config, overrides, core::VisitOf(r.config));
+  const frontends::FrontendRegistry registry = frontends::DefaultFrontendRegistry();
   CheckFrontendNames(registry, r.config.estimator.frontends, job.config);
   const mappers::MapperRegistry mapper_registry = mappers::DefaultMapperRegistry();
   mapper_registry.Check(r.config.mapping.mappers, job.config);
   r.info = io::InspectDataset(job.dataset, r.config.dataset);
 
   auto log = std::make_shared<RunLog>(console.logger());
-  backends::FrontendSetup setup;
-  setup.load_section = [&job, &overrides](const std::string& section, const core::VisitFn& visit) {
-    core::LoadYamlSection(job.config, section, overrides, visit);
-  };
+  for (const auto& w : config_warnings) log->Warn(w);
+  std::vector<core::SectionSpec> sections = registry.Sections();
+  for (const auto& s : mapper_registry.Sections()) sections.push_back(s);
+  frontends::FrontendSetup setup;
+  setup.load_section = core::FileSectionLoader(job.config, overrides, sections);
   setup.calibration = r.info.calibration;
+  setup.window_size = r.config.backend.window_size;
   setup.logger = log;
-  frontends::visual::ApplyOpenCvThreads(r.config.visual);  // the app's call, never the library's
+  // The app's call, never the library's.
+  frontends::visual::ApplyOpenCvThreads(
+      r.config.frontend_sections.Get<frontends::visual::VisualOdometryOptions>("visual"));
   backends::Estimator estimator(r.config.estimator, r.config.backend,
                                 registry.CreateAll(r.config.estimator.frontends, setup), log);
   std::unique_ptr<mappers::MapperHost> host =

@@ -1,11 +1,10 @@
 # The backend: sliding window with Schur marginalization, the estimator that wires the
-# frontends to it, the final batch, and the frontend registry (issue 6).
+# frontends to it, the final batch.
 fieldslam_add_library(backends SOURCES
   estimator.cpp
   estimator_finish.cpp
   factor_builder.cpp
-  frontend_registry.cpp
   keyframe_data_router.cpp
   sliding_window.cpp)
 target_link_libraries(fieldslam_backends PUBLIC fieldslam::core fieldslam::factors
-                                                fieldslam::frontends Ceres::ceres)
+                                                fieldslam::frontends_api Ceres::ceres)

@@ -7,7 +7,9 @@
 
 #include "backends/estimator_impl.hpp"
 #include "backends/factor_builder.hpp"
+#include "backends/keyframe_policy.hpp"
 #include "core/error.hpp"
+#include "core/units.hpp"
 
 namespace fieldslam::backends {
 
@@ -17,10 +19,6 @@ using Clock = std::chrono::steady_clock;
 
 double MsSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
-double RotationAngle(const core::SE3& a, const core::SE3& b) {
-  return a.rotation.angularDistance(b.rotation);
 }
 
 }  // namespace
@@ -103,7 +101,7 @@ void Estimator::Feed(const core::Measurement& m) {
   const core::Timestamp stamp = core::StampOf(m);
   if (newest_stamp_ &&
       stamp < *newest_stamp_ - core::FromSeconds(options_.max_stamp_regression_s)) {
-    counts_["dropped_out_of_order"] += 1.0;
+    counts_.Add("dropped_out_of_order");
     logger_->Warn(std::string("estimator: ") + core::KindOf(m) + " measurement at t=" +
                   core::FormatSeconds(stamp) + " s dropped: older than the newest stamp t=" +
                   core::FormatSeconds(*newest_stamp_) + " s");
@@ -147,10 +145,9 @@ void Estimator::Feed(const core::Measurement& m) {
     const core::Timestamp last_kf = history_.rbegin()->second.state.stamp_ns;
     // With a motion model (IMU) a keyframe is forced when none came for max_interval (twice
     // that when a frame-reporting frontend runs: its next frame is the better keyframe).
-    const double force_after =
-        options_.keyframe_max_interval_s * (frame_source_.empty() ? 1.0 : 2.0);
+    const double force_after = ForcedKeyframeAfterS(options_, !frame_source_.empty());
     if (!created && gravity_aligned_ && stamp - last_kf >= core::FromSeconds(force_after)) {
-      counts_["forced_keyframes"] += 1.0;
+      counts_.Add("forced_keyframes");
       CreateKeyframe(stamp);
     }
   }
@@ -182,7 +179,7 @@ std::size_t Estimator::ArchiveNewRelative() {
     const auto b = id_of_stamp_.find(c.to_ns);
     if (a == id_of_stamp_.end() || b == id_of_stamp_.end() || a->second == b->second ||
         !c.T_from_to.translation.allFinite() || !c.information.allFinite()) {
-      counts_["dropped_constraints"] += 1.0;
+      counts_.Add("dropped_constraints");
       continue;
     }
     WindowFactor f = MakeRelativePoseFactor(c, a->second, b->second);
@@ -195,16 +192,12 @@ std::size_t Estimator::ArchiveNewRelative() {
 }
 
 bool Estimator::AcceptProposal(core::Timestamp stamp) const {
-  const core::NavState& last = history_.rbegin()->second.state;
-  const core::Timestamp dt = stamp - last.stamp_ns;
-  if (dt < core::FromSeconds(options_.keyframe_min_interval_s)) return false;
-  if (dt >= core::FromSeconds(options_.keyframe_max_interval_s)) return true;
-  const auto predicted = PredictState(stamp);
-  if (!predicted) return true;
-  return (predicted->T_world_body.translation - last.T_world_body.translation).norm() >=
-             options_.keyframe_min_translation_m ||
-         RotationAngle(predicted->T_world_body, last.T_world_body) >=
-             options_.keyframe_min_rotation_deg * M_PI / 180.0;
+  return AcceptKeyframeProposal(options_, history_.rbegin()->second.state, stamp,
+                                [this](core::Timestamp t) -> std::optional<core::SE3> {
+                                  const auto predicted = PredictState(t);
+                                  if (!predicted) return std::nullopt;
+                                  return predicted->T_world_body;
+                                });
 }
 
 std::optional<core::SE3> Estimator::FramePose(core::Timestamp stamp) const {
@@ -326,11 +319,11 @@ void Estimator::CreateKeyframe(core::Timestamp stamp) {
     // The gauge: position and heading fixed at the first keyframe; with an IMU roll and pitch
     // come from gravity (loosely held), the speed and biases from the initializer.
     const double sp = options_.initial_position_sigma_m;
-    const double sy = options_.initial_yaw_sigma_deg * M_PI / 180.0;
+    const double sy = core::DegToRad(options_.initial_yaw_sigma_deg);
     core::Matrix6d info = core::Matrix6d::Zero();
     info.topLeftCorner<3, 3>() = Eigen::Matrix3d::Identity() / (sp * sp);
     if (gravity_aligned_) {
-      const double st = options_.initial_tilt_sigma_deg * M_PI / 180.0;
+      const double st = core::DegToRad(options_.initial_tilt_sigma_deg);
       const Eigen::Vector3d z_body =
           state.T_world_body.rotation.conjugate() * Eigen::Vector3d::UnitZ();
       const Eigen::Matrix3d P = z_body * z_body.transpose();
@@ -372,7 +365,7 @@ void Estimator::CreateKeyframe(core::Timestamp stamp) {
     const auto b = id_at(c.to_ns);
     if (!a || !b || *a == *b || !c.T_from_to.translation.allFinite() ||
         !c.information.allFinite()) {
-      counts_["dropped_constraints"] += 1.0;
+      counts_.Add("dropped_constraints");
       logger_->Warn("estimator: " + c.source + " relative pose " + core::FormatSeconds(c.from_ns) +
                     " -> " + core::FormatSeconds(c.to_ns) +
                     " s dropped: not between two keyframes or not finite");
@@ -389,10 +382,10 @@ void Estimator::CreateKeyframe(core::Timestamp stamp) {
           MakeAnchoredRelativePoseFactor(c, history_.at(*a).state.T_world_body, *b);
       anchored.loss = f.loss;
       window_.AddFactor(std::move(anchored));
-      counts_["anchored_relative_poses"] += 1.0;
+      counts_.Add("anchored_relative_poses");
     } else {
       // Both ends left the window (a closure handed out late): only the final batch has it.
-      counts_["relative_poses_batch_only"] += 1.0;
+      counts_.Add("relative_poses_batch_only");
       logger_->Debug("estimator: " + c.source + " relative pose " + core::FormatSeconds(c.from_ns) +
                      " -> " + core::FormatSeconds(c.to_ns) +
                      " s: both keyframes left the window; kept for the final batch only");
@@ -402,7 +395,7 @@ void Estimator::CreateKeyframe(core::Timestamp stamp) {
     const auto a = id_at(c.preintegrated.start_ns);
     const auto b = id_at(c.preintegrated.end_ns);
     if (!a || !b || c.preintegrated.dt_s <= 0.0) {
-      counts_["dropped_constraints"] += 1.0;
+      counts_.Add("dropped_constraints");
       continue;
     }
     WindowFactor f = MakeImuFactor(c, *a, *b);
@@ -419,10 +412,10 @@ void Estimator::CreateKeyframe(core::Timestamp stamp) {
   const auto t0 = Clock::now();
   const SolveReport report = window_.Solve();
   Time("backend", "solve", MsSince(t0));
-  counts_["solver_iterations"] += report.iterations;
+  counts_.Add("solver_iterations", report.iterations);
   impl_->landmarks.AfterSolve(window_, window_options_, counts_);
   if (!report.usable) {
-    counts_["unusable_solves"] += 1.0;
+    counts_.Add("unusable_solves");
     logger_->Warn("backend: window solve at t=" + core::FormatSeconds(stamp) +
                   " s not usable: " + report.message);
   }
@@ -477,7 +470,7 @@ void Estimator::HoldAlignmentOnceKnown(core::Timestamp stamp) {
   if (impl_->alignment_path_m < options_.hold_alignment_after_m) return;
   window_.SetSharedBlock(BlockKind::kAlignment, window_.SharedBlock(BlockKind::kAlignment), true);
   impl_->alignment_held = true;
-  counts_["alignment_held"] = 1.0;
+  counts_.Set("alignment_held", 1.0);
   logger_->Info("estimator: GNSS alignment held fixed in the window from t=" +
                 core::FormatSeconds(stamp) + " s, after " +
                 std::to_string(static_cast<int>(impl_->alignment_path_m)) +

@@ -29,9 +29,10 @@
 #include "backends/backend_options.hpp"
 #include "backends/keyframe_data_router.hpp"
 #include "backends/sliding_window.hpp"
+#include "core/counters.hpp"
 #include "core/logger.hpp"
 #include "core/pose_bus.hpp"
-#include "frontends/frontend.hpp"
+#include "frontends/api/frontend.hpp"
 
 namespace fieldslam::backends {
 
@@ -86,7 +87,7 @@ class Estimator {
     return timing_;
   }
   /// Counters of the frontends and the backend, by module.
-  std::map<std::string, std::map<std::string, double>> Diagnostics() const;
+  core::ModuleCounters Diagnostics() const;
   /// The estimated state at a stamp (see EstimatorContext::PredictState).
   std::optional<core::NavState> PredictState(core::Timestamp stamp) const;
 
@@ -130,7 +131,7 @@ class Estimator {
   bool gravity_aligned_ = false;
   std::int64_t next_id_ = 0;
   std::map<std::string, std::map<std::string, ModuleTiming>> timing_;
-  std::map<std::string, double> counts_;
+  core::Counters counts_;
 };
 
 }  // namespace fieldslam::backends

@@ -74,11 +74,11 @@ void Estimator::AttachPositions(bool final) {
     impl_->archive_positions.push_back(c);
     const auto bracket = Bracket(in_window, tau, final, !a.estimate_time_offset);
     if (!bracket) {
-      counts_["gnss_batch_only"] += 1.0;
+      counts_.Add("gnss_batch_only");
       continue;
     }
     window_.AddFactor(MakePositionFactor(c, *bracket, a.yaw_only, window_options_));
-    counts_["gnss_attached"] += 1.0;
+    counts_.Add("gnss_attached");
   }
   impl_->pending_positions = std::move(still_pending);
 }
@@ -136,7 +136,7 @@ bool Estimator::RunBatch() {
     for (const WindowFactor& f : impl_->archive) batch.AddFactor(f);
     impl_->landmarks.AddToBatch(batch);
     const SolveReport report = batch.Solve(window_options_.batch_max_iterations);
-    counts_["batch_iterations"] += report.iterations;
+    counts_.Add("batch_iterations", report.iterations);
     if (!report.usable) {
       logger_->Warn("backend: final batch solve not usable (" + report.message +
                     "); keeping the window estimates");
@@ -160,13 +160,13 @@ void Estimator::Finish() {
     if (window_options_.final_batch && history_.size() >= 2) {
       // Constraints the frontends find from a usable batch's estimates: another batch with
       // them, while they find more (each frontend limits its own passes, e.g.
-      // lidar_backend.loop_closure.batch_passes; kMaxBatchPasses guards against one that
+      // lidar_frontend.loop_closure.batch_passes; kMaxBatchPasses guards against one that
       // never stops).
       constexpr int kMaxBatchPasses = 101;
-      counts_["batch_passes"] = 1.0;
+      counts_.Set("batch_passes", 1.0);
       bool usable = RunBatch();
-      while (usable && counts_["batch_passes"] < kMaxBatchPasses && AfterBatchFrontends()) {
-        counts_["batch_passes"] += 1.0;
+      while (usable && counts_.ValueOr("batch_passes", 0.0) < kMaxBatchPasses && AfterBatchFrontends()) {
+        counts_.Add("batch_passes");
         usable = RunBatch();
       }
     }
@@ -197,19 +197,19 @@ core::Trajectory Estimator::Trajectory() const {
   return out;
 }
 
-std::map<std::string, std::map<std::string, double>> Estimator::Diagnostics() const {
-  std::map<std::string, std::map<std::string, double>> out;
+core::ModuleCounters Estimator::Diagnostics() const {
+  core::ModuleCounters out;
   out["backend"] = counts_;
-  out["backend"]["keyframes"] = static_cast<double>(history_.size());
-  out["backend"]["marginalized"] = window_.num_marginalized();
+  out["backend"].Set("keyframes", static_cast<double>(history_.size()));
+  out["backend"].Set("marginalized", window_.num_marginalized());
   if (!history_.empty()) {
     const core::Timestamp first = history_.begin()->second.state.stamp_ns;
-    out["backend"]["frames_before_first_keyframe"] = static_cast<double>(std::distance(
-        frames_.begin(), frames_.lower_bound(first)));
+    out["backend"].Set("frames_before_first_keyframe", static_cast<double>(std::distance(
+        frames_.begin(), frames_.lower_bound(first))));
   }
   if (data_router_.active()) {
-    out["backend"]["keyframe_data_delivered"] = static_cast<double>(data_router_.delivered());
-    out["backend"]["frame_data_not_keyframes"] = static_cast<double>(data_router_.dropped());
+    out["backend"].Set("keyframe_data_delivered", static_cast<double>(data_router_.delivered()));
+    out["backend"].Set("frame_data_not_keyframes", static_cast<double>(data_router_.dropped()));
   }
   for (const auto& f : frontends_) out[f->name()] = f->Diagnostics();
   return out;

@@ -142,10 +142,10 @@ std::vector<double> ExtrinsicsValues(const core::StereoCameraModel& camera) {
 
 void LandmarkBook::Attach(const std::vector<core::StereoLandmarkObservation>& observations,
                           const IdOf& id_of, SlidingWindow& window, const WindowOptions& options,
-                          std::map<std::string, double>& counts) {
+                          core::Counters& counts) {
   if (observations.empty()) return;
   if (!camera_) {
-    counts["landmark_observations_dropped"] += static_cast<double>(observations.size());
+    counts.Add("landmark_observations_dropped", static_cast<double>(observations.size()));
     return;
   }
   if (!extrinsics_set_) {
@@ -157,12 +157,12 @@ void LandmarkBook::Attach(const std::vector<core::StereoLandmarkObservation>& ob
   const double max_rho = 1.0 / options.landmark_min_depth_m;
   std::set<std::int64_t> touched;
   for (const core::StereoLandmarkObservation& in : observations) {
-    counts["landmark_observations"] += 1.0;
+    counts.Add("landmark_observations");
     const auto t = id_of(in.target_ns);
     const bool sane = in.measured.head<2>().allFinite() && std::isfinite(in.sigma_px) &&
                       in.sigma_px > 0.0;
     if (!t || !sane || !window.Contains(*t)) {
-      counts["landmark_observations_dropped"] += 1.0;
+      counts.Add("landmark_observations_dropped");
       continue;
     }
     core::StereoLandmarkObservation o = in;
@@ -185,10 +185,10 @@ void LandmarkBook::Attach(const std::vector<core::StereoLandmarkObservation>& ob
         fresh.inverse_depth = (in.measured(0) - in.measured(2)) / (cam.fx * cam.baseline_m);
       }
       if (!(fresh.inverse_depth >= min_rho && fresh.inverse_depth <= max_rho)) {
-        counts["landmark_observations_dropped"] += 1.0;
+        counts.Add("landmark_observations_dropped");
         continue;
       }
-      if (track) counts["landmarks_reanchored"] += 1.0;
+      if (track) counts.Add("landmarks_reanchored");
       const std::int64_t block = next_block_++;
       current_[in.landmark_id] = block;
       track = &tracks_.emplace(block, std::move(fresh)).first->second;
@@ -212,7 +212,7 @@ void LandmarkBook::Attach(const std::vector<core::StereoLandmarkObservation>& ob
       const double* blocks[] = {pa, pt, e.data(), &rho};
       Eigen::Vector3d r;
       if (!f.cost->Evaluate(blocks, r.data(), nullptr) || !r.allFinite()) {
-        counts["landmark_observations_dropped"] += 1.0;
+        counts.Add("landmark_observations_dropped");
         continue;
       }
       track->observations += 1;
@@ -228,12 +228,12 @@ void LandmarkBook::Attach(const std::vector<core::StereoLandmarkObservation>& ob
     window.AddLandmark(id, track.inverse_depth);
     for (const WindowFactor& f : track.factors) window.AddFactor(f);
     track.in_window = true;
-    counts["landmarks_added"] += 1.0;
+    counts.Add("landmarks_added");
   }
 }
 
 void LandmarkBook::AfterSolve(SlidingWindow& window, const WindowOptions& options,
-                              std::map<std::string, double>& counts) {
+                              core::Counters& counts) {
   if (window.Landmarks().empty()) return;
   std::set<std::int64_t> before;  // landmarks not among them were marginalized
   for (const auto& [id, rho] : window.Landmarks()) before.insert(id);
@@ -241,7 +241,7 @@ void LandmarkBook::AfterSolve(SlidingWindow& window, const WindowOptions& option
   window.PruneLandmarks(options.landmark_outlier_sigma, 1.0 / options.landmark_max_depth_m,
                         1.0 / options.landmark_min_depth_m, &removed);
   const std::set<const ceres::CostFunction*> gone(removed.begin(), removed.end());
-  counts["landmark_factors_removed"] += static_cast<double>(gone.size());
+  counts.Add("landmark_factors_removed", static_cast<double>(gone.size()));
   const auto& depths = window.Landmarks();
   for (auto& [id, track] : tracks_) {
     if (!track.in_window || track.closed) continue;

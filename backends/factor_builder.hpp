@@ -10,8 +10,9 @@
 
 #include "backends/backend_options.hpp"
 #include "backends/sliding_window.hpp"
+#include "core/counters.hpp"
 #include "core/graph_constraints.hpp"
-#include "frontends/frontend.hpp"
+#include "frontends/api/frontend.hpp"
 
 namespace fieldslam::backends {
 
@@ -73,10 +74,10 @@ class LandmarkBook {
   /// landmark_observations, landmarks_added and landmark_observations_dropped.
   void Attach(const std::vector<core::StereoLandmarkObservation>& observations, const IdOf& id_of,
               SlidingWindow& window, const WindowOptions& options,
-              std::map<std::string, double>& counts);
+              core::Counters& counts);
   /// After a window solve: prunes outliers and bad landmarks, remembers the inverse depths.
   void AfterSolve(SlidingWindow& window, const WindowOptions& options,
-                  std::map<std::string, double>& counts);
+                  core::Counters& counts);
   /// Adds the extrinsics, every kept landmark and its factors to a batch window holding all
   /// keyframes.
   void AddToBatch(SlidingWindow& batch) const;

@@ -2,11 +2,11 @@
 
 #include <ceres/covariance.h>
 #include <ceres/crs_matrix.h>
-#include <Eigen/Cholesky>
 #include <ceres/ordered_groups.h>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <set>
@@ -125,16 +125,14 @@ int SlidingWindow::PruneLandmarks(double max_whitened_norm, double min_inverse_d
   std::vector<WindowFactor> kept;
   kept.reserve(factors_.size());
   for (WindowFactor& f : factors_) {
-    const auto lm = std::find_if(f.blocks.begin(), f.blocks.end(), [](const BlockKey& k) {
-      return k.kind == BlockKind::kLandmark;
-    });
+    const auto lm = std::find_if(f.blocks.begin(), f.blocks.end(),
+                                 [](const BlockKey& k) { return k.kind == BlockKind::kLandmark; });
     if (lm == f.blocks.end()) {
       kept.push_back(std::move(f));
       continue;
     }
-    const bool has_pose = std::any_of(f.blocks.begin(), f.blocks.end(), [](const BlockKey& k) {
-      return k.kind == BlockKind::kPose;
-    });
+    const bool has_pose = std::any_of(f.blocks.begin(), f.blocks.end(),
+                                      [](const BlockKey& k) { return k.kind == BlockKind::kPose; });
     std::vector<const double*> blocks;
     for (const BlockKey& k : f.blocks) blocks.push_back(Values(k));
     Eigen::VectorXd r(f.cost->num_residuals());
@@ -200,15 +198,20 @@ SolveReport SlidingWindow::Solve(int max_iterations) {
   }
   ceres::Solver::Options solver_options;
   solver_options.linear_solver_type = LinearSolverOf(options_.linear_solver);
-  solver_options.max_num_iterations = max_iterations > 0 ? max_iterations : options_.max_iterations;
-  solver_options.max_solver_time_in_seconds = options_.max_solver_time_s;
+  // The options' budget (iterations and max_solver_time_s), or an explicit iteration count with
+  // no time limit (Solve's contract, sliding_window.hpp: the final batch must not depend on the
+  // machine's speed; Ceres has no "unlimited", so kNoTimeLimitS).
+  const bool explicit_iterations = max_iterations > 0;
+  solver_options.max_num_iterations =
+      explicit_iterations ? max_iterations : options_.max_iterations;
+  solver_options.max_solver_time_in_seconds =
+      explicit_iterations ? kNoTimeLimitS : options_.max_solver_time_s;
   solver_options.num_threads = options_.num_threads;
   solver_options.function_tolerance = options_.function_tolerance;
   solver_options.gradient_tolerance = 1e-4 * options_.function_tolerance;
   solver_options.parameter_tolerance = 1e-2 * options_.function_tolerance;
   solver_options.logging_type = ceres::SILENT;
   solver_options.minimizer_progress_to_stdout = false;
-  if (max_iterations > 0) solver_options.max_solver_time_in_seconds = 1e6;
   // Landmarks (inverse depths) are eliminated first by the Schur solvers.
   bool any_landmark = false;
   for (const BlockKey& key : used) any_landmark |= key.kind == BlockKind::kLandmark;
@@ -320,7 +323,8 @@ void SlidingWindow::SchurCovariances(const std::set<BlockKey>& used) {
         H.block(o1, o2, J1.cols(), J2.cols()).noalias() += J1.transpose() * J2;
     if (lm >= 0) {
       H_ll(lm) += j_l.squaredNorm();
-      for (const auto& [o, J1] : rest) H_rl.block(o, lm, J1.cols(), 1).noalias() += J1.transpose() * j_l;
+      for (const auto& [o, J1] : rest)
+        H_rl.block(o, lm, J1.cols(), 1).noalias() += J1.transpose() * j_l;
     }
   }
   // H -= H_rl H_ll^-1 H_lr as one product: W = H_rl H_ll^-1/2.

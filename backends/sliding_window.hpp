@@ -92,8 +92,13 @@ class SlidingWindow {
   /// Returns the number of factors removed; their costs go to `removed` when given.
   int PruneLandmarks(double max_whitened_norm, double min_inverse_depth, double max_inverse_depth,
                      std::vector<const ceres::CostFunction*>* removed = nullptr);
-  /// Optimizes all blocks. `max_iterations` 0 uses the options'.
+  /// Optimizes all blocks. `max_iterations` 0: the options' budget, max_iterations and
+  /// max_solver_time_s. `max_iterations` > 0: that many iterations and no time limit (the
+  /// options' max_solver_time_s is ignored), so the result does not depend on the machine's
+  /// speed (the final batch, backends/estimator_finish.cpp).
   SolveReport Solve(int max_iterations = 0);
+  /// The time limit of a Solve with an explicit iteration count, s (Ceres needs one).
+  static constexpr double kNoTimeLimitS = 1e6;
   /// Marginalizes the oldest keyframe; returns its state at the time (nullopt when empty).
   /// Landmarks sharing a factor with it are marginalized with it
   /// (WindowOptions::landmark_marginalization "marginalize", VINS-Mono) or dropped with their

@@ -23,11 +23,3 @@ if(NOT TARGET yaml-cpp::yaml-cpp)
   add_library(yaml-cpp::yaml-cpp INTERFACE IMPORTED)
   set_target_properties(yaml-cpp::yaml-cpp PROPERTIES INTERFACE_LINK_LIBRARIES yaml-cpp)
 endif()
-
-# Debian 12's PCL config pulls VTK, whose VTK::mpi wants MPI::MPI_C; nothing of ours
-# uses MPI, so an empty target satisfies it. Link only PCL component libraries
-# (PCL_<COMP>_LIBRARIES), never ${PCL_LIBRARIES}, which drags VTK and Qt in.
-if(NOT TARGET MPI::MPI_C)
-  add_library(MPI::MPI_C INTERFACE IMPORTED)
-endif()
-find_package(PCL 1.12 REQUIRED COMPONENTS common kdtree search filters io)

@@ -2,6 +2,7 @@ fieldslam_add_library(core SOURCES
   atomic_file.cpp
   config.cpp
   config_yaml.cpp
+  counters.cpp
   error.cpp
   geodesy.cpp
   keyframe_data.cpp

@@ -17,6 +17,7 @@
 /// and a parent visits it with v.Section("scan", scan, "what the section is for").
 
 #include <functional>
+#include <memory>
 #include <limits>
 #include <optional>
 #include <string>
@@ -61,17 +62,58 @@ class ConfigVisitor {
   virtual void Field(const char* key, std::vector<std::string>& value,
                      const FieldSpec& spec) = 0;
 
-  /// Visits a nested Options struct under `key`.
+  /// Visits a nested Options struct under `key`; a loader also accepts the section under
+  /// `deprecated_alias` (an older name), with a warning.
   template <class T>
-  void Section(const char* key, T& section, const char* doc) {
-    BeginSection(key, doc);
+  void Section(const char* key, T& section, const char* doc,
+               const char* deprecated_alias = nullptr) {
+    if (deprecated_alias != nullptr && *deprecated_alias != '\0') {
+      BeginAliasedSection(key, doc, deprecated_alias);
+    } else {
+      BeginSection(key, doc);
+    }
     section.Visit(*this);
     EndSection();
   }
 
  protected:
   virtual void BeginSection(const char* key, const char* doc) = 0;
+  /// Only loaders look at the alias.
+  virtual void BeginAliasedSection(const char* key, const char* doc, const char* alias) {
+    (void)alias;
+    BeginSection(key, doc);
+  }
   virtual void EndSection() = 0;
+};
+
+/// The Options struct of one top-level section, type-erased (a registry's component sections).
+class SectionOptions {
+ public:
+  virtual ~SectionOptions() = default;
+  virtual void Visit(ConfigVisitor& v) = 0;
+};
+
+/// SectionOptions holding a T.
+template <class T>
+class SectionOptionsOf : public SectionOptions {
+ public:
+  T value;
+  void Visit(ConfigVisitor& v) override { value.Visit(v); }
+};
+
+/// A top-level section a component reads: what a registry declares for the root config
+/// (listing the defaults, strict checks, the resolved config of a run).
+struct SectionSpec {
+  std::string name;              ///< YAML key of the section.
+  std::string doc;               ///< One line for the config reference.
+  std::string deprecated_alias;  ///< An older name still accepted with a warning, or empty.
+  std::function<std::unique_ptr<SectionOptions>()> make_defaults;  ///< A default Options.
+
+  template <class T>
+  static SectionSpec Of(std::string name, std::string doc, std::string deprecated_alias = "") {
+    return SectionSpec{std::move(name), std::move(doc), std::move(deprecated_alias),
+                       [] { return std::make_unique<SectionOptionsOf<T>>(); }};
+  }
 };
 
 /// A type-erased Visit of a root Options struct.
@@ -89,16 +131,28 @@ ConfigOverride ParseOverride(const std::string& text);
 /// Fills the fields visited by `visit` from a YAML file and then the overrides. Unknown keys,
 /// wrong types, out-of-range values and missing required keys throw a kConfig Error naming the
 /// file, line and key, what was expected, and the closest known key for a typo.
-void LoadYamlFile(const std::string& path, const std::vector<ConfigOverride>& overrides,
-                  const VisitFn& visit);
+/// Returns the warnings of the load (a section under its deprecated name), for the caller to
+/// log.
+std::vector<std::string> LoadYamlFile(const std::string& path,
+                                      const std::vector<ConfigOverride>& overrides,
+                                      const VisitFn& visit);
 /// The same from YAML text; `source_name` stands for the file in messages.
-void LoadYamlText(const std::string& text, const std::string& source_name,
-                  const std::vector<ConfigOverride>& overrides, const VisitFn& visit);
+std::vector<std::string> LoadYamlText(const std::string& text, const std::string& source_name,
+                                      const std::vector<ConfigOverride>& overrides,
+                                      const VisitFn& visit);
 /// Fills only the top-level section `section` of a file (its other sections belong to other
 /// components and are not checked); overrides outside the section are ignored. A missing
-/// section leaves the defaults.
-void LoadYamlSection(const std::string& path, const std::string& section,
-                     const std::vector<ConfigOverride>& overrides, const VisitFn& visit);
+/// section leaves the defaults. The section may also be under `deprecated_alias`.
+std::vector<std::string> LoadYamlSection(const std::string& path, const std::string& section,
+                                         const std::vector<ConfigOverride>& overrides,
+                                         const VisitFn& visit,
+                                         const std::string& deprecated_alias = "");
+
+/// Loads one section by name: what registries hand their components' factories.
+using SectionLoadFn = std::function<void(const std::string& section, const VisitFn& visit)>;
+/// A SectionLoadFn reading `path` with `overrides`, knowing the deprecated names of `specs`.
+SectionLoadFn FileSectionLoader(std::string path, std::vector<ConfigOverride> overrides,
+                                const std::vector<SectionSpec>& specs);
 
 /// Checks the current values against their specs (ranges, choices); throws kConfig.
 void ValidateConfig(const VisitFn& visit, const std::string& source_name);

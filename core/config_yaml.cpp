@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -34,6 +35,7 @@ class YamlLoader : public ConfigVisitor {
   }
 
   void Finish() { CheckUnknown(stack_.back()); }
+  const std::vector<std::string>& warnings() const { return warnings_; }
 
   void Field(const char* key, bool& value, const FieldSpec& spec) override {
     YAML::Node n;
@@ -100,12 +102,29 @@ class YamlLoader : public ConfigVisitor {
   void BeginSection(const char* key, const char* /*doc*/) override {
     Frame& parent = stack_.back();
     parent.known.emplace_back(key);
-    YAML::Node child;
-    if (parent.node.IsMap()) {
-      const YAML::Node found = parent.node[key];
-      if (found.IsDefined() && !found.IsNull()) {
-        if (!found.IsMap()) Fail(found, key, "expected a mapping (a section), got " + Describe(found));
-        child = found;
+    const YAML::Node child = SectionNode(parent, key);
+    stack_.push_back({child, PathOf(key), {}});
+  }
+  void BeginAliasedSection(const char* key, const char* /*doc*/, const char* alias) override {
+    Frame& parent = stack_.back();
+    parent.known.emplace_back(key);
+    parent.known.emplace_back(alias);
+    YAML::Node child = SectionNode(parent, key);
+    const YAML::Node old = SectionNode(parent, alias);
+    if (old.IsMap()) {
+      warnings_.push_back(source_ + ": section '" + PathOf(alias) + "' is the old name of '" +
+                          PathOf(key) + "'; rename it (the old name is still read)");
+      if (!child.IsMap()) {
+        child = old;
+      } else {
+        // Both names (a file with the new one, a --set with the old): one mapping.
+        for (const auto& kv : old) {
+          const std::string k = kv.first.Scalar();
+          if (child[k].IsDefined())
+            Fail(kv.first, k.c_str(),
+                 "set under both '" + PathOf(key) + "' and its old name '" + PathOf(alias) + "'");
+          child[k] = kv.second;
+        }
       }
     }
     stack_.push_back({child, PathOf(key), {}});
@@ -125,6 +144,15 @@ class YamlLoader : public ConfigVisitor {
   std::string PathOf(const std::string& key) const {
     const std::string& p = stack_.back().path;
     return p.empty() ? key : p + "." + key;
+  }
+
+  /// The mapping under `key` in `parent`; a null node (not a map) when absent or null.
+  YAML::Node SectionNode(Frame& parent, const char* key) {
+    if (!parent.node.IsMap()) return YAML::Node();
+    const YAML::Node found = parent.node[key];
+    if (!found.IsDefined() || found.IsNull()) return YAML::Node();
+    if (!found.IsMap()) Fail(found, key, "expected a mapping (a section), got " + Describe(found));
+    return found;
   }
 
   bool Lookup(const char* key, const FieldSpec& spec, YAML::Node& out) {
@@ -238,6 +266,7 @@ class YamlLoader : public ConfigVisitor {
   }
 
   std::vector<Frame> stack_;
+  std::vector<std::string> warnings_;
   std::string source_;
   std::set<std::string> override_keys_;
   std::string override_text_;
@@ -285,9 +314,9 @@ void ApplyOverrides(YAML::Node& root, const std::vector<ConfigOverride>& overrid
   }
 }
 
-void LoadTree(YAML::Node root, const std::string& source,
-              const std::vector<ConfigOverride>& overrides, const VisitFn& visit,
-              bool check_top_level = true) {
+std::vector<std::string> LoadTree(YAML::Node root, const std::string& source,
+                                  const std::vector<ConfigOverride>& overrides,
+                                  const VisitFn& visit, bool check_top_level = true) {
   if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   if (!root.IsMap()) {
     ErrorLocation loc;
@@ -304,6 +333,7 @@ void LoadTree(YAML::Node root, const std::string& source,
   YamlLoader loader(root, source, keys, text);
   visit(loader);
   if (check_top_level) loader.Finish();
+  return loader.warnings();
 }
 
 YAML::Node LoadFileTree(const std::string& path) {
@@ -327,31 +357,52 @@ struct SectionOnly {
 
 }  // namespace
 
-void LoadYamlFile(const std::string& path, const std::vector<ConfigOverride>& overrides,
-                  const VisitFn& visit) {
-  LoadTree(LoadFileTree(path), path, overrides, visit);
+std::vector<std::string> LoadYamlFile(const std::string& path,
+                                      const std::vector<ConfigOverride>& overrides,
+                                      const VisitFn& visit) {
+  return LoadTree(LoadFileTree(path), path, overrides, visit);
 }
 
-void LoadYamlSection(const std::string& path, const std::string& section,
-                     const std::vector<ConfigOverride>& overrides, const VisitFn& visit) {
+std::vector<std::string> LoadYamlSection(const std::string& path, const std::string& section,
+                                         const std::vector<ConfigOverride>& overrides,
+                                         const VisitFn& visit,
+                                         const std::string& deprecated_alias) {
   std::vector<ConfigOverride> mine;
   for (const auto& o : overrides) {
-    if (o.key.rfind(section + ".", 0) == 0) mine.push_back(o);
+    if (o.key.rfind(section + ".", 0) == 0 ||
+        (!deprecated_alias.empty() && o.key.rfind(deprecated_alias + ".", 0) == 0))
+      mine.push_back(o);
   }
   SectionOnly only{section, visit};
-  LoadTree(LoadFileTree(path), path, mine,
-           [&only](ConfigVisitor& v) { v.Section(only.name.c_str(), only, ""); }, false);
+  return LoadTree(
+      LoadFileTree(path), path, mine,
+      [&only, &deprecated_alias](ConfigVisitor& v) {
+        v.Section(only.name.c_str(), only, "", deprecated_alias.c_str());
+      },
+      false);
 }
 
-void LoadYamlText(const std::string& text, const std::string& source_name,
-                  const std::vector<ConfigOverride>& overrides, const VisitFn& visit) {
+std::vector<std::string> LoadYamlText(const std::string& text, const std::string& source_name,
+                                      const std::vector<ConfigOverride>& overrides,
+                                      const VisitFn& visit) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     ThrowParse(source_name, e);
   }
-  LoadTree(root, source_name, overrides, visit);
+  return LoadTree(root, source_name, overrides, visit);
+}
+
+SectionLoadFn FileSectionLoader(std::string path, std::vector<ConfigOverride> overrides,
+                                const std::vector<SectionSpec>& specs) {
+  std::map<std::string, std::string> aliases;
+  for (const auto& s : specs) aliases[s.name] = s.deprecated_alias;
+  return [path = std::move(path), overrides = std::move(overrides),
+          aliases = std::move(aliases)](const std::string& section, const VisitFn& visit) {
+    const auto it = aliases.find(section);
+    LoadYamlSection(path, section, overrides, visit, it == aliases.end() ? "" : it->second);
+  };
 }
 
 }  // namespace fieldslam::core

@@ -16,8 +16,9 @@ using RowMatrix15x9 = Eigen::Matrix<double, 15, 9, Eigen::RowMajor>;
 ImuFactor::Matrix15d SqrtInformationOf(const ImuFactor::Matrix15d& covariance) {
   const Eigen::LLT<ImuFactor::Matrix15d> llt(covariance);
   if (llt.info() != Eigen::Success || !covariance.allFinite()) {
-    core::ThrowNumerical("ImuFactor: preintegration covariance is not positive definite "
-                         "(zero noise densities or an empty interval?)");
+    core::ThrowNumerical(
+        "ImuFactor: preintegration covariance is not positive definite "
+        "(zero noise densities or an empty interval?)");
   }
   return llt.matrixL().solve(ImuFactor::Matrix15d::Identity());
 }
@@ -79,8 +80,7 @@ bool ImuFactor::Evaluate(double const* const* parameters, double* residuals,
     J.block<3, 3>(6, 0) = -R_i_T;
     J.block<3, 3>(6, 3) = core::Hat(p_term);
     Eigen::Map<PoseJacobian<15>> J_out(jacobians[0]);
-    J_out =
-        LiftPoseJacobian<15>(sqrt_information_ * J, q_i_n);
+    J_out = LiftPoseJacobian<15>(sqrt_information_ * J, q_i_n);
   }
   if (jacobians[1] != nullptr) {
     Matrix15x9 J = Matrix15x9::Zero();
@@ -102,8 +102,7 @@ bool ImuFactor::Evaluate(double const* const* parameters, double* residuals,
     J.block<3, 3>(0, 3) = Jr_inv;
     J.block<3, 3>(6, 0) = R_i_T;
     Eigen::Map<PoseJacobian<15>> J_out(jacobians[2]);
-    J_out =
-        LiftPoseJacobian<15>(sqrt_information_ * J, q_j_n);
+    J_out = LiftPoseJacobian<15>(sqrt_information_ * J, q_j_n);
   }
   if (jacobians[3] != nullptr) {
     Matrix15x9 J = Matrix15x9::Zero();

@@ -34,8 +34,8 @@
 namespace fieldslam::factors {
 
 /// Residual of one preintegrated IMU measurement between two keyframes.
-class ImuFactor final : public ceres::SizedCostFunction<15, kPoseSize, kSpeedBiasSize, kPoseSize,
-                                                        kSpeedBiasSize> {
+class ImuFactor final
+    : public ceres::SizedCostFunction<15, kPoseSize, kSpeedBiasSize, kPoseSize, kSpeedBiasSize> {
  public:
   using Vector15d = Eigen::Matrix<double, 15, 1>;
   using Matrix15d = Eigen::Matrix<double, 15, 15>;
@@ -44,8 +44,8 @@ class ImuFactor final : public ceres::SizedCostFunction<15, kPoseSize, kSpeedBia
   /// definite.
   explicit ImuFactor(const core::PreintegratedImu& measurement);
 
-  /// A new factor owned by the caller until handed to Problem::AddResidualBlock, which takes
-  /// ownership by default.
+  /// A new factor owned by the caller (the sliding window keeps it in a shared_ptr and builds its
+  /// problems with DO_NOT_TAKE_OWNERSHIP; a default ceres::Problem would take ownership).
   static ceres::CostFunction* Create(const core::PreintegratedImu& measurement) {
     return new ImuFactor(measurement);
   }

@@ -41,8 +41,8 @@ LinearizedPrior MarginalizeSchur(const Eigen::MatrixXd& H, const Eigen::VectorXd
       marginalized_size + kept_size != n) {
     core::ThrowInvalidArgument("MarginalizeSchur: H is " + std::to_string(H.rows()) + "x" +
                                std::to_string(H.cols()) + ", b " + std::to_string(b.size()) +
-                               ", marginalized " + std::to_string(marginalized_size) +
-                               " + kept " + std::to_string(kept_size));
+                               ", marginalized " + std::to_string(marginalized_size) + " + kept " +
+                               std::to_string(kept_size));
   }
   const int m = marginalized_size;
   const int k = kept_size;
@@ -51,9 +51,8 @@ LinearizedPrior MarginalizeSchur(const Eigen::MatrixXd& H, const Eigen::VectorXd
   if (m > 0) {
     const Eigen::MatrixXd H_mm = 0.5 * (H.topLeftCorner(m, m) + H.topLeftCorner(m, m).transpose());
     const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig_mm(H_mm);
-    const Eigen::VectorXd inv_lambda =
-        (eig_mm.eigenvalues().array() > eigenvalue_threshold)
-            .select(eig_mm.eigenvalues().array().inverse(), 0.0);
+    const Eigen::VectorXd inv_lambda = (eig_mm.eigenvalues().array() > eigenvalue_threshold)
+                                           .select(eig_mm.eigenvalues().array().inverse(), 0.0);
     const Eigen::MatrixXd H_mm_pinv =
         eig_mm.eigenvectors() * inv_lambda.asDiagonal() * eig_mm.eigenvectors().transpose();
     const Eigen::MatrixXd H_km = H.bottomLeftCorner(k, m);

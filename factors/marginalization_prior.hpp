@@ -78,16 +78,16 @@ struct ResidualTerm {
 /// when a cost function fails to evaluate.
 LinearizedPrior Marginalize(const std::vector<ResidualTerm>& terms,
                             const std::vector<BlockRef>& marginalized,
-                            const std::vector<BlockRef>& kept,
-                            double eigenvalue_threshold = 1e-8);
+                            const std::vector<BlockRef>& kept, double eigenvalue_threshold = 1e-8);
 
 /// r(x) = r0 + J (x [-] x0) over the kept blocks of a LinearizedPrior.
 class MarginalizationPrior final : public ceres::CostFunction {
  public:
   explicit MarginalizationPrior(LinearizedPrior prior);
 
-  /// A new prior, owned by the caller until handed to Problem::AddResidualBlock (which takes
-  /// ownership by default) with the kept blocks in the order of prior.blocks.
+  /// A new prior, owned by the caller (the sliding window keeps it in a shared_ptr and builds its
+  /// problems with DO_NOT_TAKE_OWNERSHIP; a default ceres::Problem would take ownership), added
+  /// with the kept blocks in the order of prior.blocks.
   static ceres::CostFunction* Create(LinearizedPrior prior) {
     return new MarginalizationPrior(std::move(prior));
   }

@@ -1,5 +1,6 @@
 #pragma once
-/// The pose manifold of a 7-double pose block [tx ty tz qx qy qz qw] (factors/parameter_layout.hpp).
+/// The pose manifold of a 7-double pose block [tx ty tz qx qy qz qw]
+/// (factors/parameter_layout.hpp).
 ///
 /// Tangent 6 = [dt, dphi]: translation is perturbed in the world frame, rotation on the right
 /// (in the body frame),

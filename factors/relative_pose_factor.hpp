@@ -47,8 +47,10 @@ class RelativePoseFactor {
     return true;
   }
 
-  /// A new autodiff cost function (6 residuals; pose_a, pose_b), owned by the caller until handed
-  /// to Problem::AddResidualBlock, which takes ownership by default.
+  /// A new autodiff cost function (6 residuals; pose_a, pose_b), owned by the caller. The
+  /// sliding window keeps it in a shared_ptr (WindowFactor) and builds its problems with
+  /// DO_NOT_TAKE_OWNERSHIP, so Ceres never deletes it; a caller adding it to a default
+  /// ceres::Problem hands ownership to that problem instead.
   static ceres::CostFunction* Create(const core::SE3& T_a_b_measured,
                                      const core::Matrix6d& sqrt_information) {
     return new ceres::AutoDiffCostFunction<RelativePoseFactor, 6, kPoseSize, kPoseSize>(

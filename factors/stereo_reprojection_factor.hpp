@@ -85,8 +85,7 @@ class StereoReprojectionFactor {
   /// inverse_depth), owned by the caller until handed to Problem::AddResidualBlock, which takes
   /// ownership by default. The anchor and target must be different parameter blocks.
   static ceres::CostFunction* Create(const Eigen::Vector2d& bearing_anchor,
-                                     const Eigen::Vector3d& observation,
-                                     const StereoCamera& camera,
+                                     const Eigen::Vector3d& observation, const StereoCamera& camera,
                                      const Eigen::Matrix3d& sqrt_information) {
     return new ceres::AutoDiffCostFunction<StereoReprojectionFactor, 3, kPoseSize, kPoseSize,
                                            kPoseSize, 1>(
@@ -132,7 +131,7 @@ class StereoAnchorFactor {
   const Eigen::Vector2d bearing_anchor_;  ///< Normalized (x/z, y/z) in the anchor's left camera.
   const double u_right_;                  ///< Measured right-image column, pixels.
   const StereoCamera camera_;
-  const double sqrt_information_;         ///< 1 / sigma of u_r, 1/pixel.
+  const double sqrt_information_;  ///< 1 / sigma of u_r, 1/pixel.
 };
 
 }  // namespace fieldslam::factors

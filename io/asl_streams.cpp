@@ -21,7 +21,9 @@ template <class Row>
 class CsvStream : public StampedStream {
  public:
   CsvStream(const std::string& path, core::LoggerPtr logger)
-      : reader_(path), checker_(path, logger), logger_(std::move(logger)),
+      : reader_(path),
+        checker_(path, logger),
+        logger_(std::move(logger)),
         size_(CountDataLines(path)) {}
 
   std::optional<core::Timestamp> PeekStamp() override {

@@ -6,6 +6,7 @@
 #include "core/error.hpp"
 #include "core/strings.hpp"
 #include "io/file_bytes.hpp"
+#include "io/text_lines.hpp"
 
 namespace fieldslam::io {
 
@@ -57,14 +58,9 @@ std::vector<double> CsvTable::NumericColumn(const std::string& name) const {
 CsvTable ParseCsvTable(const std::string& text, const std::string& name) {
   CsvTable t;
   t.source = name;
-  std::int64_t line_no = 0;
-  std::size_t at = 0;
-  while (at <= text.size()) {
-    std::size_t end = text.find('\n', at);
-    if (end == std::string::npos) end = text.size();
-    const std::string_view line = core::Trim(std::string_view(text).substr(at, end - at));
-    ++line_no;
-    at = end + 1;
+  TextLines lines(text);
+  for (std::string_view line; lines.Next(&line);) {
+    const std::int64_t line_no = lines.number();
     if (line.empty() || line.front() == '#') continue;
     std::vector<std::string> cells = Cells(line);
     if (t.header.empty()) {

@@ -65,9 +65,9 @@ std::string DetectDatasetFormat(const std::string& path, const DatasetOptions& o
   if (options.format != "auto") {
     core::ErrorLocation location;
     location.key = "dataset.format";
-    throw core::Error(core::ErrorKind::kConfig, location,
-                      "unknown format '" + options.format +
-                          "' (expected auto, kitti, euroc, scans)");
+    throw core::Error(
+        core::ErrorKind::kConfig, location,
+        "unknown format '" + options.format + "' (expected auto, kitti, euroc, scans)");
   }
   if (LooksLikeEuroc(path)) return "euroc";
   if (LooksLikeKitti(path)) return "kitti";
@@ -151,8 +151,9 @@ std::unique_ptr<MeasurementSource> OpenDataset(const std::string& path,
     scans.start_s = options.start_s;
     scans.duration_s = options.duration_s;
     if (!options.lidar) {
-      logger->Warn(path + ": a scan folder holds only LiDAR scans and dataset.lidar is false; "
-                          "nothing to read");
+      logger->Warn(path +
+                   ": a scan folder holds only LiDAR scans and dataset.lidar is false; "
+                   "nothing to read");
       return std::make_unique<MergedSource>(std::vector<std::unique_ptr<StampedStream>>{});
     }
     return OpenScanFolder(path, scans, logger);

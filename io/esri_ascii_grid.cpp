@@ -9,17 +9,11 @@
 #include "core/error.hpp"
 #include "core/strings.hpp"
 #include "io/file_bytes.hpp"
+#include "io/text_lines.hpp"
 
 namespace fieldslam::io {
 
 namespace {
-
-std::string Lower(std::string_view s) {
-  std::string out(s);
-  std::transform(out.begin(), out.end(), out.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return out;
-}
 
 bool StartsWithLetter(std::string_view s) {
   return !s.empty() && std::isalpha(static_cast<unsigned char>(s.front())) &&
@@ -41,17 +35,12 @@ AsciiGrid ParseEsriAsciiGrid(const std::string& text, const std::string& name) {
   AsciiGrid g;
   g.source = name;
   std::map<std::string, std::pair<std::string, std::int64_t>> header;
-  std::int64_t line_no = 0;
-  std::size_t at = 0;
   bool in_body = false;
   std::size_t expected = 0;
   std::int64_t last_line = 0;
-  while (at <= text.size()) {
-    std::size_t end = text.find('\n', at);
-    if (end == std::string::npos) end = text.size();
-    const std::string_view line = core::Trim(std::string_view(text).substr(at, end - at));
-    ++line_no;
-    at = end + 1;
+  TextLines lines(text);
+  for (std::string_view line; lines.Next(&line);) {
+    const std::int64_t line_no = lines.number();
     if (line.empty()) continue;
     if (!in_body && StartsWithLetter(line)) {
       const auto words = core::Split(line, " \t");

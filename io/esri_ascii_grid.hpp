@@ -21,14 +21,14 @@ namespace fieldslam::io {
 /// A grid as read. Cell (row, col) covers x in [x_left + col*cell, x_left + (col+1)*cell) and
 /// y in (y_top - (row+1)*cell, y_top - row*cell].
 struct AsciiGrid {
-  std::string source;           ///< Path it was read from.
-  std::size_t rows = 0;         ///< nrows.
-  std::size_t cols = 0;         ///< ncols.
-  double x_left = 0.0;          ///< x of the left edge (xllcorner), map units (m).
-  double y_top = 0.0;           ///< y of the top edge (yllcorner + nrows * cellsize).
-  double cell_size = 1.0;       ///< cellsize.
+  std::string source;            ///< Path it was read from.
+  std::size_t rows = 0;          ///< nrows.
+  std::size_t cols = 0;          ///< ncols.
+  double x_left = 0.0;           ///< x of the left edge (xllcorner), map units (m).
+  double y_top = 0.0;            ///< y of the top edge (yllcorner + nrows * cellsize).
+  double cell_size = 1.0;        ///< cellsize.
   std::optional<double> nodata;  ///< NODATA_value, when given.
-  std::vector<double> values;   ///< Row-major, top row first; NaN for no data.
+  std::vector<double> values;    ///< Row-major, top row first; NaN for no data.
 };
 
 /// Parses grid text (`name` is used in error locations).

@@ -387,8 +387,8 @@ core::SensorRigCalibration ReadEurocCalibration(const EurocLayout& layout,
       rig.T_body_sensor[names.imu] = ReadTBS(layout.imu_yaml, root).value_or(core::SE3());
     });
   // LiDAR and GNSS antenna extrinsics of the simulator's datasets (T_BS of their sensor.yaml).
-  for (const auto& [yaml, name] : {std::pair{layout.lidar_yaml, names.lidar},
-                                   std::pair{layout.gnss_yaml, names.gnss}}) {
+  for (const auto& [yaml, name] :
+       {std::pair{layout.lidar_yaml, names.lidar}, std::pair{layout.gnss_yaml, names.gnss}}) {
     if (yaml.empty()) continue;
     GuardYaml(yaml, [&, yaml = yaml, name = name] {
       if (auto T = ReadTBS(yaml, LoadSensorYaml(yaml))) rig.T_body_sensor[name] = *T;

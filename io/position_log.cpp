@@ -9,19 +9,9 @@
 
 #include "core/error.hpp"
 #include "core/strings.hpp"
+#include "io/text_lines.hpp"
 
 namespace fieldslam::io {
-
-namespace {
-
-std::string Lower(std::string_view s) {
-  std::string out(s);
-  std::transform(out.begin(), out.end(), out.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return out;
-}
-
-}  // namespace
 
 std::vector<core::GnssFix> ReadPositionLog(const std::string& path, double time_shift_s,
                                            const core::LoggerPtr& logger) {

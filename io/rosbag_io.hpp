@@ -31,9 +31,9 @@ namespace fieldslam::io {
 
 /// One topic of a bag.
 struct BagTopic {
-  std::string name;           ///< Topic name as recorded.
-  std::string type;           ///< ROS message type ("geometry_msgs/PoseStamped").
-  std::size_t messages = 0;   ///< Messages on the topic found in the chunks.
+  std::string name;          ///< Topic name as recorded.
+  std::string type;          ///< ROS message type ("geometry_msgs/PoseStamped").
+  std::size_t messages = 0;  ///< Messages on the topic found in the chunks.
 };
 
 /// The topics of a bag, in order of their first connection record. Throws core::Error

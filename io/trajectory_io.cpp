@@ -23,7 +23,7 @@ namespace fieldslam::io {
 
 namespace {
 
-constexpr std::array<const char*, 9> kTumColumns = {"stamp", "tx", "ty", "tz", "qx",
+constexpr std::array<const char*, 9> kTumColumns = {"stamp", "tx", "ty", "tz",        "qx",
                                                     "qy",    "qz", "qw", "accuracy_m"};
 constexpr std::array<const char*, 8> kEurocColumns = {"timestamp_ns", "px", "py", "pz",
                                                       "qw",           "qx", "qy", "qz"};
@@ -36,8 +36,8 @@ class FileText {
     if (fd >= 0) {
       struct stat st {};
       if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
-        void* p = ::mmap(nullptr, static_cast<std::size_t>(st.st_size), PROT_READ, MAP_PRIVATE,
-                         fd, 0);
+        void* p =
+            ::mmap(nullptr, static_cast<std::size_t>(st.st_size), PROT_READ, MAP_PRIVATE, fd, 0);
         if (p != MAP_FAILED) {
           map_ = p;
           size_ = static_cast<std::size_t>(st.st_size);
@@ -129,24 +129,24 @@ double ParseField(std::string_view f, const std::string& path, std::int64_t line
   double v = 0.0;
   const auto res = std::from_chars(s.data(), s.data() + s.size(), v);
   if (res.ec != std::errc() || res.ptr != s.data() + s.size()) {
-    core::ThrowInput(path, line,
-                     std::string("column '") + column + "': cannot parse '" + std::string(f) +
-                         "' as a number");
+    core::ThrowInput(
+        path, line,
+        std::string("column '") + column + "': cannot parse '" + std::string(f) + "' as a number");
   }
   if (!std::isfinite(v)) {
     core::ThrowInput(path, line,
-                     std::string("column '") + column + "': non-finite value '" +
-                         std::string(f) + "' (NaN/inf rows are rejected)");
+                     std::string("column '") + column + "': non-finite value '" + std::string(f) +
+                         "' (NaN/inf rows are rejected)");
   }
   return v;
 }
 
-void CheckColumns(std::size_t got, std::size_t expected, const std::string& path,
-                  std::int64_t line, const std::string& layout) {
+void CheckColumns(std::size_t got, std::size_t expected, const std::string& path, std::int64_t line,
+                  const std::string& layout) {
   if (got != expected) {
     core::ThrowInput(path, line,
-                     "expected " + std::to_string(expected) + " columns (" + layout +
-                         "), found " + std::to_string(got));
+                     "expected " + std::to_string(expected) + " columns (" + layout + "), found " +
+                         std::to_string(got));
   }
 }
 
@@ -169,8 +169,8 @@ void ReportRenormalized(const TrajectoryTable& table, std::int64_t first_bad_lin
                         const core::LoggerPtr& logger) {
   if (table.renormalized_quaternions == 0) return;
   logger->Warn(table.source + ": " + std::to_string(table.renormalized_quaternions) +
-               " quaternion(s) not of unit norm (first at line " +
-               std::to_string(first_bad_line) + "); normalized before use, as evo does");
+               " quaternion(s) not of unit norm (first at line " + std::to_string(first_bad_line) +
+               "); normalized before use, as evo does");
 }
 
 std::string FormatFixed(double v, int decimals) {
@@ -187,8 +187,8 @@ std::string FormatG17(double v) {
 
 std::string FormatStampNs(core::Timestamp ns) {
   const bool negative = ns < 0;
-  const std::uint64_t a = negative ? static_cast<std::uint64_t>(-(ns + 1)) + 1u
-                                   : static_cast<std::uint64_t>(ns);
+  const std::uint64_t a =
+      negative ? static_cast<std::uint64_t>(-(ns + 1)) + 1u : static_cast<std::uint64_t>(ns);
   char buf[48];
   std::snprintf(buf, sizeof(buf), "%s%llu.%09llu", negative ? "-" : "",
                 static_cast<unsigned long long>(a / 1000000000u),
@@ -206,9 +206,12 @@ Eigen::Quaterniond RotationOf(const Pose34& p) {
 
 const char* ToString(TrajectoryFormat format) {
   switch (format) {
-    case TrajectoryFormat::kTum: return "tum";
-    case TrajectoryFormat::kKitti: return "kitti";
-    case TrajectoryFormat::kEuroc: return "euroc";
+    case TrajectoryFormat::kTum:
+      return "tum";
+    case TrajectoryFormat::kKitti:
+      return "kitti";
+    case TrajectoryFormat::kEuroc:
+      return "euroc";
   }
   return "unknown";
 }
@@ -266,13 +269,14 @@ TrajectoryTable ParseTumText(std::string_view text, const std::string& name,
       if (f.size() != 8 && f.size() != 9) {
         core::ThrowInput(name, line,
                          "expected 8 columns (stamp tx ty tz qx qy qz qw) or 9 (with "
-                         "accuracy_m), found " + std::to_string(f.size()));
+                         "accuracy_m), found " +
+                             std::to_string(f.size()));
       }
       columns = f.size();
     }
-    CheckColumns(f.size(), columns, name, line,
-                 columns == 8 ? "stamp tx ty tz qx qy qz qw"
-                              : "stamp tx ty tz qx qy qz qw accuracy_m");
+    CheckColumns(
+        f.size(), columns, name, line,
+        columns == 8 ? "stamp tx ty tz qx qy qz qw" : "stamp tx ty tz qx qy qz qw accuracy_m");
     double v[9];
     for (std::size_t c = 0; c < columns; ++c) v[c] = ParseField(f[c], name, line, kTumColumns[c]);
     const auto ns = core::ParseSecondsAsNanos(f[0]);
@@ -318,7 +322,8 @@ TrajectoryTable ReadKitti(const std::string& path, const std::string& times_path
       if (f.size() != 12 && f.size() != 13) {
         core::ThrowInput(path, line,
                          "expected 12 columns (row-major 3x4 [R|t]) or 13 (frame index + 12), "
-                         "found " + std::to_string(f.size()));
+                         "found " +
+                             std::to_string(f.size()));
       }
       columns = f.size();
     }
@@ -333,12 +338,12 @@ TrajectoryTable ReadKitti(const std::string& path, const std::string& times_path
       t.frame_ids.push_back(static_cast<std::int64_t>(idx));
     }
     Pose34 p;
-    static const char* kNames[12] = {"r00", "r01", "r02", "tx", "r10", "r11",
+    static const char* kNames[12] = {"r00", "r01", "r02", "tx",  "r10", "r11",
                                      "r12", "ty",  "r20", "r21", "r22", "tz"};
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 4; ++c) {
-        p(r, c) = ParseField(f[off + static_cast<std::size_t>(r * 4 + c)], path, line,
-                             kNames[r * 4 + c]);
+        p(r, c) =
+            ParseField(f[off + static_cast<std::size_t>(r * 4 + c)], path, line, kNames[r * 4 + c]);
       }
     }
     t.poses.push_back(p);
@@ -378,7 +383,8 @@ TrajectoryTable ReadEuroc(const std::string& path, const core::LoggerPtr& logger
       if (f.size() < 8) {
         core::ThrowInput(path, line,
                          "expected at least 8 columns (timestamp_ns, px, py, pz, qw, qx, qy, "
-                         "qz, ...), found " + std::to_string(f.size()));
+                         "qz, ...), found " +
+                             std::to_string(f.size()));
       }
       columns = f.size();
     }
@@ -405,9 +411,12 @@ TrajectoryTable ReadEuroc(const std::string& path, const core::LoggerPtr& logger
 TrajectoryTable ReadTrajectory(const std::string& path, TrajectoryFormat format,
                                const core::LoggerPtr& logger) {
   switch (format) {
-    case TrajectoryFormat::kTum: return ReadTum(path, logger);
-    case TrajectoryFormat::kKitti: return ReadKitti(path, "", logger);
-    case TrajectoryFormat::kEuroc: return ReadEuroc(path, logger);
+    case TrajectoryFormat::kTum:
+      return ReadTum(path, logger);
+    case TrajectoryFormat::kKitti:
+      return ReadKitti(path, "", logger);
+    case TrajectoryFormat::kEuroc:
+      return ReadEuroc(path, logger);
   }
   core::ThrowInvalidArgument("unknown trajectory format");
 }

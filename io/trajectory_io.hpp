@@ -48,14 +48,14 @@ inline constexpr double kQuaternionNormTolerance = 1e-3;
 
 /// A trajectory as read from a file, rows in file order.
 struct TrajectoryTable {
-  std::string source;                    ///< Path (or name) the table was read from.
+  std::string source;                                ///< Path (or name) the table was read from.
   TrajectoryFormat format = TrajectoryFormat::kTum;  ///< Layout it was read from.
-  std::vector<Pose34> poses;             ///< T_world_body per row.
-  std::vector<double> stamps_s;          ///< Stamps as parsed, s (empty: no time stamps).
-  std::vector<core::Timestamp> stamps_ns;  ///< Stamps, exact ns for plain decimals (or empty).
-  std::vector<std::int64_t> frame_ids;   ///< KITTI frame index (13-column files), else empty.
-  std::vector<double> accuracy_m;        ///< Per-pose accuracy, m (empty when absent).
-  std::vector<std::int64_t> lines;       ///< 1-based line number of each row in the source.
+  std::vector<Pose34> poses;                         ///< T_world_body per row.
+  std::vector<double> stamps_s;              ///< Stamps as parsed, s (empty: no time stamps).
+  std::vector<core::Timestamp> stamps_ns;    ///< Stamps, exact ns for plain decimals (or empty).
+  std::vector<std::int64_t> frame_ids;       ///< KITTI frame index (13-column files), else empty.
+  std::vector<double> accuracy_m;            ///< Per-pose accuracy, m (empty when absent).
+  std::vector<std::int64_t> lines;           ///< 1-based line number of each row in the source.
   std::size_t renormalized_quaternions = 0;  ///< Rows whose quaternion norm was off > tolerance.
 
   /// Number of poses.
@@ -72,7 +72,8 @@ struct TrajectoryTable {
 TrajectoryTable FromTrajectory(const core::Trajectory& trajectory, const std::string& name);
 
 /// Reads a TUM file (8 columns, or 9 with accuracy_m).
-TrajectoryTable ReadTum(const std::string& path, const core::LoggerPtr& logger = core::NullLogger());
+TrajectoryTable ReadTum(const std::string& path,
+                        const core::LoggerPtr& logger = core::NullLogger());
 /// Reads a KITTI pose file (12 or 13 columns); `times_path` (optional) gives stamps in s.
 TrajectoryTable ReadKitti(const std::string& path, const std::string& times_path = "",
                           const core::LoggerPtr& logger = core::NullLogger());

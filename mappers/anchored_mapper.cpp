@@ -22,7 +22,7 @@ void AnchoredMapper::UpdatePoses(const std::vector<core::KeyframePose>& poses) {
     }
     changed.push_back(p.id);
   }
-  counts_["pose_updates"] += static_cast<double>(changed.size());
+  counts_.Add("pose_updates", static_cast<double>(changed.size()));
   if (!changed.empty()) OnPosesChanged(changed);
 }
 
@@ -45,7 +45,7 @@ std::optional<std::vector<Eigen::Vector3f>> AnchoredMapper::CleanPoints(
     if (p.allFinite()) out.push_back(p);
   const std::size_t bad = data.points_body->size() - out.size();
   if (bad > 0) {
-    counts_["non_finite_points"] += static_cast<double>(bad);
+    counts_.Add("non_finite_points", static_cast<double>(bad));
     Warn("scans_with_non_finite_points",
          what + ": dropped " + std::to_string(bad) + " non-finite points");
   }
@@ -57,7 +57,7 @@ std::optional<std::vector<Eigen::Vector3f>> AnchoredMapper::CleanPoints(
 }
 
 void AnchoredMapper::Warn(const std::string& kind, const std::string& message) {
-  counts_[kind] += 1.0;
+  counts_.Add(kind);
   if (warned_[kind]) {
     logger_->Debug(message);
     return;
@@ -70,7 +70,7 @@ void AnchoredMapper::Warn(const std::string& kind, const std::string& message) {
 void AnchoredMapper::CountPosesWithoutData(const std::set<std::int64_t>& with_data) {
   std::size_t n = 0;
   for (const auto& [id, pose] : poses_) n += with_data.count(id) == 0;
-  counts_["poses_without_data"] = static_cast<double>(n);
+  counts_.Set("poses_without_data", static_cast<double>(n));
   // Keyframes without a scan (IMU-forced, or a revision of a keyframe this mapper never got
   // data for) are normal: said once, not warned.
   if (n > 0)
@@ -79,7 +79,7 @@ void AnchoredMapper::CountPosesWithoutData(const std::set<std::int64_t>& with_da
 }
 
 void AnchoredMapper::WarnUnplaced(std::size_t unplaced) {
-  counts_["unplaced_keyframes"] = static_cast<double>(unplaced);
+  counts_.Set("unplaced_keyframes", static_cast<double>(unplaced));
   if (unplaced == 0) return;
   logger_->Warn(name() + ": " + std::to_string(unplaced) +
                 " keyframes with data never got a pose on the PoseBus; their data is not in "

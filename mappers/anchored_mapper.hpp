@@ -23,7 +23,7 @@ class AnchoredMapper : public Mapper {
   /// Keeps the newest revision per keyframe (any revision may be the first seen: the
   /// subscription merges); non-finite poses are warned about and ignored.
   void UpdatePoses(const std::vector<core::KeyframePose>& poses) override;
-  std::map<std::string, double> Diagnostics() const override { return counts_; }
+  core::Counters Diagnostics() const override { return counts_; }
 
  protected:
   /// The newest pose of keyframe `id`, or nullptr.
@@ -40,7 +40,7 @@ class AnchoredMapper : public Mapper {
   virtual void OnPosesChanged(const std::vector<std::int64_t>& ids) { (void)ids; }
 
   core::LoggerPtr logger_;
-  std::map<std::string, double> counts_;
+  core::Counters counts_;
 
  private:
   std::map<std::int64_t, core::KeyframePose> poses_;

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "core/counters.hpp"
 #include "core/geodesy.hpp"
 #include "core/keyframe_data.hpp"
 #include "core/logger.hpp"
@@ -61,7 +62,7 @@ class Mapper {
   /// Places everything with the newest poses and writes the layer files into ctx.out_dir.
   virtual LayerOutput WriteLayers(const LayerContext& ctx) = 0;
   /// Counters for diagnostics.json.
-  virtual std::map<std::string, double> Diagnostics() const { return {}; }
+  virtual core::Counters Diagnostics() const { return {}; }
 };
 
 }  // namespace fieldslam::mappers

@@ -16,24 +16,24 @@ void MapperHost::Accept(core::KeyframeData data) {
   {
     std::unique_lock<std::mutex> lock(mutex_);
     if (closed_) return;
-    counts_["queued"] += 1.0;
+    counts_.Add("queued");
     const auto full = [this] {
       return queue_.size() >= static_cast<std::size_t>(options_.queue_size);
     };
     if (full() && options_.when_full == "wait") {
       const auto t0 = Clock::now();
       space_.wait(lock, [&] { return !full() || closed_; });
-      counts_["waited_ms"] += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+      counts_.Add("waited_ms", std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       if (closed_) return;  // the mappers stopped (an error, or the run ended)
     }
     if (full()) {
-      counts_["dropped"] += 1.0;
+      counts_.Add("dropped");
       warn = !warned_drop_;
       warned_drop_ = true;
     } else {
       queue_.push_back({std::move(data), Clock::now()});
-      counts_["max_queue_depth"] =
-          std::max(counts_["max_queue_depth"], static_cast<double>(queue_.size()));
+      counts_.Set("max_queue_depth", std::max(counts_.ValueOr("max_queue_depth", 0.0),
+                                              static_cast<double>(queue_.size())));
     }
   }
   // Logged outside the lock: the logger has locks of its own.
@@ -71,8 +71,8 @@ bool MapperHost::FeedOnce() {
   }
   if (!items.empty()) {
     std::lock_guard<std::mutex> lock(mutex_);
-    counts_["fed"] += static_cast<double>(items.size());
-    counts_["max_lag_ms"] = std::max(counts_["max_lag_ms"], lag_ms);
+    counts_.Add("fed", static_cast<double>(items.size()));
+    counts_.Set("max_lag_ms", std::max(counts_.ValueOr("max_lag_ms", 0.0), lag_ms));
   }
   for (auto& m : mappers_) m->Process();
   return !poses.empty() || !items.empty();
@@ -109,8 +109,8 @@ std::vector<LayerOutput> MapperHost::WriteLayers(const LayerContext& ctx) {
   return out;
 }
 
-std::map<std::string, std::map<std::string, double>> MapperHost::Diagnostics() const {
-  std::map<std::string, std::map<std::string, double>> out;
+core::ModuleCounters MapperHost::Diagnostics() const {
+  core::ModuleCounters out;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     out["mapping"] = counts_;

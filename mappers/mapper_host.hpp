@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "core/counters.hpp"
 #include "core/config.hpp"
 #include "mappers/mapper.hpp"
 
@@ -68,7 +69,7 @@ class MapperHost final : public core::KeyframeDataSink {
   /// Places and writes every mapper's layers (after Serve returned, or after Drain).
   std::vector<LayerOutput> WriteLayers(const LayerContext& ctx);
   /// Counters: "mapping" (queued, dropped, max_queue_depth, max_lag_ms) and one per mapper.
-  std::map<std::string, std::map<std::string, double>> Diagnostics() const;
+  core::ModuleCounters Diagnostics() const;
   /// The mappers (for tests and embedding programs), in config order.
   const std::vector<std::unique_ptr<Mapper>>& mappers() const { return mappers_; }
 
@@ -91,7 +92,7 @@ class MapperHost final : public core::KeyframeDataSink {
   std::deque<Item> queue_;
   bool closed_ = false;
   bool warned_drop_ = false;
-  std::map<std::string, double> counts_;  // guarded by mutex_
+  core::Counters counts_;  // guarded by mutex_
 };
 
 }  // namespace fieldslam::mappers

@@ -1,7 +1,7 @@
 #pragma once
-/// Mappers by name, like frontends (backends/frontend_registry.hpp): adding a mapper means
-/// implementing mappers::Mapper and registering a factory (DefaultMapperRegistry or the
-/// embedding program's own registry). Each factory reads its own config section.
+/// Mappers by name, like frontends (frontends/api/frontend_registry.hpp): each mapper folder
+/// declares one MapperModule (name, doc, config sections, factory); DefaultMapperRegistry
+/// registers the built-in ones, one line each, and an embedding program may register its own.
 
 #include <functional>
 #include <map>
@@ -11,6 +11,7 @@
 
 #include "core/config.hpp"
 #include "core/logger.hpp"
+#include "core/module_registry.hpp"
 #include "mappers/mapper.hpp"
 
 namespace fieldslam::mappers {
@@ -18,7 +19,7 @@ namespace fieldslam::mappers {
 /// What a factory gets to build its mapper.
 struct MapperSetup {
   /// Fills an Options struct from the config section of that name (defaults when absent).
-  std::function<void(const std::string& section, const core::VisitFn& visit)> load_section =
+  core::SectionLoadFn load_section =
       [](const std::string&, const core::VisitFn&) {};
   core::LoggerPtr logger = core::NullLogger();  ///< The run's logger.
 };
@@ -26,26 +27,24 @@ struct MapperSetup {
 /// Builds a mapper.
 using MapperFactory = std::function<std::unique_ptr<Mapper>(const MapperSetup&)>;
 
-/// Name -> factory.
-class MapperRegistry {
- public:
-  /// Registers (or replaces) `name`.
-  void Register(const std::string& name, const std::string& doc, MapperFactory factory);
-  /// Throws kConfig (key mapping.mappers, naming the known mappers) for an unknown or
-  /// repeated name in `names`; `file` names the config in the message.
-  void Check(const std::vector<std::string>& names, const std::string& file) const;
-  /// Every mapper of `names`, in that order (Check first).
-  std::vector<std::unique_ptr<Mapper>> CreateAll(const std::vector<std::string>& names,
-                                                 const MapperSetup& setup) const;
-  /// Registered names with their one-line docs.
-  std::map<std::string, std::string> Names() const;
+/// One mapper as its folder declares it.
+struct MapperModule {
+  std::string name;                         ///< The name in mapping.mappers.
+  std::string doc;                          ///< One line.
+  std::vector<core::SectionSpec> sections;  ///< The config sections it reads.
+  MapperFactory factory;
+};
 
- private:
-  struct Entry {
-    std::string doc;
-    MapperFactory factory;
-  };
-  std::map<std::string, Entry> entries_;
+/// Name -> module, in registration order (Register, Check, Create, CreateAll, Names,
+/// Sections: core/module_registry.hpp).
+class MapperRegistry : public core::ModuleRegistry<MapperModule> {
+ public:
+  MapperRegistry() : ModuleRegistry("mapping.mappers", "mapper") {}
+  using ModuleRegistry::Register;
+  /// Registers a mapper without config sections of its own.
+  void Register(const std::string& name, const std::string& doc, MapperFactory factory) {
+    Register(MapperModule{name, doc, {}, std::move(factory)});
+  }
 };
 
 /// The built-in mappers: point_map, water.

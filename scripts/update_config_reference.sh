@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
-# Regenerates the README's config reference from `fieldslam config --defaults --markdown`.
+# Regenerates the config reference of docs/CONFIG.md (between the config-reference markers)
+# from `fieldslam config --defaults --markdown`. Run after adding or changing an option.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bin="${FIELDSLAM_BUILD_DIR:-build}/apps/fieldslam"
+fieldslam="${FIELDSLAM_BUILD_DIR:-build}/apps/fieldslam"
+page=docs/CONFIG.md
 table="$(mktemp)"
-"$bin" config --defaults --markdown > "$table"
+trap 'rm -f "$table"' EXIT
+"$fieldslam" config --defaults --markdown > "$table"
 awk -v table="$table" '
-  /<!-- config-reference:begin -->/ { print; while ((getline line < table) > 0) print line; skip = 1; next }
+  /<!-- config-reference:begin -->/ { print; print ""; while ((getline l < table) > 0) print l; print ""; skip = 1; next }
   /<!-- config-reference:end -->/ { skip = 0 }
-  !skip { print }
-' README.md > README.md.tmp
-mv README.md.tmp README.md
-rm -f "$table"
+  !skip { print }' "$page" > "$page.tmp"
+mv "$page.tmp" "$page"
+echo "updated $page"

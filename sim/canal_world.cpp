@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/units.hpp"
 #include "sim/random.hpp"
 #include "sim/scene.hpp"
 
@@ -112,7 +113,7 @@ Scene BuildCanalScene(const SimOptions& options, const core::LocalEnuFrame& enu)
     throw core::Error(core::ErrorKind::kConfig, loc, "expected [] or [start, end] in metres");
   }
   CanalShape shape(o, seed);
-  const double tan_b = std::tan(o.bank_slope_deg * M_PI / 180.0);
+  const double tan_b = std::tan(core::DegToRad(o.bank_slope_deg));
   const double half_max = 0.5 * o.width_m * (1 + o.width_variation);
   const double band =
       half_max + o.bank_height_m * (1 + o.height_variation) / tan_b + o.ground_width_m;

@@ -61,8 +61,13 @@ DatasetSummary GenerateDataset(const SimOptions& options_in, const std::string& 
   const double still = StillStart(options);
   const double moving = options.duration_s - still;
   const double ramp = std::min(3.0, 0.25 * moving);
-  const Trajectory trajectory(scene.route, moving, options.trajectory.knot_interval_s, ramp,
-                              options.imu.gravity_mps2, still);
+  TrajectoryTiming timing;
+  timing.duration_s = moving;
+  timing.knot_interval_s = options.trajectory.knot_interval_s;
+  timing.ramp_s = ramp;
+  timing.gravity_mps2 = options.imu.gravity_mps2;
+  timing.still_s = still;
+  const Trajectory trajectory(scene.route, timing);
   const core::Timestamp t0 = options.start_time_ns;
 
   // IMU (its true biases go into the ground truth).

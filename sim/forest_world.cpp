@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/units.hpp"
 #include "sim/random.hpp"
 #include "sim/scene.hpp"
 
@@ -38,7 +39,7 @@ Scene BuildForestScene(const SimOptions& options, const core::LocalEnuFrame& /*e
   const int nx = static_cast<int>(std::ceil(o.size_x_m / res)) + 1;
   const int ny = static_cast<int>(std::ceil(o.size_y_m / res)) + 1;
   auto world = std::make_shared<World>(0.0, 0.0, res, nx, ny);
-  const double slope = std::tan(o.slope_deg * M_PI / 180.0);
+  const double slope = std::tan(core::DegToRad(o.slope_deg));
   const std::uint64_t hs = StreamSeed(seed, 601), rs = StreamSeed(seed, 602);
   auto terrain = [&](double x, double y) {
     return slope * y + o.hill_amplitude_m * FractalNoise2(x, y, 30.0, 2, hs) +

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/se3.hpp"
+#include "core/units.hpp"
 
 namespace fieldslam::sim {
 
@@ -10,7 +11,7 @@ ImuNoiseModel::ImuNoiseModel(const ImuOptions& options, std::uint64_t seed)
     : o_(options), rng_(seed) {
   for (int i = 0; i < 3; ++i) bg_[i] = rng_.Normal(0.0, o_.gyroscope_initial_bias_std);
   for (int i = 0; i < 3; ++i) ba_[i] = rng_.Normal(0.0, o_.accelerometer_initial_bias_std);
-  const double m = o_.misalignment_deg * M_PI / 180.0;
+  const double m = core::DegToRad(o_.misalignment_deg);
   mg_.setIdentity();
   ma_.setIdentity();
   for (int r = 0; r < 3; ++r) {

@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "core/error.hpp"
+#include "core/units.hpp"
 #include "sim/random.hpp"
 
 namespace fieldslam::sim {
@@ -45,7 +46,7 @@ LidarModel::LidarModel(const LidarOptions& options) : o_(options) {
     throw core::Error(core::ErrorKind::kConfig, loc,
                       "need min_elevation_deg <= max_elevation_deg and min_range_m < max_range_m");
   }
-  constexpr double kDeg = M_PI / 180.0;
+  constexpr double kDeg = core::DegToRad(1.0);
   for (int r = 0; r < o_.rings; ++r) {
     const double f = o_.rings > 1 ? static_cast<double>(r) / (o_.rings - 1) : 0.5;
     elevations_.push_back(
@@ -61,7 +62,7 @@ LidarSimScan LidarModel::Simulate(const World& world, const Trajectory& trajecto
   scan.stamp_ns = stamp_ns;
   Rng rng(seed);
   const double period = 1.0 / o_.rate_hz;
-  const double cos_steep = std::cos(o_.water_steep_angle_deg * M_PI / 180.0);
+  const double cos_steep = std::cos(core::DegToRad(o_.water_steep_angle_deg));
   std::vector<double> cos_el(elevations_.size()), sin_el(elevations_.size());
   for (std::size_t r = 0; r < elevations_.size(); ++r) {
     cos_el[r] = std::cos(elevations_[r]);

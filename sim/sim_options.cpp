@@ -236,6 +236,7 @@ SimOptions LoadSimOptions(const std::string& path,
 #include <cmath>
 
 #include "core/error.hpp"
+#include "core/units.hpp"
 
 namespace fieldslam::sim {
 
@@ -248,7 +249,7 @@ core::SE3 PoseFromXyzRpyDeg(const std::vector<double>& v, const std::string& key
     throw core::Error(core::ErrorKind::kConfig, loc,
                       "expected [x, y, z, roll, pitch, yaw] in m and degrees (6 numbers)");
   }
-  constexpr double kDeg = M_PI / 180.0;
+  constexpr double kDeg = core::DegToRad(1.0);
   const Eigen::Quaterniond q = Eigen::AngleAxisd(v[5] * kDeg, Eigen::Vector3d::UnitZ()) *
                                Eigen::AngleAxisd(v[4] * kDeg, Eigen::Vector3d::UnitY()) *
                                Eigen::AngleAxisd(v[3] * kDeg, Eigen::Vector3d::UnitX());

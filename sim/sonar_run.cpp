@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "core/atomic_file.hpp"
+#include "core/units.hpp"
 #include "sim/dataset_files.hpp"
 #include "sim/imu_model.hpp"
 #include "sim/random.hpp"
@@ -18,7 +19,7 @@ void RunSonar(const std::string& dir, const SimOptions& options, const Scene& sc
   Rng rng(StreamSeed(static_cast<std::uint64_t>(options.seed), 800));
   // Beam directions in the sensor frame: axis +x, two rings inside the half cone.
   std::vector<Eigen::Vector3d> rays = {Eigen::Vector3d::UnitX()};
-  const double half = 0.5 * o.cone_deg * M_PI / 180.0;
+  const double half = core::DegToRad(0.5 * o.cone_deg);
   for (double f : {0.5, 1.0}) {
     for (int k = 0; k < 8; ++k) {
       const double az = 2.0 * M_PI * k / 8.0;

@@ -102,9 +102,12 @@ double Progress(double x, double r) {
 }
 }  // namespace
 
-Trajectory::Trajectory(const Route& route, double duration_s, double knot_interval_s, double ramp_s,
-                       double gravity_mps2, double still_s)
-    : attitude_(route.attitude), gravity_(gravity_mps2), still_s_(still_s) {
+Trajectory::Trajectory(const Route& route, const TrajectoryTiming& timing)
+    : attitude_(route.attitude), gravity_(timing.gravity_mps2), still_s_(timing.still_s) {
+  const double duration_s = timing.duration_s;
+  const double knot_interval_s = timing.knot_interval_s;
+  const double ramp_s = timing.ramp_s;
+  const double still_s = timing.still_s;
   if (route.points.empty() || !(duration_s > 0.0) || !(still_s >= 0.0)) {
     core::ThrowInvalidArgument(
         "Trajectory needs a route, a positive duration and a non-negative still start");

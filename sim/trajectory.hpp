@@ -55,16 +55,24 @@ struct Route {
   double yaw_rad = 0.0;    ///< Heading when fixed_yaw, rad (0 = east).
 };
 
+/// How a Trajectory flies its route in time.
+struct TrajectoryTiming {
+  /// Seconds of motion: the whole route is flown once in this time (faster or slower than
+  /// planned when the route length does not match).
+  double duration_s = 60.0;
+  double knot_interval_s = 1.0;  ///< Spline knot spacing, s.
+  double ramp_s = 3.0;           ///< Speeding up at the start and slowing down at the end, s.
+  double gravity_mps2 = 9.81;    ///< Gravity for the multirotor attitude, m/s^2.
+  /// With still_s > 0 the platform first rests at the route's start for that long (the
+  /// pre-flight still period every real flight has); duration() is then still_s + duration_s.
+  double still_s = 0.0;
+};
+
 /// The trajectory of the run: starts and ends at rest, speeds ramp smoothly.
 class Trajectory {
  public:
-  /// Follows `route` over `duration_s` seconds (the whole route is flown once, faster or
-  /// slower than planned when the route length does not match), knots every
-  /// `knot_interval_s`; `ramp_s` at each end for speeding up and slowing down; gravity (m/s^2).
-  /// With `still_s` > 0 the platform first rests at the route's start for that long (the
-  /// pre-flight still period every real flight has); duration() is then still_s + duration_s.
-  Trajectory(const Route& route, double duration_s, double knot_interval_s, double ramp_s,
-             double gravity_mps2, double still_s = 0.0);
+  /// Follows `route` with `timing`.
+  Trajectory(const Route& route, const TrajectoryTiming& timing);
   /// The state at time t (s from the start; clamped to [0, duration]).
   MotionState Evaluate(double t) const;
   /// The pose only (cheaper than Evaluate).

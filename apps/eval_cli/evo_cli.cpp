@@ -1,4 +1,4 @@
-#include "eval/evo_cli.hpp"
+#include "apps/eval_cli/evo_cli.hpp"
 
 #include <cmath>
 

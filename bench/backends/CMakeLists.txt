@@ -1,2 +1,2 @@
 fieldslam_add_bench(bench_window SOURCES window_bench.cpp
-                    LIBS fieldslam::backends fieldslam::io fieldslam::sim)
+                    LIBS fieldslam::backends fieldslam::frontends fieldslam::io fieldslam::sim)

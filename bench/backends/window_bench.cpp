@@ -10,7 +10,7 @@
 #include <string>
 
 #include "backends/estimator.hpp"
-#include "backends/frontend_registry.hpp"
+#include "frontends/builtin_frontends.hpp"
 #include "io/dataset.hpp"
 #include "sim/dataset.hpp"
 #include "sim/sim_options.hpp"
@@ -31,9 +31,9 @@ int main(int argc, char** argv) {
   eo.keyframe_max_interval_s = 0.2;  // 5 keyframes per second: a dense window
   fs::backends::WindowOptions wo;
   wo.window_size = window;
-  fs::backends::FrontendSetup setup;
+  fs::frontends::FrontendSetup setup;
   fs::backends::Estimator estimator(
-      eo, wo, fs::backends::DefaultFrontendRegistry().CreateAll(eo.frontends, setup));
+      eo, wo, fs::frontends::DefaultFrontendRegistry().CreateAll(eo.frontends, setup));
   auto source = fs::io::OpenDataset(dir, {});
   const auto t0 = std::chrono::steady_clock::now();
   std::size_t n = 0;

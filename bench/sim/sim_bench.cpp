@@ -23,7 +23,9 @@ struct CanalFixture {
     const core::LocalEnuFrame enu(core::Geodetic{
         options.origin.latitude_deg, options.origin.longitude_deg, options.origin.altitude_m});
     scene = BuildScene(options, enu);
-    trajectory = std::make_unique<Trajectory>(scene.route, options.duration_s, 1.0, 3.0, 9.81);
+    TrajectoryTiming timing;
+    timing.duration_s = options.duration_s;
+    trajectory = std::make_unique<Trajectory>(scene.route, timing);
   }
 };
 

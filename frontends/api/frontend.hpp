@@ -4,14 +4,16 @@
 /// A frontend turns raw measurements into measurements for the graph (core/graph_constraints.hpp)
 /// and never sees the solver. The estimator (backends/estimator.hpp) hands it every measurement
 /// of the time-ordered stream, tells it when it created a keyframe, and shows it the optimized
-/// window. Adding a frontend means implementing Frontend and registering a name
-/// (backends/frontend_registry.hpp); the estimator does not change.
+/// window. Adding a frontend means implementing Frontend in a folder of its own, declaring a
+/// FrontendModule there (frontends/api/frontend_registry.hpp) and registering it with one line
+/// (frontends/builtin_frontends.cpp); the estimator and the root config do not change.
 
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "core/counters.hpp"
 #include "core/geodesy.hpp"
 #include "core/graph_constraints.hpp"
 #include "core/keyframe_data.hpp"
@@ -114,10 +116,10 @@ class Frontend {
   /// After each usable final batch, with its estimates in ctx.PredictState: relative poses
   /// added here go into another batch solve, and this is called again after it, until a call
   /// adds none (LiDAR: the loop closures searched again from the batch's consistent estimate,
-  /// at most lidar_backend.loop_closure.batch_passes times).
+  /// at most lidar_frontend.loop_closure.batch_passes times).
   virtual void AfterBatch(EstimatorContext& ctx) { (void)ctx; }
-  /// Counters for the run summary (accepted, rejected, ...).
-  virtual std::map<std::string, double> Diagnostics() const { return {}; }
+  /// Counters for the run summary (accepted, rejected, ...); reading one never creates it.
+  virtual core::Counters Diagnostics() const { return {}; }
 };
 
 }  // namespace fieldslam::frontends

@@ -80,14 +80,14 @@ std::optional<core::PositionConstraint> GnssFrontend::ToConstraint(const core::G
 void GnssFrontend::Reject(const core::PositionConstraint* c, core::Timestamp stamp,
                           const std::string& why, EstimatorContext& ctx) {
   (void)c;
-  counts_["rejected"] += 1.0;
+  counts_.Add("rejected");
   ctx.log().Warn("gnss: fix at t=" + core::FormatSeconds(stamp) + " s rejected: " + why);
 }
 
 void GnssFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
   const auto* fix = std::get_if<core::GnssFix>(&m);
   if (fix == nullptr) return;
-  counts_["fixes"] += 1.0;
+  counts_.Add("fixes");
   if (last_stamp_ && fix->stamp_ns <= *last_stamp_) {
     Reject(nullptr, fix->stamp_ns,
            "stamp not after the previous fix (t=" + core::FormatSeconds(*last_stamp_) + " s)", ctx);
@@ -125,7 +125,7 @@ void GnssFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
   if (PassesGate(*c, ctx, *ctx.CurrentGeoAlignment(), &d2)) {
     rejected_run_.clear();
     last_accepted_ = *c;
-    counts_["accepted"] += 1.0;
+    counts_.Add("accepted");
     ctx.AddPosition(*c);
     return;
   }
@@ -144,11 +144,11 @@ void GnssFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
                    " consistent fixes disagreed with the prediction");
     for (const auto& r : rejected_run_) {
       ctx.AddPosition(r);
-      counts_["accepted"] += 1.0;
+      counts_.Add("accepted");
     }
-    counts_["reacquisitions"] += 1.0;
+    counts_.Add("reacquisitions");
     // The run's earlier fixes were counted as rejected when they came; they are accepted now.
-    counts_["rejected"] -= static_cast<double>(rejected_run_.size() - 1);
+    counts_.Add("rejected", -(static_cast<double>(rejected_run_.size() - 1)));
     last_accepted_ = rejected_run_.back();
     rejected_run_.clear();
     return;
@@ -183,7 +183,7 @@ void GnssFrontend::HandleBeforeAlignment(const core::PositionConstraint& c, Esti
     a.time_offset_s = options_.time_offset_s;
     a.estimate_time_offset = options_.estimate_time_offset;
     ctx.SetGeoAlignment(a);
-    counts_["accepted"] += 1.0;
+    counts_.Add("accepted");
     ctx.AddPosition(c);
     return;
   }
@@ -238,12 +238,12 @@ void GnssFrontend::HandleBeforeAlignment(const core::PositionConstraint& c, Esti
   ctx.SetGeoAlignment(a);
   for (const auto& b : buffer_) {
     ctx.AddPosition(b);
-    counts_["accepted"] += 1.0;
+    counts_.Add("accepted");
   }
-  counts_["aligned"] = 1.0;
+  counts_.Set("aligned", 1.0);
   buffer_.clear();
 }
 
-std::map<std::string, double> GnssFrontend::Diagnostics() const { return counts_; }
+core::Counters GnssFrontend::Diagnostics() const { return counts_; }
 
 }  // namespace fieldslam::frontends::gnss

@@ -23,7 +23,8 @@
 #include <string>
 #include <vector>
 
-#include "frontends/frontend.hpp"
+#include "frontends/api/frontend.hpp"
+#include "frontends/api/frontend_registry.hpp"
 #include "frontends/gnss/gnss_options.hpp"
 
 namespace fieldslam::frontends::gnss {
@@ -35,7 +36,7 @@ class GnssFrontend final : public Frontend {
 
   std::string name() const override { return "gnss"; }
   void Consume(const core::Measurement& m, EstimatorContext& ctx) override;
-  std::map<std::string, double> Diagnostics() const override;
+  core::Counters Diagnostics() const override;
 
   /// The fix as a constraint in the geo-frame (after step 2), or nullopt with `reason` set.
   std::optional<core::PositionConstraint> ToConstraint(const core::GnssFix& fix,
@@ -54,7 +55,11 @@ class GnssFrontend final : public Frontend {
   std::optional<core::Timestamp> last_stamp_;
   std::vector<core::PositionConstraint> buffer_;        // waiting for the alignment
   std::vector<core::PositionConstraint> rejected_run_;  // consecutive gate rejections
-  std::map<std::string, double> counts_;
+  core::Counters counts_;
 };
+
+/// The gnss frontend as a module: name, config sections, factory (registered in
+/// frontends/builtin_frontends.cpp).
+FrontendModule Module();
 
 }  // namespace fieldslam::frontends::gnss

@@ -12,12 +12,12 @@ ImuFrontend::ImuFrontend(const ImuOptions& options, double init_search_s)
 void ImuFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
   const auto* sample = std::get_if<core::ImuSample>(&m);
   if (sample == nullptr) return;
-  counts_["samples"] += 1.0;
+  counts_.Add("samples");
   if (started_) {
     const SampleStatus status = preintegrator_.Integrate(*sample);
     if (status == SampleStatus::kSkippedNonFinite ||
         status == SampleStatus::kSkippedNonIncreasing) {
-      counts_["skipped"] += 1.0;
+      counts_.Add("skipped");
       ctx.log().Warn(std::string("imu: sample at t=") +
                      std::to_string(static_cast<double>(sample->stamp_ns) * 1e-9) + " s skipped (" +
                      ToString(status) + ")");
@@ -25,7 +25,7 @@ void ImuFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
     return;
   }
   if (!sample->gyro.allFinite() || !sample->accel.allFinite()) {
-    counts_["skipped"] += 1.0;
+    counts_.Add("skipped");
     return;
   }
   init_samples_.push_back(*sample);
@@ -62,9 +62,8 @@ void ImuFrontend::TryInitialize(EstimatorContext& ctx) {
   // An IMU cannot tell rest from constant velocity: only a still window at the start of the
   // data is a still start (velocity zero). A later one follows motion, so the velocity prior
   // is wide. Its mean rate is kept as the gyro bias: in a straight cruise it is the bias, in a
-  // steady turn it also holds the turn rate, which nothing here can separate. Measured on the
-  // simulated canal started in motion with LiDAR + GNSS: 0.50 m APE keeping it, 12.6 m with
-  // zero biases (the canal axis and its coupled yaw are nearly invisible to the LiDAR).
+  // steady turn it also holds the turn rate, which nothing here can separate. Zero biases would
+  // be worse where the other sensors barely see yaw (a canal's axis and its coupled yaw).
   if (r.success && still_start_ && window.front().stamp_ns - first > window_ns / 10) {
     ctx.log().Warn("imu: the first still-looking window is at t=" +
                    core::FormatSeconds(window.front().stamp_ns) +
@@ -79,7 +78,7 @@ void ImuFrontend::TryInitialize(EstimatorContext& ctx) {
   s.accel_bias = r.bias.accel;
   initial_ = s;
   bias_ = r.bias;
-  counts_["static_init"] = still_start_ ? 1.0 : 0.0;
+  counts_.Set("static_init", still_start_ ? 1.0 : 0.0);
 }
 
 void ImuFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
@@ -95,7 +94,7 @@ void ImuFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::Time
   preintegrator_.IntegrateTo(stamp);
   core::ImuConstraint c;
   c.preintegrated = preintegrator_.result();
-  if (c.preintegrated.num_gaps > 0) counts_["gaps"] += c.preintegrated.num_gaps;
+  if (c.preintegrated.num_gaps > 0) counts_.Add("gaps", c.preintegrated.num_gaps);
   ctx.AddImu(c);
   preintegrator_.Reset(stamp, bias_);
 }

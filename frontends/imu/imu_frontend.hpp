@@ -16,7 +16,8 @@
 #include <map>
 #include <optional>
 
-#include "frontends/frontend.hpp"
+#include "frontends/api/frontend.hpp"
+#include "frontends/api/frontend_registry.hpp"
 #include "frontends/imu/imu_options.hpp"
 #include "frontends/imu/imu_preintegrator.hpp"
 
@@ -37,7 +38,7 @@ class ImuFrontend final : public Frontend {
   void OnOptimized(const std::vector<core::NavState>& window, EstimatorContext& ctx) override;
   std::optional<core::NavState> Propagate(const core::NavState& from,
                                           core::Timestamp stamp) const override;
-  std::map<std::string, double> Diagnostics() const override { return counts_; }
+  core::Counters Diagnostics() const override { return counts_; }
 
  private:
   void TryInitialize(EstimatorContext& ctx);
@@ -50,7 +51,11 @@ class ImuFrontend final : public Frontend {
   bool started_ = false;     // the preintegrator runs from the newest keyframe
   bool still_start_ = true;  // the attitude came from a still window
   core::ImuBias bias_;
-  std::map<std::string, double> counts_;
+  core::Counters counts_;
 };
+
+/// The imu frontend as a module: name, config sections, factory (registered in
+/// frontends/builtin_frontends.cpp).
+FrontendModule Module();
 
 }  // namespace fieldslam::frontends::imu

@@ -1,8 +1,9 @@
-# LiDAR frontend: preprocessing, voxel local map, scan-to-map ICP, odometry (issue 7).
+# LiDAR frontend: preprocessing, voxel local map, scan-to-map ICP, odometry.
 fieldslam_add_library(frontends_lidar SOURCES
   degeneracy.cpp
   deskew.cpp
   lidar_frontend.cpp
+  lidar_module.cpp
   lidar_odometry.cpp
   lidar_odometry_sweep.cpp
   local_map.cpp
@@ -14,4 +15,4 @@ fieldslam_add_library(frontends_lidar SOURCES
   sweep_registration.cpp
   voxel_downsample.cpp
   voxel_hash_map.cpp)
-target_link_libraries(fieldslam_frontends_lidar PUBLIC fieldslam::core Eigen3::Eigen TBB::tbb)
+target_link_libraries(fieldslam_frontends_lidar PUBLIC fieldslam::core fieldslam::frontends_api Eigen3::Eigen TBB::tbb)

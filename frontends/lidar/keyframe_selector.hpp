@@ -5,6 +5,7 @@
 #include "core/config.hpp"
 #include "core/se3.hpp"
 #include "core/time.hpp"
+#include "core/units.hpp"
 
 namespace fieldslam::frontends::lidar {
 
@@ -33,7 +34,7 @@ class KeyframeSelector {
 
   /// True when a scan at T_keyframe_scan, dt_ns after the last keyframe, is a new keyframe.
   bool IsKeyframe(const core::SE3& T_keyframe_scan, std::int64_t dt_ns) const {
-    const double angle_deg = core::AngleOf(T_keyframe_scan.rotation) * 180.0 / M_PI;
+    const double angle_deg = core::RadToDeg(core::AngleOf(T_keyframe_scan.rotation));
     return T_keyframe_scan.translation.norm() >= options_.distance_m ||
            angle_deg >= options_.angle_deg ||
            (options_.max_interval_s > 0.0 && core::ToSeconds(dt_ns) >= options_.max_interval_s);

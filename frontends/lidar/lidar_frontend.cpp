@@ -1,4 +1,5 @@
 #include "frontends/lidar/lidar_frontend.hpp"
+#include "core/units.hpp"
 
 #include <tbb/parallel_for.h>
 
@@ -27,7 +28,7 @@ core::Matrix6d ToBody(const core::Matrix6d& M, const core::SE3& T_body_lidar) {
 core::Matrix6d ProjectWellConstrained(const core::Matrix6d& info, const DegeneracyReport& d,
                                       const LidarFrontendOptions& o) {
   return ProjectOntoModes(info, d.modes, d.well_constrained, o.degenerate_translation_sigma_m,
-                          o.degenerate_rotation_sigma_deg * M_PI / 180.0);
+                          core::DegToRad(o.degenerate_rotation_sigma_deg));
 }
 
 /// With the map following the optimized poses, every scan starts a keyframe of the local map
@@ -68,7 +69,7 @@ void LidarFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
   if (held_ && (scan_ptr != nullptr || core::StampOf(m) > held_->sweep_end_ns)) Release(ctx);
   if (scan_ptr == nullptr || *scan_ptr == nullptr) return;
   const core::LidarScan& scan = **scan_ptr;
-  counts_["scans"] += 1.0;
+  counts_.Add("scans");
   std::optional<core::SE3> prediction;
   if (options_.use_imu_prediction && ctx.GravityAligned() && last_stamp_) {
     const auto a = ctx.PredictState(*last_stamp_);
@@ -113,7 +114,7 @@ bool LidarFrontend::ShouldHold(const core::LidarScan& scan, double sweep_s,
         << " s; such scans are deskewed with lidar.deskew_model, not the IMU";
       ctx.log().Warn(s.str());
     }
-    counts_["imu_deskew_long_sweeps"] += 1.0;
+    counts_.Add("imu_deskew_long_sweeps");
     return false;
   }
   return true;
@@ -149,9 +150,9 @@ void LidarFrontend::Release(EstimatorContext& ctx) {
   p.T_previous_current = h.T_previous_current;
   p.T_stamp_at = ImuSweepMotion(*h.scan, h.sweep_s, ctx);
   if (p.T_stamp_at) {
-    counts_["imu_deskewed"] += 1.0;
+    counts_.Add("imu_deskewed");
   } else {
-    counts_["imu_deskew_unavailable"] += 1.0;
+    counts_.Add("imu_deskew_unavailable");
     if (!warned_no_imu_motion_) {
       warned_no_imu_motion_ = true;
       ctx.log().Warn("lidar: no IMU propagation over the sweep of the scan at t=" +
@@ -200,10 +201,10 @@ void LidarFrontend::AfterBatch(EstimatorContext& ctx) {
     if (jobs.size() == kChunk) solve();
   }
   solve();
-  const double closed = counts_["loop_closures"];
-  counts_["loop_batch_attempts"] += static_cast<double>(attempts.size());
+  const double closed = counts_.ValueOr("loop_closures", 0.0);
+  counts_.Add("loop_batch_attempts", static_cast<double>(attempts.size()));
   for (const LoopAttempt& a : attempts) Deliver(a, ctx);
-  counts_["loop_batch_closures"] += counts_["loop_closures"] - closed;
+  counts_.Add("loop_batch_closures", counts_.ValueOr("loop_closures", 0.0) - closed);
 }
 
 void LidarFrontend::Register(const std::shared_ptr<const core::LidarScan>& scan_ptr,
@@ -213,12 +214,12 @@ void LidarFrontend::Register(const std::shared_ptr<const core::LidarScan>& scan_
   odometry_.set_keep_deskew(ctx.WantsKeyframeData());
   OdometryResult r = odometry_.RegisterScan(scan, prediction);
   if (r.status == ScanStatus::kSkipped) {
-    counts_["skipped"] += 1.0;
+    counts_.Add("skipped");
     EmitReady(ctx);
     return;
   }
-  if (r.status == ScanStatus::kPoorFit) counts_["poor_fits"] += 1.0;
-  if (r.status == ScanStatus::kRecovered) counts_["recovered"] += 1.0;
+  if (r.status == ScanStatus::kPoorFit) counts_.Add("poor_fits");
+  if (r.status == ScanStatus::kRecovered) counts_.Add("recovered");
   last_stamp_ = scan.stamp_ns;
   Frame f;
   f.T_odom_body = T_body_lidar_ * r.T_map_scan * T_body_lidar_.Inverse();
@@ -249,14 +250,14 @@ void LidarFrontend::Register(const std::shared_ptr<const core::LidarScan>& scan_
       was_degenerate_ = false;
     }
   }
-  if (degenerate) counts_["degenerate_scans"] += 1.0;
+  if (degenerate) counts_.Add("degenerate_scans");
   // Hessian tangent: (rho, phi) in the LiDAR frame -> the body frame (with the lever arm).
   // Inside a degenerate stretch the solved modes' errors are correlated from scan to scan too
   // (on the simulated canal the relative yaw's errors share their sign over stretches): less
   // information there (docs/LIDAR_CANAL.md).
   const double inflation = in_stretch ? options_.degenerate_information_inflation
                                       : options_.information_inflation;
-  if (in_stretch) counts_["scans_in_degenerate_stretches"] += 1.0;
+  if (in_stretch) counts_.Add("scans_in_degenerate_stretches");
   const core::Matrix6d H = r.registration.hessian /
                            (options_.point_sigma_m * options_.point_sigma_m * inflation);
   f.information = ToBody(ProjectWellConstrained(H, r.registration.degeneracy, options_),
@@ -345,7 +346,7 @@ void LidarFrontend::OnOptimized(const std::vector<core::NavState>& window,
   odometry_.UpdateKeyframePoses(revised_keyframes,
                                 last_stamp_ ? revise_lidar(*last_stamp_, pose) : pose);
   for (auto& [t, frame] : frames_) frame.T_odom_body = correction_at(t) * frame.T_odom_body;
-  counts_["map_revisions"] += 1.0;
+  counts_.Add("map_revisions");
 }
 
 void LidarFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
@@ -404,11 +405,11 @@ void LidarFrontend::CloseLoop(core::Timestamp stamp, EstimatorContext& ctx) {
   if (loop_.forgotten() > forgotten) {
     if (forgotten == 0)
       ctx.log().Warn(
-          "lidar: loop closure keeps lidar_backend.loop_closure.max_stored_points; "
+          "lidar: loop closure keeps lidar_frontend.loop_closure.max_stored_points; "
           "from t=" +
           core::FormatSeconds(stamp) +
           " s on the oldest keyframes are forgotten (no closures with them)");
-    counts_["loop_keyframes_forgotten"] += static_cast<double>(loop_.forgotten() - forgotten);
+    counts_.Add("loop_keyframes_forgotten", static_cast<double>(loop_.forgotten() - forgotten));
   }
   scan_points_.erase(scan_points_.begin(), std::next(points));
   if (loop_pending_) {
@@ -446,12 +447,12 @@ void LidarFrontend::DeliverPending(EstimatorContext& ctx) {
 
 void LidarFrontend::Deliver(const LoopAttempt& attempt, EstimatorContext& ctx) {
   if (!attempt.tried) return;
-  counts_["loop_attempts"] += 1.0;
+  counts_.Add("loop_attempts");
   const std::string what =
       "lidar: loop closure of the keyframe at t=" + core::FormatSeconds(attempt.constraint.to_ns) +
       " s with the one at t=" + core::FormatSeconds(attempt.constraint.from_ns) + " s";
   if (!attempt.accepted) {
-    counts_["loop_rejected"] += 1.0;
+    counts_.Add("loop_rejected");
     // A registration that threw is worth a warning; an ordinary rejection is not.
     if (attempt.failed) {
       ctx.log().Warn(what + " " + attempt.reason);
@@ -460,7 +461,7 @@ void LidarFrontend::Deliver(const LoopAttempt& attempt, EstimatorContext& ctx) {
     }
     return;
   }
-  counts_["loop_closures"] += 1.0;
+  counts_.Add("loop_closures");
   loop_closed_.insert(attempt.constraint.to_ns);
   std::ostringstream s;
   s.precision(3);

@@ -53,13 +53,14 @@
 #include <vector>
 
 #include "core/se3.hpp"
-#include "frontends/frontend.hpp"
+#include "frontends/api/frontend.hpp"
+#include "frontends/api/frontend_registry.hpp"
 #include "frontends/lidar/lidar_odometry.hpp"
 #include "frontends/lidar/loop_closure.hpp"
 
 namespace fieldslam::frontends::lidar {
 
-/// How the registration becomes a measurement for the graph (`lidar_backend:` section).
+/// How the registration becomes a measurement for the graph (`lidar_frontend:` section).
 struct LidarFrontendOptions {
   /// A degenerate stretch ends after this many well-constrained scans in a row.
   static constexpr int kWellConstrainedStreak = 10;
@@ -146,7 +147,7 @@ class LidarFrontend final : public Frontend {
   /// With map_from_optimized: re-places the map's keyframes in the window's time span with
   /// the optimized poses (relative to the window's oldest registered keyframe).
   void OnOptimized(const std::vector<core::NavState>& window, EstimatorContext& ctx) override;
-  std::map<std::string, double> Diagnostics() const override { return counts_; }
+  core::Counters Diagnostics() const override { return counts_; }
   /// The local map (LiDAR odometry frame), for export.
   std::vector<Eigen::Vector3d> MapPoints() const { return odometry_.MapPoints(); }
 
@@ -210,11 +211,15 @@ class LidarFrontend final : public Frontend {
   int batch_passes_ = 0;                   // AfterBatch calls that searched.
   int loop_pending_age_ = 0;
   std::optional<core::Timestamp> last_stamp_;
-  std::map<std::string, double> counts_;
+  core::Counters counts_;
   bool was_degenerate_ = false;     // in a degenerate stretch (as logged)
   int well_constrained_streak_ = 0;  // well-constrained scans in a row
   int stretch_scans_ = 0;            // scans since the degenerate stretch began
   int stretch_degenerate_ = 0;       // of which degenerate
 };
+
+/// The lidar frontend as a module: name, config sections, factory (registered in
+/// frontends/builtin_frontends.cpp).
+FrontendModule Module();
 
 }  // namespace fieldslam::frontends::lidar

@@ -7,6 +7,7 @@
 #include <iterator>
 #include <sstream>
 
+#include "core/units.hpp"
 #include "frontends/lidar/scan_pair_registration.hpp"
 #include "frontends/lidar/voxel_downsample.hpp"
 
@@ -146,7 +147,7 @@ LoopAttempt LoopCloser::Solve(const LoopJob& job) const {
   attempt.tried = true;
   const core::SE3 moved = guess.Inverse() * r.T_target_source;
   attempt.correction_m = moved.translation.norm();
-  const double rotation_deg = core::AngleOf(moved.rotation) * 180.0 / M_PI;
+  const double rotation_deg = core::RadToDeg(core::AngleOf(moved.rotation));
   VoxelHashMap fine(options_.voxel_sizes_m.back(), 20);
   fine.AddPoints(job.submap);
   attempt.inlier_ratio =

@@ -3,7 +3,7 @@
 /// (the next lap under a canopy, the return leg of a flight along a canal, the next row of a
 /// field), the new keyframe's scan is registered against a submap of the earlier keyframes
 /// there, placed with their current estimates, and the result is handed to the graph as a
-/// relative pose from the earlier keyframe (LidarFrontend, `lidar_backend.loop_closure`).
+/// relative pose from the earlier keyframe (LidarFrontend, `lidar_frontend.loop_closure`).
 ///
 /// Per keyframe (at most one attempt per `min_interval_s`): the candidate is the stored
 /// keyframe nearest in position to the new one's estimate among those at least `min_age_s`
@@ -14,7 +14,7 @@
 /// `weak_mode_fraction` keep the guess. It is accepted when at least `min_inlier_ratio` of the
 /// points lie within `fit_radius_m` of the submap and the registration moved the guess by at
 /// most `max_correction_m` / `max_rotation_deg`. The information is the finest stage's
-/// point-to-plane Hessian divided by point_sigma^2 (lidar_backend.point_sigma_m) and
+/// point-to-plane Hessian divided by point_sigma^2 (lidar_frontend.point_sigma_m) and
 /// `information_inflation`, kept only along the modes ICP solved (no floor along the others:
 /// the odometry carries one). So along a canal axis a closure hands out nothing: measured on
 /// the simulated canal, registering the return leg against the outbound keyframes placed the
@@ -50,7 +50,7 @@
 
 namespace fieldslam::frontends::lidar {
 
-/// Options of LoopCloser (YAML `lidar_backend.loop_closure:`).
+/// Options of LoopCloser (YAML `lidar_frontend.loop_closure:`).
 struct LoopClosureOptions {
   bool enabled = false;              ///< Look for loop closures at all.
   double min_age_s = 10.0;           ///< Candidates are at least this much older, s.

@@ -14,8 +14,8 @@
 /// simulated canal: 0.44 m from the truth with plain Gauss-Newton, test/frontends/lidar/
 /// sim_canal_test.cpp); KITTI and Ouster figures are unchanged (nothing is that weak there). Correspondence search and
 /// the normal equations run in one fused TBB reduction over the source points, a deterministic
-/// one (fixed split and join order: with the auto partitioner the sums' rounding changed from
-/// run to run and the LiDAR-inertial canal runs diverged, 60-70 m APE, once 2410 m).
+/// one (fixed split and join order), so that the sums' rounding, which ICP's thresholds amplify,
+/// is the same in every run and runs repeat exactly.
 ///
 /// Map choice, by measurement on the six KITTI 00 scans against the reference registration of
 /// test/frontends/lidar/real_data_test.cpp (worst per-frame difference): matching the nearest

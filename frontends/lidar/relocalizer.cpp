@@ -1,4 +1,5 @@
 #include "frontends/lidar/relocalizer.hpp"
+#include "core/units.hpp"
 
 #include <cmath>
 
@@ -28,7 +29,7 @@ RelocalizationResult Relocalize(const std::vector<Eigen::Vector3d>& source, cons
   for (int k = 0; k < n; ++k) {
     // 0, +step, -step, +2 step, ... so ties favour small corrections.
     const int m = (k + 1) / 2 * (k % 2 == 1 ? 1 : -1);
-    const double yaw = static_cast<double>(m) * options.yaw_step_deg * M_PI / 180.0;
+    const double yaw = core::DegToRad(static_cast<double>(m) * options.yaw_step_deg);
     const core::SE3 start =
         guess * core::SE3(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())),
                           Eigen::Vector3d::Zero());

@@ -15,9 +15,7 @@
 /// a line, not a plane, and gets no normal: a sparse sensor's ring crosses a voxel as one row of
 /// points, and the "normal" of that row is set by the range noise along the line of sight, so it
 /// turns with the viewpoint. Matched from a nearby pose, such rows pull the scan towards the pose
-/// they were seen from (measured on a simulated canal flight, 16 rings: scan to scan 10 scans
-/// apart from the true relative pose, the median along-canal error -3.40 m of a 3.93 m step
-/// without the test, -0.08 m with a ratio of 0.05; docs/LIDAR_CANAL.md, thirteenth session).
+/// they were seen from; along a canal such rows shorten the registered steps (docs/LIDAR_CANAL.md).
 
 #include <Eigen/Core>
 #include <cstdint>

@@ -1,4 +1,5 @@
 #include "frontends/odometry/odometry_frontend.hpp"
+#include "core/units.hpp"
 
 #include <cmath>
 
@@ -10,20 +11,20 @@ void OdometryFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx
   const double norm = pose->q_odom_body.norm();
   if (!pose->t_odom_body.allFinite() || !pose->q_odom_body.allFinite() ||
       std::abs(norm - 1.0) > 1e-3) {
-    counts_["rejected"] += 1.0;
+    counts_.Add("rejected");
     ctx.log().Warn("odometry: pose " + std::to_string(pose->index) +
                    " skipped: non-finite values or a rotation that is not a unit quaternion");
     return;
   }
   if (!poses_.empty() && pose->stamp_ns <= poses_.rbegin()->first) {
-    counts_["rejected"] += 1.0;
+    counts_.Add("rejected");
     ctx.log().Warn("odometry: pose " + std::to_string(pose->index) +
                    " skipped: stamp not after the previous pose");
     return;
   }
   const core::SE3 T(Eigen::Quaterniond(pose->q_odom_body / norm), pose->t_odom_body);
   poses_[pose->stamp_ns] = T;
-  counts_["poses"] += 1.0;
+  counts_.Add("poses");
   ctx.ReportFramePose(pose->stamp_ns, T);
   ctx.ProposeKeyframe(pose->stamp_ns);
 }
@@ -55,7 +56,7 @@ void OdometryFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core:
   c.T_from_to = a->Inverse() * *b;
   c.source = "odometry";
   const double d = c.T_from_to.translation.norm();
-  constexpr double kDeg = M_PI / 180.0;
+  constexpr double kDeg = core::DegToRad(1.0);
   const double st =
       std::max(options_.translation_sigma_min_m, options_.translation_sigma_fraction * d);
   const double sr =

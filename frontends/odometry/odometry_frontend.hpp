@@ -10,7 +10,8 @@
 #include <map>
 
 #include "core/config.hpp"
-#include "frontends/frontend.hpp"
+#include "frontends/api/frontend.hpp"
+#include "frontends/api/frontend_registry.hpp"
 
 namespace fieldslam::frontends::odometry {
 
@@ -42,14 +43,18 @@ class OdometryFrontend final : public Frontend {
   void Consume(const core::Measurement& m, EstimatorContext& ctx) override;
   void OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
                   EstimatorContext& ctx) override;
-  std::map<std::string, double> Diagnostics() const override { return counts_; }
+  core::Counters Diagnostics() const override { return counts_; }
 
  private:
   std::optional<core::SE3> PoseAt(core::Timestamp stamp) const;
 
   OdometryOptions options_;
   std::map<core::Timestamp, core::SE3> poses_;  // T_odom_body by stamp, pruned at keyframes
-  std::map<std::string, double> counts_;
+  core::Counters counts_;
 };
+
+/// The odometry frontend as a module: name, config sections, factory (registered in
+/// frontends/builtin_frontends.cpp).
+FrontendModule Module();
 
 }  // namespace fieldslam::frontends::odometry

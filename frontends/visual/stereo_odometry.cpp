@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "core/units.hpp"
 #include "frontends/visual/pose_refiner.hpp"
 
 namespace fieldslam::frontends::visual {
@@ -392,7 +393,7 @@ void StereoOdometry::UpdateMap(const FrameData& data, const core::SE3& T_wr,
       tracked < mo.keyframe_tracked_ratio * keyframe_reference_ ||
       tracked < mo.keyframe_min_tracked ||
       T_kf_curr.translation.norm() > mo.keyframe_translation_m ||
-      core::AngleOf(T_kf_curr.rotation) * 180.0 / M_PI > mo.keyframe_rotation_deg ||
+      core::RadToDeg(core::AngleOf(T_kf_curr.rotation)) > mo.keyframe_rotation_deg ||
       frame_count_ - keyframe_frame_ >= mo.keyframe_max_frames;
   if (keyframe) {
     keyframe_id_ = next_keyframe_id_++;

@@ -18,7 +18,7 @@ void VisualFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) 
   const auto* frame_ptr = std::get_if<std::shared_ptr<const core::StereoFrame>>(&m);
   if (frame_ptr == nullptr || *frame_ptr == nullptr) return;
   const core::StereoFrame& frame = **frame_ptr;
-  counts_["frames"] += 1.0;
+  counts_.Add("frames");
   std::optional<core::SE3> prediction;
   const auto last = last_stamp_ ? frames_.find(*last_stamp_) : frames_.end();
   if (options_.use_imu_prediction && ctx.GravityAligned() && last != frames_.end()) {
@@ -31,7 +31,7 @@ void VisualFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) 
     }
   }
   const VisualOdometryResult r = odometry_.Track(frame, prediction);
-  counts_[ToString(r.status)] += 1.0;
+  counts_.Add(ToString(r.status));
   if (r.status == TrackingStatus::kSkipped) return;
   Frame f;
   f.T_world_camera = r.T_world_camera;
@@ -75,7 +75,7 @@ void VisualFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::T
   }
   frames_.erase(frames_.begin(), a);
   if (!measured) {
-    counts_["unmeasured_keyframe_pairs"] += 1.0;
+    counts_.Add("unmeasured_keyframe_pairs");
     return;
   }
   core::RelativePoseConstraint c;
@@ -92,7 +92,7 @@ void VisualFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::T
   if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return;
   c.information = ldlt.solve(core::Matrix6d::Identity());
   c.information = 0.5 * (c.information + c.information.transpose()).eval();
-  counts_["constraints"] += 1.0;
+  counts_.Add("constraints");
   ctx.AddRelativePose(c);
 }
 
@@ -143,7 +143,7 @@ void VisualFrontend::SendObservations(core::Timestamp stamp, EstimatorContext& c
     out.anchor_bearing = a->second.bearing;
     out.initial_inverse_depth = a->second.inverse_depth;
     ctx.AddStereoObservation(out);
-    counts_["landmark_observations"] += 1.0;
+    counts_.Add("landmark_observations");
   }
 }
 

@@ -29,12 +29,13 @@
 #include <vector>
 
 #include "core/se3.hpp"
-#include "frontends/frontend.hpp"
+#include "frontends/api/frontend.hpp"
+#include "frontends/api/frontend_registry.hpp"
 #include "frontends/visual/stereo_odometry.hpp"
 
 namespace fieldslam::frontends::visual {
 
-/// How the odometry becomes a measurement for the graph (`visual_backend:` section).
+/// How the odometry becomes a measurement for the graph (`visual_frontend:` section).
 struct VisualFrontendOptions {
   /// Multiplies the information of every frame motion (landmark errors are correlated: on
   /// KITTI 06 the raw information is about 2x optimistic in variance).
@@ -81,7 +82,7 @@ class VisualFrontend final : public Frontend {
   void Consume(const core::Measurement& m, EstimatorContext& ctx) override;
   void OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
                   EstimatorContext& ctx) override;
-  std::map<std::string, double> Diagnostics() const override { return counts_; }
+  core::Counters Diagnostics() const override { return counts_; }
   /// The odometry (its map, camera and options).
   const StereoOdometry& odometry() const { return odometry_; }
 
@@ -106,7 +107,11 @@ class VisualFrontend final : public Frontend {
   std::optional<core::Timestamp> last_stamp_;
   std::map<std::int64_t, Anchor> anchors_;  // landmark id -> its anchor keyframe (tight)
   bool camera_sent_ = false;
-  std::map<std::string, double> counts_;
+  core::Counters counts_;
 };
+
+/// The visual frontend as a module: name, config sections, factory (registered in
+/// frontends/builtin_frontends.cpp).
+FrontendModule Module();
 
 }  // namespace fieldslam::frontends::visual

@@ -56,7 +56,7 @@ void PointMapMapper::AddKeyframeData(const core::KeyframeData& data) {
   std::vector<Eigen::Vector3f>& cloud = clouds_[data.keyframe_id];
   cloud.clear();
   for (const auto& p : VoxelCentroids(body, options_.voxel_m)) cloud.push_back(p.cast<float>());
-  counts_["keyframes"] = static_cast<double>(clouds_.size());
+  counts_.Set("keyframes", static_cast<double>(clouds_.size()));
 }
 
 std::vector<Eigen::Vector3d> PointMapMapper::WorldPoints(std::size_t* placed) const {
@@ -99,7 +99,7 @@ LayerOutput PointMapMapper::WriteLayers(const LayerContext& ctx) {
   out.figures.push_back({"points", static_cast<double>(points.size()), "", "map points"});
   out.figures.push_back({"keyframes", static_cast<double>(placed), "", "keyframes placed"});
   out.figures.push_back({"voxel_m", options_.voxel_m, "m", "voxel"});
-  counts_["map_points"] = static_cast<double>(points.size());
+  counts_.Set("map_points", static_cast<double>(points.size()));
   return out;
 }
 

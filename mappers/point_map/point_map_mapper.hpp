@@ -11,6 +11,7 @@
 
 #include "core/config.hpp"
 #include "mappers/anchored_mapper.hpp"
+#include "mappers/mapper_registry.hpp"
 
 namespace fieldslam::mappers::point_map {
 
@@ -50,5 +51,9 @@ class PointMapMapper final : public AnchoredMapper {
   PointMapOptions options_;
   std::map<std::int64_t, std::vector<Eigen::Vector3f>> clouds_;  // body frame, downsampled
 };
+
+/// The point_map mapper as a module: name, config sections, factory (registered in
+/// mappers/mapper_registry.cpp).
+MapperModule Module();
 
 }  // namespace fieldslam::mappers::point_map

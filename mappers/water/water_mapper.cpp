@@ -44,7 +44,7 @@ void WaterMapper::AddKeyframeData(const core::KeyframeData& data) {
   kf = Keyframe();
   kf.stamp_ns = data.stamp_ns;
   kf.points = std::move(*points);
-  counts_["keyframes"] = static_cast<double>(keyframes_.size());
+  counts_.Set("keyframes", static_cast<double>(keyframes_.size()));
 }
 
 void WaterMapper::Process() {
@@ -80,9 +80,9 @@ void WaterMapper::Analyse(Keyframe& kf, const core::KeyframePose& pose) {
   kf.analysed = true;
   kf.usable = a.usable;
   kf.dry = a.usable && a.dry;
-  counts_["keyframes_analysed"] += 1.0;
+  counts_.Add("keyframes_analysed");
   if (!a.usable) {
-    counts_["keyframes_without_water"] += 1.0;
+    counts_.Add("keyframes_without_water");
     logger_->Debug("water: keyframe at t=" + core::FormatSeconds(kf.stamp_ns) + " s: " + a.reason);
   } else {
     kf.plane_point = R_body_G * Eigen::Vector3d(0.0, 0.0, a.water_z_G);
@@ -110,7 +110,7 @@ void WaterMapper::MeasureAhead(Keyframe& kf, const std::vector<Eigen::Vector3f>&
   const CrossSection s =
       MeasureSection(slab, center, Eigen::Vector2d::UnitX(), a.water_z_G, a.dry, options_.method);
   if (!s.valid) {
-    counts_["sections_not_measured"] += 1.0;
+    counts_.Add("sections_not_measured");
     return;
   }
   kf.section = s;

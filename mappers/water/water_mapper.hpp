@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "mappers/anchored_mapper.hpp"
+#include "mappers/mapper_registry.hpp"
 #include "mappers/water/water_analysis.hpp"
 #include "mappers/water/water_options.hpp"
 
@@ -112,5 +113,9 @@ class WaterMapper final : public AnchoredMapper {
   std::optional<double> water_z_world_;           // last wet water level, world
   bool warned_not_aligned_ = false;
 };
+
+/// The water mapper as a module: name, config sections, factory (registered in
+/// mappers/mapper_registry.cpp).
+MapperModule Module();
 
 }  // namespace fieldslam::mappers::water

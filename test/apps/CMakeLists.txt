@@ -2,9 +2,15 @@
 set(EXPECT ${CMAKE_CURRENT_SOURCE_DIR}/expect.sh)
 set(FIXTURES ${CMAKE_CURRENT_SOURCE_DIR}/fixtures)
 
+# fieldslam_cli_test(name code regex command...): labelled unit; the ones reading
+# ../shared/data are relabelled realdata below (fieldslam_realdata_cli_test).
 function(fieldslam_cli_test name code regex)
   add_test(NAME apps.${name} COMMAND ${EXPECT} ${code} ${regex} ${ARGN})
-  set_tests_properties(apps.${name} PROPERTIES TIMEOUT 300)
+  set_tests_properties(apps.${name} PROPERTIES TIMEOUT 300 LABELS unit)
+endfunction()
+function(fieldslam_realdata_cli_test name)
+  fieldslam_cli_test(${name} ${ARGN})
+  set_tests_properties(apps.${name} PROPERTIES LABELS realdata)
 endfunction()
 
 fieldslam_cli_test(help 0 "Subcommands:" $<TARGET_FILE:fieldslam> --help)
@@ -29,19 +35,20 @@ foreach(cfg ${SHIPPED_CONFIGS})
   fieldslam_cli_test(config_shipped_${stem} 0 "fieldslam configuration" $<TARGET_FILE:fieldslam> config --check ${cfg})
 endforeach()
 
-add_test(NAME apps.readme_lists_every_option
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_lists_options.sh $<TARGET_FILE:fieldslam>
-                 ${PROJECT_SOURCE_DIR}/README.md)
+add_test(NAME apps.config_reference_is_current
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/config_reference_current.sh $<TARGET_FILE:fieldslam>
+                 ${PROJECT_SOURCE_DIR}/docs/CONFIG.md)
+set_tests_properties(apps.config_reference_is_current PROPERTIES LABELS unit)
 
 # dataset info on the shared real data (the io tests fail under CI when it is missing).
 if(EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/kitti06_stereo)
-  fieldslam_cli_test(dataset_info_kitti 0 "stereo: 51 from 0 to 5000000000 ns"
+  fieldslam_realdata_cli_test(dataset_info_kitti 0 "stereo: 51 from 0 to 5000000000 ns"
                      $<TARGET_FILE:fieldslam> dataset info
                      --dataset ${FIELDSLAM_SHARED_DATA_DIR}/kitti06_stereo
                      --config ${PROJECT_SOURCE_DIR}/configs/kitti.yaml)
 endif()
 if(EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/euroc_v101_excerpt)
-  fieldslam_cli_test(dataset_info_euroc_window 0 "imu: "
+  fieldslam_realdata_cli_test(dataset_info_euroc_window 0 "imu: "
                      $<TARGET_FILE:fieldslam> dataset info
                      --dataset ${FIELDSLAM_SHARED_DATA_DIR}/euroc_v101_excerpt
                      --config ${PROJECT_SOURCE_DIR}/configs/euroc.yaml --set dataset.duration_s=1
@@ -55,7 +62,8 @@ fieldslam_cli_test(embed_example_usage 2 "usage:" $<TARGET_FILE:fieldslam_embed_
 # simulated flight; demo_test.cpp reads what it writes), and a bad --set failing before the
 # simulation starts.
 fieldslam_add_test(apps_demo SOURCES demo_test.cpp
-                   LIBS fieldslam::io fieldslam::eval fieldslam::sim nlohmann_json::nlohmann_json)
+                   LIBS fieldslam::io fieldslam::eval fieldslam::sim nlohmann_json::nlohmann_json
+                   LABEL scenario)
 target_compile_definitions(apps_demo PRIVATE FIELDSLAM_BIN="$<TARGET_FILE:fieldslam>")
 add_dependencies(apps_demo fieldslam)
 fieldslam_cli_test(demo_bad_set 3 "sim.duraton_s.*did you mean 'duration_s'"
@@ -102,15 +110,15 @@ fieldslam_cli_test(eval_dsm_bad_profile 2 "expected x0,y0,x1,y1"
                    $<TARGET_FILE:fieldslam> eval dsm ${EVAL_FIXTURES}/dsm_a.asc
                    ${EVAL_FIXTURES}/dsm_b.asc --profile 0.5,3.5,4.5)
 if(EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/evo_test/ROS_example.bag)
-  fieldslam_cli_test(eval_rpe_for_each_bag 0 "10\\.0\\(m\\).1\\.162996.\\(2436 pairs\\)"
+  fieldslam_realdata_cli_test(eval_rpe_for_each_bag 0 "10\\.0\\(m\\).1\\.162996.\\(2436 pairs\\)"
                      $<TARGET_FILE:fieldslam> eval rpe-for-each bag
                      ${FIELDSLAM_SHARED_DATA_DIR}/evo_test/ROS_example.bag groundtruth ORB-SLAM
                      -b 10 20 30 40 50 -t 0.1 0.1 0.1 0.1 0.1)
-  fieldslam_cli_test(eval_rpe_for_each_bag_sptam 0 "50\\.0\\(m\\).4\\.535536"
+  fieldslam_realdata_cli_test(eval_rpe_for_each_bag_sptam 0 "50\\.0\\(m\\).4\\.535536"
                      $<TARGET_FILE:fieldslam> eval rpe-for-each bag
                      ${FIELDSLAM_SHARED_DATA_DIR}/evo_test/ROS_example.bag groundtruth S-PTAM
                      -b 10 50 -t 0.1 0.1 --save_results ${CMAKE_CURRENT_BINARY_DIR}/for_each.json)
-  fieldslam_cli_test(eval_rpe_for_each_topic 4 "no topic 'odom' in the bag. its topics: groundtruth"
+  fieldslam_realdata_cli_test(eval_rpe_for_each_topic 4 "no topic 'odom' in the bag. its topics: groundtruth"
                      $<TARGET_FILE:fieldslam> eval rpe-for-each bag
                      ${FIELDSLAM_SHARED_DATA_DIR}/evo_test/ROS_example.bag groundtruth odom
                      -b 10 -t 0.1)
@@ -123,7 +131,7 @@ fieldslam_cli_test(eval_rpe_for_each_counts 2 "as many of one as of the other"
 add_test(NAME apps.run_sim_imu_gnss
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_sim.sh $<TARGET_FILE:fieldslam>
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/run_sim)
-set_tests_properties(apps.run_sim_imu_gnss PROPERTIES TIMEOUT 600)
+set_tests_properties(apps.run_sim_imu_gnss PROPERTIES TIMEOUT 600 LABELS scenario)
 # Bad input to fieldslam run: a missing dataset or config names the path; an unknown frontend
 # is a config error naming the known ones (checked before the dataset is opened).
 fieldslam_cli_test(run_missing_dataset 5 "/nonexistent/sim_flight"
@@ -144,11 +152,11 @@ fieldslam_cli_test(run_unknown_mapper 3 "mapping.mappers.*unknown mapper 'lakes'
 # A background loop closure delivered at or beyond the window's size would reach only the
 # final batch: a config error naming the key (checked when the frontends are built).
 if(EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans)
-  fieldslam_cli_test(run_loop_delivery_beyond_window 3
+  fieldslam_realdata_cli_test(run_loop_delivery_beyond_window 3
                      "deliver_after_keyframes.*3 keyframes must be below backend.window_size \\(3\\)"
                      $<TARGET_FILE:fieldslam> run --config ${PROJECT_SOURCE_DIR}/configs/lidar_only.yaml
                      --dataset ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans
-                     --set lidar_backend.loop_closure.enabled=true --set backend.window_size=3
+                     --set lidar_frontend.loop_closure.enabled=true --set backend.window_size=3
                      --out ${CMAKE_CURRENT_BINARY_DIR}/run_loop_delivery)
 endif()
 fieldslam_cli_test(run_no_dataset_option 2 "--dataset is required"
@@ -158,7 +166,7 @@ fieldslam_cli_test(run_no_dataset_option 2 "--dataset is required"
 # The water layer end to end on the irrigation paper's two simulated canals, three seeds each
 # (`fieldslam simulate` + `fieldslam run --config configs/canal_water.yaml`).
 fieldslam_add_test(apps_water_layer SOURCES water_layer_test.cpp
-                   LIBS nlohmann_json::nlohmann_json TIMEOUT 600)
+                   LIBS nlohmann_json::nlohmann_json TIMEOUT 600 LABEL scenario)
 target_compile_definitions(apps_water_layer PRIVATE FIELDSLAM_BIN="$<TARGET_FILE:fieldslam>"
                                                     FIELDSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(apps_water_layer fieldslam)

@@ -4,12 +4,8 @@
 // LiDAR scan of the embedded flight at the scans' stamps, every file complete, the report's
 // APE and KITTI drift under bounds, and the report's APE recomputed from trajectory.tum against
 // the simulator's ground truth.
-//
-// Measured 2026-12-13 after the simulator's still start (90948d2), Release, 2 shared cores:
-// APE 0.083 m RMSE (max 0.353 m) over 1550 poses, KITTI drift 0.237 %, RPE over 10 m 0.047 m;
-// the demo took 19 s wall, 24.5 s CPU (simulation 6 s; estimation 12.5 s wall, 12.6 s CPU,
-// 8.1 ms per scan). With the machine loaded by other builds: 40-47 s wall. Bounds with margin:
-// APE < 0.15 m, drift < 0.5 %.
+// Bounds: APE < 0.15 m and drift < 0.5 %, about twice what the demo prints (README), so a
+// regression fails while run-to-run and machine differences do not.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>

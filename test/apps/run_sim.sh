@@ -36,7 +36,7 @@ rows=$(($(wc -l < "$work/run/trajectory_wgs84.csv") - 1))
 grep -q '"peak_rss_mib"' "$work/run/timing.json" || fail "timing.json lacks peak_rss_mib"
 grep -q '"ms_per_item"' "$work/run/timing.json" || fail "timing.json lacks ms_per_item"
 # The resolved config loads strictly again, and running from it gives the same trajectory bit
-# for bit (deterministic runs, issue 6).
+# for bit (runs are deterministic).
 "$bin" config --check "$work/run/config.yaml" > /dev/null 2>&1 || fail "config.yaml does not load"
 "$bin" --quiet run --config "$work/run/config.yaml" --dataset "$work/dataset" --out "$work/again" \
   > "$work/again.out" 2>&1 || { cat "$work/again.out"; fail "second run failed"; }

@@ -3,7 +3,7 @@
 // configs/canal_water.yaml (the estimator's own poses, LiDAR-inertial + GNSS), and the layer
 // scored against the simulator's ground truth layers (water_score.json; eval/water_metrics.hpp).
 // Three seeds per canal; seed 5 was never used while choosing the water layer's defaults.
-// Bounds (issue 24): mean |width error| <= 0.10 m, mean |height error| <= 0.05 m, floating
+// Bounds: mean |width error| <= 0.10 m, mean |height error| <= 0.05 m, floating
 // objects recall >= 90 % with <= 10 % false alarms, the path within 0.5 m RMS of the centerline,
 // the dry stretch reported dry with no width.
 #include <gtest/gtest.h>

@@ -131,10 +131,8 @@ LoopRun RunLoop(const std::vector<Closure>& closures, const std::string& loss, b
                                             .norm());
   const auto diagnostics = estimator.Diagnostics();
   if (auto it = diagnostics.find("backend"); it != diagnostics.end()) {
-    if (auto c = it->second.find("anchored_relative_poses"); c != it->second.end())
-      run.anchored = c->second;
-    if (auto c = it->second.find("batch_passes"); c != it->second.end())
-      run.batch_passes = c->second;
+    run.anchored = it->second.ValueOr("anchored_relative_poses", 0.0);
+    run.batch_passes = it->second.ValueOr("batch_passes", 0.0);
   }
   return run;
 }
@@ -175,7 +173,7 @@ TEST(EstimatorLoops, ClosuresFoundAfterTheBatchAreSolvedInASecondBatch) {
   // and adds nothing, so no third batch is solved. Without a loop loss: the closures are right
   // but metres from the drifted estimate, tens of sigma, which the Cauchy loss at 3 sigma
   // down-weights as it would a wrong one (2.98 -> 2.91 m; the loss assumes a start near the
-  // truth, as the LiDAR frontend's closures have: lidar_backend.loop_closure.max_correction_m).
+  // truth, as the LiDAR frontend's closures have: lidar_frontend.loop_closure.max_correction_m).
   const double drift = 0.3 * M_PI / 180.0;
   const std::vector<Closure> after = {{0, kKeyframes - 1, Eigen::Vector3d::Zero(), true},
                                       {1, kKeyframes - 2, Eigen::Vector3d::Zero(), true},

@@ -1,13 +1,13 @@
 // Real GNSS fusion: the real KITTI 00 GPS fixes (../shared/data/kitti00_gps, another frame and
 // clock than the odometry) fused with the KITTI 00 ORB-SLAM trajectory of evo's test data used
-// as relative-pose measurements, compared with the KITTI ground truth (issue 6).
+// as relative-pose measurements, compared with the KITTI ground truth.
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <fstream>
 
 #include "backends/estimator.hpp"
-#include "backends/frontend_registry.hpp"
+#include "frontends/builtin_frontends.hpp"
 #include "eval/evaluate.hpp"
 #include "frontends/gnss/geo_alignment.hpp"
 #include "frontends/gnss/gnss_frontend.hpp"
@@ -83,13 +83,13 @@ TEST(KittiGpsFusion, FusedApeBeatsOdometryAloneAndGpsAlone) {
   backends::EstimatorOptions eo =
       core::LoadConfigSection<backends::EstimatorOptions>(config, "estimator");
   backends::WindowOptions wo = core::LoadConfigSection<backends::WindowOptions>(config, "backend");
-  backends::FrontendSetup setup;
+  frontends::FrontendSetup setup;
   setup.load_section = [&](const std::string& section, const core::VisitFn& visit) {
     core::LoadYamlSection(config, section, {}, visit);
   };
   auto logger = std::make_shared<core::MemoryLogger>();
   backends::Estimator estimator(
-      eo, wo, backends::DefaultFrontendRegistry().CreateAll(eo.frontends, setup), logger);
+      eo, wo, frontends::DefaultFrontendRegistry().CreateAll(eo.frontends, setup), logger);
   std::size_t g = 0;
   for (std::size_t i = 0; i < k.orb.size(); ++i) {
     while (g < k.fixes.size() && k.fixes[g].stamp_ns <= k.stamps[i]) estimator.Feed(k.fixes[g++]);

@@ -1,5 +1,5 @@
 // The LiDAR frontend through the estimator on real scans (KITTI 00 frames 0-5 as a plain scan
-// folder, issue 7): every scan gets a pose, and the window keeps the odometry's per-frame
+// folder): every scan gets a pose, and the window keeps the odometry's per-frame
 // motion (the backend must not bend a chain that nothing contradicts).
 #include <gtest/gtest.h>
 

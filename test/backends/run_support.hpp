@@ -1,15 +1,14 @@
 #pragma once
 // Runs the estimator over a dataset folder with a config file, as `fieldslam run` does, for the
 // backend tests (header-only test support).
-#include <unistd.h>
-
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 
 #include "backends/estimator.hpp"
-#include "backends/frontend_registry.hpp"
+#include "frontends/builtin_frontends.hpp"
 #include "core/config.hpp"
 #include "eval/evaluate.hpp"
 #include "eval/kitti_drift.hpp"
@@ -18,6 +17,7 @@
 #include "sim/dataset.hpp"
 #include "sim/sim_options.hpp"
 #include "test/support/files.hpp"
+#include "test/support/flight_cache.hpp"
 
 namespace fieldslam::test {
 
@@ -27,19 +27,24 @@ inline const std::string& Configs() {
   return dir;
 }
 
-/// A simulated dataset from a shipped sim config, `adjust`ed, generated into `name` under the
-/// test's working directory (never into the repository); one folder per process, since ctest
-/// runs the tests of one file as parallel processes, removed when the process ends.
+/// A simulated dataset from a shipped sim config, `adjust`ed, from the flight cache under the
+/// build tree (test/support/flight_cache.hpp; never in the repository): generated once per
+/// test run and shared by every test process asking for the same options (read-only).
+/// `name` only names the flight in the cache's message.
 inline std::string GenerateFlight(const std::string& sim_config, const std::string& name,
                                   const std::function<void(sim::SimOptions&)>& adjust) {
   sim::SimOptions o = sim::LoadSimOptions(Configs() + sim_config);
   adjust(o);
-  const std::string d =
-      (std::filesystem::current_path() / (name + "_" + std::to_string(::getpid()))).string();
-  std::filesystem::remove_all(d);
-  RemoveAtExit(d);
-  sim::GenerateDataset(o, d);
-  return d;
+  return CachedFlight(o, name);
+}
+
+/// The estimator's counters per module as plain maps (what the tests read with count/at).
+template <class ModuleCounters>
+std::map<std::string, std::map<std::string, double>> CountersAsMaps(const ModuleCounters& all) {
+  std::map<std::string, std::map<std::string, double>> out;
+  for (const auto& [module, counters] : all)
+    for (const auto& [key, value] : counters) out[module][key] = value;
+  return out;
 }
 
 /// What a run leaves behind.
@@ -61,14 +66,15 @@ inline ConfigRun RunConfig(const std::string& config, const std::string& dataset
   const auto wo = core::LoadConfigSection<backends::WindowOptions>(config, "backend", overrides);
   const auto dataset_options =
       core::LoadConfigSection<io::DatasetOptions>(config, "dataset", overrides);
-  backends::FrontendSetup setup;
+  frontends::FrontendSetup setup;
   setup.load_section = [&](const std::string& section, const core::VisitFn& visit) {
     core::LoadYamlSection(config, section, overrides, visit);
   };
   setup.calibration = io::InspectDataset(dataset, dataset_options).calibration;
+  setup.window_size = wo.window_size;
   setup.logger = run.log;
   backends::Estimator estimator(
-      eo, wo, backends::DefaultFrontendRegistry().CreateAll(eo.frontends, setup), run.log);
+      eo, wo, frontends::DefaultFrontendRegistry().CreateAll(eo.frontends, setup), run.log);
   auto source = io::OpenDataset(dataset, dataset_options, run.log);
   while (auto m = source->Next()) {
     if (keep && !keep(*m)) continue;
@@ -77,7 +83,7 @@ inline ConfigRun RunConfig(const std::string& config, const std::string& dataset
   estimator.Finish();
   run.trajectory = estimator.Trajectory();
   run.keyframes = estimator.Keyframes();
-  run.diagnostics = estimator.Diagnostics();
+  run.diagnostics = CountersAsMaps(estimator.Diagnostics());
   run.timing = estimator.timing();
   return run;
 }

@@ -1,5 +1,5 @@
 // Simulated flights: IMU + GNSS fusion against GNSS alone, and through a 30 s GNSS outage
-// (issue 6). The flight is configs/sim_canal_small.yaml (a 270 m canal, there and back) with
+// The flight is configs/sim_canal_small.yaml (a 270 m canal, there and back) with
 // the simulator's default IMU and GNSS; LiDAR and camera are off.
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 #include <functional>
 
 #include "backends/estimator.hpp"
-#include "backends/frontend_registry.hpp"
+#include "frontends/builtin_frontends.hpp"
 #include "core/geodesy.hpp"
 #include "eval/evaluate.hpp"
 #include "io/dataset.hpp"
@@ -45,6 +45,12 @@ const Flight& GetFlight() {
   return flight;
 }
 
+// Only generates this file's flights into the flight cache: ctest runs it first (the
+// <executable>_flights fixture, test/CMakeLists.txt), then the tests reading them.
+TEST(FlightCache, GeneratesTheFlightsOfThisFile) {
+  EXPECT_TRUE(std::filesystem::exists(GetFlight().dir + "/groundtruth.tum"));
+}
+
 struct RunResult {
   core::Trajectory trajectory;
   std::vector<core::GnssFix> fixes;
@@ -64,7 +70,7 @@ RunResult RunFlight(const Flight& f, double outage_from_s, double outage_to_s,
   backends::EstimatorOptions eo;
   eo.frontends = {"imu", "gnss"};
   backends::WindowOptions wo;
-  backends::FrontendSetup setup;
+  frontends::FrontendSetup setup;
   setup.load_section = [](const std::string& section, const core::VisitFn& visit) {
     if (section == "gnss") {
       core::LoadYamlText("lever_arm_m: [0.0, 0.0, 0.15]", "test", {}, visit);
@@ -72,7 +78,7 @@ RunResult RunFlight(const Flight& f, double outage_from_s, double outage_to_s,
   };
   auto log = std::make_shared<core::MemoryLogger>();
   backends::Estimator estimator(
-      eo, wo, backends::DefaultFrontendRegistry().CreateAll(eo.frontends, setup), log);
+      eo, wo, frontends::DefaultFrontendRegistry().CreateAll(eo.frontends, setup), log);
   io::DatasetOptions dataset;
   auto source = io::OpenDataset(f.dir, dataset);
   RunResult r;

@@ -1,4 +1,4 @@
-// Stereo + IMU without GNSS on simulated canal and under-canopy forest flights (issue 8): APE
+// Stereo + IMU without GNSS on simulated canal and under-canopy forest flights: APE
 // within 1 % of the distance travelled, and a 1 s camera blackout survived
 // (configs/sim_stereo_imu.yaml, which does not depend on the world).
 #include <gtest/gtest.h>
@@ -57,14 +57,10 @@ eval::EvalResult Ape(const core::Trajectory& est) {
                         o);
 }
 
-TEST(SimStereoImu, ApeWithinOnePercentOfTheDistance) {
-  const auto run = test::RunConfig(Configs() + "sim_stereo_imu.yaml", Flight());
-  const eval::EvalResult ape = Ape(run.trajectory);
-  std::printf("sim canal, stereo + IMU, no GNSS: APE %.3f m over %.1f m (%.2f %%)\n",
-              ape.stats.rmse, ape.ref_path_length_m,
-              100.0 * ape.stats.rmse / ape.ref_path_length_m);
-  EXPECT_LE(ape.stats.rmse, 0.01 * ape.ref_path_length_m);
-}
+// The bound on the clear canal flight (APE within 1 % of the distance, configs/
+// sim_stereo_imu.yaml as shipped) is checked on the loose run of
+// VisualTight.SimCanalStereoImuApeLooseVsTight (test/backends/visual_tight_test.cpp): the same
+// flight and the same estimator run (loose is the shipped coupling), made once instead of twice.
 
 TEST(SimStereoImu, SurvivesAOneSecondCameraBlackout) {
   const std::string& dir = Flight();
@@ -103,6 +99,13 @@ const std::string& ForestFlight() {
         o.camera.write_labels = false;
       });
   return dir;
+}
+
+// Only generates this file's flights into the flight cache: ctest runs it first (the
+// <executable>_flights fixture, test/CMakeLists.txt), then the tests reading them.
+TEST(FlightCache, GeneratesTheFlightsOfThisFile) {
+  EXPECT_TRUE(std::filesystem::exists(Flight() + "/groundtruth.tum"));
+  EXPECT_TRUE(std::filesystem::exists(ForestFlight() + "/groundtruth.tum"));
 }
 
 constexpr double kDarkFrom = 5.0, kDarkTo = 6.0;  // the blackout, s into the flight (full speed)
@@ -173,14 +176,14 @@ test::ConfigRun RunWithBlackFrames(const std::string& config, const std::string&
   const auto eo = core::LoadConfigSection<backends::EstimatorOptions>(config, "estimator", {});
   const auto wo = core::LoadConfigSection<backends::WindowOptions>(config, "backend", {});
   const auto dataset_options = core::LoadConfigSection<io::DatasetOptions>(config, "dataset", {});
-  backends::FrontendSetup setup;
+  frontends::FrontendSetup setup;
   setup.load_section = [&](const std::string& section, const core::VisitFn& visit) {
     core::LoadYamlSection(config, section, {}, visit);
   };
   setup.calibration = io::InspectDataset(dataset, dataset_options).calibration;
   setup.logger = run.log;
   backends::Estimator estimator(
-      eo, wo, backends::DefaultFrontendRegistry().CreateAll(eo.frontends, setup), run.log);
+      eo, wo, frontends::DefaultFrontendRegistry().CreateAll(eo.frontends, setup), run.log);
   auto source = io::OpenDataset(dataset, dataset_options, run.log);
   while (auto m = source->Next()) {
     const auto* frame = std::get_if<std::shared_ptr<const core::StereoFrame>>(&*m);
@@ -196,17 +199,13 @@ test::ConfigRun RunWithBlackFrames(const std::string& config, const std::string&
   }
   estimator.Finish();
   run.trajectory = estimator.Trajectory();
-  run.diagnostics = estimator.Diagnostics();
+  run.diagnostics = test::CountersAsMaps(estimator.Diagnostics());
   return run;
 }
 
 // One second of black images: every black frame is lost and the IMU prediction carries the
-// pose. Measured (2026-12-13): APE 0.004 m over 13.2 m (0.03 %), max error after the dark
-// second 0.008 m; 10 lost, 1 reinitialized (0.052 m, 0.32 %, before the flight's still
-// start). Before 2b23bb6 the prediction the estimator handed
-// the frontend was zero motion (ImuFrontend::Propagate integrated to the newest IMU sample, not
-// to the asked stamp, so the previous and the current frame got the same state): 4.30 %, 1.84 m
-// during the dark second.
+// pose. It catches an IMU prediction that is not integrated to the asked stamp: the trajectory
+// then stands still while the images are black.
 TEST(SimStereoImu, ForestSurvivesOneSecondOfBlackImages) {
   const std::string config = Configs() + "sim_stereo_imu.yaml";
   const auto black = RunWithBlackFrames(config, ForestFlight(), kDarkFrom, kDarkTo);

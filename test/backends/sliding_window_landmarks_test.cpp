@@ -1,4 +1,4 @@
-// The sliding window with inverse-depth stereo landmarks (tight visual coupling, issue 8):
+// The sliding window with inverse-depth stereo landmarks (tight visual coupling):
 // synthetic keyframes observing synthetic points through a rectified stereo pair, solved
 // keyframe by keyframe in a window of 4 with marginalization, against the batch of all
 // keyframes and the truth; and the LandmarkBook's admission rules.
@@ -110,7 +110,7 @@ Result RunScene(const std::string& marginalization) {
   SlidingWindow window(options);
   LandmarkBook book;
   book.SetCamera(cam);
-  std::map<std::string, double> counts;
+  core::Counters counts;
   std::vector<WindowFactor> archive;
   std::map<int, core::SE3> final_pose;
   std::normal_distribution<double> n(0.0, 1.0);
@@ -143,7 +143,7 @@ Result RunScene(const std::string& marginalization) {
     }
   }
   for (const auto& [id, s] : window.States()) final_pose[static_cast<int>(id)] = s.T_world_body;
-  EXPECT_GT(counts["landmarks_added"], 100.0);
+  EXPECT_GT(counts.at("landmarks_added"), 100.0);
   Result r;
   WindowOptions batch_options = options;
   batch_options.linear_solver = "sparse_normal_cholesky";
@@ -194,7 +194,7 @@ TEST(SlidingWindowLandmarks, LandmarkNeedsTwoKeyframesAndAPositiveDepth) {
   SlidingWindow window(options);
   LandmarkBook book;
   book.SetCamera(cam);
-  std::map<std::string, double> counts;
+  core::Counters counts;
   for (int k = 0; k < 2; ++k) {
     core::NavState s;
     s.stamp_ns = Stamp(k);
@@ -224,7 +224,7 @@ TEST(SlidingWindowLandmarks, LandmarkNeedsTwoKeyframesAndAPositiveDepth) {
   second.measured = Eigen::Vector3d(330.0, 221.0, 318.0);
   book.Attach({negative, nowhere, second}, id_of, window, options, counts);
   EXPECT_EQ(window.Landmarks().size(), 1u);
-  EXPECT_EQ(counts["landmark_observations_dropped"], 2.0);
+  EXPECT_EQ(counts.at("landmark_observations_dropped"), 2.0);
 }
 
 }  // namespace

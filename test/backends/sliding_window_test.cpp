@@ -1,5 +1,5 @@
 // The sliding window's marginalization: exact on a linear problem, close to the full batch on
-// a nonlinear one (issue 6).
+// a nonlinear one.
 #include "backends/sliding_window.hpp"
 
 #include <ceres/sized_cost_function.h>

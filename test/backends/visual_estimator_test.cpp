@@ -1,4 +1,4 @@
-// The visual frontend through the estimator (issue 8): stereo-only on KITTI 06 with the
+// The visual frontend through the estimator: stereo-only on KITTI 06 with the
 // shipped config, and stereo + IMU on the still EuRoC V1_01 excerpt (position hold and the
 // gravity direction against the ground truth).
 #include <gtest/gtest.h>
@@ -92,7 +92,7 @@ TEST(VisualEstimator, EurocStillStereoImuHoldsPositionAndGravity) {
                                              Eigen::Vector3d::UnitZ()))) *
           180.0 / M_PI);
   EXPECT_LE(worst_m, 0.02);
-  // Issue 8 asks 1 deg against the ground truth. Not reachable from this input: the 2.7 deg
+  // 1 deg against the ground truth is not reachable from this input: the 2.7 deg
   // between the accelerometer and the ground truth is the accelerometer bias (0.55 m/s^2 along
   // body y, horizontal here, in EuRoC's own estimate), which a still IMU cannot tell from tilt
   // (f = R^T g + b_a), and the 40 frames (2 s) are all still; the rest of the IMU stream is

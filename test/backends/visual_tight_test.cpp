@@ -1,5 +1,5 @@
-// Tight visual-inertial coupling (issue 8): the tracked landmarks' stereo observations as
-// reprojection factors in the window (visual_backend.coupling: tight), measured against the
+// Tight visual-inertial coupling: the tracked landmarks' stereo observations as
+// reprojection factors in the window (visual_frontend.coupling: tight), measured against the
 // loose relative poses on the simulated canal (stereo + IMU, no GNSS), the still EuRoC excerpt
 // and KITTI 06 (stereo only).
 #include <gtest/gtest.h>
@@ -19,8 +19,8 @@ namespace {
 
 using test::Configs;
 
-const std::vector<core::ConfigOverride> kTight = {{"visual_backend.coupling", "tight"}};
-const std::vector<core::ConfigOverride> kLoose = {{"visual_backend.coupling", "loose"}};
+const std::vector<core::ConfigOverride> kTight = {{"visual_frontend.coupling", "tight"}};
+const std::vector<core::ConfigOverride> kLoose = {{"visual_frontend.coupling", "loose"}};
 
 /// configs/sim_canal_small.yaml for 15 s with the stereo camera, no LiDAR.
 const std::string& Flight() {
@@ -30,6 +30,12 @@ const std::string& Flight() {
         o.lidar.enabled = false;
       });
   return dir;
+}
+
+// Only generates this file's flights into the flight cache: ctest runs it first (the
+// <executable>_flights fixture, test/CMakeLists.txt), then the tests reading them.
+TEST(FlightCache, GeneratesTheFlightsOfThisFile) {
+  EXPECT_TRUE(std::filesystem::exists(Flight() + "/groundtruth.tum"));
 }
 
 eval::EvalResult SimApe(const core::Trajectory& est) {
@@ -67,7 +73,12 @@ TEST(VisualTight, SimCanalStereoImuApeLooseVsTight) {
       Count(tight, "backend", "landmarks_added"),
       Count(tight, "backend", "landmark_factors_removed"));
   EXPECT_GT(Count(tight, "backend", "landmarks_added"), 100.0);
-  EXPECT_LE(a_tight.stats.rmse, 0.01 * length);
+  EXPECT_LE(a_tight.stats.rmse, 0.01 * length) << "tight coupling: APE above 1 % of the distance";
+  // The loose run is configs/sim_stereo_imu.yaml as shipped (loose is its coupling): the bound
+  // of stereo + IMU without GNSS on the clear canal flight (it was the separate test
+  // SimStereoImu.ApeWithinOnePercentOfTheDistance, which made this same run a second time).
+  EXPECT_LE(a_loose.stats.rmse, 0.01 * length)
+      << "loose coupling (shipped configs/sim_stereo_imu.yaml): APE above 1 % of the distance";
 }
 
 TEST(VisualTight, SimCanalTightSurvivesAOneSecondCameraBlackout) {

@@ -1,5 +1,5 @@
 file(GLOB FIELDSLAM_CORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${FIELDSLAM_CORE_TESTS})
   get_filename_component(name ${src} NAME_WE)
-  fieldslam_add_test(core_${name} SOURCES ${src} LIBS fieldslam::core)
+  fieldslam_add_test(core_${name} SOURCES ${src} LIBS fieldslam::core LABEL unit)
 endforeach()

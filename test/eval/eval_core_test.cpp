@@ -7,7 +7,7 @@
 
 #include "core/error.hpp"
 #include "eval/evaluate.hpp"
-#include "eval/evo_cli.hpp"
+#include "apps/eval_cli/evo_cli.hpp"
 #include "eval/report.hpp"
 #include "eval/seed_metrics.hpp"
 

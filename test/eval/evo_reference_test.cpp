@@ -16,7 +16,7 @@
 #include <sstream>
 
 #include "eval/evaluate.hpp"
-#include "eval/evo_cli.hpp"
+#include "apps/eval_cli/evo_cli.hpp"
 #include "eval/rpe_for_each.hpp"
 #include "io/rosbag_io.hpp"
 #include "test/support/data.hpp"

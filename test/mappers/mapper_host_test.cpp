@@ -200,7 +200,7 @@ TEST(MapperHost, WithWaitAFullQueueHoldsTheProducerInsteadOfDropping) {
   rig.host->Close();
   mapper.join();
   const auto d = rig.host->Diagnostics().at("mapping");
-  EXPECT_EQ(d.count("dropped"), 0u);
+  EXPECT_EQ(d.Has("dropped"), false);
   EXPECT_EQ(d.at("fed"), 40.0);
   EXPECT_LE(d.at("max_queue_depth"), 3.0);
 }

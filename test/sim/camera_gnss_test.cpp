@@ -72,7 +72,12 @@ TEST(GnssModel, ErrorsMatchTheReportedAccuracyOpenSkyAndUnderCanopy) {
   const core::LocalEnuFrame enu(core::Geodetic{38.57, -7.91, 180.0});
   Route r;
   for (double s = 0; s <= 40; s += 1) r.points.emplace_back(s, 0.0, 2.0);
-  const Trajectory traj(r, 3600.0, 1.0, 3.0, 9.81);
+  TrajectoryTiming timing;
+  timing.duration_s = 3600.0;
+  timing.knot_interval_s = 1.0;
+  timing.ramp_s = 3.0;
+  timing.gravity_mps2 = 9.81;
+  const Trajectory traj(r, timing);
   GnssOptions o;
   o.rate_hz = 10.0;
   for (double cover : {0.0, 1.0}) {

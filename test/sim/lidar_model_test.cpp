@@ -24,7 +24,12 @@ std::shared_ptr<World> FlatWorld(std::uint8_t cls) {
 Trajectory Hover(double z) {
   Route r;
   r.points = {Eigen::Vector3d(0.0, 0.0, z)};
-  return Trajectory(r, 5.0, 1.0, 1.0, 9.81);
+  TrajectoryTiming timing;
+  timing.duration_s = 5.0;
+  timing.knot_interval_s = 1.0;
+  timing.ramp_s = 1.0;
+  timing.gravity_mps2 = 9.81;
+  return Trajectory(r, timing);
 }
 
 TEST(LidarModel, RangeNoiseHasTheConfiguredStd) {

@@ -17,6 +17,17 @@ Route Wiggle() {
   return r;
 }
 
+/// `duration_s` of motion (1 s knots, 3 s ramps, 9.81 m/s^2) after `still_s` at rest.
+TrajectoryTiming Lasting(double duration_s, double still_s = 0.0) {
+  TrajectoryTiming t;
+  t.duration_s = duration_s;
+  t.knot_interval_s = 1.0;
+  t.ramp_s = 3.0;
+  t.gravity_mps2 = 9.81;
+  t.still_s = still_s;
+  return t;
+}
+
 TEST(QuinticBSpline, DerivativesMatchFiniteDifferences) {
   std::vector<double> c = {0, 1, -2, 3, 0.5, 4, -1, 2, 0};
   QuinticBSpline<double> s(c, 0.7);
@@ -30,7 +41,7 @@ TEST(QuinticBSpline, DerivativesMatchFiniteDifferences) {
 }
 
 TEST(Trajectory, AccelerationAndRatesAreContinuousAndRealistic) {
-  const Trajectory traj(Wiggle(), 60.0, 1.0, 3.0, 9.81);
+  const Trajectory traj(Wiggle(), Lasting(60.0));
   double max_speed = 0, max_rate = 0, max_jump_a = 0, max_jump_w = 0;
   MotionState prev = traj.Evaluate(0.0);
   const double dt = 1e-3;
@@ -53,7 +64,7 @@ TEST(Trajectory, AccelerationAndRatesAreContinuousAndRealistic) {
 }
 
 TEST(Trajectory, VelocityIsTheDerivativeOfPositionAndOmegaOfAttitude) {
-  const Trajectory traj(Wiggle(), 60.0, 1.0, 3.0, 9.81);
+  const Trajectory traj(Wiggle(), Lasting(60.0));
   for (double t = 1.0; t < 59.0; t += 3.7) {
     const double h = 1e-4;
     const MotionState s = traj.Evaluate(t);
@@ -96,12 +107,12 @@ void ExpectNoiselessImuIntegratesBack(const Trajectory& traj) {
 }
 
 TEST(Trajectory, NoiselessImuIntegratesBackToTheTrajectory) {
-  ExpectNoiselessImuIntegratesBack(Trajectory(Wiggle(), 20.0, 1.0, 3.0, 9.81));
+  ExpectNoiselessImuIntegratesBack(Trajectory(Wiggle(), Lasting(20.0)));
 }
 
 TEST(Trajectory, AStillStartRestsThenLeavesRestSmoothly) {
-  const Trajectory moving(Wiggle(), 60.0, 1.0, 3.0, 9.81);
-  const Trajectory still(Wiggle(), 60.0, 1.0, 3.0, 9.81, 2.0);
+  const Trajectory moving(Wiggle(), Lasting(60.0));
+  const Trajectory still(Wiggle(), Lasting(60.0, 2.0));
   EXPECT_NEAR(still.duration(), 62.0, 1e-9);
   const Eigen::Vector3d start = Wiggle().points.front();
   for (double t = 0.0; t <= 2.0; t += 0.25) {
@@ -120,7 +131,7 @@ TEST(Trajectory, AStillStartRestsThenLeavesRestSmoothly) {
 }
 
 TEST(Trajectory, NoiselessImuIntegratesBackToTheTrajectoryAfterAStillStart) {
-  ExpectNoiselessImuIntegratesBack(Trajectory(Wiggle(), 20.0, 1.0, 3.0, 9.81, 2.0));
+  ExpectNoiselessImuIntegratesBack(Trajectory(Wiggle(), Lasting(20.0, 2.0)));
 }
 
 }  // namespace

@@ -6,7 +6,12 @@
 namespace fieldslam::test {
 
 std::string SharedDataPath(const std::string& relative) {
-  return std::string(FIELDSLAM_SHARED_DATA_DIR) + "/" + relative;
+  // FIELDSLAM_SHARED_DATA_DIR in the environment moves the data (a missing folder shows which
+  // tests read it: they skip).
+  const char* env = std::getenv("FIELDSLAM_SHARED_DATA_DIR");
+  const std::string root =
+      env != nullptr && *env != '\0' ? std::string(env) : std::string(FIELDSLAM_SHARED_DATA_DIR);
+  return root + "/" + relative;
 }
 
 bool HasSharedData(const std::string& relative) {

@@ -22,12 +22,12 @@ std::string MakeTempDir(const std::string& name);
 
 /// Skips the current test when shared data is absent (a user's checkout has no ../shared), but
 /// fails it under CI, where the data must be present.
-#define FIELDSLAM_REQUIRE_SHARED_DATA(relative)                                              \
-  do {                                                                                    \
-    if (!::fieldslam::test::HasSharedData(relative)) {                                     \
-      if (::fieldslam::test::RunningInCi()) {                                              \
+#define FIELDSLAM_REQUIRE_SHARED_DATA(relative)                                                    \
+  do {                                                                                             \
+    if (!::fieldslam::test::HasSharedData(relative)) {                                             \
+      if (::fieldslam::test::RunningInCi()) {                                                      \
         FAIL() << "shared data missing under CI: " << ::fieldslam::test::SharedDataPath(relative); \
-      }                                                                                   \
-      GTEST_SKIP() << "shared data not present: " << ::fieldslam::test::SharedDataPath(relative); \
-    }                                                                                     \
+      }                                                                                            \
+      GTEST_SKIP() << "shared data not present: " << ::fieldslam::test::SharedDataPath(relative);  \
+    }                                                                                              \
   } while (0)

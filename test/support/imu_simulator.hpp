@@ -14,15 +14,15 @@ namespace fieldslam::test {
 
 /// What to simulate.
 struct ImuSimOptions {
-  double rate_hz = 200.0;                 ///< Sample rate, Hz.
-  double duration_s = 2.0;                ///< Length, s.
+  double rate_hz = 200.0;                    ///< Sample rate, Hz.
+  double duration_s = 2.0;                   ///< Length, s.
   core::Timestamp start_ns = 1'000'000'000;  ///< Stamp of the first sample, ns.
-  double gyro_noise_density = 0.0;        ///< White noise, rad/s/sqrt(Hz).
-  double accel_noise_density = 0.0;       ///< White noise, m/s^2/sqrt(Hz).
-  core::ImuBias bias;                     ///< Constant biases added to the samples.
-  double gravity_magnitude = 9.81;        ///< |g|, m/s^2, world gravity (0, 0, -|g|).
-  double motion_scale = 1.0;              ///< Scales rates and accelerations (0: at rest).
-  std::uint32_t seed = 1;                 ///< Noise seed.
+  double gyro_noise_density = 0.0;           ///< White noise, rad/s/sqrt(Hz).
+  double accel_noise_density = 0.0;          ///< White noise, m/s^2/sqrt(Hz).
+  core::ImuBias bias;                        ///< Constant biases added to the samples.
+  double gravity_magnitude = 9.81;           ///< |g|, m/s^2, world gravity (0, 0, -|g|).
+  double motion_scale = 1.0;                 ///< Scales rates and accelerations (0: at rest).
+  std::uint32_t seed = 1;                    ///< Noise seed.
 };
 
 /// Samples and the true state (pose, velocity, biases) at each sample.

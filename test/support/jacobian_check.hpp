@@ -14,8 +14,8 @@ namespace fieldslam::test {
 
 /// Tolerances of CheckJacobians.
 struct JacobianCheckOptions {
-  double step = 1e-6;          ///< Central-difference step in the tangent.
-  double tolerance = 1e-6;     ///< Allowed max |J_analytic - J_numeric| / max(1, max |J|).
+  double step = 1e-6;       ///< Central-difference step in the tangent.
+  double tolerance = 1e-6;  ///< Allowed max |J_analytic - J_numeric| / max(1, max |J|).
 };
 
 /// Checks every Jacobian of `cost` at `parameters`; `manifolds[i]` is the manifold of block i or

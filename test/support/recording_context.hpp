@@ -1,7 +1,8 @@
 #pragma once
 /// An estimator stand-in for frontend tests: it records what a frontend hands over (keyframe
 /// proposals, frame poses, relative poses, log lines). The motion model is `predict` (none by
-/// default), GravityAligned() is `gravity_aligned`.
+/// default), GravityAligned() is `gravity_aligned`; positions, the geo alignment (which
+/// CurrentGeoAlignment then returns) and the geo origin are recorded as well.
 
 #include <functional>
 #include <map>
@@ -10,7 +11,7 @@
 #include <vector>
 
 #include "core/logger.hpp"
-#include "frontends/frontend.hpp"
+#include "frontends/api/frontend.hpp"
 
 namespace fieldslam::test {
 
@@ -21,8 +22,11 @@ class RecordingContext : public frontends::EstimatorContext {
   std::vector<core::Timestamp> proposals;
   std::map<core::Timestamp, core::SE3> frames;
   std::vector<core::RelativePoseConstraint> relative;
-  bool wants_data = false;               // WantsKeyframeData()
-  std::vector<core::KeyframeData> data;  // what AttachKeyframeData got
+  bool wants_data = false;                          // WantsKeyframeData()
+  std::vector<core::KeyframeData> data;             // what AttachKeyframeData got
+  std::vector<core::PositionConstraint> positions;  // AddPosition, in order
+  std::vector<frontends::GeoAlignment> alignments;  // SetGeoAlignment, in order
+  std::optional<core::Geodetic> origin;             // SetGeoOrigin
   std::shared_ptr<core::MemoryLogger> logger = std::make_shared<core::MemoryLogger>();
 
   std::optional<core::NavState> PredictState(core::Timestamp stamp) const override {
@@ -34,13 +38,14 @@ class RecordingContext : public frontends::EstimatorContext {
   void AddRelativePose(const core::RelativePoseConstraint& c) override { relative.push_back(c); }
   bool WantsKeyframeData() const override { return wants_data; }
   void AttachKeyframeData(core::KeyframeData d) override { data.push_back(std::move(d)); }
-  void AddPosition(const core::PositionConstraint&) override {}
+  void AddPosition(const core::PositionConstraint& c) override { positions.push_back(c); }
   void AddImu(const core::ImuConstraint&) override {}
-  void SetGeoAlignment(const frontends::GeoAlignment&) override {}
+  void SetGeoAlignment(const frontends::GeoAlignment& a) override { alignments.push_back(a); }
   std::optional<frontends::GeoAlignment> CurrentGeoAlignment() const override {
-    return std::nullopt;
+    if (alignments.empty()) return std::nullopt;
+    return alignments.back();
   }
-  void SetGeoOrigin(const core::Geodetic&) override {}
+  void SetGeoOrigin(const core::Geodetic& g) override { origin = g; }
   core::Logger& log() override { return *logger; }
 };
 

@@ -11,9 +11,11 @@ fieldslam_add_test(frontends_lidar_test
     real_data_test.cpp
     registration_test.cpp
     voxel_hash_map_test.cpp
-  LIBS fieldslam::frontends_lidar fieldslam::io)
+  LIBS fieldslam::frontends_lidar fieldslam::io
+  LABEL unit GROUPS realdata "RealData.*")
 
-# The odometry alone on a simulated canal flight against its ground truth (issue 7).
+# The odometry alone on a simulated canal flight against its ground truth.
 fieldslam_add_test(frontends_lidar_sim_test
   SOURCES sim_canal_test.cpp
-  LIBS fieldslam::frontends_lidar fieldslam::io fieldslam::sim)
+  LIBS fieldslam::frontends_lidar fieldslam::io fieldslam::sim
+  LABEL scenario FLIGHTS)

@@ -1,4 +1,4 @@
-// The deskew models on an accelerating sensor (issue 7): continuous time (each sweep's begin and
+// The deskew models on an accelerating sensor: continuous time (each sweep's begin and
 // end pose), constant velocity, and an externally supplied sweep motion (the IMU's role).
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
-// The information of the LiDAR frontend's relative poses (issue 7): the registration's Hessian
-// divided by lidar_backend.information_inflation, or by degenerate_information_inflation inside
+// The information of the LiDAR frontend's relative poses: the registration's Hessian
+// divided by lidar_frontend.information_inflation, or by degenerate_information_inflation inside
 // a degenerate stretch as the log reports it (docs/LIDAR.md).
 #include <gtest/gtest.h>
 
@@ -28,7 +28,7 @@ double Seconds(core::Timestamp t) { return 1e-9 * static_cast<double>(t); }
 // motion, `scans` scans, no IMU deskew), the frontend's counters and its log.
 struct Information {
   std::vector<core::RelativePoseConstraint> relative;
-  std::map<std::string, double> counts;
+  core::Counters counts;
   std::vector<std::string> log;
 };
 Information InformationAlong(const testing::Scene& scene, const LidarFrontendOptions& o,
@@ -98,7 +98,7 @@ TEST(LidarFrontend, TheInformationIsInflatedMoreInsideADegenerateStretch) {
     ASSERT_EQ(a.relative.size(), b.relative.size());
     ASSERT_GE(a.relative.size(), 15u);
     const auto count = [&](const char* key) {
-      return a.counts.count(key) ? a.counts.at(key) : 0.0;
+      return a.counts.ValueOr(key, 0.0);
     };
     for (std::size_t i = 0; i < a.relative.size(); ++i) {
       EXPECT_TRUE(

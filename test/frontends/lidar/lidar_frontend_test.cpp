@@ -1,4 +1,4 @@
-// The estimator's LiDAR frontend (issue 7): per-point deskew with the IMU propagation. A scan is
+// The estimator's LiDAR frontend: per-point deskew with the IMU propagation. A scan is
 // held until its sweep's IMU samples arrived, registered with the propagated pose at each
 // return's time, and its keyframe's relative pose follows; without per-point time or before the
 // IMU runs it falls back to LidarOdometry's own model; a scan held at the end of the data is
@@ -152,10 +152,9 @@ Errors RunMotion(const LidarFrontendOptions& o, const std::string& model) {
   return e;
 }
 
-// Measured (2026-12-13): IMU deskew RMS 1.9 mm, worst 3.3 mm and 0.013 deg per frame;
-// constant velocity (deskewed with the previous interval's true motion, no re-deskew since an
-// external prediction is given) RMS 29 mm, worst 74 mm and 0.67 deg; continuous time without
-// the IMU is printed for comparison.
+// The IMU deskew must stay within a few mm per frame and at least halve the RMS error of
+// constant velocity (deskewed with the previous interval's true motion); continuous time
+// without the IMU is printed for comparison.
 constexpr double kImuDeskewBoundMm = 10.0;
 
 TEST(LidarFrontend, ImuDeskewBeatsConstantVelocityUnderStrongMotion) {
@@ -209,7 +208,7 @@ TEST(LidarFrontend, AScanHeldAtTheEndOfTheDataIsRegisteredAtFinish) {
   EXPECT_EQ(h.frontend.Diagnostics().at("imu_deskewed"), 3.0);
 }
 
-// lidar_backend.map_from_optimized: a window solve that moves the latest keyframe re-places
+// lidar_frontend.map_from_optimized: a window solve that moves the latest keyframe re-places
 // the map and the frames not yet handed out, so the next relative pose starts from the
 // optimized pose (the LIO-SAM way); a window with a non-finite pose changes nothing.
 TEST(LidarFrontend, TheMapFollowsTheOptimizedWindow) {
@@ -232,7 +231,7 @@ TEST(LidarFrontend, TheMapFollowsTheOptimizedWindow) {
   core::SE3 bad;
   bad.translation.x() = std::nan("");
   h.frontend.OnOptimized(window_at({0.0, 0.1}, bad), h.ctx);
-  EXPECT_EQ(h.frontend.Diagnostics().count("map_revisions"), 0u);
+  EXPECT_EQ(h.frontend.Diagnostics().Has("map_revisions"), false);
   // The window agrees with the LiDAR except keyframe 0.1 s, moved 0.2 m (world x).
   const core::SE3 shift(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.2, 0.0, 0.0));
   h.frontend.OnOptimized(window_at({0.0, 0.1}, shift), h.ctx);
@@ -266,7 +265,7 @@ TEST(LidarFrontend, WithoutPerPointTimeItFallsBackWithAWarning) {
     EXPECT_EQ(ctx.proposals.back(), k * kTenHz);
   }
   EXPECT_TRUE(logger->Contains("no per-point time", core::LogLevel::kWarning));
-  EXPECT_EQ(frontend.Diagnostics().count("imu_deskewed"), 0u);
+  EXPECT_EQ(frontend.Diagnostics().Has("imu_deskewed"), false);
   for (const auto& [stamp, T] : ctx.frames) EXPECT_TRUE(T.translation.allFinite());
 }
 
@@ -290,7 +289,7 @@ TEST(LidarFrontend, BeforeTheImuRunsItKeepsTheOdometrysModel) {
   h.Feed(ScanAt(0));
   h.Feed(ScanAt(1));
   EXPECT_EQ(h.ctx.frames.size(), 2u);  // registered at once, not held
-  EXPECT_EQ(h.frontend.Diagnostics().count("imu_deskewed"), 0u);
+  EXPECT_EQ(h.frontend.Diagnostics().Has("imu_deskewed"), false);
 }
 
 TEST(LidarFrontend, ABrokenPropagationFallsBackWithAWarning) {
@@ -312,7 +311,7 @@ TEST(LidarFrontend, ABrokenPropagationFallsBackWithAWarning) {
   EXPECT_EQ(frontend.Diagnostics().at("imu_deskew_unavailable"), 3.0);
 }
 
-// Loop closure in the background (lidar_backend.loop_closure.background): a circle of 3 m in
+// Loop closure in the background (lidar_frontend.loop_closure.background): a circle of 3 m in
 // the courtyard, about 1.4 laps; the registration runs as a TBB task and its constraint goes
 // out deliver_after_keyframes estimator keyframes after the task started. Against the same run
 // on the scan's thread: the same closures, bit for bit, each handed out two to three keyframes

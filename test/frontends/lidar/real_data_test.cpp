@@ -296,9 +296,8 @@ TEST(RealData, OusterOdometryWithDeskewAgreesWithAReferenceRegistration) {
                 << " mm, " << RotationErrorDeg(sdk_step, reference[k - 1])
                 << " deg from the reference)\n";
       if (asserted) {
-        // Issue 7: 20 mm and 0.1 deg. The sensor accelerates by ~4 m/s^2; the continuous-time
-        // deskew estimates each sweep's own motion (measured 12.6 / 11.0 mm, 0.079 / 0.025 deg;
-        // constant velocity 49 / 35 mm; docs/LIDAR.md).
+        // 20 mm and 0.1 deg: the sensor accelerates by ~4 m/s^2, and only a deskew that
+        // estimates each sweep's own motion (continuous time) stays within it (docs/LIDAR.md).
         EXPECT_LT(mm, 20.0) << "frame " << k;
         EXPECT_LT(deg, 0.1) << "frame " << k;
       }

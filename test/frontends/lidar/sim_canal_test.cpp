@@ -1,4 +1,4 @@
-// LidarOdometry alone on a short simulated canal flight (issue 7), against the ground truth.
+// LidarOdometry alone on a short simulated canal flight, against the ground truth.
 //
 // The dataset (configs/sim_canal.yaml, camera off) is generated into the test's working
 // directory and read back through io/ as `fieldslam run` reads it. Checks:
@@ -6,40 +6,15 @@
 //     ground-truth pose at its firing time (stamp + per-point time) and T_body_lidar, lies on
 //     the world's surface;
 //   - ICP alone, scan to scan from the true relative pose with true-motion deskew, stays near it;
-//   - (DISABLED, the issue's open part) the per-frame LiDAR motion T_l(k-1)^-1 T_l(k) of the
+//   - (DISABLED, not met yet) the per-frame LiDAR motion T_l(k-1)^-1 T_l(k) of the
 //     odometry agrees with the ground truth's T_bl^-1 (T_b(k-1)^-1 T_b(k)) T_bl at the stamps.
 //
-// What they showed (2026-12-13, 20 s of configs/sim_canal.yaml): the simulator and the reader
-// agree (range rms 0.035 m for sigma 0.03 m: frames, T_BS, per-point time and stamps are
-// right). A scan holds ~10k returns, 99 % on the two bank slopes within 4-9 m (the UAV flies
-// 2.5 m above the water, below the 3.1 m bank tops; the 30 deg tilt sends every forward beam
-// to the water, which returns nothing at that incidence, and the rear beams to the sky). The
-// canal axis is then nearly unobservable (smallest translation fraction 0.002-0.02): plain
-// Gauss-Newton ICP started at the truth, even on noise-free returns, slid up to 0.44 m along
-// the canal with the coupled rotations (0.2-0.6 deg), and the odometry with its constant
-// velocity and deskew feedback reached 54 m / 120 deg mean per-frame error (149 of 200 scans
-// poor fits, relocalized onto wrong fits). With solution remapping
-// (lidar.registration.remap_fraction 0.02, the default) ICP keeps the guess along the
-// near-null directions: from the truth worst 0.108 m / 0.84 deg (a lateral + roll mode of
-// ~0.05-0.1 m / 0.5-0.7 deg remains); the odometry alone (DISABLED test below) 0.30 m / 1.49
-// deg mean, worst 1.59 m / 13.4 deg, 1 poor fit, with constant-velocity deskew: without an IMU
-// nothing measures the speed along the canal, so the constant velocity stays at the start's
-// rest and the deskew is wrong by the speed. Re-measured after the flights' still start, with
-// the continuous-time deskew (the default since): 15.4 m / 69.6 deg mean, worst 32.9 m, 112
-// poor fits of 200: the sweep fits go poor once the platform moves along the invisible axis.
-//
-// Can ICP measure the canal axis where bushes are in view? Measured (2026-12-13, 20 s, the
-// odometry predicted and deskewed with the true motion, frame-to-frame error along the
-// canal): bushes on the bank tops are in 149 of 200 scans (80-300 of ~10k returns). With the
-// defaults (remapping at 0.02, point-to-plane in planar voxels only, source voxel 1.2 m, ~150
-// points registered) the along-canal error is 0.012 m RMS, but only because it is held at the
-// (true) prediction. Without remapping it is 0.55 m RMS; with denser points (source 0.4 m,
-// map 0.5 m: ~740 points) 0.62 m; adding point-to-point matches in the non-planar (bush)
-// voxels 0.17 m on the bush scans, biased towards zero motion (the 16-ring pattern moves with
-// the sensor, and nearest points on the bush follow it). So the LiDAR's along-canal
-// information here is not usable as is; a lower remap_fraction (0.01, 0.005, 0.002) made the
-// LiDAR-inertial run without GNSS worse (31.8, 24.0, 41.7 m against 22.2 m at 0.02, measured
-// before the trajectory's still start was smoothed).
+// Why the canal is hard: a scan holds ~10k returns, 99 % on the two bank slopes within 4-9 m
+// (the UAV flies below the bank tops; the 30 deg tilt sends the forward beams to the water,
+// which returns nothing at that incidence, and the rear beams to the sky), so the canal axis is
+// nearly unobservable (smallest 6x6 mode fraction 0.002-0.02). Solution remapping
+// (lidar.registration.remap_fraction) keeps ICP's guess along those modes instead of letting
+// it slide. What was measured on this flight: docs/experiments.md.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -64,6 +39,7 @@
 #include "sim/scene.hpp"
 #include "sim/sim_options.hpp"
 #include "test/support/files.hpp"
+#include "test/support/flight_cache.hpp"
 
 namespace fieldslam::frontends::lidar {
 namespace {
@@ -79,17 +55,16 @@ const std::string& Flight() {
     o.duration_s = kFlightS;
     o.camera.enabled = false;
     o.output.write_point_labels = false;
-    // One folder per test process: ctest runs the tests of this file in parallel.
-    const std::string d =
-        (fs::current_path() / (std::string("sim_canal_lidar_") +
-                               ::testing::UnitTest::GetInstance()->current_test_info()->name()))
-            .string();
-    fs::remove_all(d);
-    test::RemoveAtExit(d);
-    sim::GenerateDataset(o, d);
-    return d;
+    // From the flight cache: generated once per test run, shared by this file's test processes.
+    return test::CachedFlight(o, "sim_canal_lidar");
   }();
   return dir;
+}
+
+// Only generates this file's flights into the flight cache: ctest runs it first (the
+// <executable>_flights fixture, test/CMakeLists.txt), then the tests reading them.
+TEST(FlightCache, GeneratesTheFlightsOfThisFile) {
+  EXPECT_TRUE(std::filesystem::exists(Flight() + "/groundtruth.tum"));
 }
 
 /// Ground truth T_world_body by stamp (200 Hz), interpolated between rows.
@@ -181,12 +156,10 @@ TEST(SimCanalLidar, ReturnsLandOnTheWorldSurface) {
   EXPECT_LT(static_cast<double>(far), 0.001 * static_cast<double>(n));
 }
 
-// Disabled: LiDAR-only odometry (no IMU, default options) on the canal is not bounded along it.
-// Measured 2026-12-14 (--gtest_also_run_disabled_tests): already 0.02-0.12 m per frame while
-// the platform rests, then growing to 28 m per frame; mean error 7.8 m / 77 deg per frame, 106
-// poor fits in 200 frames, 449 m end-point error over a 2 m path. The canal's axis is not
-// observable from the LiDAR there, and the constant-velocity prediction the held direction
-// keeps integrates what leaks into it (docs/LIDAR_CANAL.md). Kept as the target.
+// Disabled: LiDAR-only odometry (no IMU, default options) on the canal is not bounded along it
+// (metres per frame): the canal's axis is not observable from the LiDAR there, and the
+// constant-velocity prediction the held direction keeps integrates what leaks into it
+// (docs/LIDAR_CANAL.md). Kept as the target.
 TEST(SimCanalLidar, DISABLED_OdometryFollowsTheGroundTruthFrameToFrame) {
   const Flown& f = Scans();
   const GroundTruth gt(Flight() + "/groundtruth.tum");
@@ -430,7 +403,7 @@ AlongCanalError RunWithAPerfectBackend(bool map_from_optimized) {
   e.mean_m /= n;
   e.rms_m = std::sqrt(e.rms_m / n);
   const auto d = frontend.Diagnostics();
-  e.revisions = d.count("map_revisions") ? d.at("map_revisions") : 0.0;
+  e.revisions = d.ValueOr("map_revisions", 0.0);
   std::printf("map from the optimized poses %s: %zu moving relative poses, along-canal error "
               "mean %.3f m, RMS %.3f m; %.0f map revisions\n",
               map_from_optimized ? "on" : "off", e.relative, e.mean_m, e.rms_m, e.revisions);
@@ -438,11 +411,10 @@ AlongCanalError RunWithAPerfectBackend(bool map_from_optimized) {
 }
 
 TEST(SimCanalLidar, TheMapFollowingAPerfectBackendMeasuresTheCanalAxisBetter) {
-  // lidar_backend.map_from_optimized re-places the local map with the window's poses. With a
-  // perfect backend the map is then the true one, and the bushes measure the axis: measured
-  // (2026-12-13) 0.101 m RMS (mean -0.024 m, a 6 % pull towards zero motion) against 0.273 m
-  // with the map built from the LiDAR's own poses. (In the estimator with the simulated IMU it
-  // measured worse, docs/LIDAR.md: the option is off by default.)
+  // lidar_frontend.map_from_optimized re-places the local map with the window's poses. With a
+  // perfect backend the map is then the true one, and the bushes measure the axis far better
+  // than against the map built from the LiDAR's own poses (the test prints both). In the
+  // estimator with the simulated IMU it does worse (docs/LIDAR.md): the option is off by default.
   const AlongCanalError own = RunWithAPerfectBackend(false);
   const AlongCanalError fed = RunWithAPerfectBackend(true);
   ASSERT_GT(fed.relative, 100u);

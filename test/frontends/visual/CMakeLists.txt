@@ -1,10 +1,17 @@
 fieldslam_add_test(frontends_visual_test
   SOURCES
     real_data_test.cpp
-    simulated_data_test.cpp
     stereo_matcher_test.cpp
     stereo_odometry_test.cpp
     stereo_rectifier_test.cpp
     visual_frontend_test.cpp
     visual_test_support.cpp
-  LIBS fieldslam::frontends_visual fieldslam::io fieldslam::eval fieldslam::sim)
+  LIBS fieldslam::frontends_visual fieldslam::io fieldslam::eval fieldslam::sim
+  LABEL unit
+  GROUPS realdata "RealData.*:Kitti06.*:StereoMatcher.AgreesWithSemiGlobalMatchingOnAKittiPair:StereoRectifier.EurocPairsShareRowsAfterRectification:StereoRectifier.KittiPassesThrough:VisualFrontend.KeyframeConstraintsOnKitti06")
+
+# The frontend on a simulated canal flight (from the flight cache).
+fieldslam_add_test(frontends_visual_sim_test
+  SOURCES simulated_data_test.cpp visual_test_support.cpp
+  LIBS fieldslam::frontends_visual fieldslam::io fieldslam::eval fieldslam::sim
+  LABEL scenario FLIGHTS)

@@ -3,25 +3,37 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <filesystem>
 
 #include "io/euroc_source.hpp"
 #include "io/trajectory_io.hpp"
 #include "sim/dataset.hpp"
 #include "test/frontends/visual/visual_test_support.hpp"
 #include "test/support/data.hpp"
+#include "test/support/flight_cache.hpp"
 
 namespace fieldslam::frontends::visual {
 namespace {
 
-TEST(SimulatedData, CanalFlightStereoOdometry) {
+/// 4 s over a 120 m canal (the simulator's defaults otherwise), camera at 10 Hz, no LiDAR.
+std::string Flight() {
   sim::SimOptions o;
   o.duration_s = 4.0;
   o.canal.length_m = 120.0;
   o.camera.rate_hz = 10.0;
   o.camera.write_labels = false;
   o.lidar.enabled = false;
-  const std::string dir = fieldslam::test::MakeTempDir("visual_sim_canal");
-  sim::GenerateDataset(o, dir);
+  return fieldslam::test::CachedFlight(o, "visual_sim_canal");
+}
+
+// Only generates this file's flight into the flight cache: ctest runs it first (the
+// <executable>_flights fixture, test/CMakeLists.txt), then the test reading it.
+TEST(FlightCache, GeneratesTheFlightsOfThisFile) {
+  EXPECT_TRUE(std::filesystem::exists(Flight() + "/groundtruth.tum"));
+}
+
+TEST(SimulatedData, CanalFlightStereoOdometry) {
+  const std::string dir = Flight();
   const auto sequence = test::LoadEuroc(dir);
   ASSERT_GE(sequence.frames.size(), 30u);
   const auto layout = io::FindEurocLayout(dir);
