@@ -60,8 +60,7 @@ class ComponentSections {
 /// Every section a fieldslam config file may hold.
 struct AppConfig {
   /// The root of the built-in frontends and mappers.
-  AppConfig()
-      : AppConfig(frontends::DefaultFrontendRegistry(), mappers::DefaultMapperRegistry()) {}
+  AppConfig() : AppConfig(frontends::DefaultFrontendRegistry(), mappers::DefaultMapperRegistry()) {}
   /// The root for the frontends and mappers of `frontend_registry` and `mapper_registry`.
   AppConfig(const frontends::FrontendRegistry& frontend_registry,
             const mappers::MapperRegistry& mapper_registry)

@@ -26,7 +26,8 @@ std::string MarkdownTable(const std::vector<core::OptionInfo>& options) {
     const std::string top = o.key.substr(0, o.key.find('.'));
     if (top != section) {
       section = top;
-      out += "\n#### `" + section + "`\n\n| key | type | default | unit | meaning |\n"
+      out += "\n#### `" + section +
+             "`\n\n| key | type | default | unit | meaning |\n"
              "|---|---|---|---|---|\n";
     }
     std::string meaning = o.spec.doc;
@@ -49,8 +50,9 @@ std::string MarkdownTable(const std::vector<core::OptionInfo>& options) {
 
 void AddConfigCommand(CLI::App& app, Console& console) {
   auto* cmd = app.add_subcommand(
-      "config", "List every option with its default, unit and doc line, or check and resolve a "
-                "config file");
+      "config",
+      "List every option with its default, unit and doc line, or check and resolve a "
+      "config file");
   auto defaults = std::make_shared<bool>(false);
   auto yaml = std::make_shared<bool>(false);
   auto markdown = std::make_shared<bool>(false);
@@ -67,8 +69,9 @@ void AddConfigCommand(CLI::App& app, Console& console) {
                   "Load this YAML file strictly (unknown keys, wrong types and out-of-range "
                   "values are errors naming file:line) and print the resolved config")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--set", *sets, "Override a key: --set dataset.kitti.scan_rate_hz=10 "
-                                  "(repeatable; applied after the file)");
+  cmd->add_option("--set", *sets,
+                  "Override a key: --set dataset.kitti.scan_rate_hz=10 "
+                  "(repeatable; applied after the file)");
   cmd->add_option("--out", *out, "With --check: write the resolved config to OUT/config.yaml");
   cmd->require_option(1, 5);
   cmd->callback([&console, defaults, yaml, markdown, file, sets, out] {
@@ -88,7 +91,8 @@ void AddConfigCommand(CLI::App& app, Console& console) {
 
     AppConfig config;
     if (*defaults) {
-      if (!overrides.empty()) core::LoadYamlText("{}", "defaults", overrides, core::VisitOf(config));
+      if (!overrides.empty())
+        core::LoadYamlText("{}", "defaults", overrides, core::VisitOf(config));
       if (*markdown) {
         console.Out(MarkdownTable(core::ListOptions(core::VisitOf(config))));
       } else {
@@ -99,9 +103,8 @@ void AddConfigCommand(CLI::App& app, Console& console) {
     }
     for (const auto& w : core::LoadYamlFile(*file, overrides, core::VisitOf(config)))
       console.logger()->Warn(w);
-    const std::string resolved =
-        core::WriteYaml(core::VisitOf(config), std::string(kConfigHeader) + "\nresolved from " +
-                                                   *file);
+    const std::string resolved = core::WriteYaml(
+        core::VisitOf(config), std::string(kConfigHeader) + "\nresolved from " + *file);
     if (out->empty()) {
       console.Out(resolved);
     } else {

@@ -11,12 +11,18 @@ namespace fieldslam::apps {
 
 int ExitCodeFor(core::ErrorKind kind) {
   switch (kind) {
-    case core::ErrorKind::kInvalidArgument: return kExitFailure;
-    case core::ErrorKind::kConfig: return kExitConfig;
-    case core::ErrorKind::kInput: return kExitInput;
-    case core::ErrorKind::kNotFound: return kExitNotFound;
-    case core::ErrorKind::kIo: return kExitIo;
-    case core::ErrorKind::kNumerical: return kExitNumerical;
+    case core::ErrorKind::kInvalidArgument:
+      return kExitFailure;
+    case core::ErrorKind::kConfig:
+      return kExitConfig;
+    case core::ErrorKind::kInput:
+      return kExitInput;
+    case core::ErrorKind::kNotFound:
+      return kExitNotFound;
+    case core::ErrorKind::kIo:
+      return kExitIo;
+    case core::ErrorKind::kNumerical:
+      return kExitNumerical;
   }
   return kExitFailure;
 }
@@ -99,7 +105,8 @@ void Progress::Draw(bool final_line) {
   char stats[160];
   if (total_ > 0) {
     const double frac = std::min(1.0, static_cast<double>(done_) / static_cast<double>(total_));
-    const double eta = rate > 0 ? static_cast<double>(total_ - std::min(done_, total_)) / rate : NAN;
+    const double eta =
+        rate > 0 ? static_cast<double>(total_ - std::min(done_, total_)) / rate : NAN;
     std::snprintf(stats, sizeof(stats), "%llu/%llu %s  %.1f/s  %s  ETA %s",
                   static_cast<unsigned long long>(done_), static_cast<unsigned long long>(total_),
                   unit_.c_str(), rate, FormatDuration(elapsed).c_str(),

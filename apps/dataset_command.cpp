@@ -199,9 +199,10 @@ void RunInfo(const InfoArgs& args, Console& console) {
 
   console.Out("dataset " + info.path + " (" + info.format + ")");
   std::string sensors;
-  for (const auto& [kind, present] : std::map<std::string, bool>{
-           {"imu", info.has_imu}, {"lidar", info.has_lidar}, {"stereo", info.has_stereo},
-           {"gnss", info.has_gnss}}) {
+  for (const auto& [kind, present] : std::map<std::string, bool>{{"imu", info.has_imu},
+                                                                 {"lidar", info.has_lidar},
+                                                                 {"stereo", info.has_stereo},
+                                                                 {"gnss", info.has_gnss}}) {
     if (present) sensors += (sensors.empty() ? "" : ", ") + kind;
   }
   console.Out("  sensors: " + (sensors.empty() ? std::string("none") : sensors) +

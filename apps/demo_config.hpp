@@ -10,7 +10,8 @@
 
 namespace fieldslam::apps {
 
-inline constexpr const char* kDemoConfigYaml = R"yaml(# fieldslam demo: the embedded default experiment (apps/demo_config.hpp). Simulate and run it
+inline constexpr const char* kDemoConfigYaml =
+    R"yaml(# fieldslam demo: the embedded default experiment (apps/demo_config.hpp). Simulate and run it
 # by hand with:
 #   fieldslam simulate --config demo.yaml --out DATASET
 #   fieldslam run --config demo.yaml --dataset DATASET --out OUT

@@ -8,10 +8,10 @@
 #include <sstream>
 
 #include "apps/commands.hpp"
+#include "apps/eval_cli/evo_cli.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/strings.hpp"
-#include "apps/eval_cli/evo_cli.hpp"
 #include "eval/kitti_drift.hpp"
 #include "eval/report.hpp"
 #include "eval/rpe_for_each.hpp"
@@ -45,8 +45,7 @@ void RunApeRpe(Console& console, const eval::EvoCliOptions& o, eval::Metric metr
   eval::EvalOptions options = AsUsage([&] { return eval::ToEvalOptions(o, metric); });
   options.keep_positions = !o.report_dir.empty();
   const auto inputs = eval::LoadEvoInputs(o, console.logger());
-  const eval::EvalResult r =
-      eval::Evaluate(inputs.first, inputs.second, options, console.logger());
+  const eval::EvalResult r = eval::Evaluate(inputs.first, inputs.second, options, console.logger());
   PrintLines(console, eval::FormatStatsTable(r));
   if (!o.save_results.empty()) {
     core::WriteFileAtomically(o.save_results, eval::ResultToJson(r));
@@ -59,9 +58,8 @@ void RunApeRpe(Console& console, const eval::EvoCliOptions& o, eval::Metric metr
     ro.ape = options;
     if (metric == eval::Metric::kRpe) ro.rpe = options;
     if (metric == eval::Metric::kRpe) ro.ape.relation = eval::PoseRelation::kTranslation;
-    report.estimates.push_back(
-        eval::BuildEstimateReport(inputs.first, inputs.second, Stem(o.est_path), ro,
-                                  console.logger()));
+    report.estimates.push_back(eval::BuildEstimateReport(inputs.first, inputs.second,
+                                                         Stem(o.est_path), ro, console.logger()));
     console.Log(core::LogLevel::kInfo,
                 "report written: " + eval::WriteReports(o.report_dir, report));
   }
@@ -70,9 +68,8 @@ void RunApeRpe(Console& console, const eval::EvoCliOptions& o, eval::Metric metr
 void AddApeRpe(CLI::App& eval_cmd, Console& console, eval::Metric metric) {
   const bool ape = metric == eval::Metric::kApe;
   CLI::App* cmd = eval_cmd.add_subcommand(
-      ape ? "ape" : "rpe",
-      ape ? "Absolute pose error, as evo_ape (same options and defaults)"
-          : "Relative pose error, as evo_rpe (same options and defaults)");
+      ape ? "ape" : "rpe", ape ? "Absolute pose error, as evo_ape (same options and defaults)"
+                               : "Relative pose error, as evo_rpe (same options and defaults)");
   auto options = std::make_shared<eval::EvoCliOptions>();
   eval::AddEvoOptions(*cmd, *options, metric);
   cmd->callback([&console, options, metric] { RunApeRpe(console, *options, metric); });
@@ -115,10 +112,9 @@ void AddKitti(CLI::App& eval_cmd, Console& console) {
         std::snprintf(buf, sizeof(buf), "  %4.0f m: %6.3f %%  %6.3f deg/100 m  (%zu segments)",
                       l.length_m, l.t_drift_percent, l.r_drift_deg_per_100m, l.segments);
         console.Out(buf);
-        json += std::string(i ? ", " : "") + "{\"length_m\": " +
-                core::FormatDouble(l.length_m) + ", \"t_drift_percent\": " +
-                core::FormatDouble(l.t_drift_percent) + ", \"r_drift_deg_per_100m\": " +
-                core::FormatDouble(l.r_drift_deg_per_100m) +
+        json += std::string(i ? ", " : "") + "{\"length_m\": " + core::FormatDouble(l.length_m) +
+                ", \"t_drift_percent\": " + core::FormatDouble(l.t_drift_percent) +
+                ", \"r_drift_deg_per_100m\": " + core::FormatDouble(l.r_drift_deg_per_100m) +
                 ", \"segments\": " + std::to_string(l.segments) + "}";
       }
       json += "]}";
@@ -177,8 +173,7 @@ void AddReport(CLI::App& eval_cmd, Console& console) {
       const auto inputs = eval::LoadEvoInputs(one, console.logger());
       report.reference = inputs.first.source;
       report.estimates.push_back(eval::BuildEstimateReport(inputs.first, inputs.second,
-                                                           Stem(est_path), ro,
-                                                           console.logger()));
+                                                           Stem(est_path), ro, console.logger()));
     }
     PrintLines(console, eval::ReportToMarkdown(report));
     console.Log(core::LogLevel::kInfo, "report written: " + eval::WriteReports(o->out, report));
@@ -212,8 +207,9 @@ void AddRpeForEach(CLI::App& eval_cmd, Console& console) {
       ->required();
   cmd->add_option("-r,--pose_relation", o->relation, "trans_part, angle_deg or angle_rad")
       ->check(CLI::IsMember({"trans_part", "angle_deg", "angle_rad"}));
-  cmd->add_option("-m,--mode", o->mode, "Sub-sequence measure: path (m, default), angle (deg), "
-                                        "speed (m/s), angular_speed (deg/s)")
+  cmd->add_option("-m,--mode", o->mode,
+                  "Sub-sequence measure: path (m, default), angle (deg), "
+                  "speed (m/s), angular_speed (deg/s)")
       ->check(CLI::IsMember({"path", "angle", "speed", "angular_speed"}));
   cmd->add_option("-b,--bins", o->bins, "Sub-sequence sizes, e.g. -b 10 20 30 40 50")->required();
   cmd->add_option("-t,--tols", o->tols, "Relative tolerance per bin, e.g. -t 0.1 0.1 0.1 0.1 0.1")
@@ -249,10 +245,9 @@ void AddRpeForEach(CLI::App& eval_cmd, Console& console) {
       console.Log(core::LogLevel::kInfo,
                   "forcing trajectory alignment (EuRoC ground truth is in the IMU frame)");
     }
-    options.alignment = align ? (o->correct_scale ? eval::AlignmentMode::kSim3
-                                                  : eval::AlignmentMode::kSE3)
-                              : (o->correct_scale ? eval::AlignmentMode::kScaleOnly
-                                                  : eval::AlignmentMode::kNone);
+    options.alignment =
+        align ? (o->correct_scale ? eval::AlignmentMode::kSim3 : eval::AlignmentMode::kSE3)
+              : (o->correct_scale ? eval::AlignmentMode::kScaleOnly : eval::AlignmentMode::kNone);
     options.association.max_diff_s = o->t_max_diff;
     options.association.offset_s = o->t_offset;
     options.association.by_index = o->format == "kitti";
@@ -291,8 +286,7 @@ void AddSegScore(CLI::App& eval_cmd, Console& console) {
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("gt_csv", o->gt, "Ground-truth series (CSV, header row)")->required();
-  cmd->add_option("est_csv", o->est, "Recovered series (CSV, same columns and rows)")
-      ->required();
+  cmd->add_option("est_csv", o->est, "Recovered series (CSV, same columns and rows)")->required();
   cmd->add_option("--column", o->columns,
                   "Column to score (repeatable; default: width and height, those present)");
   cmd->add_option("--save_results", o->save, "Write the scores to this JSON file");
@@ -352,9 +346,8 @@ void AddDsm(CLI::App& eval_cmd, Console& console) {
     const auto results = eval::CompareRastersAlongProfiles(a, b, profiles);
     char buf[200];
     for (const auto& r : results) {
-      const std::string pearson =
-          r.pearson ? core::FormatDouble(std::round(*r.pearson * 1e4) / 1e4)
-                    : std::string("n/a (a profile is constant)");
+      const std::string pearson = r.pearson ? core::FormatDouble(std::round(*r.pearson * 1e4) / 1e4)
+                                            : std::string("n/a (a profile is constant)");
       std::snprintf(buf, sizeof(buf), "%s: rmse %.4f m, bias %+.4f m, pearson %s (%zu samples)",
                     r.name.c_str(), r.rmse_m, r.bias_m, pearson.c_str(), r.samples);
       console.Out(buf);
@@ -371,8 +364,9 @@ void AddDsm(CLI::App& eval_cmd, Console& console) {
 
 void AddEvalCommand(CLI::App& app, Console& console) {
   CLI::App* cmd = app.add_subcommand(
-      "eval", "Evaluate trajectories against a reference (evo-compatible APE/RPE, KITTI drift, "
-              "reports)");
+      "eval",
+      "Evaluate trajectories against a reference (evo-compatible APE/RPE, KITTI drift, "
+      "reports)");
   cmd->require_subcommand(1);
   AddApeRpe(*cmd, console, eval::Metric::kApe);
   AddApeRpe(*cmd, console, eval::Metric::kRpe);

@@ -17,8 +17,7 @@ void AddRunCommand(CLI::App& app, Console& console) {
   for (const auto& [name, doc] : frontends::DefaultFrontendRegistry().Names())
     frontends += (frontends.empty() ? "" : ", ") + name;
   CLI::App* cmd = app.add_subcommand(
-      "run", "Run the estimator over a dataset (the config's estimator.frontends, of " +
-                 frontends +
+      "run", "Run the estimator over a dataset (the config's estimator.frontends, of " + frontends +
                  ") and write the trajectory (TUM, KITTI, ENU, WGS84, UTM), the resolved "
                  "config, timing, diagnostics, the mappers' layers and, with ground truth, the "
                  "APE/RPE report into the output folder");

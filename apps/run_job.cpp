@@ -42,7 +42,6 @@ double ProcessCpuSeconds() {
   return seconds(usage.ru_utime) + seconds(usage.ru_stime);
 }
 
-
 std::string Fixed(double v, int digits) {
   char buf[64];
   std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
@@ -80,9 +79,9 @@ void RemoveStaleOutputs(const std::filesystem::path& out, const std::vector<std:
   for (const char* name :
        {"trajectory.tum", "trajectory_kitti.txt", "trajectory_enu.tum", "trajectory_wgs84.csv",
         "trajectory_utm.csv", "report.json", "report.md", "report.html", "point_map.ply",
-       "point_map.pcd", "water_points.ply", "water_layer.geojson", "water_profile.csv",
-       "water_profile.svg", "water_topview.svg", "water_path.csv", "water_control.csv",
-       "water_obstacles.csv", "water_score.json"}) {
+        "point_map.pcd", "water_points.ply", "water_layer.geojson", "water_profile.csv",
+        "water_profile.svg", "water_topview.svg", "water_path.csv", "water_control.csv",
+        "water_obstacles.csv", "water_score.json"}) {
     const std::filesystem::path path = out / name;
     if (std::find(written.begin(), written.end(), path.string()) != written.end()) continue;
     std::error_code ec;
@@ -146,7 +145,6 @@ void Estimate(const RunJob& job, RunRecord& r, backends::Estimator& estimator,
   r.timing["dataset"] = reading;
   r.diagnostics = estimator.Diagnostics();
 }
-
 
 /// The mappers of mapping.mappers fed by `estimator` (nullptr when none is named).
 std::unique_ptr<mappers::MapperHost> MakeMapperHost(const mappers::MappingOptions& options,
@@ -251,9 +249,9 @@ RunResult RunEstimator(const RunJob& job, Console& console) {
   try {
     const std::string config_path = (out / "config.yaml").string();
     core::WriteFileAtomically(
-        config_path, core::WriteYaml(core::VisitOf(r.config), std::string(kConfigHeader) +
-                                                                  "\nresolved by " + job.command +
-                                                                  " from " + job.config));
+        config_path,
+        core::WriteYaml(core::VisitOf(r.config), std::string(kConfigHeader) + "\nresolved by " +
+                                                     job.command + " from " + job.config));
     written.push_back(config_path);
 
     Estimate(job, r, estimator, host.get(), result.layers, log, console);
@@ -303,8 +301,8 @@ void PrintRunSummary(const RunJob& job, const RunResult& result, Console& consol
   console.Out("  " + std::to_string(total) + " measurements, " + Fixed(stream_s, 1) +
               " s of data in " + Fixed(r.wall_s, 2) + " s (" +
               Fixed(r.wall_s > 0 ? stream_s / r.wall_s : 0.0, 1) + "x real time, " +
-              Fixed(r.wall_s > 0 ? static_cast<double>(total) / r.wall_s : 0.0, 0) +
-              " Hz), CPU " + Fixed(r.cpu_s, 2) + " s");
+              Fixed(r.wall_s > 0 ? static_cast<double>(total) / r.wall_s : 0.0, 0) + " Hz), CPU " +
+              Fixed(r.cpu_s, 2) + " s");
   if (!r.frame_stamps.empty()) {
     const double frames = static_cast<double>(r.frame_stamps.size());
     const auto stereo = r.measurements.find("stereo");

@@ -16,10 +16,10 @@ namespace fieldslam::apps {
 
 /// What to run.
 struct RunJob {
-  std::string config;             ///< Experiment YAML file.
-  std::string dataset;            ///< Dataset folder (any layout io::OpenDataset reads).
-  std::string out;                ///< Output folder (created; its files are replaced).
-  std::vector<std::string> sets;  ///< key=value overrides, applied after the file.
+  std::string config;                     ///< Experiment YAML file.
+  std::string dataset;                    ///< Dataset folder (any layout io::OpenDataset reads).
+  std::string out;                        ///< Output folder (created; its files are replaced).
+  std::vector<std::string> sets;          ///< key=value overrides, applied after the file.
   std::string command = "fieldslam run";  ///< Names the run in the log and the summary.
 };
 
@@ -33,8 +33,8 @@ struct RunResult {
 };
 
 /// Runs `job` and writes its outputs (run.log also when it fails). Throws core::Error: kConfig
-/// for a bad config or an unknown frontend or mapper (before the dataset is opened), kInput when the
-/// estimator produced no pose, kIo for the output folder.
+/// for a bad config or an unknown frontend or mapper (before the dataset is opened), kInput when
+/// the estimator produced no pose, kIo for the output folder.
 RunResult RunEstimator(const RunJob& job, Console& console);
 
 /// The console summary of a run: data, speed (ms per frame, CPU time), keyframes,

@@ -68,7 +68,7 @@ struct RunRecord {
   std::optional<core::Geodetic> geo_origin;              ///< WGS84 origin of the geo-frame.
   /// Estimator timing plus "dataset" (reading, per kind), by module and kind.
   std::map<std::string, std::map<std::string, backends::ModuleTiming>> timing;
-  core::ModuleCounters diagnostics;  ///< Estimator counters.
+  core::ModuleCounters diagnostics;                 ///< Estimator counters.
   std::map<std::string, std::size_t> measurements;  ///< Measurements of the stream per kind.
   std::optional<core::Timestamp> first_stamp_ns;    ///< First stamp of the stream.
   std::optional<core::Timestamp> last_stamp_ns;     ///< Last stamp of the stream.

@@ -24,12 +24,12 @@ struct WindowOptions {
   std::string loop_loss = "cauchy";           ///< Robust loss of loop closures.
   double loop_loss_scale = 3.0;               ///< Whitened norm where it turns robust, sigma.
   double marginalization_eigen_threshold = 1e-8;  ///< Relative eigenvalue cut of the prior.
-  std::string landmark_loss = "huber";             ///< Robust loss of stereo reprojections.
-  double landmark_loss_scale = 1.5;                ///< Whitened norm where it turns robust.
-  double landmark_outlier_sigma = 6.0;             ///< Whitened norm beyond which one is dropped.
+  std::string landmark_loss = "huber";            ///< Robust loss of stereo reprojections.
+  double landmark_loss_scale = 1.5;               ///< Whitened norm where it turns robust.
+  double landmark_outlier_sigma = 6.0;            ///< Whitened norm beyond which one is dropped.
   std::string landmark_marginalization = "marginalize";  ///< Landmarks of the oldest keyframe.
-  double landmark_min_depth_m = 0.2;               ///< Nearer landmarks are removed, m.
-  double landmark_max_depth_m = 500.0;             ///< Farther (unobservable) ones too, m.
+  double landmark_min_depth_m = 0.2;                     ///< Nearer landmarks are removed, m.
+  double landmark_max_depth_m = 500.0;                   ///< Farther (unobservable) ones too, m.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("window_size", window_size,
@@ -92,13 +92,12 @@ struct WindowOptions {
                        "landmarks anchored in the oldest keyframe: marginalized with it into "
                        "the prior (VINS-Mono) or dropped with their observations")
                 .Choices({"marginalize", "drop"}));
-    v.Field("landmark_min_depth_m", landmark_min_depth_m,
-            core::Spec("m", "landmarks nearer than this to their anchor camera are removed")
-                .Min(1e-3));
-    v.Field("landmark_max_depth_m", landmark_max_depth_m,
-            core::Spec("m",
-                       "landmarks farther than this (depth unobservable) are removed")
-                .Min(1.0));
+    v.Field(
+        "landmark_min_depth_m", landmark_min_depth_m,
+        core::Spec("m", "landmarks nearer than this to their anchor camera are removed").Min(1e-3));
+    v.Field(
+        "landmark_max_depth_m", landmark_max_depth_m,
+        core::Spec("m", "landmarks farther than this (depth unobservable) are removed").Min(1.0));
   }
 };
 

@@ -471,10 +471,10 @@ void Estimator::HoldAlignmentOnceKnown(core::Timestamp stamp) {
   window_.SetSharedBlock(BlockKind::kAlignment, window_.SharedBlock(BlockKind::kAlignment), true);
   impl_->alignment_held = true;
   counts_.Set("alignment_held", 1.0);
-  logger_->Info("estimator: GNSS alignment held fixed in the window from t=" +
-                core::FormatSeconds(stamp) + " s, after " +
-                std::to_string(static_cast<int>(impl_->alignment_path_m)) +
-                " m with it (estimator.hold_alignment_after_m; the final batch still estimates it)");
+  logger_->Info(
+      "estimator: GNSS alignment held fixed in the window from t=" + core::FormatSeconds(stamp) +
+      " s, after " + std::to_string(static_cast<int>(impl_->alignment_path_m)) +
+      " m with it (estimator.hold_alignment_after_m; the final batch still estimates it)");
 }
 
 }  // namespace fieldslam::backends

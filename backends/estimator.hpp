@@ -103,7 +103,7 @@ class Estimator {
   void AttachPositions(bool final);
   // estimator.hold_alignment_after_m: the window holds the GNSS alignment once it has a baseline.
   void HoldAlignmentOnceKnown(core::Timestamp stamp);
-  bool RunBatch();  // false when the batch was not usable (the window estimates stay)
+  bool RunBatch();         // false when the batch was not usable (the window estimates stay)
   void FinishFrontends();  // Frontend::Finish; late relative poses into the archive
   // The relative poses added since into the final batch's archive; how many went in.
   std::size_t ArchiveNewRelative();

@@ -165,7 +165,8 @@ void Estimator::Finish() {
       constexpr int kMaxBatchPasses = 101;
       counts_.Set("batch_passes", 1.0);
       bool usable = RunBatch();
-      while (usable && counts_.ValueOr("batch_passes", 0.0) < kMaxBatchPasses && AfterBatchFrontends()) {
+      while (usable && counts_.ValueOr("batch_passes", 0.0) < kMaxBatchPasses &&
+             AfterBatchFrontends()) {
         counts_.Add("batch_passes");
         usable = RunBatch();
       }
@@ -204,8 +205,9 @@ core::ModuleCounters Estimator::Diagnostics() const {
   out["backend"].Set("marginalized", window_.num_marginalized());
   if (!history_.empty()) {
     const core::Timestamp first = history_.begin()->second.state.stamp_ns;
-    out["backend"].Set("frames_before_first_keyframe", static_cast<double>(std::distance(
-        frames_.begin(), frames_.lower_bound(first))));
+    out["backend"].Set(
+        "frames_before_first_keyframe",
+        static_cast<double>(std::distance(frames_.begin(), frames_.lower_bound(first))));
   }
   if (data_router_.active()) {
     out["backend"].Set("keyframe_data_delivered", static_cast<double>(data_router_.delivered()));

@@ -25,8 +25,7 @@ std::shared_ptr<ceres::LossFunction> LossOf(const WindowOptions& o) {
 }
 
 std::shared_ptr<ceres::LossFunction> LandmarkLossOf(const WindowOptions& o) {
-  if (o.landmark_loss == "huber")
-    return std::make_shared<ceres::HuberLoss>(o.landmark_loss_scale);
+  if (o.landmark_loss == "huber") return std::make_shared<ceres::HuberLoss>(o.landmark_loss_scale);
   if (o.landmark_loss == "cauchy")
     return std::make_shared<ceres::CauchyLoss>(o.landmark_loss_scale);
   return nullptr;
@@ -116,7 +115,9 @@ WindowFactor MakeStereoReprojectionFactor(const core::StereoLandmarkObservation&
   f.cost.reset(
       factors::StereoReprojectionFactor::Create(o.anchor_bearing, measured, CameraOf(camera), S));
   f.loss = LandmarkLossOf(options);
-  f.blocks = {Pose(anchor_id), Pose(target_id), {BlockKind::kExtrinsics, 0},
+  f.blocks = {Pose(anchor_id),
+              Pose(target_id),
+              {BlockKind::kExtrinsics, 0},
               {BlockKind::kLandmark, o.landmark_id}};
   f.source = o.source;
   return f;
@@ -159,8 +160,8 @@ void LandmarkBook::Attach(const std::vector<core::StereoLandmarkObservation>& ob
   for (const core::StereoLandmarkObservation& in : observations) {
     counts.Add("landmark_observations");
     const auto t = id_of(in.target_ns);
-    const bool sane = in.measured.head<2>().allFinite() && std::isfinite(in.sigma_px) &&
-                      in.sigma_px > 0.0;
+    const bool sane =
+        in.measured.head<2>().allFinite() && std::isfinite(in.sigma_px) && in.sigma_px > 0.0;
     if (!t || !sane || !window.Contains(*t)) {
       counts.Add("landmark_observations_dropped");
       continue;
@@ -180,8 +181,8 @@ void LandmarkBook::Attach(const std::vector<core::StereoLandmarkObservation>& ob
         fresh.bearing = in.anchor_bearing;
         fresh.inverse_depth = in.initial_inverse_depth;
       } else {
-        fresh.bearing = Eigen::Vector2d((in.measured(0) - cam.cx) / cam.fx,
-                                        (in.measured(1) - cam.cy) / cam.fy);
+        fresh.bearing =
+            Eigen::Vector2d((in.measured(0) - cam.cx) / cam.fx, (in.measured(1) - cam.cy) / cam.fy);
         fresh.inverse_depth = (in.measured(0) - in.measured(2)) / (cam.fx * cam.baseline_m);
       }
       if (!(fresh.inverse_depth >= min_rho && fresh.inverse_depth <= max_rho)) {
@@ -256,11 +257,10 @@ void LandmarkBook::AfterSolve(SlidingWindow& window, const WindowOptions& option
     }
     track.inverse_depth = d->second;
     if (!gone.empty())
-      track.factors.erase(std::remove_if(track.factors.begin(), track.factors.end(),
-                                         [&gone](const WindowFactor& f) {
-                                           return gone.count(f.cost.get()) > 0;
-                                         }),
-                          track.factors.end());
+      track.factors.erase(
+          std::remove_if(track.factors.begin(), track.factors.end(),
+                         [&gone](const WindowFactor& f) { return gone.count(f.cost.get()) > 0; }),
+          track.factors.end());
   }
 }
 

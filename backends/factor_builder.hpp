@@ -73,11 +73,9 @@ class LandmarkBook {
   /// Attaches new observations to the window (see the class comment); `counts` gets
   /// landmark_observations, landmarks_added and landmark_observations_dropped.
   void Attach(const std::vector<core::StereoLandmarkObservation>& observations, const IdOf& id_of,
-              SlidingWindow& window, const WindowOptions& options,
-              core::Counters& counts);
+              SlidingWindow& window, const WindowOptions& options, core::Counters& counts);
   /// After a window solve: prunes outliers and bad landmarks, remembers the inverse depths.
-  void AfterSolve(SlidingWindow& window, const WindowOptions& options,
-                  core::Counters& counts);
+  void AfterSolve(SlidingWindow& window, const WindowOptions& options, core::Counters& counts);
   /// Adds the extrinsics, every kept landmark and its factors to a batch window holding all
   /// keyframes.
   void AddToBatch(SlidingWindow& batch) const;
@@ -89,10 +87,10 @@ class LandmarkBook {
     std::int64_t anchor_id = -1;
     Eigen::Vector2d bearing = Eigen::Vector2d::Zero();  // in the anchor's camera
     double inverse_depth = 0.0;
-    bool in_window = false;  // its block is (or was, until marginalized) in the window
-    bool closed = false;     // no new observations are taken
-    bool pruned = false;     // removed as bad: not in the batch
-    int observations = 0;    // reprojection factors (keyframes besides the anchor)
+    bool in_window = false;             // its block is (or was, until marginalized) in the window
+    bool closed = false;                // no new observations are taken
+    bool pruned = false;                // removed as bad: not in the batch
+    int observations = 0;               // reprojection factors (keyframes besides the anchor)
     std::vector<WindowFactor> factors;  // pending (before in_window) or archived
   };
   std::optional<core::StereoCameraModel> camera_;

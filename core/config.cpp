@@ -94,9 +94,7 @@ class YamlWriter : public PathVisitor {
   void Field(const char* k, int& v, const FieldSpec& s) override { Put(k, ToYaml(v), s); }
   void Field(const char* k, long long& v, const FieldSpec& s) override { Put(k, ToYaml(v), s); }
   void Field(const char* k, double& v, const FieldSpec& s) override { Put(k, ToYaml(v), s); }
-  void Field(const char* k, std::string& v, const FieldSpec& s) override {
-    Put(k, ToYaml(v), s);
-  }
+  void Field(const char* k, std::string& v, const FieldSpec& s) override { Put(k, ToYaml(v), s); }
   void Field(const char* k, std::vector<double>& v, const FieldSpec& s) override {
     Put(k, ToYaml(v), s);
   }
@@ -168,8 +166,7 @@ class Validator : public PathVisitor {
   }
   void Field(const char* k, double& v, const FieldSpec& s) override { Check(k, v, s); }
   void Field(const char* k, std::string& v, const FieldSpec& s) override {
-    if (!s.choices.empty() &&
-        std::find(s.choices.begin(), s.choices.end(), v) == s.choices.end()) {
+    if (!s.choices.empty() && std::find(s.choices.begin(), s.choices.end(), v) == s.choices.end()) {
       ThrowRange(source_, PathOf(k), Quote(v), s);
     }
   }
@@ -241,8 +238,7 @@ std::string DescribeOptions(const VisitFn& visit) {
   };
   out << pad("key", wk) << pad("type", wt) << pad("default", wv) << "unit and meaning\n";
   for (const auto& o : options) {
-    out << pad(o.key, wk) << pad(o.type, wt) << pad(o.default_value, wv) << DocLine(o.spec)
-        << "\n";
+    out << pad(o.key, wk) << pad(o.type, wt) << pad(o.default_value, wv) << DocLine(o.spec) << "\n";
   }
   return out.str();
 }

@@ -17,8 +17,8 @@
 /// and a parent visits it with v.Section("scan", scan, "what the section is for").
 
 #include <functional>
-#include <memory>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -27,18 +27,34 @@ namespace fieldslam::core {
 
 /// How a field is documented and validated.
 struct FieldSpec {
-  std::string unit;                 ///< Unit ("m", "Hz", "" for none).
-  std::string doc;                  ///< One-line description.
-  std::optional<double> min;        ///< Inclusive lower bound of a number.
-  std::optional<double> max;        ///< Inclusive upper bound of a number.
-  std::vector<std::string> choices; ///< Allowed values of a string field (empty: any).
-  bool required = false;            ///< The key must be given in the file.
+  std::string unit;                  ///< Unit ("m", "Hz", "" for none).
+  std::string doc;                   ///< One-line description.
+  std::optional<double> min;         ///< Inclusive lower bound of a number.
+  std::optional<double> max;         ///< Inclusive upper bound of a number.
+  std::vector<std::string> choices;  ///< Allowed values of a string field (empty: any).
+  bool required = false;             ///< The key must be given in the file.
 
-  FieldSpec& Min(double v) { min = v; return *this; }
-  FieldSpec& Max(double v) { max = v; return *this; }
-  FieldSpec& Range(double lo, double hi) { min = lo; max = hi; return *this; }
-  FieldSpec& Choices(std::vector<std::string> c) { choices = std::move(c); return *this; }
-  FieldSpec& Required() { required = true; return *this; }
+  FieldSpec& Min(double v) {
+    min = v;
+    return *this;
+  }
+  FieldSpec& Max(double v) {
+    max = v;
+    return *this;
+  }
+  FieldSpec& Range(double lo, double hi) {
+    min = lo;
+    max = hi;
+    return *this;
+  }
+  FieldSpec& Choices(std::vector<std::string> c) {
+    choices = std::move(c);
+    return *this;
+  }
+  FieldSpec& Required() {
+    required = true;
+    return *this;
+  }
 };
 
 /// Starts a FieldSpec with a unit and a doc line.
@@ -59,8 +75,7 @@ class ConfigVisitor {
   virtual void Field(const char* key, double& value, const FieldSpec& spec) = 0;
   virtual void Field(const char* key, std::string& value, const FieldSpec& spec) = 0;
   virtual void Field(const char* key, std::vector<double>& value, const FieldSpec& spec) = 0;
-  virtual void Field(const char* key, std::vector<std::string>& value,
-                     const FieldSpec& spec) = 0;
+  virtual void Field(const char* key, std::vector<std::string>& value, const FieldSpec& spec) = 0;
 
   /// Visits a nested Options struct under `key`; a loader also accepts the section under
   /// `deprecated_alias` (an older name), with a warning.

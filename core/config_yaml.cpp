@@ -185,7 +185,8 @@ class YamlLoader : public ConfigVisitor {
     if (!v && n.IsScalar()) {
       // YAML's own spellings of non-finite numbers (.nan, .inf, -.Inf).
       std::string t = n.Scalar();
-      std::transform(t.begin(), t.end(), t.begin(), [](unsigned char c) { return std::tolower(c); });
+      std::transform(t.begin(), t.end(), t.begin(),
+                     [](unsigned char c) { return std::tolower(c); });
       if (t == ".nan" || t == ".inf" || t == "-.inf" || t == "+.inf") v = std::nan("");
     }
     if (!v) Fail(n, key, "expected a number, got " + Describe(n));
@@ -398,8 +399,8 @@ SectionLoadFn FileSectionLoader(std::string path, std::vector<ConfigOverride> ov
                                 const std::vector<SectionSpec>& specs) {
   std::map<std::string, std::string> aliases;
   for (const auto& s : specs) aliases[s.name] = s.deprecated_alias;
-  return [path = std::move(path), overrides = std::move(overrides),
-          aliases = std::move(aliases)](const std::string& section, const VisitFn& visit) {
+  return [path = std::move(path), overrides = std::move(overrides), aliases = std::move(aliases)](
+             const std::string& section, const VisitFn& visit) {
     const auto it = aliases.find(section);
     LoadYamlSection(path, section, overrides, visit, it == aliases.end() ? "" : it->second);
   };

@@ -15,8 +15,7 @@ class Counters {
   using Map = std::map<std::string, double, std::less<>>;
 
   Counters() = default;
-  Counters(std::initializer_list<std::pair<const std::string, double>> values)
-      : values_(values) {}
+  Counters(std::initializer_list<std::pair<const std::string, double>> values) : values_(values) {}
 
   /// Sets `name` to `value` (creating it).
   void Set(const std::string& name, double value) { values_[name] = value; }

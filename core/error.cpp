@@ -4,12 +4,18 @@ namespace fieldslam::core {
 
 const char* ToString(ErrorKind kind) {
   switch (kind) {
-    case ErrorKind::kInvalidArgument: return "invalid argument";
-    case ErrorKind::kConfig: return "config";
-    case ErrorKind::kInput: return "input";
-    case ErrorKind::kNotFound: return "not found";
-    case ErrorKind::kIo: return "io";
-    case ErrorKind::kNumerical: return "numerical";
+    case ErrorKind::kInvalidArgument:
+      return "invalid argument";
+    case ErrorKind::kConfig:
+      return "config";
+    case ErrorKind::kInput:
+      return "input";
+    case ErrorKind::kNotFound:
+      return "not found";
+    case ErrorKind::kIo:
+      return "io";
+    case ErrorKind::kNumerical:
+      return "numerical";
   }
   return "unknown";
 }
@@ -62,8 +68,6 @@ void ThrowInvalidArgument(const std::string& message) {
   throw Error(ErrorKind::kInvalidArgument, {}, message);
 }
 
-void ThrowNumerical(const std::string& message) {
-  throw Error(ErrorKind::kNumerical, {}, message);
-}
+void ThrowNumerical(const std::string& message) { throw Error(ErrorKind::kNumerical, {}, message); }
 
 }  // namespace fieldslam::core

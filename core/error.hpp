@@ -23,12 +23,12 @@ const char* ToString(ErrorKind kind);
 
 /// Where in the input an error was found. Every field is optional.
 struct ErrorLocation {
-  std::string file;                     ///< Path of the file, or a source name ("--set").
-  std::optional<std::int64_t> line;     ///< 1-based line number.
-  std::optional<std::int64_t> column;   ///< 1-based column.
+  std::string file;                         ///< Path of the file, or a source name ("--set").
+  std::optional<std::int64_t> line;         ///< 1-based line number.
+  std::optional<std::int64_t> column;       ///< 1-based column.
   std::optional<std::int64_t> byte_offset;  ///< Offset from the start of the file, bytes.
   std::optional<std::int64_t> stamp_ns;     ///< Time stamp of the offending measurement.
-  std::string key;                      ///< Config key path or column name.
+  std::string key;                          ///< Config key path or column name.
 };
 
 /// An exception carrying a kind, a location and a message: "file:line: key: message".

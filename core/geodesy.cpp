@@ -23,8 +23,8 @@ void CheckGeodetic(const Geodetic& g) {
 
 LocalEnuFrame::LocalEnuFrame(const Geodetic& origin) : origin_(origin) {
   CheckGeodetic(origin);
-  impl_ = std::make_unique<GeographicLib::LocalCartesian>(origin.latitude_deg,
-                                                          origin.longitude_deg, origin.altitude_m);
+  impl_ = std::make_unique<GeographicLib::LocalCartesian>(origin.latitude_deg, origin.longitude_deg,
+                                                          origin.altitude_m);
 }
 
 LocalEnuFrame::~LocalEnuFrame() = default;
@@ -57,8 +57,8 @@ Geodetic LocalEnuFrame::ToGeodetic(const Eigen::Vector3d& enu) const {
 UtmPosition ToUtm(const Geodetic& g) {
   CheckGeodetic(g);
   UtmPosition u;
-  GeographicLib::UTMUPS::Forward(g.latitude_deg, g.longitude_deg, u.zone, u.northern,
-                                 u.easting_m, u.northing_m);
+  GeographicLib::UTMUPS::Forward(g.latitude_deg, g.longitude_deg, u.zone, u.northern, u.easting_m,
+                                 u.northing_m);
   u.altitude_m = g.altitude_m;
   return u;
 }

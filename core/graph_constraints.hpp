@@ -71,7 +71,7 @@ struct StereoLandmarkObservation {
   Timestamp target_ns = 0;  ///< Keyframe of this observation.
   /// Measured (u_left, v, u_right), px; u_right NaN when the right image has no match.
   Eigen::Vector3d measured = Eigen::Vector3d::Zero();
-  double sigma_px = 1.0;              ///< Pixel noise (1 sigma) of u_left, v, u_right, px.
+  double sigma_px = 1.0;               ///< Pixel noise (1 sigma) of u_left, v, u_right, px.
   double initial_inverse_depth = 0.0;  ///< 1/z in the anchor from its stereo match, 1/m.
   std::string source = "visual";       ///< Frontend name.
 };

@@ -52,9 +52,9 @@ struct PreintegratedImu {
   Matrix15d covariance = Matrix15d::Zero();
   Eigen::Vector3d gravity_world = Eigen::Vector3d(0.0, 0.0, -9.81);  ///< g in world, m/s^2.
 
-  int num_samples = 0;   ///< IMU samples integrated.
-  int num_skipped = 0;   ///< Samples skipped (non-finite, non-increasing stamps).
-  int num_gaps = 0;      ///< Sample gaps longer than the configured limit (bridged, reported).
+  int num_samples = 0;  ///< IMU samples integrated.
+  int num_skipped = 0;  ///< Samples skipped (non-finite, non-increasing stamps).
+  int num_gaps = 0;     ///< Sample gaps longer than the configured limit (bridged, reported).
 
   /// dR corrected to the gyro bias b_g: dR Exp(J_dR_bg (b_g - bias_lin.gyro)).
   Eigen::Quaterniond CorrectedDeltaRotation(const Eigen::Vector3d& b_g) const {

@@ -39,7 +39,7 @@ double AngleOf(const Eigen::Quaterniond& q);
 /// A rigid transform: unit quaternion and translation. Named by its frames at use (T_a_b).
 struct SE3 {
   Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();  ///< R_a_b.
-  Eigen::Vector3d translation = Eigen::Vector3d::Zero();          ///< Origin of b in a, m.
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();         ///< Origin of b in a, m.
 
   SE3() = default;
   SE3(const Eigen::Quaterniond& q, const Eigen::Vector3d& t);

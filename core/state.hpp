@@ -11,9 +11,9 @@ namespace fieldslam::core {
 
 /// A keyframe's state in the sliding window.
 struct NavState {
-  Timestamp stamp_ns = 0;                          ///< Time of the state, ns.
-  SE3 T_world_body;                                ///< Pose of the body in the world (ENU).
-  Eigen::Vector3d v_world = Eigen::Vector3d::Zero();  ///< Body velocity in the world, m/s.
+  Timestamp stamp_ns = 0;                                ///< Time of the state, ns.
+  SE3 T_world_body;                                      ///< Pose of the body in the world (ENU).
+  Eigen::Vector3d v_world = Eigen::Vector3d::Zero();     ///< Body velocity in the world, m/s.
   Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();   ///< b_g, rad/s.
   Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();  ///< b_a, m/s^2.
 };

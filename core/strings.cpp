@@ -1,10 +1,9 @@
 #include "core/strings.hpp"
 
-#include <cstdio>
-
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 
 namespace fieldslam::core {
@@ -17,8 +16,7 @@ std::string_view Trim(std::string_view s) {
   return s.substr(b, e - b + 1);
 }
 
-std::vector<std::string_view> Split(std::string_view s, std::string_view delims,
-                                    bool skip_empty) {
+std::vector<std::string_view> Split(std::string_view s, std::string_view delims, bool skip_empty) {
   std::vector<std::string_view> out;
   std::size_t start = 0;
   while (start <= s.size()) {

@@ -10,11 +10,16 @@ namespace fieldslam::eval {
 
 const char* ToString(AlignmentMode mode) {
   switch (mode) {
-    case AlignmentMode::kNone: return "none";
-    case AlignmentMode::kSE3: return "se3";
-    case AlignmentMode::kSim3: return "sim3";
-    case AlignmentMode::kScaleOnly: return "scale";
-    case AlignmentMode::kOrigin: return "origin";
+    case AlignmentMode::kNone:
+      return "none";
+    case AlignmentMode::kSE3:
+      return "se3";
+    case AlignmentMode::kSim3:
+      return "sim3";
+    case AlignmentMode::kScaleOnly:
+      return "scale";
+    case AlignmentMode::kOrigin:
+      return "origin";
   }
   return "unknown";
 }
@@ -33,8 +38,7 @@ namespace {
 template <typename X, typename Y>
 UmeyamaResult UmeyamaImpl(std::size_t n, X&& x, Y&& y, bool with_scale) {
   if (n < 3) {
-    core::ThrowNumerical("alignment needs at least 3 associated poses, got " +
-                         std::to_string(n));
+    core::ThrowNumerical("alignment needs at least 3 associated poses, got " + std::to_string(n));
   }
   Eigen::Vector3d mean_x = Eigen::Vector3d::Zero();
   Eigen::Vector3d mean_y = Eigen::Vector3d::Zero();

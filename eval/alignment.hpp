@@ -45,10 +45,10 @@ struct AlignmentOptions {
 
 /// An estimated alignment: p_ref ~= scale * rotation * p_est + translation.
 struct Alignment {
-  AlignmentMode mode = AlignmentMode::kNone;  ///< What was estimated.
+  AlignmentMode mode = AlignmentMode::kNone;               ///< What was estimated.
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< R_ref_est.
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();   ///< t, m.
-  double scale = 1.0;        ///< c (1 unless Sim3 or scale only).
+  double scale = 1.0;                                      ///< c (1 unless Sim3 or scale only).
   std::size_t poses_used = 0;  ///< Poses the estimate was computed from.
   /// The 4x4 [c R | t; 0 1] as evo stores it (alignment_transformation_sim3). For scale-only
   /// alignment evo stores the full Umeyama Sim3 although only the scale is applied.
@@ -57,9 +57,9 @@ struct Alignment {
 
 /// Result of the Umeyama estimate.
 struct UmeyamaResult {
-  Eigen::Matrix3d rotation;     ///< R.
-  Eigen::Vector3d translation;  ///< t, m.
-  double scale = 1.0;           ///< c.
+  Eigen::Matrix3d rotation;         ///< R.
+  Eigen::Vector3d translation;      ///< t, m.
+  double scale = 1.0;               ///< c.
   Eigen::Vector3d singular_values;  ///< D of the covariance (diagnostic).
 };
 

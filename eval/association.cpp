@@ -24,8 +24,7 @@ std::string Range(const std::vector<double>& s) {
 
 /// Of the sorted values around the insertion point k of s, the index closer to s (the lower
 /// one on equal distances, as np.argmin).
-static std::size_t CloserOfNeighbours(const std::vector<double>& sorted, std::size_t k,
-                                      double s) {
+static std::size_t CloserOfNeighbours(const std::vector<double>& sorted, std::size_t k, double s) {
   if (k == sorted.size()) return k - 1;
   if (k == 0) return 0;
   return (std::abs(sorted[k - 1] - s) <= std::abs(sorted[k] - s)) ? k - 1 : k;
@@ -94,8 +93,8 @@ Association AssociateByTime(const std::vector<double>& ref_stamps_s,
   const bool est_longer = est_stamps_s.size() > ref_stamps_s.size();
   if (est_longer) {
     a.max_pairs = ref_stamps_s.size();
-    MatchingTimeIndices(ref_stamps_s, est_stamps_s, options.max_diff_s, options.offset_s,
-                        a.ref_ids, a.est_ids);
+    MatchingTimeIndices(ref_stamps_s, est_stamps_s, options.max_diff_s, options.offset_s, a.ref_ids,
+                        a.est_ids);
   } else {
     a.max_pairs = est_stamps_s.size();
     MatchingTimeIndices(est_stamps_s, ref_stamps_s, options.max_diff_s, -options.offset_s,
@@ -106,9 +105,8 @@ Association AssociateByTime(const std::vector<double>& ref_stamps_s,
     std::snprintf(buf, sizeof(buf), "with max. time diff %g s and time offset %g s",
                   options.max_diff_s, options.offset_s);
     throw core::Error(core::ErrorKind::kInput, {},
-                      "found no matching timestamps between the reference " +
-                          Range(ref_stamps_s) + " and the estimate " + Range(est_stamps_s) +
-                          " " + buf);
+                      "found no matching timestamps between the reference " + Range(ref_stamps_s) +
+                          " and the estimate " + Range(est_stamps_s) + " " + buf);
   }
   std::vector<char> seen(ref_stamps_s.size(), 0);
   for (std::size_t id : a.ref_ids) {

@@ -16,7 +16,7 @@ namespace fieldslam::eval {
 
 /// How two trajectories are paired.
 struct AssociationOptions {
-  bool by_index = false;   ///< Pair pose i with pose i (KITTI); lengths must match.
+  bool by_index = false;     ///< Pair pose i with pose i (KITTI); lengths must match.
   double max_diff_s = 0.01;  ///< Largest accepted |t_ref - (t_est + offset)|, s (evo --t_max_diff).
   double offset_s = 0.0;     ///< Added to the estimate's stamps, s (evo --t_offset).
 };

@@ -17,15 +17,25 @@ std::string Title(const EvalOptions& o, const std::string& unit) {
   t += std::string(" w.r.t. ") + Description(o.relation);
   if (!unit.empty()) t += " (" + unit + ")";
   if (o.metric == Metric::kRpe) {
-    t += "\nfor delta = " + core::FormatDouble(o.rpe.delta) + " (" + Description(o.rpe.unit) +
-         ")" + (o.rpe.all_pairs ? " using all pairs" : " using consecutive pairs");
+    t += "\nfor delta = " + core::FormatDouble(o.rpe.delta) + " (" + Description(o.rpe.unit) + ")" +
+         (o.rpe.all_pairs ? " using all pairs" : " using consecutive pairs");
   }
   switch (o.alignment.mode) {
-    case AlignmentMode::kSE3: t += "\n(with SE(3) Umeyama alignment)"; break;
-    case AlignmentMode::kSim3: t += "\n(with Sim(3) Umeyama alignment)"; break;
-    case AlignmentMode::kScaleOnly: t += "\n(scale corrected)"; break;
-    case AlignmentMode::kOrigin: t += "\n(with origin alignment)"; break;
-    case AlignmentMode::kNone: t += "\n(not aligned)"; break;
+    case AlignmentMode::kSE3:
+      t += "\n(with SE(3) Umeyama alignment)";
+      break;
+    case AlignmentMode::kSim3:
+      t += "\n(with Sim(3) Umeyama alignment)";
+      break;
+    case AlignmentMode::kScaleOnly:
+      t += "\n(scale corrected)";
+      break;
+    case AlignmentMode::kOrigin:
+      t += "\n(with origin alignment)";
+      break;
+    case AlignmentMode::kNone:
+      t += "\n(not aligned)";
+      break;
   }
   const bool umeyama = o.alignment.mode == AlignmentMode::kSE3 ||
                        o.alignment.mode == AlignmentMode::kSim3 ||
@@ -102,8 +112,7 @@ EvalResult Evaluate(const io::TrajectoryTable& ref, const io::TrajectoryTable& e
   if (options.alignment.n_to_align > 0 &&
       static_cast<std::size_t>(options.alignment.n_to_align) > n) {
     r.warnings.push_back("n_to_align " + std::to_string(options.alignment.n_to_align) +
-                         " exceeds the " + std::to_string(n) +
-                         " associated poses; all were used");
+                         " exceeds the " + std::to_string(n) + " associated poses; all were used");
   }
   const std::size_t renorm = ref.renormalized_quaternions + est.renormalized_quaternions;
   if (renorm > 0) {

@@ -53,13 +53,11 @@ KittiDrift Compute(const std::vector<io::Pose34>& gt, const std::vector<io::Pose
       const std::size_t last = static_cast<std::size_t>(it - dist.begin());
       if (!present[first] || !present[last]) continue;
       const Eigen::Matrix4d delta_gt = To4x4(gt[first]).inverse() * To4x4(gt[last]);
-      const Eigen::Matrix4d delta_res =
-          To4x4(result[first]).inverse() * To4x4(result[last]);
+      const Eigen::Matrix4d delta_res = To4x4(result[first]).inverse() * To4x4(result[last]);
       const Eigen::Matrix4d e = delta_res.inverse() * delta_gt;
       const double d = 0.5 * (e(0, 0) + e(1, 1) + e(2, 2) - 1.0);
       const double r_err = std::acos(std::max(std::min(d, 1.0), -1.0));
-      const double t_err =
-          std::sqrt(e(0, 3) * e(0, 3) + e(1, 3) * e(1, 3) + e(2, 3) * e(2, 3));
+      const double t_err = std::sqrt(e(0, 3) * e(0, 3) + e(1, 3) * e(1, 3) + e(2, 3) * e(2, 3));
       if (!std::isfinite(r_err) || !std::isfinite(t_err)) {
         core::ThrowNumerical("KITTI drift: a segment error is not finite (singular pose?)");
       }
@@ -131,11 +129,11 @@ KittiDrift ComputeKittiDrift(const io::TrajectoryTable& gt, const io::Trajectory
   for (std::size_t i = 0; i < result.size(); ++i) {
     const auto f = result.frame_ids[i];
     if (f < 0 || static_cast<std::size_t>(f) >= gt.size()) {
-      core::ThrowInput(result.source, result.lines.empty() ? std::nullopt
-                                                           : std::optional<std::int64_t>(
-                                                                 result.lines[i]),
-                       "frame index " + std::to_string(f) + " outside the ground truth's " +
-                           std::to_string(gt.size()) + " frames");
+      core::ThrowInput(
+          result.source,
+          result.lines.empty() ? std::nullopt : std::optional<std::int64_t>(result.lines[i]),
+          "frame index " + std::to_string(f) + " outside the ground truth's " +
+              std::to_string(gt.size()) + " frames");
     }
     r[static_cast<std::size_t>(f)] = result.poses[i];
     present[static_cast<std::size_t>(f)] = 1;

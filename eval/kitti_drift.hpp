@@ -33,20 +33,20 @@ struct KittiSegment {
 
 /// Drift at one segment length.
 struct KittiLengthDrift {
-  double length_m = 0.0;          ///< L, m.
-  std::size_t segments = 0;       ///< Segments evaluated.
-  double t_drift_percent = 0.0;   ///< 100 * mean t_err.
+  double length_m = 0.0;              ///< L, m.
+  std::size_t segments = 0;           ///< Segments evaluated.
+  double t_drift_percent = 0.0;       ///< 100 * mean t_err.
   double r_drift_deg_per_100m = 0.0;  ///< mean r_err in deg/100 m.
 };
 
 /// The KITTI odometry drift of a result against ground truth.
 struct KittiDrift {
-  double t_drift_percent = 0.0;       ///< Translational drift, %.
-  double r_drift_deg_per_100m = 0.0;  ///< Rotational drift, deg/100 m.
-  std::size_t segments = 0;           ///< Segments evaluated (all lengths).
+  double t_drift_percent = 0.0;              ///< Translational drift, %.
+  double r_drift_deg_per_100m = 0.0;         ///< Rotational drift, deg/100 m.
+  std::size_t segments = 0;                  ///< Segments evaluated (all lengths).
   std::vector<KittiLengthDrift> per_length;  ///< Per segment length.
   std::vector<KittiSegment> segment_errors;  ///< Every segment (the devkit's errors file).
-  double gt_length_m = 0.0;           ///< Path length of the ground truth, m.
+  double gt_length_m = 0.0;                  ///< Path length of the ground truth, m.
 };
 
 /// Options of the drift metric (defaults are the devkit's).

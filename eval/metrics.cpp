@@ -16,24 +16,35 @@ constexpr double kRadToDeg = 180.0 / kPi;
 
 const char* OptionName(PoseRelation r) {
   switch (r) {
-    case PoseRelation::kTranslation: return "trans_part";
-    case PoseRelation::kRotationPart: return "rot_part";
-    case PoseRelation::kFull: return "full";
-    case PoseRelation::kAngleDeg: return "angle_deg";
-    case PoseRelation::kAngleRad: return "angle_rad";
-    case PoseRelation::kPointDistance: return "point_distance";
+    case PoseRelation::kTranslation:
+      return "trans_part";
+    case PoseRelation::kRotationPart:
+      return "rot_part";
+    case PoseRelation::kFull:
+      return "full";
+    case PoseRelation::kAngleDeg:
+      return "angle_deg";
+    case PoseRelation::kAngleRad:
+      return "angle_rad";
+    case PoseRelation::kPointDistance:
+      return "point_distance";
   }
   return "unknown";
 }
 
 const char* Description(PoseRelation r) {
   switch (r) {
-    case PoseRelation::kTranslation: return "translation part";
-    case PoseRelation::kRotationPart: return "rotation part";
-    case PoseRelation::kFull: return "full transformation";
+    case PoseRelation::kTranslation:
+      return "translation part";
+    case PoseRelation::kRotationPart:
+      return "rotation part";
+    case PoseRelation::kFull:
+      return "full transformation";
     case PoseRelation::kAngleDeg:
-    case PoseRelation::kAngleRad: return "rotation angle";
-    case PoseRelation::kPointDistance: return "point distance";
+    case PoseRelation::kAngleRad:
+      return "rotation angle";
+    case PoseRelation::kPointDistance:
+      return "point distance";
   }
   return "unknown";
 }
@@ -41,19 +52,23 @@ const char* Description(PoseRelation r) {
 const char* UnitOf(PoseRelation r) {
   switch (r) {
     case PoseRelation::kTranslation:
-    case PoseRelation::kPointDistance: return "m";
-    case PoseRelation::kAngleDeg: return "deg";
-    case PoseRelation::kAngleRad: return "rad";
+    case PoseRelation::kPointDistance:
+      return "m";
+    case PoseRelation::kAngleDeg:
+      return "deg";
+    case PoseRelation::kAngleRad:
+      return "rad";
     case PoseRelation::kRotationPart:
-    case PoseRelation::kFull: return "";
+    case PoseRelation::kFull:
+      return "";
   }
   return "";
 }
 
 PoseRelation ParsePoseRelation(const std::string& name) {
-  for (PoseRelation r : {PoseRelation::kTranslation, PoseRelation::kRotationPart,
-                         PoseRelation::kFull, PoseRelation::kAngleDeg, PoseRelation::kAngleRad,
-                         PoseRelation::kPointDistance}) {
+  for (PoseRelation r :
+       {PoseRelation::kTranslation, PoseRelation::kRotationPart, PoseRelation::kFull,
+        PoseRelation::kAngleDeg, PoseRelation::kAngleRad, PoseRelation::kPointDistance}) {
     if (name == OptionName(r)) return r;
   }
   core::ThrowInvalidArgument("unknown pose relation '" + name +
@@ -63,20 +78,28 @@ PoseRelation ParsePoseRelation(const std::string& name) {
 
 const char* OptionName(DeltaUnit u) {
   switch (u) {
-    case DeltaUnit::kFrames: return "f";
-    case DeltaUnit::kMeters: return "m";
-    case DeltaUnit::kDegrees: return "d";
-    case DeltaUnit::kRadians: return "r";
+    case DeltaUnit::kFrames:
+      return "f";
+    case DeltaUnit::kMeters:
+      return "m";
+    case DeltaUnit::kDegrees:
+      return "d";
+    case DeltaUnit::kRadians:
+      return "r";
   }
   return "?";
 }
 
 const char* Description(DeltaUnit u) {
   switch (u) {
-    case DeltaUnit::kFrames: return "frames";
-    case DeltaUnit::kMeters: return "m";
-    case DeltaUnit::kDegrees: return "deg";
-    case DeltaUnit::kRadians: return "rad";
+    case DeltaUnit::kFrames:
+      return "frames";
+    case DeltaUnit::kMeters:
+      return "m";
+    case DeltaUnit::kDegrees:
+      return "deg";
+    case DeltaUnit::kRadians:
+      return "rad";
   }
   return "?";
 }
@@ -115,14 +138,13 @@ Statistics ComputeStatistics(const std::vector<double>& errors) {
   core::ReserveLarge(sorted, errors.size());
   sorted.assign(errors.begin(), errors.end());
   const std::size_t mid = sorted.size() / 2;
-  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(mid),
-                   sorted.end());
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(mid), sorted.end());
   const double upper = sorted[mid];
   if (sorted.size() % 2 == 1) {
     s.median = upper;
   } else {
-    const double lower = *std::max_element(sorted.begin(),
-                                           sorted.begin() + static_cast<std::ptrdiff_t>(mid));
+    const double lower =
+        *std::max_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(mid));
     s.median = 0.5 * (lower + upper);
   }
   return s;
@@ -287,8 +309,8 @@ std::vector<IdPair> PairsByPath(const std::vector<Pose34>& poses, double delta, 
   return pairs;
 }
 
-std::vector<IdPair> PairsByAngle(const std::vector<Pose34>& poses, double delta_rad,
-                                 double tol_rad, bool all_pairs) {
+std::vector<IdPair> PairsByAngle(const std::vector<Pose34>& poses, double delta_rad, double tol_rad,
+                                 bool all_pairs) {
   std::vector<IdPair> pairs;
   const std::size_t n = poses.size();
   if (all_pairs) {
@@ -305,8 +327,7 @@ std::vector<IdPair> PairsByAngle(const std::vector<Pose34>& poses, double delta_
     double accumulated = 0.0;
     std::size_t start = 0;
     for (std::size_t i = 0; i + 1 < n; ++i) {
-      accumulated += RotationAngle(poses[i].leftCols<3>().transpose() *
-                                   poses[i + 1].leftCols<3>());
+      accumulated += RotationAngle(poses[i].leftCols<3>().transpose() * poses[i + 1].leftCols<3>());
       if (accumulated >= delta_rad) {
         pairs.emplace_back(start, i + 1);
         accumulated = 0.0;
@@ -345,16 +366,15 @@ std::vector<IdPair> RpePairs(const std::vector<Pose34>& poses, const RpeOptions&
                                        : "RPE delta angle must be within [0, pi] rad");
       }
       const double to_rad = deg ? 1.0 / kRadToDeg : 1.0;
-      pairs = PairsByAngle(poses, o.delta * to_rad, o.delta * o.rel_delta_tol * to_rad,
-                           o.all_pairs);
+      pairs =
+          PairsByAngle(poses, o.delta * to_rad, o.delta * o.rel_delta_tol * to_rad, o.all_pairs);
       break;
     }
   }
   if (pairs.empty()) {
     throw core::Error(core::ErrorKind::kInput, {},
-                      "RPE delta = " + core::FormatDouble(o.delta) + " (" +
-                          Description(o.unit) + ") produced no pose pair among " +
-                          std::to_string(poses.size()) +
+                      "RPE delta = " + core::FormatDouble(o.delta) + " (" + Description(o.unit) +
+                          ") produced no pose pair among " + std::to_string(poses.size()) +
                           " poses; try a smaller delta or a larger tolerance");
   }
   return pairs;
@@ -371,8 +391,8 @@ std::vector<double> RpeErrors(const std::vector<Pose34>& ref, const std::vector<
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const auto [i, j] = pairs[k];
     if (relation == PoseRelation::kPointDistance) {
-      e[k] = std::abs((ref[i].col(3) - ref[j].col(3)).norm() -
-                      (est[i].col(3) - est[j].col(3)).norm());
+      e[k] =
+          std::abs((ref[i].col(3) - ref[j].col(3)).norm() - (est[i].col(3) - est[j].col(3)).norm());
       continue;
     }
     const Pose34 q_rel = Relative(ref[i], ref[j]);

@@ -60,13 +60,13 @@ DeltaUnit ParseDeltaUnit(const std::string& name);
 
 /// Summary statistics of an error series (evo's stats keys plus the count).
 struct Statistics {
-  double rmse = 0.0;    ///< sqrt(mean(e^2)).
-  double mean = 0.0;    ///< Arithmetic mean.
-  double median = 0.0;  ///< Median.
-  double std = 0.0;     ///< Population standard deviation.
-  double min = 0.0;     ///< Smallest error.
-  double max = 0.0;     ///< Largest error.
-  double sse = 0.0;     ///< Sum of squared errors.
+  double rmse = 0.0;      ///< sqrt(mean(e^2)).
+  double mean = 0.0;      ///< Arithmetic mean.
+  double median = 0.0;    ///< Median.
+  double std = 0.0;       ///< Population standard deviation.
+  double min = 0.0;       ///< Smallest error.
+  double max = 0.0;       ///< Largest error.
+  double sse = 0.0;       ///< Sum of squared errors.
   std::size_t count = 0;  ///< Number of errors.
 };
 
@@ -97,11 +97,11 @@ using IdPair = std::pair<std::size_t, std::size_t>;
 
 /// Pair selection of the RPE.
 struct RpeOptions {
-  double delta = 1.0;                  ///< Pair distance, in `unit` (evo -d).
+  double delta = 1.0;                   ///< Pair distance, in `unit` (evo -d).
   DeltaUnit unit = DeltaUnit::kFrames;  ///< Unit of delta (evo -u).
-  double rel_delta_tol = 0.1;          ///< Relative tolerance for all-pairs modes (evo --delta_tol).
-  bool all_pairs = false;              ///< Every pair instead of consecutive ones (--all_pairs).
-  bool pairs_from_reference = false;   ///< Select pairs on the reference (--pairs_from_reference).
+  double rel_delta_tol = 0.1;         ///< Relative tolerance for all-pairs modes (evo --delta_tol).
+  bool all_pairs = false;             ///< Every pair instead of consecutive ones (--all_pairs).
+  bool pairs_from_reference = false;  ///< Select pairs on the reference (--pairs_from_reference).
 };
 
 /// The pairs of `poses` at distance delta. Throws kInvalidArgument for an invalid delta and

@@ -112,8 +112,8 @@ EstimateReport BuildEstimateReport(const io::TrajectoryTable& ref, const io::Tra
   }
   e.axis_rmse = ComputeAxisRmse(e.ape.ref_positions, e.ape.est_positions);
   if (!e.ape.ref_accuracy_m.empty()) {
-    e.strata = StratifyByAccuracy(e.ape.errors, e.ape.ref_accuracy_m,
-                                  options.accuracy_thresholds_m);
+    e.strata =
+        StratifyByAccuracy(e.ape.errors, e.ape.ref_accuracy_m, options.accuracy_thresholds_m);
   }
   if (options.kitti_drift) {
     if (e.ape.ref_path_length_m <= 100.0) {
@@ -154,11 +154,11 @@ std::string ReportToJson(const Report& report) {
                          {"mean", e.axis_rmse.mean}};
     json strata = json::array();
     for (const auto& s : e.strata) {
-      strata.push_back({{"label", s.label},
-                        {"threshold_m", std::isfinite(s.threshold_m) ? json(s.threshold_m)
-                                                                     : json(nullptr)},
-                        {"count", s.count},
-                        {"stats", s.stats ? StatsJson(*s.stats) : json(nullptr)}});
+      strata.push_back(
+          {{"label", s.label},
+           {"threshold_m", std::isfinite(s.threshold_m) ? json(s.threshold_m) : json(nullptr)},
+           {"count", s.count},
+           {"stats", s.stats ? StatsJson(*s.stats) : json(nullptr)}});
     }
     je["ape_by_reference_accuracy"] = strata;
     ests.push_back(je);
@@ -178,10 +178,10 @@ std::string ReportToJson(const Report& report) {
 
 std::string FormatStatsTable(const EvalResult& r) {
   std::string out = r.title + "\n\n";
-  const std::pair<const char*, double> rows[] = {
-      {"max", r.stats.max},   {"mean", r.stats.mean}, {"median", r.stats.median},
-      {"min", r.stats.min},   {"rmse", r.stats.rmse}, {"sse", r.stats.sse},
-      {"std", r.stats.std}};
+  const std::pair<const char*, double> rows[] = {{"max", r.stats.max},       {"mean", r.stats.mean},
+                                                 {"median", r.stats.median}, {"min", r.stats.min},
+                                                 {"rmse", r.stats.rmse},     {"sse", r.stats.sse},
+                                                 {"std", r.stats.std}};
   for (const auto& [k, v] : rows) {
     char buf[96];
     std::snprintf(buf, sizeof(buf), "%10s\t%.6f\n", k, v);
@@ -217,12 +217,13 @@ std::string ReportToMarkdown(const Report& report) {
   std::string md = "# " + report.title + "\n\nReference: `" + report.reference + "`\n\n";
   const std::string u = report.estimates.empty() ? "" : report.estimates[0].ape.unit;
   if (report.estimates.size() > 1) {
-    md += "## Comparison\n\n| estimate | APE rmse | APE mean | APE median | APE std | APE max |"
-          " RPE rmse | drift t (%) | drift r (deg/100 m) |\n|---|---|---|---|---|---|---|---|---|\n";
+    md +=
+        "## Comparison\n\n| estimate | APE rmse | APE mean | APE median | APE std | APE max |"
+        " RPE rmse | drift t (%) | drift r (deg/100 m) |\n|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& e : report.estimates) {
-      md += "| " + e.label + " | " + Fmt(e.ape.stats.rmse) + " | " + Fmt(e.ape.stats.mean) +
-            " | " + Fmt(e.ape.stats.median) + " | " + Fmt(e.ape.stats.std) + " | " +
-            Fmt(e.ape.stats.max) + " | " + (e.rpe ? Fmt(e.rpe->stats.rmse) : "-") + " | " +
+      md += "| " + e.label + " | " + Fmt(e.ape.stats.rmse) + " | " + Fmt(e.ape.stats.mean) + " | " +
+            Fmt(e.ape.stats.median) + " | " + Fmt(e.ape.stats.std) + " | " + Fmt(e.ape.stats.max) +
+            " | " + (e.rpe ? Fmt(e.rpe->stats.rmse) : "-") + " | " +
             (e.drift ? Fmt(e.drift->t_drift_percent, 3) : "-") + " | " +
             (e.drift ? Fmt(e.drift->r_drift_deg_per_100m, 3) : "-") + " |\n";
     }
@@ -236,14 +237,14 @@ std::string ReportToMarkdown(const Report& report) {
       for (auto& c : title) c = c == '\n' ? ' ' : c;
       md += "**" + title + "** (" + std::to_string(r->stats.count) + " values)\n\n";
       md += "| rmse | mean | median | std | min | max | sse |\n|---|---|---|---|---|---|---|\n";
-      md += "| " + Fmt(r->stats.rmse) + " | " + Fmt(r->stats.mean) + " | " +
-            Fmt(r->stats.median) + " | " + Fmt(r->stats.std) + " | " + Fmt(r->stats.min) +
-            " | " + Fmt(r->stats.max) + " | " + Fmt(r->stats.sse) + " |\n\n";
+      md += "| " + Fmt(r->stats.rmse) + " | " + Fmt(r->stats.mean) + " | " + Fmt(r->stats.median) +
+            " | " + Fmt(r->stats.std) + " | " + Fmt(r->stats.min) + " | " + Fmt(r->stats.max) +
+            " | " + Fmt(r->stats.sse) + " |\n\n";
     }
     const auto& a = e.ape.alignment;
     md += "Alignment: " + std::string(ToString(a.mode)) + ", scale " + Fmt(a.scale) +
-          ", translation (" + Fmt(a.translation.x(), 4) + ", " + Fmt(a.translation.y(), 4) +
-          ", " + Fmt(a.translation.z(), 4) + ") m, from " + std::to_string(a.poses_used) +
+          ", translation (" + Fmt(a.translation.x(), 4) + ", " + Fmt(a.translation.y(), 4) + ", " +
+          Fmt(a.translation.z(), 4) + ") m, from " + std::to_string(a.poses_used) +
           " poses. Associated " + std::to_string(e.ape.association.size()) + " of max. " +
           std::to_string(e.ape.association.max_pairs) + " poses.\n\n";
     md += "Per-axis RMSE (m): x " + Fmt(e.axis_rmse.x, 4) + ", y " + Fmt(e.axis_rmse.y, 4) +
@@ -256,13 +257,13 @@ std::string ReportToMarkdown(const Report& report) {
       md += "KITTI drift: not computed (" + e.drift_note + ").\n\n";
     }
     if (!e.strata.empty()) {
-      md += "| APE by reference accuracy | poses | rmse (" + u + ") | mean | max |\n"
+      md += "| APE by reference accuracy | poses | rmse (" + u +
+            ") | mean | max |\n"
             "|---|---|---|---|---|\n";
       for (const auto& s : e.strata) {
         md += "| " + s.label + " | " + std::to_string(s.count) + " | " +
-              (s.stats ? Fmt(s.stats->rmse) : "-") + " | " +
-              (s.stats ? Fmt(s.stats->mean) : "-") + " | " +
-              (s.stats ? Fmt(s.stats->max) : "-") + " |\n";
+              (s.stats ? Fmt(s.stats->rmse) : "-") + " | " + (s.stats ? Fmt(s.stats->mean) : "-") +
+              " | " + (s.stats ? Fmt(s.stats->max) : "-") + " |\n";
       }
       md += "\n";
     }

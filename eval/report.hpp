@@ -16,36 +16,36 @@ namespace fieldslam::eval {
 
 /// Everything computed for one estimate.
 struct EstimateReport {
-  std::string label;                 ///< Short name in tables and legends.
-  EvalResult ape;                    ///< APE (always present).
-  std::optional<EvalResult> rpe;     ///< RPE, when requested.
-  std::optional<KittiDrift> drift;   ///< KITTI drift, when the trajectory is long enough.
-  std::string drift_note;            ///< Why drift is absent (e.g. "path shorter than 100 m").
-  AxisRmse axis_rmse;                ///< Per-axis RMSE of the APE positions.
-  std::vector<Stratum> strata;       ///< APE by reference accuracy (empty without accuracies).
+  std::string label;                ///< Short name in tables and legends.
+  EvalResult ape;                   ///< APE (always present).
+  std::optional<EvalResult> rpe;    ///< RPE, when requested.
+  std::optional<KittiDrift> drift;  ///< KITTI drift, when the trajectory is long enough.
+  std::string drift_note;           ///< Why drift is absent (e.g. "path shorter than 100 m").
+  AxisRmse axis_rmse;               ///< Per-axis RMSE of the APE positions.
+  std::vector<Stratum> strata;      ///< APE by reference accuracy (empty without accuracies).
 };
 
 /// A section beyond the trajectory's (a map layer): a table of figures and inline SVG plots.
 struct ReportSection {
-  std::string title;                                        ///< Heading.
-  std::vector<std::pair<std::string, std::string>> rows;    ///< (figure, value with unit).
-  std::vector<std::string> files;                           ///< Files it describes (names).
-  std::vector<std::string> svgs;                            ///< SVG documents shown inline.
+  std::string title;                                      ///< Heading.
+  std::vector<std::pair<std::string, std::string>> rows;  ///< (figure, value with unit).
+  std::vector<std::string> files;                         ///< Files it describes (names).
+  std::vector<std::string> svgs;                          ///< SVG documents shown inline.
 };
 
 /// A report: one reference, one or more estimates, and optional layer sections.
 struct Report {
   std::string title = "fieldslam trajectory evaluation";  ///< Page title.
-  std::string reference;             ///< Reference source.
-  std::vector<EstimateReport> estimates;  ///< One entry per estimate.
-  std::vector<ReportSection> sections;    ///< Layer sections, after the trajectory's.
+  std::string reference;                                  ///< Reference source.
+  std::vector<EstimateReport> estimates;                  ///< One entry per estimate.
+  std::vector<ReportSection> sections;  ///< Layer sections, after the trajectory's.
 };
 
 /// What BuildEstimateReport computes.
 struct ReportOptions {
-  EvalOptions ape;                   ///< APE options (metric forced to APE).
-  std::optional<EvalOptions> rpe;    ///< RPE options (metric forced to RPE), or none.
-  bool kitti_drift = true;           ///< Compute KITTI drift when the path allows it.
+  EvalOptions ape;                 ///< APE options (metric forced to APE).
+  std::optional<EvalOptions> rpe;  ///< RPE options (metric forced to RPE), or none.
+  bool kitti_drift = true;         ///< Compute KITTI drift when the path allows it.
   std::vector<double> accuracy_thresholds_m = {10.0, 1.0};  ///< Strata bounds, m.
 };
 

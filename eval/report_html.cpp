@@ -17,11 +17,20 @@ std::string Escape(const std::string& s) {
   std::string o;
   for (char c : s) {
     switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
+      case '&':
+        o += "&amp;";
+        break;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      default:
+        o += c;
     }
   }
   return o;
@@ -113,10 +122,9 @@ class Plot {
     }
     s += "<rect x=\"" + Num(kLeft) + "\" y=\"" + Num(kTop) + "\" width=\"" + Num(PlotWidth()) +
          "\" height=\"" + Num(PlotHeight()) + "\" fill=\"none\" stroke=\"#999\"/>";
-    s += Text(kLeft + PlotWidth() / 2, h_ - 6, xlabel, "middle") +
-         "<text x=\"14\" y=\"" + Num(kTop + PlotHeight() / 2) + "\" transform=\"rotate(-90 14 " +
-         Num(kTop + PlotHeight() / 2) + ")\" text-anchor=\"middle\">" + Escape(ylabel) +
-         "</text>";
+    s += Text(kLeft + PlotWidth() / 2, h_ - 6, xlabel, "middle") + "<text x=\"14\" y=\"" +
+         Num(kTop + PlotHeight() / 2) + "\" transform=\"rotate(-90 14 " +
+         Num(kTop + PlotHeight() / 2) + ")\" text-anchor=\"middle\">" + Escape(ylabel) + "</text>";
     return s;
   }
   static std::string Text(double x, double y, const std::string& t, const char* anchor) {
@@ -179,8 +187,8 @@ std::string Legend(const std::vector<std::pair<std::string, const char*>>& items
 /// Viridis-like colour ramp for t in [0, 1].
 std::string Ramp(double t) {
   t = std::clamp(t, 0.0, 1.0);
-  const double stops[5][3] = {{68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98},
-                              {253, 231, 37}};
+  const double stops[5][3] = {
+      {68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
   const double f = t * 4.0;
   const int i = std::min(3, static_cast<int>(f));
   const double a = f - i;
@@ -259,8 +267,9 @@ std::string ErrorOverTime(const Report& report, bool rpe) {
   const EvalResult& r0 = rpe ? *report.estimates.front().rpe : report.estimates.front().ape;
   std::string title = r0.title;
   std::replace(title.begin(), title.end(), '\n', ' ');
-  std::string s = p.Open(title, xlabel, (rpe ? "RPE" : "APE") + std::string(" (") +
-                                            (r0.unit.empty() ? "-" : r0.unit) + ")");
+  std::string s =
+      p.Open(title, xlabel,
+             (rpe ? "RPE" : "APE") + std::string(" (") + (r0.unit.empty() ? "-" : r0.unit) + ")");
   std::vector<std::pair<std::string, const char*>> legend;
   for (std::size_t k = 0; k < report.estimates.size(); ++k) {
     const auto& e = report.estimates[k];
@@ -317,9 +326,9 @@ std::string ColoredPath(const EstimateReport& e) {
   const std::size_t step = std::max<std::size_t>(1, pos.size() / kMaxPoints);
   for (std::size_t i = 0; i + step < pos.size(); i += step) {
     const double t = hi > lo ? (e.ape.errors[i] - lo) / (hi - lo) : 0.0;
-    s += "<line x1=\"" + Num(p.X(pos[i](u)), 1) + "\" y1=\"" + Num(p.Y(pos[i](v)), 1) +
-         "\" x2=\"" + Num(p.X(pos[i + step](u)), 1) + "\" y2=\"" +
-         Num(p.Y(pos[i + step](v)), 1) + "\" stroke=\"" + Ramp(t) + "\" stroke-width=\"3\"/>";
+    s += "<line x1=\"" + Num(p.X(pos[i](u)), 1) + "\" y1=\"" + Num(p.Y(pos[i](v)), 1) + "\" x2=\"" +
+         Num(p.X(pos[i + step](u)), 1) + "\" y2=\"" + Num(p.Y(pos[i + step](v)), 1) +
+         "\" stroke=\"" + Ramp(t) + "\" stroke-width=\"3\"/>";
   }
   // Colour bar in the right margin: max at the top, min at the bottom.
   const double bar_x = p.width() - 80, bar_top = p.top() + 20;
@@ -336,10 +345,10 @@ std::string ColoredPath(const EstimateReport& e) {
 }
 
 std::string StatsRow(const std::string& name, const Statistics& st) {
-  return "<tr><td>" + Escape(name) + "</td><td>" + Short(st.rmse) + "</td><td>" +
-         Short(st.mean) + "</td><td>" + Short(st.median) + "</td><td>" + Short(st.std) +
-         "</td><td>" + Short(st.min) + "</td><td>" + Short(st.max) + "</td><td>" +
-         Short(st.sse) + "</td><td>" + std::to_string(st.count) + "</td></tr>";
+  return "<tr><td>" + Escape(name) + "</td><td>" + Short(st.rmse) + "</td><td>" + Short(st.mean) +
+         "</td><td>" + Short(st.median) + "</td><td>" + Short(st.std) + "</td><td>" +
+         Short(st.min) + "</td><td>" + Short(st.max) + "</td><td>" + Short(st.sse) + "</td><td>" +
+         std::to_string(st.count) + "</td></tr>";
 }
 
 }  // namespace
@@ -373,7 +382,8 @@ std::string ReportToHtml(const Report& report) {
       "</title><style>body{font-family:sans-serif;max-width:980px;margin:2em auto;color:#222}"
       "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:3px 8px;"
       "text-align:right}td{white-space:nowrap}td:first-child,th:first-child{text-align:left}"
-      "figure{margin:1.5em 0}figcaption{font-weight:bold;margin-bottom:.3em}svg text{font-size:11px;fill:#333}"
+      "figure{margin:1.5em 0}figcaption{font-weight:bold;margin-bottom:.3em}svg "
+      "text{font-size:11px;fill:#333}"
       ".legend{font-size:13px}.warn{color:#a00}</style></head><body>\n<h1>" +
       Escape(report.title) + "</h1>\n<p>Reference: <code>" + Escape(report.reference) +
       "</code></p>\n";
@@ -381,8 +391,7 @@ std::string ReportToHtml(const Report& report) {
   h += "<h2>Statistics</h2><table><tr><th>estimate / metric</th><th>rmse</th><th>mean</th>"
        "<th>median</th><th>std</th><th>min</th><th>max</th><th>sse</th><th>count</th></tr>";
   for (const auto& e : report.estimates) {
-    h += StatsRow(e.label + " APE (" + (e.ape.unit.empty() ? "-" : e.ape.unit) + ")",
-                  e.ape.stats);
+    h += StatsRow(e.label + " APE (" + (e.ape.unit.empty() ? "-" : e.ape.unit) + ")", e.ape.stats);
     if (e.rpe) {
       h += StatsRow(e.label + " RPE (" + (e.rpe->unit.empty() ? "-" : e.rpe->unit) + ")",
                     e.rpe->stats);
@@ -392,9 +401,9 @@ std::string ReportToHtml(const Report& report) {
        "<th>RMSE x (m)</th><th>y (m)</th><th>z (m)</th><th>mean (m)</th>"
        "<th>KITTI drift t (%)</th><th>r (deg/100 m)</th></tr>";
   for (const auto& e : report.estimates) {
-    h += "<tr><td>" + Escape(e.label) + "</td><td>" + ToString(e.ape.alignment.mode) +
-         "</td><td>" + Short(e.ape.alignment.scale) + "</td><td>" + Short(e.axis_rmse.x) +
-         "</td><td>" + Short(e.axis_rmse.y) + "</td><td>" + Short(e.axis_rmse.z) + "</td><td>" +
+    h += "<tr><td>" + Escape(e.label) + "</td><td>" + ToString(e.ape.alignment.mode) + "</td><td>" +
+         Short(e.ape.alignment.scale) + "</td><td>" + Short(e.axis_rmse.x) + "</td><td>" +
+         Short(e.axis_rmse.y) + "</td><td>" + Short(e.axis_rmse.z) + "</td><td>" +
          Short(e.axis_rmse.mean) + "</td><td>" +
          (e.drift ? Num(e.drift->t_drift_percent, 3) : "-") + "</td><td>" +
          (e.drift ? Num(e.drift->r_drift_deg_per_100m, 3) : "-") + "</td></tr>";
@@ -402,7 +411,8 @@ std::string ReportToHtml(const Report& report) {
   h += "</table>\n";
   for (const auto& e : report.estimates) {
     if (!e.strata.empty()) {
-      h += "<h3>" + Escape(e.label) + ": APE by reference accuracy</h3><table><tr><th>stratum"
+      h += "<h3>" + Escape(e.label) +
+           ": APE by reference accuracy</h3><table><tr><th>stratum"
            "</th><th>rmse</th><th>mean</th><th>median</th><th>std</th><th>min</th><th>max</th>"
            "<th>sse</th><th>count</th></tr>";
       for (const auto& s : e.strata) {

@@ -58,26 +58,26 @@ struct RpeForEachOptions {
   std::vector<double> bins;      ///< Sub-sequence sizes, in BinUnit(mode) (evo -b).
   std::vector<double> rel_tols;  ///< Relative tolerance per bin (evo -t), same count as bins.
   AlignmentMode alignment = AlignmentMode::kNone;  ///< kNone, kSE3, kSim3 or kScaleOnly.
-  AssociationOptions association;  ///< t_max_diff / t_offset; by_index for KITTI.
+  AssociationOptions association;                  ///< t_max_diff / t_offset; by_index for KITTI.
 };
 
 /// The result of one bin.
 struct RpeForEachBin {
-  double bin = 0.0;        ///< Sub-sequence size, BinUnit(mode).
-  double tol = 0.0;        ///< Absolute tolerance used (bin * rel_tol).
-  std::size_t pairs = 0;   ///< Pose pairs found.
-  Statistics stats;        ///< Of the pairs' errors; stats.mean is evo's value.
+  double bin = 0.0;       ///< Sub-sequence size, BinUnit(mode).
+  double tol = 0.0;       ///< Absolute tolerance used (bin * rel_tol).
+  std::size_t pairs = 0;  ///< Pose pairs found.
+  Statistics stats;       ///< Of the pairs' errors; stats.mean is evo's value.
 };
 
 /// The outcome: one mean per bin.
 struct RpeForEachResult {
-  RpeForEachOptions options;   ///< What was asked.
-  std::string ref_name;        ///< Reference source.
-  std::string est_name;        ///< Estimate source.
-  std::string title;           ///< evo's title ("mean RPE w.r.t. translation part\n...").
-  std::string unit;            ///< Unit of the errors ("m", "deg", "rad").
-  Association association;     ///< Pose pairs of reference and estimate.
-  Alignment alignment;         ///< Applied to the estimate.
+  RpeForEachOptions options;        ///< What was asked.
+  std::string ref_name;             ///< Reference source.
+  std::string est_name;             ///< Estimate source.
+  std::string title;                ///< evo's title ("mean RPE w.r.t. translation part\n...").
+  std::string unit;                 ///< Unit of the errors ("m", "deg", "rad").
+  Association association;          ///< Pose pairs of reference and estimate.
+  Alignment alignment;              ///< Applied to the estimate.
   std::vector<RpeForEachBin> bins;  ///< One per requested bin, in order.
   /// The means, one per bin (evo's error_array).
   std::vector<double> Means() const;
@@ -96,8 +96,7 @@ std::vector<IdPair> SubsequencePairs(const std::vector<Pose34>& poses,
 /// Runs all bins. Throws core::Error: kInvalidArgument (no bins, counts differ, a relation
 /// other than trans_part/angle_*, speed modes without stamps), kInput (no association, a bin
 /// without pairs, naming the bin), kNumerical (degenerate alignment).
-RpeForEachResult EvaluateRpeForEach(const io::TrajectoryTable& ref,
-                                    const io::TrajectoryTable& est,
+RpeForEachResult EvaluateRpeForEach(const io::TrajectoryTable& ref, const io::TrajectoryTable& est,
                                     const RpeForEachOptions& options,
                                     const core::LoggerPtr& logger = core::NullLogger());
 

@@ -14,18 +14,17 @@ namespace fieldslam::eval {
 
 /// The segmentation accuracy score of one column.
 struct SeriesScore {
-  std::string column;            ///< Column name.
-  std::size_t count = 0;         ///< Rows scored.
-  double score_percent = 0.0;    ///< S = 1/N sum (100 - |GT - RT| / GT * 100), %.
-  double mean_abs_error = 0.0;   ///< 1/N sum |GT - RT|, in the column's unit.
-  double max_abs_error = 0.0;    ///< max |GT - RT|.
+  std::string column;           ///< Column name.
+  std::size_t count = 0;        ///< Rows scored.
+  double score_percent = 0.0;   ///< S = 1/N sum (100 - |GT - RT| / GT * 100), %.
+  double mean_abs_error = 0.0;  ///< 1/N sum |GT - RT|, in the column's unit.
+  double max_abs_error = 0.0;   ///< max |GT - RT|.
 };
 
 /// Scores `column` of `est` against the same column of `gt`, rows paired in order. Throws
 /// core::Error kInput: different row counts (naming both files and counts), a missing column,
 /// a cell that is not a finite number, a ground truth <= 0 (naming gt's file:line:column).
-SeriesScore ScoreSeries(const io::CsvTable& gt, const io::CsvTable& est,
-                        const std::string& column);
+SeriesScore ScoreSeries(const io::CsvTable& gt, const io::CsvTable& est, const std::string& column);
 
 /// The paper's two series, "width" and "height", those both tables have. Throws kInput when
 /// neither is shared (listing both headers: pass the column names explicitly then).

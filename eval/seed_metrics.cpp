@@ -60,9 +60,8 @@ double SegmentationAccuracyScore(const std::vector<double>& gt, const std::vecto
     if (!(gt[i] > 0.0) || !std::isfinite(gt[i]) || !std::isfinite(rt[i])) {
       throw core::Error(core::ErrorKind::kInput, {},
                         "segmentation score: ground truth #" + std::to_string(i + 1) +
-                            " must be a finite positive value (got " +
-                            core::FormatDouble(gt[i]) + ", recovered " +
-                            core::FormatDouble(rt[i]) + ")");
+                            " must be a finite positive value (got " + core::FormatDouble(gt[i]) +
+                            ", recovered " + core::FormatDouble(rt[i]) + ")");
     }
     sum += 100.0 - std::abs(gt[i] - rt[i]) / gt[i] * 100.0;
   }
@@ -122,8 +121,9 @@ std::vector<ProfileComparison> CompareRastersAlongProfiles(const ElevationRaster
     take(p.vertices.back());
     if (za.size() < 2) {
       throw core::Error(core::ErrorKind::kInput, {},
-                        "profile '" + p.name + "': fewer than 2 samples where both rasters "
-                        "have data");
+                        "profile '" + p.name +
+                            "': fewer than 2 samples where both rasters "
+                            "have data");
     }
     ProfileComparison c;
     c.name = p.name;

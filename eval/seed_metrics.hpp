@@ -35,9 +35,9 @@ AxisRmse ComputeAxisRmse(const std::vector<Eigen::Vector3d>& ref,
 
 /// APE statistics of one accuracy stratum.
 struct Stratum {
-  std::string label;          ///< "accuracy < 10 m", "all".
-  double threshold_m = 0.0;   ///< Upper bound (exclusive), m; infinity for "all".
-  std::size_t count = 0;      ///< Poses in the stratum.
+  std::string label;                ///< "accuracy < 10 m", "all".
+  double threshold_m = 0.0;         ///< Upper bound (exclusive), m; infinity for "all".
+  std::size_t count = 0;            ///< Poses in the stratum.
   std::optional<Statistics> stats;  ///< Statistics (absent when the stratum is empty).
 };
 
@@ -54,12 +54,12 @@ double SegmentationAccuracyScore(const std::vector<double>& ground_truth,
 /// A north-up elevation raster: cell (row, col) covers x in [x0 + col*cell, x0 + (col+1)*cell),
 /// y in (y0 - (row+1)*cell, y0 - row*cell]; values at cell centres; NaN means no data.
 struct ElevationRaster {
-  std::size_t rows = 0;    ///< Number of rows.
-  std::size_t cols = 0;    ///< Number of columns.
-  double x0 = 0.0;         ///< x of the left edge, m.
-  double y0 = 0.0;         ///< y of the top edge, m.
-  double cell_m = 1.0;     ///< Cell size, m.
-  std::vector<float> z;    ///< Elevations row-major, m (NaN: no data).
+  std::size_t rows = 0;  ///< Number of rows.
+  std::size_t cols = 0;  ///< Number of columns.
+  double x0 = 0.0;       ///< x of the left edge, m.
+  double y0 = 0.0;       ///< y of the top edge, m.
+  double cell_m = 1.0;   ///< Cell size, m.
+  std::vector<float> z;  ///< Elevations row-major, m (NaN: no data).
   /// Bilinear elevation at (x, y), nullopt outside or next to a cell without data.
   std::optional<double> Sample(double x, double y) const;
 };
@@ -73,10 +73,10 @@ struct Profile {
 
 /// Comparison of two rasters along one profile.
 struct ProfileComparison {
-  std::string name;              ///< The profile's name.
-  std::size_t samples = 0;       ///< Samples where both rasters have data.
-  double rmse_m = 0.0;           ///< RMSE of b - a, m.
-  double bias_m = 0.0;           ///< Mean of b - a, m.
+  std::string name;               ///< The profile's name.
+  std::size_t samples = 0;        ///< Samples where both rasters have data.
+  double rmse_m = 0.0;            ///< RMSE of b - a, m.
+  double bias_m = 0.0;            ///< Mean of b - a, m.
   std::optional<double> pearson;  ///< Pearson r of a and b (absent when either is constant).
 };
 

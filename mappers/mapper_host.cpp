@@ -23,7 +23,8 @@ void MapperHost::Accept(core::KeyframeData data) {
     if (full() && options_.when_full == "wait") {
       const auto t0 = Clock::now();
       space_.wait(lock, [&] { return !full() || closed_; });
-      counts_.Add("waited_ms", std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      counts_.Add("waited_ms",
+                  std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       if (closed_) return;  // the mappers stopped (an error, or the run ended)
     }
     if (full()) {

@@ -18,8 +18,8 @@
 #include <string>
 #include <vector>
 
-#include "core/counters.hpp"
 #include "core/config.hpp"
+#include "core/counters.hpp"
 #include "mappers/mapper.hpp"
 
 namespace fieldslam::mappers {

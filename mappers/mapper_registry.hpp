@@ -19,8 +19,7 @@ namespace fieldslam::mappers {
 /// What a factory gets to build its mapper.
 struct MapperSetup {
   /// Fills an Options struct from the config section of that name (defaults when absent).
-  core::SectionLoadFn load_section =
-      [](const std::string&, const core::VisitFn&) {};
+  core::SectionLoadFn load_section = [](const std::string&, const core::VisitFn&) {};
   core::LoggerPtr logger = core::NullLogger();  ///< The run's logger.
 };
 

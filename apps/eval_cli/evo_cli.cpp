@@ -110,7 +110,8 @@ std::pair<io::TrajectoryTable, io::TrajectoryTable> LoadEvoInputs(const EvoCliOp
   if (!o.ref_times.empty() || !o.est_times.empty()) {
     core::ThrowInvalidArgument("--ref_times/--est_times apply to kitti only");
   }
-  if (o.format == "euroc") return {io::ReadEuroc(o.ref_path, logger), io::ReadTum(o.est_path, logger)};
+  if (o.format == "euroc")
+    return {io::ReadEuroc(o.ref_path, logger), io::ReadTum(o.est_path, logger)};
   return {io::ReadTum(o.ref_path, logger), io::ReadTum(o.est_path, logger)};
 }
 

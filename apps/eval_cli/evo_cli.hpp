@@ -24,26 +24,26 @@ namespace fieldslam::eval {
 
 /// The parsed command line, in evo's vocabulary.
 struct EvoCliOptions {
-  std::string format = "tum";      ///< tum, kitti or euroc.
-  std::string ref_path;            ///< Reference file.
-  std::string est_path;            ///< Estimate file.
-  bool align = false;              ///< -a.
-  bool correct_scale = false;      ///< -s.
-  bool align_origin = false;       ///< --align_origin.
-  long n_to_align = -1;            ///< --n_to_align (-1: all).
+  std::string format = "tum";                ///< tum, kitti or euroc.
+  std::string ref_path;                      ///< Reference file.
+  std::string est_path;                      ///< Estimate file.
+  bool align = false;                        ///< -a.
+  bool correct_scale = false;                ///< -s.
+  bool align_origin = false;                 ///< --align_origin.
+  long n_to_align = -1;                      ///< --n_to_align (-1: all).
   std::string pose_relation = "trans_part";  ///< -r.
-  double t_max_diff = 0.01;        ///< --t_max_diff, s.
-  double t_offset = 0.0;           ///< --t_offset, s.
-  bool time_options_given = false;  ///< --t_max_diff or --t_offset appeared.
-  std::string save_results;        ///< --save_results (JSON).
-  double delta = 1.0;              ///< -d (RPE).
-  std::string delta_unit = "f";    ///< -u (RPE).
-  double delta_tol = 0.1;          ///< --delta_tol (RPE).
-  bool all_pairs = false;          ///< --all_pairs (RPE).
-  bool pairs_from_reference = false;  ///< --pairs_from_reference (RPE).
-  std::string report_dir;          ///< --report DIR: JSON, Markdown and HTML reports.
-  std::string ref_times;           ///< --ref_times: KITTI times file of the reference.
-  std::string est_times;           ///< --est_times: KITTI times file of the estimate.
+  double t_max_diff = 0.01;                  ///< --t_max_diff, s.
+  double t_offset = 0.0;                     ///< --t_offset, s.
+  bool time_options_given = false;           ///< --t_max_diff or --t_offset appeared.
+  std::string save_results;                  ///< --save_results (JSON).
+  double delta = 1.0;                        ///< -d (RPE).
+  std::string delta_unit = "f";              ///< -u (RPE).
+  double delta_tol = 0.1;                    ///< --delta_tol (RPE).
+  bool all_pairs = false;                    ///< --all_pairs (RPE).
+  bool pairs_from_reference = false;         ///< --pairs_from_reference (RPE).
+  std::string report_dir;                    ///< --report DIR: JSON, Markdown and HTML reports.
+  std::string ref_times;                     ///< --ref_times: KITTI times file of the reference.
+  std::string est_times;                     ///< --est_times: KITTI times file of the estimate.
 };
 
 /// Registers the positionals and options of `ape` (metric kApe) or `rpe` on `cmd`.

@@ -64,8 +64,8 @@ struct FactorFixture {
   FactorFixture() {
     const std::vector<ImuSample> samples = OneSecondAt200Hz();
     ImuOptions options;
-    const auto m = fieldslam::frontends::imu::Preintegrate(
-        samples, samples.front().stamp_ns, samples.back().stamp_ns, kBias, options);
+    const auto m = fieldslam::frontends::imu::Preintegrate(samples, samples.front().stamp_ns,
+                                                           samples.back().stamp_ns, kBias, options);
     factor = std::make_unique<fieldslam::factors::ImuFactor>(m);
     fieldslam::core::NavState i;
     i.gyro_bias = kBias.gyro;

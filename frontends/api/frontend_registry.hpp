@@ -32,8 +32,8 @@ using FrontendFactory = std::function<std::unique_ptr<Frontend>(const FrontendSe
 
 /// One frontend as its folder declares it.
 struct FrontendModule {
-  std::string name;                       ///< The name in estimator.frontends.
-  std::string doc;                        ///< One line.
+  std::string name;                         ///< The name in estimator.frontends.
+  std::string doc;                          ///< One line.
   std::vector<core::SectionSpec> sections;  ///< The config sections it reads.
   FrontendFactory factory;
 };

@@ -18,19 +18,19 @@ struct ImuOptions {
   double accel_random_walk = 3.0e-3;      ///< sigma_ba, m/s^3/sqrt(Hz).
   double gravity_magnitude = 9.81;        ///< |g|, m/s^2; world gravity is (0, 0, -|g|).
 
-  double reintegration_gyro_bias_threshold = 1e-2;   ///< |b_g - b_lin| to re-integrate, rad/s.
-  double reintegration_accel_bias_threshold = 0.2;   ///< |b_a - b_lin| to re-integrate, m/s^2.
+  double reintegration_gyro_bias_threshold = 1e-2;  ///< |b_g - b_lin| to re-integrate, rad/s.
+  double reintegration_accel_bias_threshold = 0.2;  ///< |b_a - b_lin| to re-integrate, m/s^2.
   double max_sample_gap_s = 0.05;  ///< Longer gaps between samples are bridged and reported, s.
 
-  double static_init_window_s = 1.0;         ///< Length of the still window used, s.
-  int static_init_min_samples = 50;          ///< Fewer samples in the window fail, count.
-  double static_init_max_gyro_std = 0.01;    ///< Per-axis gyro std above this is motion, rad/s.
-  double static_init_max_accel_std = 0.1;    ///< Per-axis accel std above this is motion, m/s^2.
+  double static_init_window_s = 1.0;       ///< Length of the still window used, s.
+  int static_init_min_samples = 50;        ///< Fewer samples in the window fail, count.
+  double static_init_max_gyro_std = 0.01;  ///< Per-axis gyro std above this is motion, rad/s.
+  double static_init_max_accel_std = 0.1;  ///< Per-axis accel std above this is motion, m/s^2.
 
-  int motion_init_min_keyframes = 4;            ///< Keyframes needed by the motion init, count.
-  double motion_init_gravity_tolerance = 0.1;   ///< Allowed | |g_est| / |g| - 1 |, fraction.
-  bool motion_init_estimate_gyro_bias = true;   ///< Solve b_g from rotations before gravity.
-  double motion_init_max_residual_rms = 0.03;   ///< Worse fits fail (scale error?), m/s.
+  int motion_init_min_keyframes = 4;           ///< Keyframes needed by the motion init, count.
+  double motion_init_gravity_tolerance = 0.1;  ///< Allowed | |g_est| / |g| - 1 |, fraction.
+  bool motion_init_estimate_gyro_bias = true;  ///< Solve b_g from rotations before gravity.
+  double motion_init_max_residual_rms = 0.03;  ///< Worse fits fail (scale error?), m/s.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("gyro_noise_density", gyro_noise_density,
@@ -41,20 +41,18 @@ struct ImuOptions {
             core::Spec("rad/s^2/sqrt(Hz)", "gyroscope bias random-walk density").Min(0.0));
     v.Field("accel_random_walk", accel_random_walk,
             core::Spec("m/s^3/sqrt(Hz)", "accelerometer bias random-walk density").Min(0.0));
-    v.Field("gravity_magnitude", gravity_magnitude,
-            core::Spec("m/s^2", "magnitude of gravity; world gravity is (0, 0, -g)")
-                .Range(9.7, 9.9));
+    v.Field(
+        "gravity_magnitude", gravity_magnitude,
+        core::Spec("m/s^2", "magnitude of gravity; world gravity is (0, 0, -g)").Range(9.7, 9.9));
     v.Field("reintegration_gyro_bias_threshold", reintegration_gyro_bias_threshold,
-            core::Spec("rad/s", "re-integrate when the gyro bias estimate moves farther")
-                .Min(0.0));
-    v.Field("reintegration_accel_bias_threshold", reintegration_accel_bias_threshold,
-            core::Spec("m/s^2", "re-integrate when the accel bias estimate moves farther")
-                .Min(0.0));
+            core::Spec("rad/s", "re-integrate when the gyro bias estimate moves farther").Min(0.0));
+    v.Field(
+        "reintegration_accel_bias_threshold", reintegration_accel_bias_threshold,
+        core::Spec("m/s^2", "re-integrate when the accel bias estimate moves farther").Min(0.0));
     v.Field("max_sample_gap_s", max_sample_gap_s,
             core::Spec("s", "sample gaps longer than this are bridged and reported").Min(0.0));
     v.Field("static_init_window_s", static_init_window_s,
-            core::Spec("s", "length of the still window of the static initialization")
-                .Min(0.0));
+            core::Spec("s", "length of the still window of the static initialization").Min(0.0));
     v.Field("static_init_min_samples", static_init_min_samples,
             core::Spec("", "minimum samples in the still window").Min(2));
     v.Field("static_init_max_gyro_std", static_init_max_gyro_std,

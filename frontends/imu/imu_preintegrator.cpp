@@ -174,8 +174,7 @@ core::PreintegratedImu ImuPreintegrator::ResultUntil(core::Timestamp end_ns) con
 
 bool ImuPreintegrator::NeedsReintegration(const core::ImuBias& bias) const {
   return (bias.gyro - result_.bias_lin.gyro).norm() > options_.reintegration_gyro_bias_threshold ||
-         (bias.accel - result_.bias_lin.accel).norm() >
-             options_.reintegration_accel_bias_threshold;
+         (bias.accel - result_.bias_lin.accel).norm() > options_.reintegration_accel_bias_threshold;
 }
 
 bool ImuPreintegrator::ReintegrateIfNeeded(const core::ImuBias& bias) {
@@ -241,8 +240,8 @@ void ImuPreintegrator::Propagate(const Step& step) {
 
   // Bias Jacobians (Forster Appendix B with the mid-step rotation), from the values before the
   // step: d(M a)/d b_g = -M [a]x (E_half^T J_dR_bg - dt/2 J_r(phi/2)), d(M a)/d b_a = -M.
-  const Eigen::Matrix3d dMa_dbg = -M_a_hat * (E_half.transpose() * result_.J_dR_bg -
-                                              0.5 * dt * Jr_half);
+  const Eigen::Matrix3d dMa_dbg =
+      -M_a_hat * (E_half.transpose() * result_.J_dR_bg - 0.5 * dt * Jr_half);
   result_.J_dp_ba += result_.J_dv_ba * dt - 0.5 * M * dt2;
   result_.J_dp_bg += result_.J_dv_bg * dt + 0.5 * dMa_dbg * dt2;
   result_.J_dv_ba -= M * dt;

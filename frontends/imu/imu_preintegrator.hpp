@@ -55,8 +55,7 @@ class ImuPreintegrator {
     Eigen::Vector3d accel = Eigen::Vector3d::Zero();  ///< Mean raw specific force, m/s^2.
   };
 
-  explicit ImuPreintegrator(const ImuOptions& options,
-                            core::LoggerPtr logger = core::NullLogger());
+  explicit ImuPreintegrator(const ImuOptions& options, core::LoggerPtr logger = core::NullLogger());
 
   /// Starts a new interval at `start_ns` integrated with `bias`. The last sample seen stays the
   /// value held from the start to the next sample. Usage per keyframe interval: Integrate the

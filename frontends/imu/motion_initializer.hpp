@@ -29,11 +29,11 @@ struct MotionInitResult {
   bool success = false;  ///< True when the solution is consistent with |g|.
   std::string reason;    ///< Why it failed (empty on success).
   Eigen::Vector3d gravity_odom = Eigen::Vector3d::Zero();  ///< g in the odometry frame, m/s^2.
-  std::vector<Eigen::Vector3d> velocities_odom;  ///< v_k of each keyframe in odom, m/s.
+  std::vector<Eigen::Vector3d> velocities_odom;            ///< v_k of each keyframe in odom, m/s.
   Eigen::Quaterniond R_world_odom = Eigen::Quaterniond::Identity();  ///< Aligns g to -e_z.
-  core::ImuBias bias;                    ///< b_g estimated (or kept), b_a kept.
+  core::ImuBias bias;                       ///< b_g estimated (or kept), b_a kept.
   double unconstrained_gravity_norm = 0.0;  ///< |g| of step 2, m/s^2.
-  double residual_rms = 0.0;             ///< RMS of the final linear system, m and m/s.
+  double residual_rms = 0.0;                ///< RMS of the final linear system, m and m/s.
 };
 
 /// Gravity and velocity from keyframe poses and the IMU between them.

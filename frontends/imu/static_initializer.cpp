@@ -5,8 +5,7 @@
 
 namespace fieldslam::frontends::imu {
 
-StaticInitResult StaticInitializer::Initialize(
-    const std::vector<core::ImuSample>& samples) const {
+StaticInitResult StaticInitializer::Initialize(const std::vector<core::ImuSample>& samples) const {
   StaticInitResult result;
   if (samples.empty()) {
     result.reason = "no IMU samples";

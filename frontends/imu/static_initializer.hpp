@@ -21,12 +21,12 @@ struct StaticInitResult {
   bool success = false;  ///< True when the window was long and still enough.
   std::string reason;    ///< Why it failed (empty on success).
   Eigen::Quaterniond R_world_body = Eigen::Quaterniond::Identity();  ///< Tilt; yaw arbitrary.
-  core::ImuBias bias;    ///< b_g = mean rate; b_a along gravity only.
-  double accel_magnitude_mps2 = 0.0;  ///< |mean specific force|, m/s^2.
-  Eigen::Vector3d gyro_std = Eigen::Vector3d::Zero();   ///< Per-axis rate std, rad/s.
+  core::ImuBias bias;                                  ///< b_g = mean rate; b_a along gravity only.
+  double accel_magnitude_mps2 = 0.0;                   ///< |mean specific force|, m/s^2.
+  Eigen::Vector3d gyro_std = Eigen::Vector3d::Zero();  ///< Per-axis rate std, rad/s.
   Eigen::Vector3d accel_std = Eigen::Vector3d::Zero();  ///< Per-axis force std, m/s^2.
-  int num_samples = 0;              ///< Finite samples in the window.
-  core::Timestamp end_ns = 0;       ///< Stamp of the last sample used, ns.
+  int num_samples = 0;                                  ///< Finite samples in the window.
+  core::Timestamp end_ns = 0;                           ///< Stamp of the last sample used, ns.
 };
 
 /// Initializes attitude and gyro bias from the first static_init_window_s of samples.

@@ -39,8 +39,7 @@ std::vector<Eigen::Vector3d> DeskewWithMotion(const TimedPoints& in, const Sweep
                                               int knots = 32);
 
 /// motion(duration_s k / knots), k = 0..knots: the samples DeskewWithMotion interpolates.
-std::vector<core::SE3> MotionKnots(const SweepMotionFn& motion, double duration_s,
-                                   int knots = 32);
+std::vector<core::SE3> MotionKnots(const SweepMotionFn& motion, double duration_s, int knots = 32);
 /// Exp(xi t) as DeskewWithTwist applies it (m/s, rad/s), at t = start_s + (end_s - start_s)
 /// k / knots, k = 0..knots (a twist extrapolates before the stamp too).
 std::vector<core::SE3> TwistKnots(const core::Vector6d& xi, double start_s, double end_s,

@@ -1,10 +1,11 @@
 #include "frontends/lidar/lidar_frontend.hpp"
-#include "core/units.hpp"
 
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <sstream>
+
+#include "core/units.hpp"
 
 namespace fieldslam::frontends::lidar {
 
@@ -99,8 +100,7 @@ void LidarFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
   Register(*scan_ptr, p, /*propose=*/true, ctx);
 }
 
-bool LidarFrontend::ShouldHold(const core::LidarScan& scan, double sweep_s,
-                               EstimatorContext& ctx) {
+bool LidarFrontend::ShouldHold(const core::LidarScan& scan, double sweep_s, EstimatorContext& ctx) {
   if (!options_.imu_deskew || !deskew_enabled_ || !scan.has_point_time || sweep_s <= 0.0)
     return false;
   if (!ctx.GravityAligned() || !ctx.PredictState(scan.stamp_ns)) return false;
@@ -171,8 +171,7 @@ void LidarFrontend::Finish(EstimatorContext& ctx) {
 }
 
 void LidarFrontend::AfterBatch(EstimatorContext& ctx) {
-  if (!options_.loop_closure.enabled || batch_passes_ >= options_.loop_closure.batch_passes)
-    return;
+  if (!options_.loop_closure.enabled || batch_passes_ >= options_.loop_closure.batch_passes) return;
   ++batch_passes_;
   if (loop_pending_) DeliverPending(ctx);
   const auto pose_of = [&ctx](core::Timestamp t) {
@@ -189,9 +188,8 @@ void LidarFrontend::AfterBatch(EstimatorContext& ctx) {
     const std::size_t first = attempts.size();
     attempts.resize(first + jobs.size());
     odometry_.arena().execute([&] {
-      tbb::parallel_for(std::size_t{0}, jobs.size(), [&](std::size_t i) {
-        attempts[first + i] = loop_.TrySolve(jobs[i]);
-      });
+      tbb::parallel_for(std::size_t{0}, jobs.size(),
+                        [&](std::size_t i) { attempts[first + i] = loop_.TrySolve(jobs[i]); });
     });
     jobs.clear();
   };
@@ -255,13 +253,13 @@ void LidarFrontend::Register(const std::shared_ptr<const core::LidarScan>& scan_
   // Inside a degenerate stretch the solved modes' errors are correlated from scan to scan too
   // (on the simulated canal the relative yaw's errors share their sign over stretches): less
   // information there (docs/LIDAR_CANAL.md).
-  const double inflation = in_stretch ? options_.degenerate_information_inflation
-                                      : options_.information_inflation;
+  const double inflation =
+      in_stretch ? options_.degenerate_information_inflation : options_.information_inflation;
   if (in_stretch) counts_.Add("scans_in_degenerate_stretches");
-  const core::Matrix6d H = r.registration.hessian /
-                           (options_.point_sigma_m * options_.point_sigma_m * inflation);
-  f.information = ToBody(ProjectWellConstrained(H, r.registration.degeneracy, options_),
-                         T_body_lidar_);
+  const core::Matrix6d H =
+      r.registration.hessian / (options_.point_sigma_m * options_.point_sigma_m * inflation);
+  f.information =
+      ToBody(ProjectWellConstrained(H, r.registration.degeneracy, options_), T_body_lidar_);
   if (r.status == ScanStatus::kFirst) f.information.setZero();
   frames_[scan.stamp_ns] = f;
   if (options_.loop_closure.enabled) {
@@ -294,8 +292,7 @@ void LidarFrontend::AttachScan(const std::shared_ptr<const core::LidarScan>& sca
   ctx.AttachKeyframeData(std::move(data));
 }
 
-void LidarFrontend::OnOptimized(const std::vector<core::NavState>& window,
-                                EstimatorContext& ctx) {
+void LidarFrontend::OnOptimized(const std::vector<core::NavState>& window, EstimatorContext& ctx) {
   (void)ctx;
   if (!options_.map_from_optimized || window.empty()) return;
   // Frames and map keyframes older than the window are left where they are.
@@ -433,9 +430,8 @@ void LidarFrontend::CloseLoop(core::Timestamp stamp, EstimatorContext& ctx) {
   // A TBB worker of the odometry's arena runs it while the scans go on (or this thread, at the
   // wait or in the odometry's parallel loops, if none is free). A failure becomes a rejected
   // attempt: an optional closure does not end the run.
-  odometry_.arena().execute([this] {
-    loop_task_->run([this] { loop_result_ = loop_.TrySolve(loop_job_); });
-  });
+  odometry_.arena().execute(
+      [this] { loop_task_->run([this] { loop_result_ = loop_.TrySolve(loop_job_); }); });
 }
 
 void LidarFrontend::DeliverPending(EstimatorContext& ctx) {

@@ -70,16 +70,16 @@ struct LidarFrontendOptions {
   double information_inflation = 3.0;
   /// The same inside a degenerate stretch.
   double degenerate_information_inflation = 100.0;
-  bool use_imu_prediction = true;               ///< Predict with the IMU when one runs.
+  bool use_imu_prediction = true;  ///< Predict with the IMU when one runs.
   /// Left along a degenerate translation, m. A held mode hands the prediction back: at 1 m per
   /// scan (ten a second) it kept a wrong IMU velocity along the simulated canal
   /// (docs/LIDAR_CANAL.md).
   double degenerate_translation_sigma_m = 10.0;
-  double degenerate_rotation_sigma_deg = 5.0;   ///< Left about a degenerate axis, deg.
-  bool imu_deskew = true;                       ///< Deskew with the IMU propagation (held scans).
-  double imu_deskew_max_sweep_s = 0.5;          ///< Longer sweeps keep the odometry's model, s.
-  bool map_from_optimized = false;              ///< Re-place the local map with the window's poses.
-  LoopClosureOptions loop_closure;              ///< Registration against earlier passes.
+  double degenerate_rotation_sigma_deg = 5.0;  ///< Left about a degenerate axis, deg.
+  bool imu_deskew = true;                      ///< Deskew with the IMU propagation (held scans).
+  double imu_deskew_max_sweep_s = 0.5;         ///< Longer sweeps keep the odometry's model, s.
+  bool map_from_optimized = false;             ///< Re-place the local map with the window's poses.
+  LoopClosureOptions loop_closure;             ///< Registration against earlier passes.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("point_sigma_m", point_sigma_m,
@@ -92,7 +92,8 @@ struct LidarFrontendOptions {
     v.Field("degenerate_information_inflation", degenerate_information_inflation,
             core::Spec("",
                        "the same inside a degenerate stretch (from a scan with a held mode to "
-                       "the " + std::to_string(kWellConstrainedStreak) +
+                       "the " +
+                           std::to_string(kWellConstrainedStreak) +
                            "th well-constrained scan in a row), where the errors of the solved "
                            "modes are correlated too (docs/LIDAR_CANAL.md)")
                 .Min(1.0));
@@ -212,7 +213,7 @@ class LidarFrontend final : public Frontend {
   int loop_pending_age_ = 0;
   std::optional<core::Timestamp> last_stamp_;
   core::Counters counts_;
-  bool was_degenerate_ = false;     // in a degenerate stretch (as logged)
+  bool was_degenerate_ = false;      // in a degenerate stretch (as logged)
   int well_constrained_streak_ = 0;  // well-constrained scans in a row
   int stretch_scans_ = 0;            // scans since the degenerate stretch began
   int stretch_degenerate_ = 0;       // of which degenerate

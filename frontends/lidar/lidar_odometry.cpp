@@ -147,7 +147,7 @@ OdometryResult LidarOdometry::Process(const core::LidarScan& scan,
   std::vector<Eigen::Vector3d> source = VoxelDownsample(map_points, options_.source_voxel_m);
   result.num_source = source.size();
 
-  core::Vector6d used = deskew_twist;  // the twist the kept points are deskewed with
+  core::Vector6d used = deskew_twist;   // the twist the kept points are deskewed with
   double sweep_s = 0.0, first_s = 0.0;  // latest and earliest per-point time, s
   for (const auto& p : scan.points) {
     sweep_s = std::max(sweep_s, 1e-9 * p.time_offset_ns);

@@ -153,7 +153,7 @@ struct OdometryResult {
   std::vector<core::SE3> sweep_knots;
   double sweep_start_s = 0.0;     ///< Time of the first knot after the stamp, s.
   double sweep_duration_s = 0.0;  ///< Time spanned by sweep_knots, s.
-  std::string note;                          ///< Why a scan was skipped or flagged (empty if fine).
+  std::string note;               ///< Why a scan was skipped or flagged (empty if fine).
 };
 
 /// An external motion prediction for one scan (e.g. the IMU propagation of a LiDAR-inertial
@@ -210,9 +210,8 @@ class LidarOdometry {
                     OdometryResult* result);
   // Continuous-time re-registration from the rigid result; true when it was accepted.
   bool RegisterSweep(const TimedPoints& source, const TimedPoints& checked,
-                     const core::Vector6d& twist,
-                     const std::optional<core::SE3>& begin_prior, OdometryResult* result,
-                     core::Vector6d* sweep_twist);
+                     const core::Vector6d& twist, const std::optional<core::SE3>& begin_prior,
+                     OdometryResult* result, core::Vector6d* sweep_twist);
   void RebuildFirstScanMap(const core::Vector6d& twist);
   // With keep_deskew_: the deskew motion into the result (lidar_odometry_sweep.cpp).
   void KeepDeskew(std::vector<core::SE3> knots, double start_s, double end_s,
@@ -238,7 +237,7 @@ class LidarOdometry {
   bool velocity_known_ = false;  // A motion between two registered scans was estimated.
   core::Timestamp last_stamp_ns_ = 0;
   core::SE3 last_pose_;
-  core::Vector6d twist_ = core::Vector6d::Zero();  // Body twist (m/s, rad/s), scan frame.
+  core::Vector6d twist_ = core::Vector6d::Zero();        // Body twist (m/s, rad/s), scan frame.
   core::Vector6d sweep_twist_ = core::Vector6d::Zero();  // Last sweep's own (continuous time).
   std::int64_t keyframe_id_ = -1;
   core::Timestamp keyframe_stamp_ns_ = 0;

@@ -67,8 +67,8 @@ void LidarOdometry::ProcessTimed(const core::LidarScan& scan, PreprocessedScan c
     result->deskewed = static_cast<bool>(prediction.T_stamp_at);
     if (prediction.T_stamp_at) {
       // DeskewWithMotion holds returns before the stamp at it: the knots start there too.
-      KeepDeskew(MotionKnots(prediction.T_stamp_at, SweepDuration(all)), 0.0,
-                 SweepDuration(all), result);
+      KeepDeskew(MotionKnots(prediction.T_stamp_at, SweepDuration(all)), 0.0, SweepDuration(all),
+                 result);
       UpdateState(DeskewWithMotion(map_timed, prediction.T_stamp_at), scan.stamp_ns, result);
     } else {
       first_scan_ = scan;
@@ -79,7 +79,8 @@ void LidarOdometry::ProcessTimed(const core::LidarScan& scan, PreprocessedScan c
   }
   result->deskewed = true;
   if (prediction.T_stamp_at) {
-    const std::vector<Eigen::Vector3d> source = DeskewWithMotion(source_timed, prediction.T_stamp_at);
+    const std::vector<Eigen::Vector3d> source =
+        DeskewWithMotion(source_timed, prediction.T_stamp_at);
     RegisterAndRecover(source, result);
     // The first scan entered the map skewed: re-deskew it with the motion to this scan and
     // re-register, a few rounds (one left frame 1 at 79 mm on the accelerating courtyard of
@@ -120,10 +121,9 @@ void LidarOdometry::ProcessTimed(const core::LidarScan& scan, PreprocessedScan c
   if (result->status != ScanStatus::kPoorFit) {
     // The first scan is re-deskewed with the motion to this scan (its sweep spans that
     // interval), which changes the map, so a few rounds.
-    const TimedPoints sweep_source =
-        options_.sweep_voxel_m <= options_.map_input_voxel_m
-            ? map_timed
-            : VoxelDownsampleTimed(map_timed, options_.sweep_voxel_m);
+    const TimedPoints sweep_source = options_.sweep_voxel_m <= options_.map_input_voxel_m
+                                         ? map_timed
+                                         : VoxelDownsampleTimed(map_timed, options_.sweep_voxel_m);
     const int rounds = first_scan_ && dt > 0.0 ? options_.deskew_iterations + 1 : 1;
     for (int round = 0; round < rounds; ++round) {
       const core::SE3 before = result->T_map_scan;
@@ -131,7 +131,8 @@ void LidarOdometry::ProcessTimed(const core::LidarScan& scan, PreprocessedScan c
         RebuildFirstScanMap(core::LogSE3(last_pose_.Inverse() * result->T_map_scan) / dt);
       }
       if (!RegisterSweep(sweep_source, source_timed, sweep_twist, begin_prior, result,
-                         &sweep_twist)) break;
+                         &sweep_twist))
+        break;
       accepted = true;
       if (Shift(before, result->T_map_scan, options_.preprocess.max_range_m) < kRoundTolerance_m) {
         break;
@@ -148,19 +149,17 @@ void LidarOdometry::ProcessTimed(const core::LidarScan& scan, PreprocessedScan c
     }
     first_scan_.reset();
   }
-  const double first = all.time_s.empty()
-                           ? 0.0
-                           : *std::min_element(all.time_s.begin(), all.time_s.end());
-  KeepDeskew(TwistKnots(sweep_twist, first, SweepDuration(all)), first, SweepDuration(all),
-             result);
+  const double first =
+      all.time_s.empty() ? 0.0 : *std::min_element(all.time_s.begin(), all.time_s.end());
+  KeepDeskew(TwistKnots(sweep_twist, first, SweepDuration(all)), first, SweepDuration(all), result);
   UpdateState(DeskewWithTwist(map_timed, sweep_twist), scan.stamp_ns, result);
   sweep_twist_ = accepted ? sweep_twist : twist_;
 }
 
 bool LidarOdometry::RegisterSweep(const TimedPoints& source, const TimedPoints& checked,
                                   const core::Vector6d& twist,
-                                  const std::optional<core::SE3>& begin_prior, OdometryResult* result,
-                                  core::Vector6d* sweep_twist) {
+                                  const std::optional<core::SE3>& begin_prior,
+                                  OdometryResult* result, core::Vector6d* sweep_twist) {
   const VoxelHashMap& map = local_map_.voxels();
   const IcpRadii radii{3.0 * result->sigma_m, result->sigma_m};
   const IcpRadii information_radii{std::min(radii.max_correspondence_m, map.voxel_size()),
@@ -170,9 +169,9 @@ bool LidarOdometry::RegisterSweep(const TimedPoints& source, const TimedPoints& 
   const SweepPrior prior =
       begin_prior ? SweepPrior{*begin_prior, options_.deskew_begin_weight} : SweepPrior{};
   // Coarse to fine: the registered points first (few, cheap), then the sweep's points.
-  SweepRegistrationResult ct = AlignSweepToMap(
-      checked, map, begin, begin * core::ExpSE3(twist * duration), radii, options_.registration,
-      prior);
+  SweepRegistrationResult ct =
+      AlignSweepToMap(checked, map, begin, begin * core::ExpSE3(twist * duration), radii,
+                      options_.registration, prior);
   if (source.points.size() > checked.points.size()) {
     const int coarse_iterations = ct.iterations;
     ct = AlignSweepToMap(source, map, ct.T_map_begin, ct.T_map_end, radii, options_.registration,

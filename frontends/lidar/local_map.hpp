@@ -21,10 +21,10 @@ namespace fieldslam::frontends::lidar {
 
 /// Options of the local map.
 struct LocalMapOptions {
-  double voxel_size_m = 1.0;      ///< Voxel edge of the map, m.
-  int max_points_per_voxel = 30;  ///< Capacity of one voxel, points.
-  double max_distance_m = 100.0;  ///< Voxels farther from the current pose are dropped, m.
-  bool octant_search = true;      ///< Search 2x2x2 voxels per query, not 3x3x3.
+  double voxel_size_m = 1.0;          ///< Voxel edge of the map, m.
+  int max_points_per_voxel = 30;      ///< Capacity of one voxel, points.
+  double max_distance_m = 100.0;      ///< Voxels farther from the current pose are dropped, m.
+  bool octant_search = true;          ///< Search 2x2x2 voxels per query, not 3x3x3.
   double line_rejection_ratio = 0.0;  ///< Middle/largest PCA eigenvalue of a line (0: off), 1.
 
   void Visit(core::ConfigVisitor& v) {

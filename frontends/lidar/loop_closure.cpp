@@ -64,9 +64,8 @@ std::vector<Eigen::Vector3d> LoopCloser::Submap(core::Timestamp centre_stamp,
   const auto centre = keyframes_.find(centre_stamp);
   auto first = centre, last = std::next(centre);
   for (int i = 0; i < options_.submap_keyframes && first != keyframes_.begin(); ++i) --first;
-  for (int i = 0; i < options_.submap_keyframes && last != keyframes_.end() &&
-                  last->first <= newest;
-       ++i)
+  for (int i = 0;
+       i < options_.submap_keyframes && last != keyframes_.end() && last->first <= newest; ++i)
     ++last;
   std::vector<Eigen::Vector3d> submap;
   for (auto it = first; it != last; ++it) {
@@ -171,8 +170,8 @@ LoopAttempt LoopCloser::Solve(const LoopJob& job) const {
     any = any || keep[i];
   }
   const core::Matrix6d H = ProjectOntoModes(r.hessian, r.degeneracy.modes, keep, 0.0, 0.0);
-  c.information = B * H * B.transpose() /
-                  (point_sigma_m_ * point_sigma_m_ * options_.information_inflation);
+  c.information =
+      B * H * B.transpose() / (point_sigma_m_ * point_sigma_m_ * options_.information_inflation);
 
   std::ostringstream why;
   if (!r.T_target_source.translation.allFinite() || !c.information.allFinite()) {
@@ -180,8 +179,8 @@ LoopAttempt LoopCloser::Solve(const LoopJob& job) const {
   } else if (!any) {
     why << "no well-constrained direction";
   } else if (attempt.inlier_ratio < options_.min_inlier_ratio) {
-    why << "poor fit (" << attempt.inlier_ratio << " of the points within "
-        << options_.fit_radius_m << " m)";
+    why << "poor fit (" << attempt.inlier_ratio << " of the points within " << options_.fit_radius_m
+        << " m)";
   } else if (attempt.correction_m > options_.max_correction_m ||
              rotation_deg > options_.max_rotation_deg) {
     why << "moved the guess " << attempt.correction_m << " m, " << rotation_deg << " deg";

@@ -100,8 +100,8 @@ core::Vector6d RemappedStep(const LinearSystem& system, const Eigen::Vector3d& c
   core::Matrix6d A = core::Matrix6d::Identity();
   A.topRightCorner<3, 3>() = core::Hat(c);
   // The same analysis as the degeneracy report (degeneracy.hpp AnalyzeModes).
-  const HessianModes modes = AnalyzeModes(A.transpose() * system.JTJ * A, system.count,
-                                          system.range2);
+  const HessianModes modes =
+      AnalyzeModes(A.transpose() * system.JTJ * A, system.count, system.range2);
   const double n = static_cast<double>(std::max<std::size_t>(1, system.count));
   const core::Matrix6d S = modes.Scale();
   const core::Vector6d g = S * A.transpose() * system.JTr / n;
@@ -131,10 +131,9 @@ RegistrationResult AlignPointsToMap(const std::vector<Eigen::Vector3d>& source,
                                options.point_to_point, options.match_voxel_planes);
     result.iterations = iteration + 1;
     if (system.count < 6) break;
-    const core::Vector6d dx =
-        options.remap_fraction > 0.0
-            ? RemappedStep(system, T.translation, options.remap_fraction)
-            : core::Vector6d(system.JTJ.ldlt().solve(-system.JTr));
+    const core::Vector6d dx = options.remap_fraction > 0.0
+                                  ? RemappedStep(system, T.translation, options.remap_fraction)
+                                  : core::Vector6d(system.JTJ.ldlt().solve(-system.JTr));
     if (!dx.allFinite()) break;
     T = core::ExpSE3(dx) * T;
     if (dx.norm() < options.convergence_threshold) {

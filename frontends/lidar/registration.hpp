@@ -12,10 +12,10 @@
 /// axis of a canal seen only on its two bank slopes, with the rotation coupled to it) keeps the
 /// guess instead of sliding to wherever sensor-fixed artefacts pull it (measured on the
 /// simulated canal: 0.44 m from the truth with plain Gauss-Newton, test/frontends/lidar/
-/// sim_canal_test.cpp); KITTI and Ouster figures are unchanged (nothing is that weak there). Correspondence search and
-/// the normal equations run in one fused TBB reduction over the source points, a deterministic
-/// one (fixed split and join order), so that the sums' rounding, which ICP's thresholds amplify,
-/// is the same in every run and runs repeat exactly.
+/// sim_canal_test.cpp); KITTI and Ouster figures are unchanged (nothing is that weak there).
+/// Correspondence search and the normal equations run in one fused TBB reduction over the source
+/// points, a deterministic one (fixed split and join order), so that the sums' rounding, which
+/// ICP's thresholds amplify, is the same in every run and runs repeat exactly.
 ///
 /// Map choice, by measurement on the six KITTI 00 scans against the reference registration of
 /// test/frontends/lidar/real_data_test.cpp (worst per-frame difference): matching the nearest

@@ -1,7 +1,8 @@
 #include "frontends/lidar/relocalizer.hpp"
-#include "core/units.hpp"
 
 #include <cmath>
+
+#include "core/units.hpp"
 
 namespace fieldslam::frontends::lidar {
 

@@ -55,7 +55,8 @@ SweepSystem BuildSweepSystem(const TimedPoints& source, const VoxelHashMap& map,
           const double a = std::clamp(source.time_s[i] * inv_duration, 0.0, 1.0);
           const Eigen::Vector3d phi = a * xi.tail<3>();
           const Eigen::Vector3d v = a * xi.head<3>();
-          const Eigen::Vector3d in_begin = core::ExpSO3(phi) * source.points[i] + v + 0.5 * phi.cross(v);
+          const Eigen::Vector3d in_begin =
+              core::ExpSO3(phi) * source.points[i] + v + 0.5 * phi.cross(v);
           const Eigen::Vector3d x = R * in_begin + t;
           const Neighbor nn = match_planes ? map.ClosestPlane(x, radii.max_correspondence_m)
                                            : map.ClosestNeighbor(x, radii.max_correspondence_m);
@@ -138,8 +139,8 @@ SweepRegistrationResult AlignSweepToMap(const TimedPoints& source, const VoxelHa
   int small_steps = 0;
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     const core::Vector6d xi = core::LogSE3(B.Inverse() * E);
-    system = BuildSweepSystem(source, map, B, xi, result.duration_s, radii,
-                              options.match_voxel_planes);
+    system =
+        BuildSweepSystem(source, map, B, xi, result.duration_s, radii, options.match_voxel_planes);
     result.iterations = iteration + 1;
     if (system.count < 12) break;
     Matrix12d H;

@@ -1,7 +1,8 @@
 #include "frontends/odometry/odometry_frontend.hpp"
-#include "core/units.hpp"
 
 #include <cmath>
+
+#include "core/units.hpp"
 
 namespace fieldslam::frontends::odometry {
 

@@ -169,10 +169,10 @@ VisualOdometryResult StereoOdometry::Track(const core::StereoFrame& frame,
       const auto reason = [](const std::string& n) {
         return n.rfind("lost: ", 0) == 0 ? n.substr(6) : n;
       };
-      result.note = tracked ? "tracked from the constant-velocity prediction (from the caller's: " +
-                                  reason(failed) + ")"
-                            : failed + "; from the constant-velocity prediction: " +
-                                  reason(result.note);
+      result.note =
+          tracked ? "tracked from the constant-velocity prediction (from the caller's: " +
+                        reason(failed) + ")"
+                  : failed + "; from the constant-velocity prediction: " + reason(result.note);
       if (tracked) {
         std::ostringstream s;
         s << "visual: frame " << frame.index << " (stamp " << frame.stamp_ns << " ns) "

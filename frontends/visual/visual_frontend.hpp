@@ -40,8 +40,8 @@ struct VisualFrontendOptions {
   /// Multiplies the information of every frame motion (landmark errors are correlated: on
   /// KITTI 06 the raw information is about 2x optimistic in variance).
   double information_scale = 0.5;
-  bool use_imu_prediction = true;  ///< Predict with the IMU when one runs.
-  std::string coupling = "loose";  ///< loose: relative poses; tight: landmark observations.
+  bool use_imu_prediction = true;        ///< Predict with the IMU when one runs.
+  std::string coupling = "loose";        ///< loose: relative poses; tight: landmark observations.
   double min_anchor_disparity_px = 1.0;  ///< Stereo disparity a landmark's anchor needs, px.
   int max_new_landmarks_per_keyframe = 150;  ///< New anchors per keyframe (tight), at most.
 
@@ -65,8 +65,7 @@ struct VisualFrontendOptions {
             core::Spec("px", "tight: stereo disparity a landmark needs in its anchor keyframe")
                 .Min(0.0));
     v.Field("max_new_landmarks_per_keyframe", max_new_landmarks_per_keyframe,
-            core::Spec("", "tight: landmarks anchored per keyframe, at most (solve time)")
-                .Min(0));
+            core::Spec("", "tight: landmarks anchored per keyframe, at most (solve time)").Min(0));
   }
 };
 
@@ -90,7 +89,7 @@ class VisualFrontend final : public Frontend {
   struct Frame {
     core::SE3 T_world_camera;                            // Odometry pose of the camera.
     core::Matrix6d covariance = core::Matrix6d::Zero();  // Of its motion from the previous.
-    bool measured = false;  // The motion from the previous frame was tracked.
+    bool measured = false;                        // The motion from the previous frame was tracked.
     std::vector<StereoObservation> observations;  // Tracked landmarks (tight coupling).
   };
   struct Anchor {

@@ -24,8 +24,8 @@ FrontendModule Module() {
                                 "estimator.frontends: 'visual' needs a stereo calibration, "
                                 "and the dataset has none");
             return std::make_unique<VisualFrontend>(
-                *s.calibration.stereo, o, b,
-                s.calibration.BodySensor("cam0").value_or(core::SE3()), s.logger);
+                *s.calibration.stereo, o, b, s.calibration.BodySensor("cam0").value_or(core::SE3()),
+                s.logger);
           }};
 }
 

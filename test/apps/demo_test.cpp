@@ -60,22 +60,41 @@ TEST(Demo, RunsTheEstimatorOnTheEmbeddedFlightAndWritesEveryOutput) {
   test::RemoveAtExit(work.string());
 
   // From a folder without configs/: the demo needs nothing but the binary.
-  const std::string command = "cd '" + work.string() + "' && '" FIELDSLAM_BIN
-                              "' demo --out demo > demo.out 2>&1";
+  const std::string command =
+      "cd '" + work.string() + "' && '" FIELDSLAM_BIN "' demo --out demo > demo.out 2>&1";
   const int status = std::system(command.c_str());
   const std::string console = test::Slurp((work / "demo.out").string());
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << console;
   const fs::path dir = work / "demo";
 
-  for (const char* name :
-       {"demo.yaml", "config.yaml", "trajectory.tum", "trajectory_enu.tum", "trajectory_wgs84.csv",
-        "trajectory_utm.csv", "timing.json", "diagnostics.json", "report.json", "report.md",
-        "report.html", "run.log", "dataset/groundtruth.tum", "dataset/mav0/lidar0/data.csv",
-        "dataset/mav0/imu0/data.csv", "dataset/mav0/gnss0/data.csv",
-        "dataset/ground_truth/water_polygon.geojson", "point_map.ply", "point_map.pcd",
-        "water_points.ply", "water_layer.geojson", "water_profile.csv", "water_profile.svg",
-        "water_topview.svg", "water_control.csv", "water_obstacles.csv", "water_path.csv",
-        "water_score.json"}) {
+  for (const char* name : {"demo.yaml",
+                           "config.yaml",
+                           "trajectory.tum",
+                           "trajectory_enu.tum",
+                           "trajectory_wgs84.csv",
+                           "trajectory_utm.csv",
+                           "timing.json",
+                           "diagnostics.json",
+                           "report.json",
+                           "report.md",
+                           "report.html",
+                           "run.log",
+                           "dataset/groundtruth.tum",
+                           "dataset/mav0/lidar0/data.csv",
+                           "dataset/mav0/imu0/data.csv",
+                           "dataset/mav0/gnss0/data.csv",
+                           "dataset/ground_truth/water_polygon.geojson",
+                           "point_map.ply",
+                           "point_map.pcd",
+                           "water_points.ply",
+                           "water_layer.geojson",
+                           "water_profile.csv",
+                           "water_profile.svg",
+                           "water_topview.svg",
+                           "water_control.csv",
+                           "water_obstacles.csv",
+                           "water_path.csv",
+                           "water_score.json"}) {
     EXPECT_TRUE(fs::is_regular_file(dir / name) && fs::file_size(dir / name) > 0)
         << name << " missing or empty";
   }
@@ -94,7 +113,8 @@ TEST(Demo, RunsTheEstimatorOnTheEmbeddedFlightAndWritesEveryOutput) {
 
   // One pose per LiDAR scan of the flight, at the scans' stamps, finite, in order.
   const auto scans = CsvStamps(dir / "dataset/mav0/lidar0/data.csv");
-  const auto expected = static_cast<std::size_t>(std::llround(flight.duration_s * flight.lidar.rate_hz));
+  const auto expected =
+      static_cast<std::size_t>(std::llround(flight.duration_s * flight.lidar.rate_hz));
   EXPECT_EQ(scans.size(), expected);
   const io::TrajectoryTable trajectory = io::ReadTum((dir / "trajectory.tum").string());
   ASSERT_EQ(trajectory.size(), scans.size());
@@ -110,8 +130,8 @@ TEST(Demo, RunsTheEstimatorOnTheEmbeddedFlightAndWritesEveryOutput) {
   const auto& estimate = report.at("estimates").at(0);
   const double ape = estimate.at("ape").at("stats").at("rmse").get<double>();
   const double drift = estimate.at("kitti_drift").at("t_drift_percent").get<double>();
-  std::printf("demo: APE rmse %.4f m over %zu poses, KITTI drift %.4f %%\n", ape,
-              trajectory.size(), drift);
+  std::printf("demo: APE rmse %.4f m over %zu poses, KITTI drift %.4f %%\n", ape, trajectory.size(),
+              drift);
   EXPECT_EQ(estimate.at("ape").at("stats").at("count").get<std::size_t>(), trajectory.size());
   EXPECT_LT(ape, kApeBoundM);
   EXPECT_LT(drift, kDriftBoundPercent);
@@ -120,8 +140,8 @@ TEST(Demo, RunsTheEstimatorOnTheEmbeddedFlightAndWritesEveryOutput) {
   // truth (the report used the EuRoC copy of the same truth).
   eval::EvalOptions options;
   options.alignment.mode = eval::AlignmentMode::kSE3;
-  const eval::EvalResult recomputed = eval::Evaluate(
-      io::ReadTum((dir / "dataset/groundtruth.tum").string()), trajectory, options);
+  const eval::EvalResult recomputed =
+      eval::Evaluate(io::ReadTum((dir / "dataset/groundtruth.tum").string()), trajectory, options);
   EXPECT_EQ(recomputed.stats.count, trajectory.size());
   EXPECT_NEAR(recomputed.stats.rmse, ape, 1e-3);
 
@@ -143,9 +163,9 @@ TEST(Demo, RunsTheEstimatorOnTheEmbeddedFlightAndWritesEveryOutput) {
   const std::string html = test::Slurp((dir / "report.html").string());
   EXPECT_NE(html.find("Layer: water"), std::string::npos);
   EXPECT_NE(html.find("Canal profile along the path"), std::string::npos);
-  for (const char* line : {"APE (SE(3)-aligned) rmse", "KITTI drift", "ms per frame",
-                           "layer water:", "water vs ground truth: width error",
-                           "report: demo/report.html"}) {
+  for (const char* line :
+       {"APE (SE(3)-aligned) rmse", "KITTI drift", "ms per frame",
+        "layer water:", "water vs ground truth: width error", "report: demo/report.html"}) {
     EXPECT_NE(console.find(line), std::string::npos) << "no '" << line << "' in\n" << console;
   }
 }

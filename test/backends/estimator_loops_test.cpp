@@ -30,9 +30,8 @@ int IndexOf(core::Timestamp stamp) { return static_cast<int>(stamp / 1'000'000'0
 core::SE3 Truth(int k) {
   const auto circle = [](int i) {
     const double a = 2.0 * M_PI * i / kKeyframes;
-    return core::SE3(
-        Eigen::Quaterniond(Eigen::AngleAxisd(a + M_PI / 2, Eigen::Vector3d::UnitZ())),
-        Eigen::Vector3d(10.0 * std::cos(a), 10.0 * std::sin(a), 0.0));
+    return core::SE3(Eigen::Quaterniond(Eigen::AngleAxisd(a + M_PI / 2, Eigen::Vector3d::UnitZ())),
+                     Eigen::Vector3d(10.0 * std::cos(a), 10.0 * std::sin(a), 0.0));
   };
   return circle(0).Inverse() * circle(k);
 }
@@ -91,14 +90,14 @@ class ScriptedLoops final : public frontends::Frontend {
 };
 
 struct LoopRun {
-  double worst_m = 0.0;      // worst keyframe position error against the truth
-  double anchored = 0.0;     // backend counter anchored_relative_poses
+  double worst_m = 0.0;       // worst keyframe position error against the truth
+  double anchored = 0.0;      // backend counter anchored_relative_poses
   double batch_passes = 0.0;  // backend counter: batches solved
   int after_batch_calls = 0;
 };
 
 LoopRun RunLoop(const std::vector<Closure>& closures, const std::string& loss, bool final_batch,
-            double yaw_error_rad) {
+                double yaw_error_rad) {
   backends::EstimatorOptions eo;
   eo.frontends = {"odometry", "loops"};
   eo.keyframe_min_translation_m = 0.1;
@@ -126,9 +125,9 @@ LoopRun RunLoop(const std::vector<Closure>& closures, const std::string& loss, b
   const auto keyframes = estimator.Keyframes();
   EXPECT_EQ(keyframes.size(), static_cast<std::size_t>(kKeyframes));
   for (const auto& kf : keyframes)
-    run.worst_m = std::max(run.worst_m, (kf.state.T_world_body.translation -
-                                         Truth(IndexOf(kf.state.stamp_ns)).translation)
-                                            .norm());
+    run.worst_m = std::max(
+        run.worst_m,
+        (kf.state.T_world_body.translation - Truth(IndexOf(kf.state.stamp_ns)).translation).norm());
   const auto diagnostics = estimator.Diagnostics();
   if (auto it = diagnostics.find("backend"); it != diagnostics.end()) {
     run.anchored = it->second.ValueOr("anchored_relative_poses", 0.0);
@@ -142,9 +141,10 @@ LoopRun RunLoop(const std::vector<Closure>& closures, const std::string& loss, b
 void ExpectTheLossHoldsTheWrongClosure(const Closure& wrong, bool final_batch, bool anchored) {
   const LoopRun none = RunLoop({wrong}, "none", final_batch, 0.0);
   const LoopRun cauchy = RunLoop({wrong}, "cauchy", final_batch, 0.0);
-  std::printf("closure %d -> %d, final batch %d: worst error %.3f m without a loss, %.3f m "
-              "under Cauchy (anchored priors %.0f)\n",
-              wrong.from, wrong.to, final_batch, none.worst_m, cauchy.worst_m, cauchy.anchored);
+  std::printf(
+      "closure %d -> %d, final batch %d: worst error %.3f m without a loss, %.3f m "
+      "under Cauchy (anchored priors %.0f)\n",
+      wrong.from, wrong.to, final_batch, none.worst_m, cauchy.worst_m, cauchy.anchored);
   EXPECT_GT(none.worst_m, 0.2);
   EXPECT_LT(cauchy.worst_m, 0.05);
   EXPECT_EQ(cauchy.anchored > 0.0, anchored);
@@ -180,9 +180,10 @@ TEST(EstimatorLoops, ClosuresFoundAfterTheBatchAreSolvedInASecondBatch) {
                                       {0, kKeyframes - 3, Eigen::Vector3d::Zero(), true}};
   const LoopRun open = RunLoop({}, "none", true, drift);
   const LoopRun closed = RunLoop(after, "none", true, drift);
-  std::printf("loop with odometry drift: worst error %.3f m after one batch, %.3f m with the "
-              "closures found after it (batches %.0f, AfterBatch calls %d)\n",
-              open.worst_m, closed.worst_m, closed.batch_passes, closed.after_batch_calls);
+  std::printf(
+      "loop with odometry drift: worst error %.3f m after one batch, %.3f m with the "
+      "closures found after it (batches %.0f, AfterBatch calls %d)\n",
+      open.worst_m, closed.worst_m, closed.batch_passes, closed.after_batch_calls);
   EXPECT_GT(open.worst_m, 2.0);
   EXPECT_EQ(open.batch_passes, 1.0);
   EXPECT_EQ(open.after_batch_calls, 1);
@@ -193,7 +194,7 @@ TEST(EstimatorLoops, ClosuresFoundAfterTheBatchAreSolvedInASecondBatch) {
 
 TEST(EstimatorLoops, WithoutTheFinalBatchAfterBatchIsNotCalled) {
   const LoopRun run = RunLoop({{0, kKeyframes - 1, Eigen::Vector3d::Zero(), true}}, "cauchy", false,
-                          0.3 * M_PI / 180.0);
+                              0.3 * M_PI / 180.0);
   EXPECT_EQ(run.after_batch_calls, 0);
   EXPECT_EQ(run.batch_passes, 0.0);
 }

@@ -7,8 +7,8 @@
 #include <fstream>
 
 #include "backends/estimator.hpp"
-#include "frontends/builtin_frontends.hpp"
 #include "eval/evaluate.hpp"
+#include "frontends/builtin_frontends.hpp"
 #include "frontends/gnss/geo_alignment.hpp"
 #include "frontends/gnss/gnss_frontend.hpp"
 #include "frontends/odometry/odometry_frontend.hpp"

@@ -8,10 +8,10 @@
 #include <string>
 
 #include "backends/estimator.hpp"
-#include "frontends/builtin_frontends.hpp"
 #include "core/config.hpp"
 #include "eval/evaluate.hpp"
 #include "eval/kitti_drift.hpp"
+#include "frontends/builtin_frontends.hpp"
 #include "io/dataset.hpp"
 #include "io/trajectory_io.hpp"
 #include "sim/dataset.hpp"
@@ -91,8 +91,8 @@ inline ConfigRun RunConfig(const std::string& config, const std::string& dataset
 /// APE (SE(3)-aligned) and KITTI-metric drift of an estimate against a dataset's
 /// groundtruth.tum: what the simulated-flight tests score.
 struct TrajectoryScore {
-  eval::EvalResult ape;          ///< Per-pose errors, positions and statistics.
-  double drift_percent = 0.0;    ///< Mean translational drift over `drift_lengths_m`, %.
+  eval::EvalResult ape;        ///< Per-pose errors, positions and statistics.
+  double drift_percent = 0.0;  ///< Mean translational drift over `drift_lengths_m`, %.
 };
 
 inline TrajectoryScore ScoreAgainstGroundTruth(const std::string& dataset,

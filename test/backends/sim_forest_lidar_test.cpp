@@ -5,9 +5,8 @@
 // KITTI drift and the closures; the figures: docs/LIDAR.md, their history: docs/experiments.md.
 #include <gtest/gtest.h>
 
-#include <filesystem>
-
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include "sim/sim_options.hpp"
@@ -40,8 +39,7 @@ struct Scores {
 Scores RunForest(bool loop_closure) {
   const std::vector<core::ConfigOverride> overrides = {core::ParseOverride(
       std::string("lidar_frontend.loop_closure.enabled=") + (loop_closure ? "true" : "false"))};
-  const auto run =
-      test::RunConfig(test::Configs() + "lidar_inertial.yaml", Flight(), overrides);
+  const auto run = test::RunConfig(test::Configs() + "lidar_inertial.yaml", Flight(), overrides);
   const test::TrajectoryScore scored =
       test::ScoreAgainstGroundTruth(Flight(), run.trajectory, {100, 150});
   const eval::EvalResult& ape = scored.ape;
@@ -50,10 +48,11 @@ Scores RunForest(bool loop_closure) {
   s.drift_percent = scored.drift_percent;
   const auto& lidar = run.diagnostics.at("lidar");
   s.closures = lidar.count("loop_closures") ? lidar.at("loop_closures") : 0.0;
-  std::printf("sim forest %.0f m, LiDAR-inertial, no GNSS, loop closure %s: APE %.3f m, KITTI "
-              "drift %.3f %%, %.0f closures of %.0f attempts\n",
-              ape.ref_path_length_m, loop_closure ? "on" : "off", s.ape, s.drift_percent,
-              s.closures, lidar.count("loop_attempts") ? lidar.at("loop_attempts") : 0.0);
+  std::printf(
+      "sim forest %.0f m, LiDAR-inertial, no GNSS, loop closure %s: APE %.3f m, KITTI "
+      "drift %.3f %%, %.0f closures of %.0f attempts\n",
+      ape.ref_path_length_m, loop_closure ? "on" : "off", s.ape, s.drift_percent, s.closures,
+      lidar.count("loop_attempts") ? lidar.at("loop_attempts") : 0.0);
   return s;
 }
 

@@ -8,9 +8,9 @@
 #include <functional>
 
 #include "backends/estimator.hpp"
-#include "frontends/builtin_frontends.hpp"
 #include "core/geodesy.hpp"
 #include "eval/evaluate.hpp"
+#include "frontends/builtin_frontends.hpp"
 #include "io/dataset.hpp"
 #include "io/trajectory_io.hpp"
 #include "sim/dataset.hpp"

@@ -152,9 +152,10 @@ core::Trajectory FromFirstKeyframe(const test::ConfigRun& run) {
 
 Scores Report(const char* what, const test::ConfigRun& run) {
   const Scores all = Score(run.trajectory);
-  std::printf("sim canal, %s: every written frame APE %.3f m (%.0f frames before the first "
-              "keyframe)\n",
-              what, all.ape, run.diagnostics.at("backend").at("frames_before_first_keyframe"));
+  std::printf(
+      "sim canal, %s: every written frame APE %.3f m (%.0f frames before the first "
+      "keyframe)\n",
+      what, all.ape, run.diagnostics.at("backend").at("frames_before_first_keyframe"));
   const Scores s = Score(FromFirstKeyframe(run));
   const Scores k = Score(KeyframeTrajectory(run));
   const auto& lidar = run.diagnostics.at("lidar");
@@ -190,11 +191,9 @@ TEST(SimLidarInertial, WithGnssApeBelow20cm) {
   // that scan is still held for its IMU deskew when the data end: Finish must register it.
   const core::Timestamp last_scan = LastScanStamp();
   ASSERT_GT(last_scan, 0);
-  const auto run =
-      test::RunConfig(Configs() + "lidar_inertial_gnss.yaml", Flight(), Overrides(),
-                      [last_scan](const core::Measurement& m) {
-                        return core::StampOf(m) <= last_scan;
-                      });
+  const auto run = test::RunConfig(
+      Configs() + "lidar_inertial_gnss.yaml", Flight(), Overrides(),
+      [last_scan](const core::Measurement& m) { return core::StampOf(m) <= last_scan; });
   const Scores s = Report("LiDAR-inertial + GNSS", run);
   EXPECT_LE(s.ape, 0.2);
   // Every registered scan is written, the last one too (held until Finish).
@@ -280,8 +279,8 @@ TEST(FlightCache, GeneratesTheFlightsOfThisFile) {
 // speed along the canal. The 2.5 m bound guards against the divergence a held canal axis
 // causes when it hands a wrong prediction back tightly (lidar_frontend.degenerate_*).
 TEST(SimLidarInertial, WithGnssStartedInMotion) {
-  const auto run = test::RunConfig(Configs() + "lidar_inertial_gnss.yaml", FlightStartedInMotion(),
-                                   Overrides());
+  const auto run =
+      test::RunConfig(Configs() + "lidar_inertial_gnss.yaml", FlightStartedInMotion(), Overrides());
   const io::TrajectoryTable gt = io::ReadTum(FlightStartedInMotion() + "/groundtruth.tum");
   eval::EvalOptions o;
   o.alignment.mode = eval::AlignmentMode::kSE3;
@@ -289,9 +288,10 @@ TEST(SimLidarInertial, WithGnssStartedInMotion) {
   bool warned = false;
   for (const auto& r : run.log->records())
     warned = warned || r.message.find("after motion") != std::string::npos;
-  std::printf("sim canal started in motion, LiDAR-inertial + GNSS: APE %.3f m (max %.3f m) over "
-              "%zu frames, %.0f m\n",
-              ape.stats.rmse, ape.stats.max, ape.stats.count, ape.ref_path_length_m);
+  std::printf(
+      "sim canal started in motion, LiDAR-inertial + GNSS: APE %.3f m (max %.3f m) over "
+      "%zu frames, %.0f m\n",
+      ape.stats.rmse, ape.stats.max, ape.stats.count, ape.ref_path_length_m);
   EXPECT_TRUE(warned) << "the IMU should say its still window came after motion";
   EXPECT_LE(ape.stats.rmse, 2.5);
 }

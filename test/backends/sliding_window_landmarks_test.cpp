@@ -119,10 +119,10 @@ Result RunScene(const std::string& marginalization) {
     s.stamp_ns = Stamp(k);
     // Initial guess: truth perturbed by 10 cm and 1 deg.
     s.T_world_body =
-        TruePose(k) * core::SE3(Eigen::Quaterniond(Eigen::AngleAxisd(
-                                    0.017 * n(rng), Eigen::Vector3d(n(rng), n(rng), n(rng))
-                                                        .normalized())),
-                                0.1 * Eigen::Vector3d(n(rng), n(rng), n(rng)));
+        TruePose(k) *
+        core::SE3(Eigen::Quaterniond(Eigen::AngleAxisd(
+                      0.017 * n(rng), Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized())),
+                  0.1 * Eigen::Vector3d(n(rng), n(rng), n(rng)));
     if (k == 0) s.T_world_body = TruePose(0);
     window.AddKeyframe(k, s);
     if (k == 0) {
@@ -165,8 +165,8 @@ Result RunScene(const std::string& marginalization) {
 double WorstError(const std::vector<core::SE3>& a, int K) {
   double worst = 0.0;
   for (int k = 0; k < K; ++k)
-    worst = std::max(worst, (a[static_cast<std::size_t>(k)].translation - TruePose(k).translation)
-                                .norm());
+    worst = std::max(worst,
+                     (a[static_cast<std::size_t>(k)].translation - TruePose(k).translation).norm());
   return worst;
 }
 

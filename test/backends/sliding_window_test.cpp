@@ -189,8 +189,9 @@ TEST(SlidingWindow, TheLoopLossKeepsAWrongClosureFromBendingTheTrajectory) {
   std::vector<core::SE3> truth;
   for (int k = 0; k < K; ++k) {
     const double a = 2.0 * M_PI * k / K;
-    truth.emplace_back(Eigen::Quaterniond(Eigen::AngleAxisd(a + M_PI / 2, Eigen::Vector3d::UnitZ())),
-                       Eigen::Vector3d(10.0 * std::cos(a), 10.0 * std::sin(a), 0.0));
+    truth.emplace_back(
+        Eigen::Quaterniond(Eigen::AngleAxisd(a + M_PI / 2, Eigen::Vector3d::UnitZ())),
+        Eigen::Vector3d(10.0 * std::cos(a), 10.0 * std::sin(a), 0.0));
   }
   const auto solve = [&](const std::string& loss, bool wrong) {
     std::mt19937 rng(7);  // the same odometry noise in every solve
@@ -215,8 +216,8 @@ TEST(SlidingWindow, TheLoopLossKeepsAWrongClosureFromBendingTheTrajectory) {
       core::RelativePoseConstraint c;
       c.from_ns = from;
       c.to_ns = to;
-      c.T_from_to = truth[static_cast<std::size_t>(from)].Inverse() *
-                    truth[static_cast<std::size_t>(to)];
+      c.T_from_to =
+          truth[static_cast<std::size_t>(from)].Inverse() * truth[static_cast<std::size_t>(to)];
       c.T_from_to.translation += error;
       c.information.diagonal() << 400, 400, 400, 40000, 40000, 40000;
       c.loop_closure = true;

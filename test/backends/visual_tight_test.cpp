@@ -97,8 +97,7 @@ TEST(VisualTight, SimCanalTightSurvivesAOneSecondCameraBlackout) {
   std::printf(
       "sim canal, stereo + IMU, tight, camera dark 7-8 s: APE %.3f m over %.1f m (%.2f %%); max "
       "error after the blackout %.3f m\n",
-      ape.stats.rmse, ape.ref_path_length_m, 100.0 * ape.stats.rmse / ape.ref_path_length_m,
-      after);
+      ape.stats.rmse, ape.ref_path_length_m, 100.0 * ape.stats.rmse / ape.ref_path_length_m, after);
   EXPECT_LE(ape.stats.rmse, 0.01 * ape.ref_path_length_m);
   EXPECT_LT(after, 1.0);
 }

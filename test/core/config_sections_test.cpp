@@ -41,8 +41,8 @@ struct Root {
 
 TEST(ConfigSections, TheOldNameIsReadWithAWarning) {
   Root r;
-  const auto warnings = LoadYamlText("lidar_backend:\n  sigma_m: 0.2\n", "old.yaml", {},
-                                     VisitOf(r));
+  const auto warnings =
+      LoadYamlText("lidar_backend:\n  sigma_m: 0.2\n", "old.yaml", {}, VisitOf(r));
   EXPECT_DOUBLE_EQ(r.graph().sigma_m, 0.2);
   ASSERT_EQ(warnings.size(), 1u);
   EXPECT_NE(warnings[0].find("'lidar_backend' is the old name of 'lidar_frontend'"),
@@ -59,8 +59,8 @@ TEST(ConfigSections, TheNewNameNeedsNoWarningAndAnOldOverrideJoinsIt) {
   EXPECT_DOUBLE_EQ(r.graph().sigma_m, 0.2);
   EXPECT_EQ(r.graph().passes, 3);
   Root clean;
-  EXPECT_TRUE(LoadYamlText("lidar_frontend:\n  sigma_m: 0.2\n", "new.yaml", {}, VisitOf(clean))
-                  .empty());
+  EXPECT_TRUE(
+      LoadYamlText("lidar_frontend:\n  sigma_m: 0.2\n", "new.yaml", {}, VisitOf(clean)).empty());
 }
 
 TEST(ConfigSections, AKeySetUnderBothNamesIsAnError) {
@@ -85,8 +85,8 @@ TEST(ConfigSections, ASectionLoaderKnowsTheOldNames) {
     std::fputs("lidar_backend:\n  passes: 4\n", f);
     std::fclose(f);
   }
-  FileSectionLoader(path, {ParseOverride("lidar_backend.sigma_m=0.7")}, r.specs)(
-      "lidar_frontend", VisitOf(g));
+  FileSectionLoader(path, {ParseOverride("lidar_backend.sigma_m=0.7")}, r.specs)("lidar_frontend",
+                                                                                 VisitOf(g));
   EXPECT_EQ(g.passes, 4);
   EXPECT_DOUBLE_EQ(g.sigma_m, 0.7);
   std::remove(path.c_str());

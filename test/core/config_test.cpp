@@ -84,8 +84,7 @@ TEST(Config, UnknownTopLevelSectionSuggests) {
 
 TEST(Config, UnrelatedUnknownKeyListsKnownKeys) {
   const Error e = LoadError("zzzzzzzzzz: 1\n");
-  EXPECT_NE(std::string(e.what()).find("known keys: name seed scan frontends"),
-            std::string::npos)
+  EXPECT_NE(std::string(e.what()).find("known keys: name seed scan frontends"), std::string::npos)
       << e.what();
 }
 
@@ -144,9 +143,9 @@ TEST(Config, InvalidYamlNamesLine) {
 }
 
 TEST(Config, OverridesApplyAndAreNamedInErrors) {
-  const auto r = Load("scan:\n  rings: 32\n", {ParseOverride("scan.rings=64"),
-                                                ParseOverride("scan.deskew=false"),
-                                                ParseOverride("name=x")});
+  const auto r =
+      Load("scan:\n  rings: 32\n", {ParseOverride("scan.rings=64"),
+                                    ParseOverride("scan.deskew=false"), ParseOverride("name=x")});
   EXPECT_EQ(r.scan.rings, 64);
   EXPECT_FALSE(r.scan.deskew);
   EXPECT_EQ(r.name, "x");
@@ -193,8 +192,8 @@ TEST(Config, SectionOfAFileIgnoresOtherSections) {
   const std::string dir = test::MakeTempDir("config");
   const std::string path = dir + "/exp.yaml";
   std::ofstream(path) << "other:\n  whatever: 1\nscan:\n  rings: 128\n";
-  const auto scan = LoadConfigSection<ScanOptions>(path, "scan", {ParseOverride("scan.deskew=no"),
-                                                                  ParseOverride("other.x=1")});
+  const auto scan = LoadConfigSection<ScanOptions>(
+      path, "scan", {ParseOverride("scan.deskew=no"), ParseOverride("other.x=1")});
   EXPECT_EQ(scan.rings, 128);
   EXPECT_FALSE(scan.deskew);
   std::ofstream(path) << "scan:\n  ringz: 128\n";

@@ -12,8 +12,8 @@ TEST(Geodesy, EnuRoundTripAndScale) {
   const LocalEnuFrame frame(origin);
   EXPECT_LT(frame.ToEnu(origin).norm(), 1e-9);
   // 0.001 degree of latitude is about 111.2 m north.
-  const Eigen::Vector3d north = frame.ToEnu({origin.latitude_deg + 0.001, origin.longitude_deg,
-                                             origin.altitude_m});
+  const Eigen::Vector3d north =
+      frame.ToEnu({origin.latitude_deg + 0.001, origin.longitude_deg, origin.altitude_m});
   EXPECT_NEAR(north.y(), 111.2, 0.2);
   EXPECT_NEAR(north.x(), 0.0, 1e-6);
   const Geodetic back = frame.ToGeodetic(Eigen::Vector3d(120.0, -45.0, 3.0));

@@ -42,14 +42,15 @@ TEST(SO3, RightJacobianMatchesNumericDerivative) {
       Eigen::Vector3d d = Eigen::Vector3d::Zero();
       d(k) = h;
       // Exp(phi)^-1 Exp(phi + d) = Exp(Jr d)
-      numeric.col(k) =
-          (LogSO3(ExpSO3(phi).conjugate() * ExpSO3(phi + d)) -
-           LogSO3(ExpSO3(phi).conjugate() * ExpSO3(phi - d))) / (2 * h);
+      numeric.col(k) = (LogSO3(ExpSO3(phi).conjugate() * ExpSO3(phi + d)) -
+                        LogSO3(ExpSO3(phi).conjugate() * ExpSO3(phi - d))) /
+                       (2 * h);
     }
     EXPECT_LT((numeric - Jr).norm(), 1e-7);
     EXPECT_LT((RightJacobianInverseSO3(phi) * Jr - Eigen::Matrix3d::Identity()).norm(), 1e-10);
-    EXPECT_LT((LeftJacobianInverseSO3(phi) * LeftJacobianSO3(phi) -
-               Eigen::Matrix3d::Identity()).norm(), 1e-10);
+    EXPECT_LT(
+        (LeftJacobianInverseSO3(phi) * LeftJacobianSO3(phi) - Eigen::Matrix3d::Identity()).norm(),
+        1e-10);
   }
 }
 

@@ -5,9 +5,9 @@
 #include <cmath>
 #include <regex>
 
+#include "apps/eval_cli/evo_cli.hpp"
 #include "core/error.hpp"
 #include "eval/evaluate.hpp"
-#include "apps/eval_cli/evo_cli.hpp"
 #include "eval/report.hpp"
 #include "eval/seed_metrics.hpp"
 
@@ -78,8 +78,8 @@ TEST(Association, NoOverlapAndLengthMismatchAreInputErrors) {
 TEST(Alignment, RecoversAKnownSim3AndNeverMutatesInput) {
   const auto ref = Line(50);
   auto est = ref;
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())
-                                .toRotationMatrix();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   const Eigen::Vector3d t(4, -5, 6);
   const double s = 0.5;
   for (auto& p : est.poses) {  // est = inverse similarity of ref
@@ -119,8 +119,7 @@ TEST(Alignment, DegenerateInputIsANumericalError) {
             core::ErrorKind::kNumerical);
   o.n_to_align = 2;  // first-N with too few poses
   const auto ok = Line(20);
-  EXPECT_EQ(KindOf([&] { EstimateAlignment(ok.poses, ok.poses, o); }),
-            core::ErrorKind::kNumerical);
+  EXPECT_EQ(KindOf([&] { EstimateAlignment(ok.poses, ok.poses, o); }), core::ErrorKind::kNumerical);
 }
 
 TEST(Alignment, OriginMapsFirstPoseOntoReference) {
@@ -183,16 +182,23 @@ TEST(EvoCli, ConflictingOptionsAreRejected) {
   };
   EXPECT_EQ(parse({"tum", "a", "b", "-a", "-s"}, Metric::kApe).alignment.mode,
             AlignmentMode::kSim3);
-  EXPECT_EQ(parse({"tum", "a", "b", "-s"}, Metric::kApe).alignment.mode,
-            AlignmentMode::kScaleOnly);
+  EXPECT_EQ(parse({"tum", "a", "b", "-s"}, Metric::kApe).alignment.mode, AlignmentMode::kScaleOnly);
   EXPECT_TRUE(parse({"kitti", "a", "b"}, Metric::kRpe).association.by_index);
-  EXPECT_EQ(KindOf([&] { parse({"tum", "a", "b", "-a", "--align_origin"}, Metric::kApe); }),
+  EXPECT_EQ(KindOf([&] {
+              parse({"tum", "a", "b", "-a", "--align_origin"}, Metric::kApe);
+            }),
             core::ErrorKind::kInvalidArgument);
-  EXPECT_EQ(KindOf([&] { parse({"tum", "a", "b", "--n_to_align", "5"}, Metric::kApe); }),
+  EXPECT_EQ(KindOf([&] {
+              parse({"tum", "a", "b", "--n_to_align", "5"}, Metric::kApe);
+            }),
             core::ErrorKind::kInvalidArgument);
-  EXPECT_EQ(KindOf([&] { parse({"kitti", "a", "b", "--t_offset", "1"}, Metric::kApe); }),
+  EXPECT_EQ(KindOf([&] {
+              parse({"kitti", "a", "b", "--t_offset", "1"}, Metric::kApe);
+            }),
             core::ErrorKind::kInvalidArgument);
-  EXPECT_EQ(KindOf([&] { parse({"tum", "a", "b", "-d", "0.5"}, Metric::kRpe); }),
+  EXPECT_EQ(KindOf([&] {
+              parse({"tum", "a", "b", "-d", "0.5"}, Metric::kRpe);
+            }),
             core::ErrorKind::kInvalidArgument);
   EXPECT_THROW(parse({"tum", "a", "b", "-r", "bogus"}, Metric::kApe), CLI::ParseError);
   EXPECT_THROW(parse({"tum", "a", "b", "--all_pairs"}, Metric::kApe), CLI::ParseError);
@@ -219,8 +225,9 @@ TEST(SeedMetrics, AxisRmseStrataScoreAndProfiles) {
   a.x0 = 0;
   a.y0 = 20;
   a.z.resize(400);
-  for (std::size_t i = 0; i < 400; ++i) a.z[i] = static_cast<float>(0.5 * static_cast<double>(i % 20) +
-                                                    0.1 * static_cast<double>(i / 20));
+  for (std::size_t i = 0; i < 400; ++i)
+    a.z[i] =
+        static_cast<float>(0.5 * static_cast<double>(i % 20) + 0.1 * static_cast<double>(i / 20));
   ElevationRaster b = a;
   for (auto& v : b.z) v += 0.1f;
   Profile p{"diag", {{1, 1}, {18, 18}}, 0.5};
@@ -232,14 +239,14 @@ TEST(SeedMetrics, AxisRmseStrataScoreAndProfiles) {
   for (auto& v : flat.z) v = 1.0f;
   EXPECT_FALSE(CompareRastersAlongProfiles(flat, flat, {p})[0].pearson.has_value());
   Profile outside{"out", {{100, 100}, {200, 200}}, 1.0};
-  EXPECT_EQ(KindOf([&] { CompareRastersAlongProfiles(a, b, {outside}); }),
-            core::ErrorKind::kInput);
+  EXPECT_EQ(KindOf([&] { CompareRastersAlongProfiles(a, b, {outside}); }), core::ErrorKind::kInput);
 }
 
 TEST(Reports, SelfContainedAndComplete) {
   const auto ref = Line(300, 0.0, 0.1);
   auto est = ref;
-  for (std::size_t i = 0; i < est.size(); ++i) est.poses[i](1, 3) += 0.01 * std::sin(0.1 * static_cast<double>(i));
+  for (std::size_t i = 0; i < est.size(); ++i)
+    est.poses[i](1, 3) += 0.01 * std::sin(0.1 * static_cast<double>(i));
   ReportOptions o;
   o.ape.alignment.mode = AlignmentMode::kSE3;
   EvalOptions rpe;

@@ -15,8 +15,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "eval/evaluate.hpp"
 #include "apps/eval_cli/evo_cli.hpp"
+#include "eval/evaluate.hpp"
 #include "eval/rpe_for_each.hpp"
 #include "io/rosbag_io.hpp"
 #include "test/support/data.hpp"
@@ -88,8 +88,8 @@ EvalResult RunEvoCommand(const std::string& command, InputCache& cache) {
 
 TEST(EvoReference, EveryRunMatchesEvo) {
   FIELDSLAM_REQUIRE_SHARED_DATA("evo_test/evo_reference_results.json");
-  const auto runs = nlohmann::json::parse(
-      ReadFile(test::SharedDataPath("evo_test/evo_reference_results.json")));
+  const auto runs =
+      nlohmann::json::parse(ReadFile(test::SharedDataPath("evo_test/evo_reference_results.json")));
   ASSERT_TRUE(runs.is_array());
   InputCache cache;
   std::size_t matched = 0;
@@ -109,10 +109,10 @@ TEST(EvoReference, EveryRunMatchesEvo) {
     bool ok = r.stats.count == run.at("n_values").get<std::size_t>();
     EXPECT_EQ(r.stats.count, run.at("n_values").get<std::size_t>());
     const auto& want = run.at("stats");
-    const std::map<std::string, double> got = {
-        {"rmse", r.stats.rmse}, {"mean", r.stats.mean}, {"median", r.stats.median},
-        {"std", r.stats.std},   {"min", r.stats.min},   {"max", r.stats.max},
-        {"sse", r.stats.sse}};
+    const std::map<std::string, double> got = {{"rmse", r.stats.rmse},     {"mean", r.stats.mean},
+                                               {"median", r.stats.median}, {"std", r.stats.std},
+                                               {"min", r.stats.min},       {"max", r.stats.max},
+                                               {"sse", r.stats.sse}};
     for (const auto& [key, value] : got) {
       const double evo = want.at(key).get<double>();
       if (std::abs(value - evo) <= kNoiseFloor) {
@@ -146,9 +146,10 @@ TEST(EvoReference, EveryRunMatchesEvo) {
     }
     matched += ok ? 1 : 0;
   }
-  std::printf("[evo] %zu of %zu runs match evo; worst relative stat error %.3g (%s); worst "
-              "alignment element difference %.3g\n",
-              matched, runs.size(), worst, worst_id.c_str(), worst_alignment);
+  std::printf(
+      "[evo] %zu of %zu runs match evo; worst relative stat error %.3g (%s); worst "
+      "alignment element difference %.3g\n",
+      matched, runs.size(), worst, worst_id.c_str(), worst_alignment);
   EXPECT_EQ(matched, runs.size());
   EXPECT_EQ(runs.size(), 168u);
 }
@@ -204,8 +205,7 @@ void ExpectArraysMatch(const std::vector<double>& got, const std::vector<double>
   for (std::size_t i = 0; i < got.size(); ++i) {
     worst = std::max(worst, RelativeError(got[i], want[i]));
   }
-  std::printf("[evo] %s: %zu values, worst relative error %.3g\n", what.c_str(), got.size(),
-              worst);
+  std::printf("[evo] %s: %zu values, worst relative error %.3g\n", what.c_str(), got.size(), worst);
   EXPECT_LE(worst, 1e-6) << what;
 }
 
@@ -263,8 +263,7 @@ TEST(EvoReference, EveryResultZipMatchesEvo) {
       EXPECT_EQ(stats.size(), r.bins.size());
       for (const auto& [key, value] : stats.items()) {
         ASSERT_TRUE(json.at("stats").contains(key)) << key;
-        EXPECT_LE(RelativeError(json.at("stats").at(key).get<double>(), value.get<double>()),
-                  1e-6)
+        EXPECT_LE(RelativeError(json.at("stats").at(key).get<double>(), value.get<double>()), 1e-6)
             << key;
       }
       ++checked;

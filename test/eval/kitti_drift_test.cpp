@@ -72,16 +72,16 @@ TEST(KittiDrift, MatchesDevkitDefinitionOnExampleResults) {
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(std::string(c.example) + "/" + c.seq);
-    const auto gt = io::ReadKitti(test::SharedDataPath(std::string("kitti_gt/poses/") + c.seq +
-                                                       ".txt"));
+    const auto gt =
+        io::ReadKitti(test::SharedDataPath(std::string("kitti_gt/poses/") + c.seq + ".txt"));
     const auto res = io::ReadKitti(test::SharedDataPath(std::string("kitti_gt/example_results/") +
                                                         c.example + "/" + c.seq + ".txt"));
     const KittiDrift d = ComputeKittiDrift(gt, res);
     EXPECT_EQ(d.segments, c.segments);
     EXPECT_NEAR(d.t_drift_percent, c.t_percent, 1e-9 * c.t_percent);
     EXPECT_NEAR(d.r_drift_deg_per_100m, c.r_deg_per_100m, 1e-9 * c.r_deg_per_100m);
-    std::printf("[kitti] %s/%s: t %.4f %%, r %.4f deg/100m over %zu segments\n", c.example,
-                c.seq, d.t_drift_percent, d.r_drift_deg_per_100m, d.segments);
+    std::printf("[kitti] %s/%s: t %.4f %%, r %.4f deg/100m over %zu segments\n", c.example, c.seq,
+                d.t_drift_percent, d.r_drift_deg_per_100m, d.segments);
   }
 }
 

@@ -22,7 +22,9 @@ using frontends::imu::ImuOptions;
 struct Blocks {
   std::array<double, 7> pose_i, pose_j;
   std::array<double, 9> sb_i, sb_j;
-  std::vector<double*> Pointers() { return {pose_i.data(), sb_i.data(), pose_j.data(), sb_j.data()}; }
+  std::vector<double*> Pointers() {
+    return {pose_i.data(), sb_i.data(), pose_j.data(), sb_j.data()};
+  }
 };
 
 Blocks BlocksOf(const core::NavState& i, const core::NavState& j) {
@@ -90,9 +92,10 @@ TEST_F(ImuFactorTest, JacobiansMatchNumericAtRandomPoints) {
     std::unique_ptr<ceres::CostFunction> cost(ImuFactor::Create(Integrate(lin)));
     core::NavState i = truth_i_, j = truth_j_;
     for (core::NavState* s : {&i, &j}) {
-      s->T_world_body = s->T_world_body * core::ExpSE3((core::Vector6d() << test::RandomVector(
-                                                            rng, 0.5), test::RandomVector(rng, 0.3))
-                                                           .finished());
+      s->T_world_body =
+          s->T_world_body * core::ExpSE3((core::Vector6d() << test::RandomVector(rng, 0.5),
+                                          test::RandomVector(rng, 0.3))
+                                             .finished());
       s->v_world += test::RandomVector(rng, 0.3);
       s->gyro_bias += test::RandomVector(rng, 0.01);
       s->accel_bias += test::RandomVector(rng, 0.1);
@@ -100,8 +103,8 @@ TEST_F(ImuFactorTest, JacobiansMatchNumericAtRandomPoints) {
     Blocks b = BlocksOf(i, j);
     test::JacobianCheckOptions check;
     check.tolerance = 1e-6;
-    EXPECT_TRUE(test::CheckJacobians(*cost, b.Pointers(), {&manifold, nullptr, &manifold, nullptr},
-                                     check))
+    EXPECT_TRUE(
+        test::CheckJacobians(*cost, b.Pointers(), {&manifold, nullptr, &manifold, nullptr}, check))
         << "trial " << trial;
   }
 }
@@ -110,8 +113,8 @@ TEST_F(ImuFactorTest, RecoversTheSecondStateWithTheFirstFixed) {
   const core::ImuBias bias{truth_i_.gyro_bias, truth_i_.accel_bias};
   core::NavState start_j = truth_j_;
   start_j.T_world_body.translation += Eigen::Vector3d(0.3, -0.2, 0.1);
-  start_j.T_world_body.rotation = start_j.T_world_body.rotation *
-                                  core::ExpSO3(Eigen::Vector3d(0.05, 0.1, -0.05));
+  start_j.T_world_body.rotation =
+      start_j.T_world_body.rotation * core::ExpSO3(Eigen::Vector3d(0.05, 0.1, -0.05));
   start_j.v_world += Eigen::Vector3d(0.2, 0.1, -0.1);
   Blocks b = BlocksOf(truth_i_, start_j);
   ceres::Problem problem;

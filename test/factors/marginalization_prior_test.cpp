@@ -127,9 +127,9 @@ TEST(Marginalize, ReducedProblemKeepsTheFullOptimum) {
   const std::vector<ResidualTerm> terms = {{c_prior.get(), nullptr, {x[0].data()}},
                                            {c_01.get(), nullptr, {x[0].data(), x[1].data()}},
                                            {c_loop.get(), &huber, {x[0].data(), x[3].data()}}};
-  const LinearizedPrior lin = Marginalize(terms, {{x[0].data(), 7, BlockType::kPose}},
-                                          {{x[1].data(), 7, BlockType::kPose},
-                                           {x[3].data(), 7, BlockType::kPose}});
+  const LinearizedPrior lin =
+      Marginalize(terms, {{x[0].data(), 7, BlockType::kPose}},
+                  {{x[1].data(), 7, BlockType::kPose}, {x[3].data(), 7, BlockType::kPose}});
   EXPECT_EQ(lin.J.rows(), 12);
   EXPECT_EQ(lin.num_dropped, 0);
 

@@ -25,8 +25,8 @@ core::Matrix6d RandomSqrtInformation(std::mt19937& rng) {
 TEST(PosePriorFactor, ResidualIsTheManifoldDifference) {
   std::mt19937 rng(3);
   const core::SE3 prior = test::RandomPose(rng);
-  const core::SE3 pose = prior * core::ExpSE3((core::Vector6d() << 0.1, -0.2, 0.3, 0.05, 0.1,
-                                               -0.2).finished());
+  const core::SE3 pose =
+      prior * core::ExpSE3((core::Vector6d() << 0.1, -0.2, 0.3, 0.05, 0.1, -0.2).finished());
   const core::Matrix6d S = RandomSqrtInformation(rng);
   std::unique_ptr<ceres::CostFunction> cost(PosePriorFactor::Create(prior, S));
   double x[7], x0[7];

@@ -36,8 +36,7 @@ TEST(RelativePoseFactor, JacobiansMatchNumericAtRandomPoints) {
     core::Matrix6d S = core::Matrix6d::Identity();
     S.diagonal() << 10, 20, 30, 100, 200, 300;
     S(0, 4) = 5.0;
-    std::unique_ptr<ceres::CostFunction> cost(
-        RelativePoseFactor::Create(test::RandomPose(rng), S));
+    std::unique_ptr<ceres::CostFunction> cost(RelativePoseFactor::Create(test::RandomPose(rng), S));
     double a[7], b[7];
     PackPose(test::RandomPose(rng), a);
     PackPose(test::RandomPose(rng), b);
@@ -49,26 +48,26 @@ TEST(RelativePoseFactor, ChainWithPriorRecoversTheTruth) {
   std::mt19937 rng(17);
   std::vector<core::SE3> truth = {test::RandomPose(rng)};
   for (int k = 1; k < 5; ++k) {
-    truth.push_back(truth.back() *
-                    core::ExpSE3((core::Vector6d() << test::RandomVector(rng, 1.0),
-                                  test::RandomVector(rng, 0.3))
-                                     .finished()));
+    truth.push_back(truth.back() * core::ExpSE3((core::Vector6d() << test::RandomVector(rng, 1.0),
+                                                 test::RandomVector(rng, 0.3))
+                                                    .finished()));
   }
   std::vector<std::array<double, 7>> poses(truth.size());
   ceres::Problem problem;
   for (std::size_t k = 0; k < truth.size(); ++k) {
-    const core::SE3 start = truth[k] * core::ExpSE3((core::Vector6d() << test::RandomVector(
-                                                         rng, 0.3), test::RandomVector(rng, 0.1))
-                                                        .finished());
+    const core::SE3 start =
+        truth[k] * core::ExpSE3((core::Vector6d() << test::RandomVector(rng, 0.3),
+                                 test::RandomVector(rng, 0.1))
+                                    .finished());
     PackPose(start, poses[k].data());
     problem.AddParameterBlock(poses[k].data(), 7, new PoseManifold);
   }
-  problem.AddResidualBlock(PosePriorFactor::Create(truth[0], core::Matrix6d::Identity()),
-                           nullptr, poses[0].data());
+  problem.AddResidualBlock(PosePriorFactor::Create(truth[0], core::Matrix6d::Identity()), nullptr,
+                           poses[0].data());
   for (std::size_t k = 1; k < truth.size(); ++k) {
-    problem.AddResidualBlock(RelativePoseFactor::Create(truth[k - 1].Inverse() * truth[k],
-                                                        core::Matrix6d::Identity()),
-                             nullptr, poses[k - 1].data(), poses[k].data());
+    problem.AddResidualBlock(
+        RelativePoseFactor::Create(truth[k - 1].Inverse() * truth[k], core::Matrix6d::Identity()),
+        nullptr, poses[k - 1].data(), poses[k].data());
   }
   ceres::Solver::Options options;
   options.function_tolerance = 1e-14;

@@ -20,9 +20,9 @@ StereoCamera EurocLikeCamera() { return StereoCamera{458.0, 457.0, 367.0, 248.0,
 struct Scene {
   core::SE3 T_w_a, T_w_t, T_b_c;
   Eigen::Vector3d p_world;
-  Eigen::Vector2d bearing;     // in the anchor's left camera
-  double inverse_depth = 0.0;  // in the anchor's left camera
-  Eigen::Vector3d observation; // (u_l, v, u_r) in the target
+  Eigen::Vector2d bearing;      // in the anchor's left camera
+  double inverse_depth = 0.0;   // in the anchor's left camera
+  Eigen::Vector3d observation;  // (u_l, v, u_r) in the target
 };
 
 Scene MakeScene(std::mt19937& rng) {
@@ -30,8 +30,8 @@ Scene MakeScene(std::mt19937& rng) {
   s.T_b_c = core::SE3(core::ExpSO3(Eigen::Vector3d(-1.2, 0.05, -1.5)),
                       Eigen::Vector3d(-0.02, -0.06, 0.01));
   s.T_w_a = test::RandomPose(rng, 3.0);
-  s.T_w_t = s.T_w_a * core::SE3(core::ExpSO3(test::RandomVector(rng, 0.1)),
-                                test::RandomVector(rng, 0.3));
+  s.T_w_t =
+      s.T_w_a * core::SE3(core::ExpSO3(test::RandomVector(rng, 0.1)), test::RandomVector(rng, 0.3));
   const Eigen::Vector3d p_ca(0.4 * (test::RandomVector(rng, 1.0).x()),
                              0.3 * (test::RandomVector(rng, 1.0).y()), 4.0);
   s.p_world = s.T_w_a * (s.T_b_c * p_ca);
@@ -117,10 +117,10 @@ TEST(StereoReprojectionFactor, RecoversInverseDepthWithExtrinsicsHeldConstant) {
   problem.AddParameterBlock(b.anchor.data(), 7, new PoseManifold);
   problem.AddParameterBlock(b.target.data(), 7, new PoseManifold);
   problem.AddParameterBlock(b.extrinsics.data(), 7, new PoseManifold);
-  problem.AddResidualBlock(StereoReprojectionFactor::Create(s0.bearing, s0.observation,
-                                                            EurocLikeCamera(),
-                                                            Eigen::Matrix3d::Identity()),
-                           nullptr, b.Pointers());
+  problem.AddResidualBlock(
+      StereoReprojectionFactor::Create(s0.bearing, s0.observation, EurocLikeCamera(),
+                                       Eigen::Matrix3d::Identity()),
+      nullptr, b.Pointers());
   const StereoCamera cam = EurocLikeCamera();
   const double u_right_anchor = cam.fx * (s0.bearing.x() - true_rho * cam.baseline_m) + cam.cx;
   problem.AddResidualBlock(StereoAnchorFactor::Create(s0.bearing, u_right_anchor, cam, 1.0),

@@ -78,8 +78,8 @@ Layering ReadLayering() {
 /// Source and header files of the library folders, relative to the root.
 std::vector<std::string> LibraryFiles(const Layering& l) {
   std::vector<std::string> out;
-  for (const char* top : {"core", "io", "factors", "frontends", "backends", "mappers", "sim",
-                          "eval", "apps"}) {
+  for (const char* top :
+       {"core", "io", "factors", "frontends", "backends", "mappers", "sim", "eval", "apps"}) {
     for (const auto& e : fs::recursive_directory_iterator(Root() / top)) {
       const std::string ext = e.path().extension().string();
       if (ext == ".cpp" || ext == ".hpp" || e.path().filename() == "CMakeLists.txt")

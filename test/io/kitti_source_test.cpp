@@ -19,8 +19,8 @@
 namespace fieldslam::io {
 namespace {
 
-using test::WriteBytes;
 using test::Catch;
+using test::WriteBytes;
 namespace fs = std::filesystem;
 
 std::string Floats(const std::vector<float>& v) {

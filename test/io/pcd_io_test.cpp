@@ -18,9 +18,9 @@
 namespace fieldslam::io {
 namespace {
 
+using test::Catch;
 using test::Slurp;
 using test::WriteBytes;
-using test::Catch;
 
 // The value of a header keyword, read independently of the reader.
 std::string HeaderValue(const std::string& bytes, const std::string& key) {

@@ -16,9 +16,9 @@
 namespace fieldslam::io {
 namespace {
 
+using test::Catch;
 using test::Slurp;
 using test::WriteBytes;
-using test::Catch;
 
 // "element vertex N" of a header, parsed independently of the reader.
 std::size_t VertexCount(const std::string& bytes) {

@@ -117,7 +117,7 @@ TEST(ForestWorld, TreesAreWhereTheListSays) {
     const Eigen::Vector3d from(t[1] - 2.0, t[2], t[3] + 1.3);
     Hit hit;
     ASSERT_TRUE(s.world->Raycast(from, Eigen::Vector3d::UnitX(), 10.0, &hit));
-    if (hit.cls != kClassTrunk) continue;  // something in between (another tree, fuel)
+    if (hit.cls != kClassTrunk) continue;        // something in between (another tree, fuel)
     EXPECT_NEAR(hit.t, 2.0 - 0.5 * t[4], 2e-4);  // CSV has 4 decimals
   }
   EXPECT_GT(s.world->CanopyCover(trees[0][1], trees[0][2]), 0.5);

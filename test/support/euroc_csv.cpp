@@ -68,8 +68,8 @@ std::vector<core::NavState> ReadEurocGroundTruthCsv(const std::string& path) {
     const auto& r = rows[i];
     core::NavState& s = states[i];
     s.stamp_ns = stamps[i];
-    s.T_world_body = core::SE3(Eigen::Quaterniond(r[3], r[4], r[5], r[6]),
-                               Eigen::Vector3d(r[0], r[1], r[2]));
+    s.T_world_body =
+        core::SE3(Eigen::Quaterniond(r[3], r[4], r[5], r[6]), Eigen::Vector3d(r[0], r[1], r[2]));
     s.v_world = Eigen::Vector3d(r[7], r[8], r[9]);
     s.gyro_bias = Eigen::Vector3d(r[10], r[11], r[12]);
     s.accel_bias = Eigen::Vector3d(r[13], r[14], r[15]);

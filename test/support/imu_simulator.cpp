@@ -16,8 +16,8 @@ Eigen::Vector3d BodyRate(double t, double s) {
 
 // p(t) = s * (2 sin(0.5 t), 1.5 cos(0.3 t), 0.3 sin(0.8 t)), and its derivatives.
 Eigen::Vector3d Position(double t, double s) {
-  return s * Eigen::Vector3d(2.0 * std::sin(0.5 * t), 1.5 * std::cos(0.3 * t),
-                             0.3 * std::sin(0.8 * t));
+  return s *
+         Eigen::Vector3d(2.0 * std::sin(0.5 * t), 1.5 * std::cos(0.3 * t), 0.3 * std::sin(0.8 * t));
 }
 Eigen::Vector3d Velocity(double t, double s) {
   return s * Eigen::Vector3d(1.0 * std::cos(0.5 * t), -0.45 * std::sin(0.3 * t),
@@ -63,8 +63,8 @@ ImuSimulation SimulateImu(const ImuSimOptions& o) {
     const Eigen::Vector3d noise_g(normal(rng), normal(rng), normal(rng));
     const Eigen::Vector3d noise_a(normal(rng), normal(rng), normal(rng));
     sample.gyro = BodyRate(t, o.motion_scale) + o.bias.gyro + sigma_g * noise_g;
-    sample.accel = q.conjugate() * (Acceleration(t, o.motion_scale) - g) + o.bias.accel +
-                   sigma_a * noise_a;
+    sample.accel =
+        q.conjugate() * (Acceleration(t, o.motion_scale) - g) + o.bias.accel + sigma_a * noise_a;
     sim.samples.push_back(sample);
     sim.truth.push_back(state);
   }
@@ -78,8 +78,8 @@ TrueDeltas DeltasBetween(const core::NavState& i, const core::NavState& j,
   TrueDeltas d;
   d.rotation = q_i_inv * j.T_world_body.rotation;
   d.velocity = q_i_inv * (j.v_world - i.v_world - g * dt);
-  d.position = q_i_inv * (j.T_world_body.translation - i.T_world_body.translation -
-                          i.v_world * dt - 0.5 * g * dt * dt);
+  d.position = q_i_inv * (j.T_world_body.translation - i.T_world_body.translation - i.v_world * dt -
+                          0.5 * g * dt * dt);
   return d;
 }
 

@@ -18,9 +18,9 @@ using RowMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen:
   const int num_blocks = static_cast<int>(sizes.size());
   if (static_cast<int>(parameters.size()) != num_blocks ||
       (!manifolds.empty() && static_cast<int>(manifolds.size()) != num_blocks)) {
-    return ::testing::AssertionFailure() << "block counts differ: cost " << num_blocks
-                                         << ", parameters " << parameters.size()
-                                         << ", manifolds " << manifolds.size();
+    return ::testing::AssertionFailure()
+           << "block counts differ: cost " << num_blocks << ", parameters " << parameters.size()
+           << ", manifolds " << manifolds.size();
   }
   const int m = cost.num_residuals();
   std::vector<RowMatrixXd> J_ambient(num_blocks);

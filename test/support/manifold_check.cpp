@@ -88,9 +88,8 @@ double Distance(const ceres::Manifold& manifold, const double* a, const double* 
       (minus_numeric * plus_jacobian - minus_jacobian * plus_jacobian).cwiseAbs().maxCoeff();
   if (e6 > 1e-6) fail("MinusJacobian differs from numeric along the tangent", e6);
 
-  const double e7 = (minus_jacobian * plus_jacobian - Eigen::MatrixXd::Identity(t, t))
-                        .cwiseAbs()
-                        .maxCoeff();
+  const double e7 =
+      (minus_jacobian * plus_jacobian - Eigen::MatrixXd::Identity(t, t)).cwiseAbs().maxCoeff();
   if (e7 > tolerance) fail("MinusJacobian * PlusJacobian != I", e7);
 
   RowMatrixXd ambient_matrix = RowMatrixXd::Random(3, n);

@@ -81,9 +81,8 @@ IntervalErrors Evaluate(const std::vector<core::ImuSample>& imu,
     if (j >= gt.size() || gt[j].stamp_ns > imu.back().stamp_ns) break;
     const core::NavState& a = gt[i];
     const core::NavState& b = gt[j];
-    const core::PreintegratedImu m = Preintegrate(imu, a.stamp_ns, b.stamp_ns,
-                                                  core::ImuBias{a.gyro_bias, a.accel_bias},
-                                                  options);
+    const core::PreintegratedImu m = Preintegrate(
+        imu, a.stamp_ns, b.stamp_ns, core::ImuBias{a.gyro_bias, a.accel_bias}, options);
     const test::TrueDeltas truth = test::DeltasBetween(a, b, g);
     Eigen::Matrix<double, 9, 1> err;
     err << core::LogSO3(truth.rotation.conjugate() * m.delta_rotation),
@@ -121,13 +120,14 @@ TEST_F(EurocPreintegration, PredictsGroundTruthRelativeMotionOverOneSecond) {
   ASSERT_GE(e.rotation_deg.size(), 30u);
   const double rot = Median(e.rotation_deg), vel = Median(e.velocity_mps),
                pos = Median(e.position_m);
-  std::printf("[ euroc ] %zu intervals of 1 s: median rotation %.4f deg, velocity %.4f m/s, "
-              "position %.4f m\n",
-              e.rotation_deg.size(), rot, vel, pos);
-  std::printf("[ euroc ] plain Euler reference: median rotation %.4f deg, velocity %.4f m/s, "
-              "position %.4f m\n",
-              Median(e.euler_rotation_deg), Median(e.euler_velocity_mps),
-              Median(e.euler_position_m));
+  std::printf(
+      "[ euroc ] %zu intervals of 1 s: median rotation %.4f deg, velocity %.4f m/s, "
+      "position %.4f m\n",
+      e.rotation_deg.size(), rot, vel, pos);
+  std::printf(
+      "[ euroc ] plain Euler reference: median rotation %.4f deg, velocity %.4f m/s, "
+      "position %.4f m\n",
+      Median(e.euler_rotation_deg), Median(e.euler_velocity_mps), Median(e.euler_position_m));
   EXPECT_LT(rot, 0.12);
   EXPECT_LT(vel, 0.06);
   EXPECT_LT(pos, 0.035);
@@ -138,10 +138,10 @@ TEST_F(EurocPreintegration, InflatedNoiseOfTheConfigIsConsistent) {
       FIELDSLAM_TEST_SOURCE_DIR "/../configs/euroc.yaml", "imu");
   const double nees_nominal = Mean(Evaluate(imu_, gt_, NominalEurocOptions()).nees);
   const double nees_configured = Mean(Evaluate(imu_, gt_, configured).nees);
-  std::printf("[ euroc ] mean NEES (9 dof) nominal sensor.yaml noise: %.1f; configs/euroc.yaml "
-              "(gyro %.3g rad/s/sqrt(Hz), accel %.3g m/s^2/sqrt(Hz)): %.2f\n",
-              nees_nominal, configured.gyro_noise_density, configured.accel_noise_density,
-              nees_configured);
+  std::printf(
+      "[ euroc ] mean NEES (9 dof) nominal sensor.yaml noise: %.1f; configs/euroc.yaml "
+      "(gyro %.3g rad/s/sqrt(Hz), accel %.3g m/s^2/sqrt(Hz)): %.2f\n",
+      nees_nominal, configured.gyro_noise_density, configured.accel_noise_density, nees_configured);
   EXPECT_GT(nees_nominal, 100.0);  // the nominal densities are far too optimistic here
   EXPECT_GT(nees_configured, 3.0);
   EXPECT_LT(nees_configured, 27.0);
@@ -163,25 +163,26 @@ TEST_F(EurocPreintegration, MotionInitializationFindsGravityVelocityAndGyroBias)
   std::vector<core::PreintegratedImu> intervals;
   for (std::size_t k = 0; k + 1 < keyframes.size(); ++k) {
     const core::ImuBias start{Eigen::Vector3d::Zero(), keyframes[k].accel_bias};
-    intervals.push_back(Preintegrate(imu_, keyframes[k].stamp_ns, keyframes[k + 1].stamp_ns,
-                                     start, options));
+    intervals.push_back(
+        Preintegrate(imu_, keyframes[k].stamp_ns, keyframes[k + 1].stamp_ns, start, options));
   }
   const MotionInitResult r = MotionInitializer(options).Initialize(poses, intervals);
   ASSERT_TRUE(r.success) << r.reason;
   const double gravity_angle_deg =
-      std::acos(std::min(1.0, r.gravity_odom.normalized().dot(-Eigen::Vector3d::UnitZ()))) *
-      180.0 / M_PI;
+      std::acos(std::min(1.0, r.gravity_odom.normalized().dot(-Eigen::Vector3d::UnitZ()))) * 180.0 /
+      M_PI;
   double max_velocity_error = 0.0;
   for (std::size_t k = 0; k < keyframes.size(); ++k) {
     max_velocity_error =
         std::max(max_velocity_error, (r.velocities_odom[k] - keyframes[k].v_world).norm());
   }
   const double gyro_bias_error = (r.bias.gyro - keyframes.front().gyro_bias).norm();
-  std::printf("[ euroc ] motion init over %zu keyframes: |g| unconstrained %.3f m/s^2, gravity "
-              "direction error %.3f deg, max velocity error %.3f m/s, gyro bias error %.2e rad/s, "
-              "residual RMS %.4f\n",
-              keyframes.size(), r.unconstrained_gravity_norm, gravity_angle_deg,
-              max_velocity_error, gyro_bias_error, r.residual_rms);
+  std::printf(
+      "[ euroc ] motion init over %zu keyframes: |g| unconstrained %.3f m/s^2, gravity "
+      "direction error %.3f deg, max velocity error %.3f m/s, gyro bias error %.2e rad/s, "
+      "residual RMS %.4f\n",
+      keyframes.size(), r.unconstrained_gravity_norm, gravity_angle_deg, max_velocity_error,
+      gyro_bias_error, r.residual_rms);
   EXPECT_LT(gravity_angle_deg, 1.0);
   EXPECT_LT(max_velocity_error, 0.1);
   EXPECT_LT(gyro_bias_error, 5e-3);

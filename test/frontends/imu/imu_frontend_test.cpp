@@ -16,7 +16,6 @@
 namespace fieldslam::frontends::imu {
 namespace {
 
-
 constexpr double kRate = 200.0;
 constexpr double kG = 9.81;
 

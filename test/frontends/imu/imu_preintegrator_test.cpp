@@ -45,8 +45,7 @@ TEST(ImuPreintegrator, NoiseFreeDeltasMatchTheTruth) {
       sim.samples, a.stamp_ns, b.stamp_ns, core::ImuBias{a.gyro_bias, a.accel_bias}, ImuOptions{});
   EXPECT_EQ(m.num_samples, 200);
   EXPECT_DOUBLE_EQ(m.dt_s, 1.0);
-  const Eigen::Matrix<double, 9, 1> e =
-      ErrorOf(m, test::DeltasBetween(a, b, m.gravity_world));
+  const Eigen::Matrix<double, 9, 1> e = ErrorOf(m, test::DeltasBetween(a, b, m.gravity_world));
   // Only the discretization of 200 Hz samples remains.
   EXPECT_LT(e.head<3>().norm(), 1e-5);
   EXPECT_LT(e.segment<3>(3).norm(), 1e-4);
@@ -110,9 +109,10 @@ TEST(ImuPreintegrator, FirstOrderBiasCorrectionMatchesReintegration) {
     EXPECT_LT(dR_error, 1e-2 * dR_change) << "scale " << scale;
     // Second order in the bias change: a tenth of the change leaves a hundredth of the error.
     EXPECT_LT(dv_error, 3e-4 * scale * scale);
-    std::printf("[ sim ] bias change x%.1f: dv change %.3g m/s, first-order error %.3g m/s; "
-                "dp change %.3g m, error %.3g m; dR change %.3g rad, error %.3g rad\n",
-                scale, dv_change, dv_error, dp_change, dp_error, dR_change, dR_error);
+    std::printf(
+        "[ sim ] bias change x%.1f: dv change %.3g m/s, first-order error %.3g m/s; "
+        "dp change %.3g m, error %.3g m; dR change %.3g rad, error %.3g rad\n",
+        scale, dv_change, dv_error, dp_change, dp_error, dR_change, dR_error);
   }
 }
 
@@ -132,9 +132,8 @@ TEST(ImuPreintegrator, ReintegratesOnlyBeyondTheThresholds) {
   EXPECT_TRUE(p.NeedsReintegration(far_a));
   // Re-integration at a bias equals integrating afresh at it.
   p.Reintegrate(far_g);
-  const core::PreintegratedImu fresh =
-      Preintegrate(sim.samples, sim.truth.front().stamp_ns, sim.truth.back().stamp_ns, far_g,
-                   options);
+  const core::PreintegratedImu fresh = Preintegrate(sim.samples, sim.truth.front().stamp_ns,
+                                                    sim.truth.back().stamp_ns, far_g, options);
   EXPECT_TRUE(p.result().delta_velocity.isApprox(fresh.delta_velocity, 1e-12));
   EXPECT_TRUE(p.result().covariance.isApprox(fresh.covariance, 1e-12));
   EXPECT_TRUE(p.result().J_dp_bg.isApprox(fresh.J_dp_bg, 1e-12));
@@ -256,8 +255,7 @@ TEST(ImuPreintegrator, OptionsLoadFromYamlWithTheirFieldNames) {
       {{"gyro_noise_density", "1e-3"}, {"max_sample_gap_s", "0.1"}});
   EXPECT_DOUBLE_EQ(o.gyro_noise_density, 1e-3);
   EXPECT_DOUBLE_EQ(o.max_sample_gap_s, 0.1);
-  EXPECT_THROW(core::LoadConfigDefaults<ImuOptions>({{"gravity_magnitude", "3.0"}}),
-               core::Error);
+  EXPECT_THROW(core::LoadConfigDefaults<ImuOptions>({{"gravity_magnitude", "3.0"}}), core::Error);
 }
 
 }  // namespace

@@ -29,8 +29,8 @@ KeyframeScene MakeSetup(double odometry_scale = 1.0) {
   const test::ImuSimulation sim = test::SimulateImu(s);
   KeyframeScene setup;
   setup.bias = s.bias;
-  setup.T_odom_world = core::SE3(core::ExpSO3(Eigen::Vector3d(0.1, -0.2, 1.3)),
-                                 Eigen::Vector3d(5.0, -3.0, 1.0));
+  setup.T_odom_world =
+      core::SE3(core::ExpSO3(Eigen::Vector3d(0.1, -0.2, 1.3)), Eigen::Vector3d(5.0, -3.0, 1.0));
   for (std::size_t k = 0; k < sim.truth.size(); k += 100) setup.keyframes.push_back(sim.truth[k]);
   for (const core::NavState& kf : setup.keyframes) {
     core::SE3 T = setup.T_odom_world * kf.T_world_body;
@@ -48,8 +48,8 @@ KeyframeScene MakeSetup(double odometry_scale = 1.0) {
 TEST(MotionInitializer, RecoversGravityVelocitiesAndGyroBias) {
   const KeyframeScene setup = MakeSetup();
   ASSERT_EQ(setup.T_odom_body.size(), 7u);
-  const MotionInitResult r = MotionInitializer(ImuOptions{}).Initialize(setup.T_odom_body,
-                                                                        setup.imu);
+  const MotionInitResult r =
+      MotionInitializer(ImuOptions{}).Initialize(setup.T_odom_body, setup.imu);
   ASSERT_TRUE(r.success) << r.reason;
   EXPECT_LT(r.residual_rms, 0.005);
   const Eigen::Vector3d g_odom = setup.T_odom_world.rotation * Eigen::Vector3d(0, 0, -9.81);
@@ -67,8 +67,8 @@ TEST(MotionInitializer, RecoversGravityVelocitiesAndGyroBias) {
 
 TEST(MotionInitializer, RejectsAWrongScaleAndTooFewKeyframes) {
   const KeyframeScene scaled = MakeSetup(2.0);  // a monocular-like scale error
-  const MotionInitResult r = MotionInitializer(ImuOptions{}).Initialize(scaled.T_odom_body,
-                                                                        scaled.imu);
+  const MotionInitResult r =
+      MotionInitializer(ImuOptions{}).Initialize(scaled.T_odom_body, scaled.imu);
   EXPECT_FALSE(r.success);
   EXPECT_NE(r.reason.find("residual RMS"), std::string::npos) << r.reason;
 

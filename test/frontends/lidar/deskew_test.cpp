@@ -1,11 +1,12 @@
 // The deskew models on an accelerating sensor: continuous time (each sweep's begin and
 // end pose), constant velocity, and an externally supplied sweep motion (the IMU's role).
+#include "frontends/lidar/deskew.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <memory>
 
-#include "frontends/lidar/deskew.hpp"
 #include "frontends/lidar/lidar_odometry.hpp"
 #include "test/frontends/lidar/lidar_test_support.hpp"
 
@@ -17,16 +18,17 @@ using testing::RotationErrorDeg;
 using testing::TranslationError;
 
 constexpr std::int64_t kTenHz = 100'000'000;
-constexpr double kAccel = 4.0;    // m/s^2 forward, as the moving Ouster (docs/LIDAR.md).
-constexpr double kSpeed0 = 1.0;   // m/s at t = 0.
-constexpr double kYawRate = 0.2;  // rad/s.
+constexpr double kAccel = 4.0;             // m/s^2 forward, as the moving Ouster (docs/LIDAR.md).
+constexpr double kSpeed0 = 1.0;            // m/s at t = 0.
+constexpr double kYawRate = 0.2;           // rad/s.
 constexpr double kCtBoundMm = 10.0;        // Measured 3.0 mm (constant velocity: 78 mm).
 constexpr double kExternalBoundMm = 10.0;  // Measured 3.0 mm.
 
 // The sensor at absolute time t (s): accelerating along the start heading while yawing.
 core::SE3 TruthAt(double t) {
-  const core::SE3 motion(Eigen::Quaterniond(Eigen::AngleAxisd(kYawRate * t, Eigen::Vector3d::UnitZ())),
-                         Eigen::Vector3d(kSpeed0 * t + 0.5 * kAccel * t * t, 0.0, 0.0));
+  const core::SE3 motion(
+      Eigen::Quaterniond(Eigen::AngleAxisd(kYawRate * t, Eigen::Vector3d::UnitZ())),
+      Eigen::Vector3d(kSpeed0 * t + 0.5 * kAccel * t * t, 0.0, 0.0));
   return Pose(-12, -1, 0) * motion;
 }
 
@@ -109,10 +111,10 @@ TEST(Deskew, ANonFiniteExternalMotionIsIgnoredWithAWarning) {
                          Eigen::Vector3d(t > 0.05 ? std::nan("") : 0.0, 0.0, 0.0));
       };
     }
-    const OdometryResult r = odometry.RegisterScan(
-        testing::SimulateScanAlong(scene, [&](double t) { return TruthAt(t0 + t); }, {},
-                                   k * kTenHz),
-        prediction);
+    const OdometryResult r =
+        odometry.RegisterScan(testing::SimulateScanAlong(
+                                  scene, [&](double t) { return TruthAt(t0 + t); }, {}, k * kTenHz),
+                              prediction);
     EXPECT_TRUE(r.T_map_scan.translation.allFinite()) << "scan " << k;
     EXPECT_NE(r.status, ScanStatus::kSkipped) << r.note;
     if (k > 0) {

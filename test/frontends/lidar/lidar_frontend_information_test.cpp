@@ -97,9 +97,7 @@ TEST(LidarFrontend, TheInformationIsInflatedMoreInsideADegenerateStretch) {
     const Information b = InformationAlong(scene, high);
     ASSERT_EQ(a.relative.size(), b.relative.size());
     ASSERT_GE(a.relative.size(), 15u);
-    const auto count = [&](const char* key) {
-      return a.counts.ValueOr(key, 0.0);
-    };
+    const auto count = [&](const char* key) { return a.counts.ValueOr(key, 0.0); };
     for (std::size_t i = 0; i < a.relative.size(); ++i) {
       EXPECT_TRUE(
           a.relative[i].T_from_to.translation.isApprox(b.relative[i].T_from_to.translation));
@@ -108,10 +106,11 @@ TEST(LidarFrontend, TheInformationIsInflatedMoreInsideADegenerateStretch) {
     const std::vector<int> kind = CompareInflations(a, b);
     const int same = static_cast<int>(std::count(kind.begin(), kind.end(), 1));
     const int inflated = static_cast<int>(std::count(kind.begin(), kind.end(), -1));
-    std::printf("%s: %zu relative poses, %.0f degenerate scans, %.0f in degenerate stretches: "
-                "%d with the same information, %d with 100/3 of it\n",
-                corridor ? "corridor" : "courtyard", a.relative.size(), count("degenerate_scans"),
-                count("scans_in_degenerate_stretches"), same, inflated);
+    std::printf(
+        "%s: %zu relative poses, %.0f degenerate scans, %.0f in degenerate stretches: "
+        "%d with the same information, %d with 100/3 of it\n",
+        corridor ? "corridor" : "courtyard", a.relative.size(), count("degenerate_scans"),
+        count("scans_in_degenerate_stretches"), same, inflated);
     EXPECT_EQ(same + inflated, static_cast<int>(a.relative.size()));
     EXPECT_EQ(same, static_cast<int>(count("scans_in_degenerate_stretches")));
     EXPECT_EQ(same, corridor ? 15 : 0);

@@ -4,6 +4,8 @@
 // IMU runs it falls back to LidarOdometry's own model; a scan held at the end of the data is
 // registered at Finish. The "IMU" is a fake EstimatorContext whose PredictState returns the
 // true pose (an ideal propagation), so the test measures the deskew, not the IMU.
+#include "frontends/lidar/lidar_frontend.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,7 +15,6 @@
 #include <set>
 #include <vector>
 
-#include "frontends/lidar/lidar_frontend.hpp"
 #include "test/frontends/lidar/lidar_test_support.hpp"
 #include "test/support/recording_context.hpp"
 
@@ -141,14 +142,16 @@ Errors RunMotion(const LidarFrontendOptions& o, const std::string& model) {
   e.rms_mm = std::sqrt(e.rms_mm);
   e.rms_deg = std::sqrt(e.rms_deg);
   for (const auto& c : h.ctx.relative) {
-    const core::SE3 truth = TruthBodyAt(Seconds(c.from_ns)).Inverse() * TruthBodyAt(Seconds(c.to_ns));
-    e.worst_relative_mm = std::max(e.worst_relative_mm, 1000 * TranslationError(c.T_from_to, truth));
+    const core::SE3 truth =
+        TruthBodyAt(Seconds(c.from_ns)).Inverse() * TruthBodyAt(Seconds(c.to_ns));
+    e.worst_relative_mm =
+        std::max(e.worst_relative_mm, 1000 * TranslationError(c.T_from_to, truth));
     EXPECT_TRUE(c.information.allFinite());
   }
   std::cout << model << (o.imu_deskew ? " + IMU deskew" : "") << ": per-frame error RMS "
             << e.rms_mm << " mm, " << e.rms_deg << " deg, worst " << e.worst_mm << " mm, "
-            << e.worst_deg << " deg; " << e.relative
-            << " relative poses, worst " << e.worst_relative_mm << " mm\n";
+            << e.worst_deg << " deg; " << e.relative << " relative poses, worst "
+            << e.worst_relative_mm << " mm\n";
   return e;
 }
 
@@ -184,11 +187,11 @@ TEST(LidarFrontend, ImuDeskewOverridesContinuousTime) {
 TEST(LidarFrontend, AScanIsHeldUntilAMeasurementPastItsSweep) {
   Harness h{LidarFrontendOptions{}};
   h.Feed(ScanAt(0));
-  EXPECT_TRUE(h.ctx.frames.empty());            // held: the sweep's IMU samples are missing
+  EXPECT_TRUE(h.ctx.frames.empty());               // held: the sweep's IMU samples are missing
   EXPECT_EQ(h.last_keyframe, core::Timestamp{0});  // its keyframe was proposed at once
-  h.Feed(ImuAt(50'000'000));                    // inside the sweep: still held
+  h.Feed(ImuAt(50'000'000));                       // inside the sweep: still held
   EXPECT_TRUE(h.ctx.frames.empty());
-  h.Feed(ImuAt(kTenHz - 1));                    // past the last return (99.9 ms)
+  h.Feed(ImuAt(kTenHz - 1));  // past the last return (99.9 ms)
   EXPECT_EQ(h.ctx.frames.count(0), 1u);
 }
 

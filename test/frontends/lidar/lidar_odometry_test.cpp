@@ -16,7 +16,6 @@ using testing::RotationErrorDeg;
 using testing::SimulateScan;
 using testing::TranslationError;
 
-
 constexpr std::int64_t kTenHz = 100'000'000;
 
 TEST(LidarOdometry, TracksAMovingSensorWithDeskew) {

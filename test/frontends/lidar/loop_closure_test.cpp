@@ -14,8 +14,8 @@
 namespace fieldslam::frontends::lidar {
 namespace {
 
-using testing::Courtyard;
 using testing::Corridor;
+using testing::Courtyard;
 using testing::Pose;
 using testing::Positions;
 using testing::RotationErrorDeg;

@@ -253,7 +253,6 @@ std::vector<core::SE3> ReferenceDeskewedSteps(const std::vector<core::LidarScan>
   return steps;
 }
 
-
 TEST(RealData, OusterOdometryWithDeskewAgreesWithAReferenceRegistration) {
   FIELDSLAM_REQUIRE_SHARED_DATA("ouster_moving/frame_000002.pcd");
   const std::vector<core::LidarScan> scans = ReadScanFolder("ouster_moving");
@@ -289,8 +288,8 @@ TEST(RealData, OusterOdometryWithDeskewAgreesWithAReferenceRegistration) {
       const double mm = 1000 * TranslationError(step, reference[k - 1]);
       const double deg = RotationErrorDeg(step, reference[k - 1]);
       const core::SE3 sdk_step = sdk_pose(k - 1).Inverse() * sdk_pose(k);
-      std::cout << "ouster, deskew " << mode << ", frame " << k - 1 << "->" << k
-                << ": reference " << reference[k - 1].translation.transpose() << " m, odometry "
+      std::cout << "ouster, deskew " << mode << ", frame " << k - 1 << "->" << k << ": reference "
+                << reference[k - 1].translation.transpose() << " m, odometry "
                 << step.translation.transpose() << " m, differs by " << mm << " mm, " << deg
                 << " deg (SDK poses: " << 1000 * TranslationError(sdk_step, reference[k - 1])
                 << " mm, " << RotationErrorDeg(sdk_step, reference[k - 1])

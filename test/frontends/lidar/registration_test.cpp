@@ -9,12 +9,11 @@
 namespace fieldslam::frontends::lidar {
 namespace {
 
-using testing::Positions;
 using testing::Pose;
+using testing::Positions;
 using testing::RotationErrorDeg;
 using testing::SimulateScan;
 using testing::TranslationError;
-
 
 // A map of `scene` seen from `T_world_map` (map frame = that sensor frame).
 VoxelHashMap MapFrom(const testing::Scene& scene, const core::SE3& T_world_map) {

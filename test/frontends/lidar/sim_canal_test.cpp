@@ -31,7 +31,6 @@
 #include "core/se3.hpp"
 #include "frontends/lidar/lidar_frontend.hpp"
 #include "frontends/lidar/lidar_odometry.hpp"
-#include "test/support/recording_context.hpp"
 #include "frontends/lidar/voxel_downsample.hpp"
 #include "io/dataset.hpp"
 #include "io/trajectory_io.hpp"
@@ -40,6 +39,7 @@
 #include "sim/sim_options.hpp"
 #include "test/support/files.hpp"
 #include "test/support/flight_cache.hpp"
+#include "test/support/recording_context.hpp"
 
 namespace fieldslam::frontends::lidar {
 namespace {
@@ -343,7 +343,6 @@ TEST(SimCanalLidar, ScanToScanFromTheTruthStaysNearIt) {
   EXPECT_LT(worst_r, 1.0);
 }
 
-
 /// Relative poses a LidarFrontend hands out on the flight with a perfect estimator (IMU
 /// prediction, deskew and optimized windows from the ground truth): the error of their
 /// along-canal translation (keyframes moving > 0.2 m along it), mean and RMS, m.
@@ -404,9 +403,10 @@ AlongCanalError RunWithAPerfectBackend(bool map_from_optimized) {
   e.rms_m = std::sqrt(e.rms_m / n);
   const auto d = frontend.Diagnostics();
   e.revisions = d.ValueOr("map_revisions", 0.0);
-  std::printf("map from the optimized poses %s: %zu moving relative poses, along-canal error "
-              "mean %.3f m, RMS %.3f m; %.0f map revisions\n",
-              map_from_optimized ? "on" : "off", e.relative, e.mean_m, e.rms_m, e.revisions);
+  std::printf(
+      "map from the optimized poses %s: %zu moving relative poses, along-canal error "
+      "mean %.3f m, RMS %.3f m; %.0f map revisions\n",
+      map_from_optimized ? "on" : "off", e.relative, e.mean_m, e.rms_m, e.revisions);
   return e;
 }
 
@@ -424,7 +424,5 @@ TEST(SimCanalLidar, TheMapFollowingAPerfectBackendMeasuresTheCanalAxisBetter) {
   EXPECT_LT(fed.rms_m, 0.6 * own.rms_m);
 }
 
-
 }  // namespace
 }  // namespace fieldslam::frontends::lidar
-

@@ -16,9 +16,9 @@
 namespace fieldslam::test::toy {
 
 struct FixDeltaOptions {
-  double sigma_m = 0.5;               ///< 1-sigma of one relative translation, m.
-  double rotation_sigma_rad = 0.01;   ///< 1-sigma of the identity rotation, rad.
-  int keyframe_every_n_fixes = 1;     ///< Proposes a keyframe at every n-th fix.
+  double sigma_m = 0.5;              ///< 1-sigma of one relative translation, m.
+  double rotation_sigma_rad = 0.01;  ///< 1-sigma of the identity rotation, rad.
+  int keyframe_every_n_fixes = 1;    ///< Proposes a keyframe at every n-th fix.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("sigma_m", sigma_m, core::Spec("m", "1-sigma of one relative translation").Min(1e-3));

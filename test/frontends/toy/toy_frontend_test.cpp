@@ -1,6 +1,8 @@
 // A frontend outside the built-in tree joins by its folder and one registration line: the
 // root config takes its section from the registry (a strict check accepts it, and rejects it
 // without the registration), and the estimator runs it by the name a YAML config gives.
+#include "test/frontends/toy/toy_frontend.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -15,7 +17,6 @@
 #include "io/dataset.hpp"
 #include "io/trajectory_io.hpp"
 #include "mappers/mapper_registry.hpp"
-#include "test/frontends/toy/toy_frontend.hpp"
 #include "test/support/files.hpp"
 #include "test/support/flight_cache.hpp"
 
@@ -42,8 +43,7 @@ const std::string& Flight() {
 
 std::string WriteConfig() {
   const std::string path =
-      (std::filesystem::current_path() / ("toy_" + std::to_string(::getpid()) + ".yaml"))
-          .string();
+      (std::filesystem::current_path() / ("toy_" + std::to_string(::getpid()) + ".yaml")).string();
   test::RemoveAtExit(path);
   // Fixes come at 5 Hz; without a motion model the policy accepts a proposal by its age.
   std::ofstream(path) << "estimator:\n  frontends: [toy_fix_delta]\n"
@@ -56,9 +56,8 @@ TEST(ToyFrontend, TheRootConfigTakesItsSectionFromTheRegistry) {
   const std::string config = WriteConfig();
   apps::AppConfig with_toy(WithToy(), mappers::DefaultMapperRegistry());
   EXPECT_NO_THROW(core::LoadYamlFile(config, {}, core::VisitOf(with_toy)));
-  EXPECT_DOUBLE_EQ(with_toy.frontend_sections.Get<test::toy::FixDeltaOptions>("toy_fix_delta")
-                       .sigma_m,
-                   0.4);
+  EXPECT_DOUBLE_EQ(
+      with_toy.frontend_sections.Get<test::toy::FixDeltaOptions>("toy_fix_delta").sigma_m, 0.4);
   apps::AppConfig built_in;
   try {
     core::LoadYamlFile(config, {}, core::VisitOf(built_in));

@@ -16,7 +16,6 @@
 namespace fieldslam::frontends::visual {
 namespace {
 
-
 TEST(VisualFrontend, KeyframeConstraintsOnKitti06) {
   FIELDSLAM_REQUIRE_SHARED_DATA("kitti06_stereo/sequences/06");
   auto sequence = test::LoadKitti(fieldslam::test::SharedDataPath("kitti06_stereo"), "06");
