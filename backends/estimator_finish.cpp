@@ -113,6 +113,9 @@ bool Estimator::RunBatch() {
   const auto t0 = std::chrono::steady_clock::now();
   WindowOptions options = window_options_;
   options.linear_solver = "sparse_normal_cholesky";
+  // Only the batch's states are taken over (below): its marginal covariances, over every
+  // keyframe, would cost more than the solve and be thrown away.
+  options.compute_covariance = false;
   const int passes = alignment_ && alignment_->estimate_time_offset ? 3 : 1;
   for (int pass = 0; pass < passes; ++pass) {
     SlidingWindow batch(options);
