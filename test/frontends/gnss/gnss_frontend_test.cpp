@@ -71,6 +71,18 @@ core::NavState OnWavyPath(core::Timestamp stamp) {
   return s;
 }
 
+/// A context already aligned (world = geo) with the body resting at the origin.
+test::RecordingContext AlignedAtRest() {
+  test::RecordingContext ctx;
+  ctx.alignments.push_back(GeoAlignment{});
+  ctx.predict = [](core::Timestamp t) {
+    core::NavState s;
+    s.stamp_ns = t;
+    return std::optional<core::NavState>(s);
+  };
+  return ctx;
+}
+
 TEST(GnssFrontend, Wgs84FixesBecomeEnuAtTheFirstGoodFix) {
   GnssOptions o;
   o.alignment = "none";  // world = ENU: every accepted fix goes straight to the graph
@@ -249,14 +261,7 @@ TEST(GnssFrontend, TheChiSquareGateRejectsAnInconsistentFixAndAConsistentRunReac
   o.gate_sigma_growth_mps = 0.0;  // the prediction's sigma stays 0.5 m
   o.reacquire_after_rejections = 3;
   GnssFrontend frontend(o);
-  test::RecordingContext ctx;
-  // Already aligned (world = geo) and a body resting at the origin.
-  ctx.alignments.push_back(GeoAlignment{});
-  ctx.predict = [](core::Timestamp t) {
-    core::NavState s;
-    s.stamp_ns = t;
-    return std::optional<core::NavState>(s);
-  };
+  test::RecordingContext ctx = AlignedAtRest();
   // Fix sigma 0.3 m everywhere, prediction 0.5 m: S = 0.34 m^2 per axis; d2 = |nu|^2 / 0.34.
   const double s2 = 0.3 * 0.3 + 0.5 * 0.5;
   const double at_gate = std::sqrt(16.27 * s2);  // innovation on the gate, m
@@ -283,13 +288,7 @@ TEST(GnssFrontend, TheGateWidensWithTheTimeSinceTheLastAcceptedFix) {
   o.gate_prediction_sigma_m = 0.5;
   o.gate_sigma_growth_mps = 0.5;
   GnssFrontend frontend(o);
-  test::RecordingContext ctx;
-  ctx.alignments.push_back(GeoAlignment{});
-  ctx.predict = [](core::Timestamp t) {
-    core::NavState s;
-    s.stamp_ns = t;
-    return std::optional<core::NavState>(s);
-  };
+  test::RecordingContext ctx = AlignedAtRest();
   frontend.Consume(LocalFix(1.0, {0, 0, 0}, 0.3, 0.3), ctx);
   // 5 m off: far outside the gate 1 s later (sigma 1 m), inside after a 19 s outage (10 m).
   frontend.Consume(LocalFix(2.0, {5.0, 0, 0}, 0.3, 0.3), ctx);
