@@ -30,9 +30,9 @@
 /// remapping solved (degeneracy.hpp): along a mode ICP held at the prediction (a canal or
 /// corridor axis with its coupled yaw, the plane of an open field) the LiDAR keeps only a weak
 /// configured sigma (so the IMU or GNSS decide there, the prediction is not handed back as a
-/// measurement, and a LiDAR-only run is still held), and the log says so. The split
-/// translation/rotation projection used before leaked the coupled canal mode through the
-/// cross terms.
+/// measurement, and a LiDAR-only run is still held), and the log says so. The modes are
+/// projected jointly: a split translation/rotation projection leaks the coupled canal mode
+/// through the cross terms.
 ///
 /// Loop closure (`loop_closure`, frontends/lidar/loop_closure.hpp): each keyframe's deskewed
 /// scan is kept (body frame); when a keyframe comes back near earlier ones, a relative pose

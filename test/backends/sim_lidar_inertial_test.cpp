@@ -213,7 +213,7 @@ TEST(SimLidarInertial, WithGnssNoJumpOnTheStraightStretch) {
   ASSERT_GT(s.straight_frames, 50u);
   EXPECT_LE(s.max_step_error_straight_m, 0.1);
   // The run log says when the LiDAR became degenerate, once per stretch (hysteresis: single
-  // scans flip back and forth on the canal; it logged 41 times on the demo's flight before).
+  // scans flip back and forth on the canal, and without it every flip would be logged).
   int entered = 0;
   for (const auto& r : run.log->records())
     entered += r.message.find("is degenerate;") != std::string::npos ? 1 : 0;
