@@ -86,6 +86,11 @@ Estimator::Estimator(const EstimatorOptions& options, const WindowOptions& windo
   if (frontends_.empty())
     throw core::Error(core::ErrorKind::kConfig, core::ErrorLocation{},
                       "estimator: no frontends to run");
+  data_router_.SetPoseLookup([this](std::int64_t id) -> std::optional<core::SE3> {
+    const auto it = history_.find(id);
+    if (it == history_.end()) return std::nullopt;
+    return it->second.state.T_world_body;
+  });
 }
 
 Estimator::~Estimator() = default;

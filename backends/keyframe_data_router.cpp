@@ -36,6 +36,7 @@ void KeyframeDataRouter::OnKeyframe(core::Timestamp stamp, std::int64_t id, bool
 void KeyframeDataRouter::Deliver(core::KeyframeData data, std::int64_t id, bool gravity_aligned) {
   data.keyframe_id = id;
   data.gravity_aligned = gravity_aligned;
+  if (pose_of_) data.T_world_body_at_handover = pose_of_(id);
   sink_->Accept(std::move(data));
   ++delivered_;
 }

@@ -5,7 +5,9 @@
 /// never becomes a keyframe is dropped as soon as a later keyframe exists.
 
 #include <cstdint>
+#include <functional>
 #include <map>
+#include <optional>
 
 #include "core/keyframe_data.hpp"
 
@@ -16,6 +18,10 @@ class KeyframeDataRouter {
  public:
   /// The sink (not owned; it outlives the estimator's use); nullptr: data is not wanted.
   void SetSink(core::KeyframeDataSink* sink) { sink_ = sink; }
+  /// The estimator's current pose of a keyframe, stamped on the data it hands on.
+  void SetPoseLookup(std::function<std::optional<core::SE3>(std::int64_t id)> pose_of) {
+    pose_of_ = std::move(pose_of);
+  }
   /// True when a sink takes data.
   bool active() const { return sink_ != nullptr; }
   /// Data of the frame at data.stamp_ns; `id_of_stamp` holds the keyframes made so far (data
@@ -32,6 +38,7 @@ class KeyframeDataRouter {
   void Deliver(core::KeyframeData data, std::int64_t id, bool gravity_aligned);
 
   core::KeyframeDataSink* sink_ = nullptr;
+  std::function<std::optional<core::SE3>(std::int64_t id)> pose_of_;
   std::map<core::Timestamp, core::KeyframeData> pending_;
   std::size_t delivered_ = 0;
   std::size_t dropped_ = 0;

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,9 @@ struct KeyframeData {
   /// consumer (MapperHost) once, or given directly (tests, embedding programs).
   std::shared_ptr<const std::vector<Eigen::Vector3f>> points_body;
   bool gravity_aligned = false;  ///< The world frame is gravity-aligned (z up): an IMU runs.
+  /// The estimator's pose of the keyframe when the data was handed on (set by the estimator):
+  /// the same in every run, unlike the revision a mapper thread happens to have seen.
+  std::optional<SE3> T_world_body_at_handover;
 };
 
 /// The scan's returns deskewed with the sweep knots (as the frontend did) and mapped into the

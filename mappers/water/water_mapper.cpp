@@ -45,6 +45,15 @@ void WaterMapper::AddKeyframeData(const core::KeyframeData& data) {
   kf.stamp_ns = data.stamp_ns;
   kf.points = std::move(*points);
   counts_.Set("keyframes", static_cast<double>(keyframes_.size()));
+  // Analysed at once with the pose handed with the data, so that the layer does not depend on
+  // which revision the mapper thread has seen by now; Process takes the others.
+  if (data.T_world_body_at_handover) {
+    core::KeyframePose pose;
+    pose.id = data.keyframe_id;
+    pose.stamp_ns = data.stamp_ns;
+    pose.T_world_body = *data.T_world_body_at_handover;
+    Analyse(kf, pose);
+  }
 }
 
 void WaterMapper::Process() {

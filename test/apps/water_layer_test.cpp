@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -82,6 +83,41 @@ TEST_P(WaterLayer, MeetsThePapersBoundsWithTheEstimatorsPoses) {
     EXPECT_GE(s["truly_dry"].get<int>(), 2);
     EXPECT_EQ(s["dry_reported_dry"].get<int>(), s["truly_dry"].get<int>());
     EXPECT_EQ(s["dry_with_width"].get<int>(), 0);
+  }
+  if (!HasFailure()) fs::remove_all(work);
+}
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// The mapper thread sees the estimator's revisions at whatever moment it gets to a keyframe; the
+// layer must not depend on that. A queue of one keyframe (the estimator waits on the mappers at
+// every keyframe) interleaves the two threads otherwise than the default queue of 512.
+TEST(WaterLayerRuns, TheLayerDoesNotDependOnTheMapperThreadsTiming) {
+  const fs::path work =
+      fs::temp_directory_path() / ("fieldslam_water_twice_" + std::to_string(::getpid()));
+  fs::remove_all(work);
+  fs::create_directories(work);
+  const std::string bin = FIELDSLAM_BIN;
+  const std::string src = FIELDSLAM_SOURCE_DIR;
+  ASSERT_EQ(RunCommand(bin + " --quiet simulate --config " + src +
+                           "/configs/sim_canal_small.yaml --out " + (work / "data").string() +
+                           " --set sim.seed=3 --set sim.camera.enabled=false" + kSmall,
+                       work / "simulate.log"),
+            0);
+  const std::string run = bin + " --quiet run --config " + src +
+                          "/configs/canal_water.yaml --dataset " + (work / "data").string();
+  ASSERT_EQ(RunCommand(run + " --out " + (work / "a").string(), work / "a.log"), 0);
+  ASSERT_EQ(RunCommand(run + " --out " + (work / "b").string() + " --set mapping.queue_size=1",
+                       work / "b.log"),
+            0);
+  for (const char* file : {"water_profile.csv", "water_path.csv", "water_layer.geojson",
+                           "water_obstacles.csv", "point_map.pcd"}) {
+    const std::string a = Slurp(work / "a" / file);
+    EXPECT_FALSE(a.empty()) << file;
+    EXPECT_TRUE(a == Slurp(work / "b" / file)) << file << " differs between the two runs";
   }
   if (!HasFailure()) fs::remove_all(work);
 }
