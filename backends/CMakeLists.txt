@@ -1,9 +1,11 @@
 # The backend: sliding window with Schur marginalization, the estimator that wires the
 # frontends to it, the final batch.
 fieldslam_add_library(backends SOURCES
+  constraint_makers.cpp
   estimator.cpp
   estimator_finish.cpp
   factor_builder.cpp
+  graph_state.cpp
   keyframe_data_router.cpp
   sliding_window.cpp)
 target_link_libraries(fieldslam_backends PUBLIC fieldslam::core fieldslam::factors

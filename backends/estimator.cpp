@@ -5,7 +5,6 @@
 #include <cmath>
 #include <sstream>
 
-#include "backends/estimator_impl.hpp"
 #include "backends/factor_builder.hpp"
 #include "backends/keyframe_policy.hpp"
 #include "core/error.hpp"
@@ -34,38 +33,20 @@ class Estimator::Context final : public frontends::EstimatorContext {
   void ReportFramePose(core::Timestamp stamp, const core::SE3& T_odom_body) override {
     if (e_.frame_source_.empty()) e_.frame_source_ = current_;
     if (e_.frame_source_ != current_) return;
-    e_.frames_[stamp] = T_odom_body;
-    // A frame reported after its keyframe was made (a LiDAR scan held for its IMU deskew).
-    if (auto it = e_.id_of_stamp_.find(stamp); it != e_.id_of_stamp_.end()) {
-      KeyframeRecord& kf = e_.history_[it->second];
-      if (!kf.T_odom_body) kf.T_odom_body = T_odom_body;
-    }
+    e_.graph_.ReportFrame(stamp, T_odom_body);
   }
-  void AddRelativePose(const core::RelativePoseConstraint& c) override {
-    e_.impl_->new_relative.push_back(c);
-  }
-  void AddPosition(const core::PositionConstraint& c) override {
-    e_.impl_->pending_positions.push_back(c);
-  }
-  void AddImu(const core::ImuConstraint& c) override { e_.impl_->new_imu.push_back(c); }
-  void SetStereoCamera(const core::StereoCameraModel& camera) override {
-    e_.impl_->landmarks.SetCamera(camera);
-  }
-  void AddStereoObservation(const core::StereoLandmarkObservation& o) override {
-    e_.impl_->new_observations.push_back(o);
-  }
+  void Add(const core::GraphConstraint& c) override { e_.queue_.Push(c); }
   bool WantsKeyframeData() const override { return e_.data_router_.active(); }
   void AttachKeyframeData(core::KeyframeData data) override {
-    e_.data_router_.Attach(std::move(data), e_.id_of_stamp_, e_.gravity_aligned_);
+    e_.data_router_.Attach(std::move(data), e_.graph_.IdsByStamp(), e_.gravity_aligned_);
   }
   void SetGeoAlignment(const frontends::GeoAlignment& alignment) override {
-    e_.alignment_ = alignment;
-    e_.impl_->alignment_changed = true;
+    e_.graph_.SetGeoAlignment(alignment);
   }
   std::optional<frontends::GeoAlignment> CurrentGeoAlignment() const override {
-    return e_.alignment_;
+    return e_.graph_.GeoAlignment();
   }
-  void SetGeoOrigin(const core::Geodetic& origin) override { e_.geo_origin_ = origin; }
+  void SetGeoOrigin(const core::Geodetic& origin) override { e_.graph_.SetGeoOrigin(origin); }
   core::Logger& log() override { return *e_.logger_; }
   std::string current_;  // name of the frontend being called
 
@@ -81,15 +62,13 @@ Estimator::Estimator(const EstimatorOptions& options, const WindowOptions& windo
       frontends_(std::move(frontends)),
       logger_(std::move(logger)),
       context_(std::make_unique<Context>(*this)),
-      impl_(std::make_unique<Impl>()),
-      window_(window_options) {
+      window_(window_options, graph_) {
   if (frontends_.empty())
     throw core::Error(core::ErrorKind::kConfig, core::ErrorLocation{},
                       "estimator: no frontends to run");
   data_router_.SetPoseLookup([this](std::int64_t id) -> std::optional<core::SE3> {
-    const auto it = history_.find(id);
-    if (it == history_.end()) return std::nullopt;
-    return it->second.state.T_world_body;
+    if (!graph_.HasKeyframe(id)) return std::nullopt;
+    return graph_.Keyframe(id).state.T_world_body;
   });
 }
 
@@ -121,42 +100,48 @@ void Estimator::Feed(const core::Measurement& m) {
     Time(f->name(), kind, MsSince(t0));
   }
   std::sort(proposals_.begin(), proposals_.end());
-  if (history_.empty()) {
-    const bool ready = std::all_of(frontends_.begin(), frontends_.end(),
-                                   [](const auto& f) { return f->ReadyToStart(); });
-    if (ready && !ready_since_) ready_since_ = stamp;
-    // With a frontend that reports frames (LiDAR, visual, odometry), the first keyframe waits
-    // for one of its proposals (a keyframe at a frame anchors the per-frame outputs), at most
-    // keyframe_max_interval_s.
-    const bool wait_for_frame =
-        !frame_source_.empty() && proposals_.empty() && ready_since_ &&
-        stamp - *ready_since_ < core::FromSeconds(options_.keyframe_max_interval_s);
-    if (ready && !wait_for_frame) {
-      for (const auto& f : frontends_)
-        if (f->InitialState()) gravity_aligned_ = true;
-      core::Timestamp first = stamp;
-      for (core::Timestamp p : proposals_)
-        if (p <= stamp) first = std::min(first, p);
-      CreateKeyframe(proposals_.empty() ? stamp : first);
-    }
-  } else {
-    bool created = false;
-    for (core::Timestamp p : proposals_) {
-      if (p > history_.rbegin()->second.state.stamp_ns && AcceptProposal(p)) {
-        CreateKeyframe(p);
-        created = true;
-      }
-    }
-    const core::Timestamp last_kf = history_.rbegin()->second.state.stamp_ns;
-    // With a motion model (IMU) a keyframe is forced when none came for max_interval (twice
-    // that when a frame-reporting frontend runs: its next frame is the better keyframe).
-    const double force_after = ForcedKeyframeAfterS(options_, !frame_source_.empty());
-    if (!created && gravity_aligned_ && stamp - last_kf >= core::FromSeconds(force_after)) {
-      counts_.Add("forced_keyframes");
-      CreateKeyframe(stamp);
+  if (graph_.empty())
+    StartWhenReady(stamp);
+  else
+    CreateProposedKeyframes(stamp);
+  proposals_.clear();
+}
+
+void Estimator::StartWhenReady(core::Timestamp stamp) {
+  const bool ready = std::all_of(frontends_.begin(), frontends_.end(),
+                                 [](const auto& f) { return f->ReadyToStart(); });
+  if (ready && !ready_since_) ready_since_ = stamp;
+  // With a frontend that reports frames (LiDAR, visual, odometry), the first keyframe waits
+  // for one of its proposals (a keyframe at a frame anchors the per-frame outputs), at most
+  // keyframe_max_interval_s.
+  const bool wait_for_frame =
+      !frame_source_.empty() && proposals_.empty() && ready_since_ &&
+      stamp - *ready_since_ < core::FromSeconds(options_.keyframe_max_interval_s);
+  if (!ready || wait_for_frame) return;
+  for (const auto& f : frontends_)
+    if (f->InitialState()) gravity_aligned_ = true;
+  core::Timestamp first = stamp;
+  for (core::Timestamp p : proposals_)
+    if (p <= stamp) first = std::min(first, p);
+  CreateKeyframe(proposals_.empty() ? stamp : first);
+}
+
+void Estimator::CreateProposedKeyframes(core::Timestamp stamp) {
+  bool created = false;
+  for (core::Timestamp p : proposals_) {
+    if (p > graph_.Newest().state.stamp_ns && AcceptProposal(p)) {
+      CreateKeyframe(p);
+      created = true;
     }
   }
-  proposals_.clear();
+  const core::Timestamp last_kf = graph_.Newest().state.stamp_ns;
+  // With a motion model (IMU) a keyframe is forced when none came for max_interval (twice
+  // that when a frame-reporting frontend runs: its next frame is the better keyframe).
+  const double force_after = ForcedKeyframeAfterS(options_, !frame_source_.empty());
+  if (!created && gravity_aligned_ && stamp - last_kf >= core::FromSeconds(force_after)) {
+    counts_.Add("forced_keyframes");
+    CreateKeyframe(stamp);
+  }
 }
 
 void Estimator::FinishFrontends() {
@@ -166,7 +151,6 @@ void Estimator::FinishFrontends() {
     context_->current_ = f->name();
     f->Finish(*context_);
   }
-  ArchiveNewRelative();
 }
 
 bool Estimator::AfterBatchFrontends() {
@@ -174,30 +158,20 @@ bool Estimator::AfterBatchFrontends() {
     context_->current_ = f->name();
     f->AfterBatch(*context_);
   }
-  return ArchiveNewRelative() > 0;
+  MakerContext ctx{graph_,          window_, landmarks_, options_,
+                   window_options_, counts_, *logger_,   AttachPhase::kArchive};
+  queue_.AttachAll(ctx);
+  return ctx.archived > 0;
 }
 
-std::size_t Estimator::ArchiveNewRelative() {
-  std::size_t archived = 0;
-  for (const auto& c : impl_->new_relative) {
-    const auto a = id_of_stamp_.find(c.from_ns);
-    const auto b = id_of_stamp_.find(c.to_ns);
-    if (a == id_of_stamp_.end() || b == id_of_stamp_.end() || a->second == b->second ||
-        !c.T_from_to.translation.allFinite() || !c.information.allFinite()) {
-      counts_.Add("dropped_constraints");
-      continue;
-    }
-    WindowFactor f = MakeRelativePoseFactor(c, a->second, b->second);
-    if (c.loop_closure) f.loss = LoopLossOf(window_options_);
-    impl_->archive.push_back(std::move(f));
-    ++archived;
-  }
-  impl_->new_relative.clear();
-  return archived;
+void Estimator::AttachConstraints(AttachPhase phase) {
+  MakerContext ctx{graph_,          window_, landmarks_, options_,
+                   window_options_, counts_, *logger_,   phase};
+  queue_.AttachAll(ctx);
 }
 
 bool Estimator::AcceptProposal(core::Timestamp stamp) const {
-  return AcceptKeyframeProposal(options_, history_.rbegin()->second.state, stamp,
+  return AcceptKeyframeProposal(options_, graph_.Newest().state, stamp,
                                 [this](core::Timestamp t) -> std::optional<core::SE3> {
                                   const auto predicted = PredictState(t);
                                   if (!predicted) return std::nullopt;
@@ -206,23 +180,25 @@ bool Estimator::AcceptProposal(core::Timestamp stamp) const {
 }
 
 std::optional<core::SE3> Estimator::FramePose(core::Timestamp stamp) const {
-  if (frames_.empty() || history_.empty()) return std::nullopt;
+  const auto& frames = graph_.Frames();
+  const auto& ids = graph_.IdsByStamp();
+  if (frames.empty() || graph_.empty()) return std::nullopt;
   // Anchor: the newest keyframe at or before the frame that has an odometry pose. Between two
   // such keyframes the placements from both are blended by time, so the odometry's own drift
   // between keyframes (along a degenerate direction it is the prediction) is spread instead of
   // showing as a jump at the next keyframe (sim canal, LiDAR-inertial + GNSS: per-frame APE
   // 0.95 m against 0.17 m for the keyframes alone with the anchor only).
-  const auto place = [this](core::Timestamp t,
-                            const core::SE3& T_odom) -> std::optional<core::SE3> {
-    auto it = id_of_stamp_.upper_bound(t);
-    while (it != id_of_stamp_.begin()) {
+  const auto place = [this, &ids](core::Timestamp t,
+                                  const core::SE3& T_odom) -> std::optional<core::SE3> {
+    auto it = ids.upper_bound(t);
+    while (it != ids.begin()) {
       --it;
-      const KeyframeRecord& kf = history_.at(it->second);
+      const KeyframeRecord& kf = graph_.Keyframe(it->second);
       if (!kf.T_odom_body) continue;
       const core::SE3 from_lo = kf.state.T_world_body * kf.T_odom_body->Inverse() * T_odom;
       if (it->first == t) return from_lo;
-      for (auto next = id_of_stamp_.upper_bound(t); next != id_of_stamp_.end(); ++next) {
-        const KeyframeRecord& hi = history_.at(next->second);
+      for (auto next = ids.upper_bound(t); next != ids.end(); ++next) {
+        const KeyframeRecord& hi = graph_.Keyframe(next->second);
         if (!hi.T_odom_body) continue;
         const core::SE3 from_hi = hi.state.T_world_body * hi.T_odom_body->Inverse() * T_odom;
         const double s =
@@ -231,16 +207,18 @@ std::optional<core::SE3> Estimator::FramePose(core::Timestamp stamp) const {
       }
       return from_lo;
     }
-    for (const auto& [kid, kf] : history_)  // frames before the first anchored keyframe
+    for (const auto& [kstamp, kid] : ids) {  // frames before the first anchored keyframe
+      const KeyframeRecord& kf = graph_.Keyframe(kid);
       if (kf.T_odom_body) return kf.state.T_world_body * kf.T_odom_body->Inverse() * T_odom;
+    }
     return std::nullopt;
   };
-  auto hi = frames_.lower_bound(stamp);
-  if (hi != frames_.end() && hi->first == stamp) return place(stamp, hi->second);
-  if (hi == frames_.end()) {
+  auto hi = frames.lower_bound(stamp);
+  if (hi != frames.end() && hi->first == stamp) return place(stamp, hi->second);
+  if (hi == frames.end()) {
     // Beyond the newest frame: constant velocity from the last two frames.
-    auto last = std::prev(frames_.end());
-    if (last == frames_.begin()) return place(last->first, last->second);
+    auto last = std::prev(frames.end());
+    if (last == frames.begin()) return place(last->first, last->second);
     auto prev = std::prev(last);
     const auto a = place(prev->first, prev->second);
     const auto b = place(last->first, last->second);
@@ -249,7 +227,7 @@ std::optional<core::SE3> Estimator::FramePose(core::Timestamp stamp) const {
         static_cast<double>(stamp - prev->first) / static_cast<double>(last->first - prev->first);
     return core::Interpolate(*a, *b, s);
   }
-  if (hi == frames_.begin()) return std::nullopt;
+  if (hi == frames.begin()) return std::nullopt;
   auto lo = std::prev(hi);
   const auto a = place(lo->first, lo->second);
   const auto b = place(hi->first, hi->second);
@@ -260,8 +238,8 @@ std::optional<core::SE3> Estimator::FramePose(core::Timestamp stamp) const {
 }
 
 std::optional<core::NavState> Estimator::PredictState(core::Timestamp stamp) const {
-  if (history_.empty()) return std::nullopt;
-  const core::NavState& newest = history_.rbegin()->second.state;
+  if (graph_.empty()) return std::nullopt;
+  const core::NavState& newest = graph_.Newest().state;
   if (stamp >= newest.stamp_ns) {
     for (const auto& f : frontends_)
       if (auto s = f->Propagate(newest, stamp)) return s;
@@ -280,15 +258,15 @@ std::optional<core::NavState> Estimator::PredictState(core::Timestamp stamp) con
     return s;
   }
   // Between keyframes: interpolate.
-  auto hi = std::find_if(history_.begin(), history_.end(),
-                         [stamp](const auto& kv) { return kv.second.state.stamp_ns >= stamp; });
-  if (hi == history_.begin()) {
-    core::NavState s = hi->second.state;
+  const auto& ids = graph_.IdsByStamp();
+  const auto hi = ids.lower_bound(stamp);
+  if (hi == ids.begin()) {
+    core::NavState s = graph_.Keyframe(hi->second).state;
     s.stamp_ns = stamp;
     return s;
   }
-  const core::NavState& b = hi->second.state;
-  const core::NavState& a = std::prev(hi)->second.state;
+  const core::NavState& b = graph_.Keyframe(hi->second).state;
+  const core::NavState& a = graph_.Keyframe(std::prev(hi)->second).state;
   const double s =
       static_cast<double>(stamp - a.stamp_ns) / static_cast<double>(b.stamp_ns - a.stamp_ns);
   core::NavState out = a;
@@ -299,147 +277,99 @@ std::optional<core::NavState> Estimator::PredictState(core::Timestamp stamp) con
 }
 
 void Estimator::CreateKeyframe(core::Timestamp stamp) {
-  const bool first = history_.empty();
-  std::optional<core::Timestamp> previous;
+  const std::optional<core::Timestamp> previous =
+      graph_.empty() ? std::nullopt
+                     : std::optional<core::Timestamp>(graph_.Newest().state.stamp_ns);
+  const std::int64_t id = AddKeyframeAt(stamp);
+  if (!previous) AddGauge(id);
+  CollectConstraints(previous, stamp);
+  AttachConstraints(AttachPhase::kKeyframe);
+  SolveWindow(stamp);
+  Publish(false);
+  MarginalizeBeyondWindow();
+  NotifyOptimized();
+}
+
+std::int64_t Estimator::AddKeyframeAt(core::Timestamp stamp) {
+  // The first keyframe starts at the state a frontend knows (IMU: attitude, biases), the others
+  // at the prediction.
   core::NavState state;
-  if (first) {
+  if (graph_.empty()) {
     for (const auto& f : frontends_)
       if (auto s = f->InitialState()) state = *s;
   } else {
-    previous = history_.rbegin()->second.state.stamp_ns;
-    state = PredictState(stamp).value_or(history_.rbegin()->second.state);
+    state = PredictState(stamp).value_or(graph_.Newest().state);
   }
   state.stamp_ns = stamp;
-  const std::int64_t id = next_id_++;
-  KeyframeRecord record;
-  record.id = id;
-  record.state = state;
-  if (auto it = frames_.find(stamp); it != frames_.end()) record.T_odom_body = it->second;
-  history_[id] = record;
-  id_of_stamp_[stamp] = id;
+  const std::int64_t id = graph_.AddKeyframe(state);
   data_router_.OnKeyframe(stamp, id, gravity_aligned_);
   window_.AddKeyframe(id, state);
+  return id;
+}
 
-  if (first) {
-    // The gauge: position and heading fixed at the first keyframe; with an IMU roll and pitch
-    // come from gravity (loosely held), the speed and biases from the initializer.
-    const double sp = options_.initial_position_sigma_m;
-    const double sy = core::DegToRad(options_.initial_yaw_sigma_deg);
-    core::Matrix6d info = core::Matrix6d::Zero();
-    info.topLeftCorner<3, 3>() = Eigen::Matrix3d::Identity() / (sp * sp);
-    if (gravity_aligned_) {
-      const double st = core::DegToRad(options_.initial_tilt_sigma_deg);
-      const Eigen::Vector3d z_body =
-          state.T_world_body.rotation.conjugate() * Eigen::Vector3d::UnitZ();
-      const Eigen::Matrix3d P = z_body * z_body.transpose();
-      info.bottomRightCorner<3, 3>() =
-          P / (sy * sy) + (Eigen::Matrix3d::Identity() - P) / (st * st);
-    } else {
-      info.bottomRightCorner<3, 3>() = Eigen::Matrix3d::Identity() / (sy * sy);
-    }
-    WindowFactor prior = MakePosePrior(id, state.T_world_body, info);
-    window_.AddFactor(prior);
-    impl_->archive.push_back(prior);
-    if (gravity_aligned_) {
-      Eigen::Matrix<double, 9, 1> sigmas;
-      double velocity_sigma = options_.initial_velocity_sigma_mps;
-      for (const auto& f : frontends_)
-        if (f->InitialState()) velocity_sigma = std::max(velocity_sigma, f->InitialVelocitySigma());
-      sigmas << Eigen::Vector3d::Constant(velocity_sigma),
-          Eigen::Vector3d::Constant(options_.initial_gyro_bias_sigma),
-          Eigen::Vector3d::Constant(options_.initial_accel_bias_sigma);
-      WindowFactor sb = MakeSpeedBiasPrior(id, state, sigmas);
-      window_.AddFactor(sb);
-      impl_->archive.push_back(sb);
-    }
+void Estimator::AddGauge(std::int64_t id) {
+  // The gauge: position and heading fixed at the first keyframe; with an IMU roll and pitch
+  // come from gravity (loosely held), the speed and biases from the initializer.
+  const core::NavState state = graph_.Keyframe(id).state;
+  const double sp = options_.initial_position_sigma_m;
+  const double sy = core::DegToRad(options_.initial_yaw_sigma_deg);
+  core::Matrix6d info = core::Matrix6d::Zero();
+  info.topLeftCorner<3, 3>() = Eigen::Matrix3d::Identity() / (sp * sp);
+  if (gravity_aligned_) {
+    const double st = core::DegToRad(options_.initial_tilt_sigma_deg);
+    const Eigen::Vector3d z_body =
+        state.T_world_body.rotation.conjugate() * Eigen::Vector3d::UnitZ();
+    const Eigen::Matrix3d P = z_body * z_body.transpose();
+    info.bottomRightCorner<3, 3>() = P / (sy * sy) + (Eigen::Matrix3d::Identity() - P) / (st * st);
+  } else {
+    info.bottomRightCorner<3, 3>() = Eigen::Matrix3d::Identity() / (sy * sy);
   }
+  WindowFactor prior = MakePosePrior(id, state.T_world_body, info);
+  window_.AddFactor(prior);
+  graph_.Archive(prior);
+  if (!gravity_aligned_) return;
+  double velocity_sigma = options_.initial_velocity_sigma_mps;
+  for (const auto& f : frontends_)
+    if (f->InitialState()) velocity_sigma = std::max(velocity_sigma, f->InitialVelocitySigma());
+  Eigen::Matrix<double, 9, 1> sigmas;
+  sigmas << Eigen::Vector3d::Constant(velocity_sigma),
+      Eigen::Vector3d::Constant(options_.initial_gyro_bias_sigma),
+      Eigen::Vector3d::Constant(options_.initial_accel_bias_sigma);
+  WindowFactor sb = MakeSpeedBiasPrior(id, state, sigmas);
+  window_.AddFactor(sb);
+  graph_.Archive(sb);
+}
 
+void Estimator::CollectConstraints(std::optional<core::Timestamp> previous, core::Timestamp stamp) {
   for (auto& f : frontends_) {
     context_->current_ = f->name();
     const auto t0 = Clock::now();
     f->OnKeyframe(previous, stamp, *context_);
     Time(f->name(), "keyframe", MsSince(t0));
   }
-  const auto id_at = [this](core::Timestamp t) -> std::optional<std::int64_t> {
-    auto it = id_of_stamp_.find(t);
-    if (it == id_of_stamp_.end()) return std::nullopt;
-    return it->second;
-  };
-  for (const auto& c : impl_->new_relative) {
-    const auto a = id_at(c.from_ns);
-    const auto b = id_at(c.to_ns);
-    if (!a || !b || *a == *b || !c.T_from_to.translation.allFinite() ||
-        !c.information.allFinite()) {
-      counts_.Add("dropped_constraints");
-      logger_->Warn("estimator: " + c.source + " relative pose " + core::FormatSeconds(c.from_ns) +
-                    " -> " + core::FormatSeconds(c.to_ns) +
-                    " s dropped: not between two keyframes or not finite");
-      continue;
-    }
-    WindowFactor f = MakeRelativePoseFactor(c, *a, *b);
-    if (c.loop_closure) f.loss = LoopLossOf(window_options_);
-    impl_->archive.push_back(f);
-    if (window_.Contains(*a) && window_.Contains(*b)) {
-      window_.AddFactor(std::move(f));
-    } else if (window_.Contains(*b)) {
-      // From a keyframe that left the window (a loop closure): it is held at its estimate.
-      WindowFactor anchored =
-          MakeAnchoredRelativePoseFactor(c, history_.at(*a).state.T_world_body, *b);
-      anchored.loss = f.loss;
-      window_.AddFactor(std::move(anchored));
-      counts_.Add("anchored_relative_poses");
-    } else {
-      // Both ends left the window (a closure handed out late): only the final batch has it.
-      counts_.Add("relative_poses_batch_only");
-      logger_->Debug("estimator: " + c.source + " relative pose " + core::FormatSeconds(c.from_ns) +
-                     " -> " + core::FormatSeconds(c.to_ns) +
-                     " s: both keyframes left the window; kept for the final batch only");
-    }
-  }
-  for (const auto& c : impl_->new_imu) {
-    const auto a = id_at(c.preintegrated.start_ns);
-    const auto b = id_at(c.preintegrated.end_ns);
-    if (!a || !b || c.preintegrated.dt_s <= 0.0) {
-      counts_.Add("dropped_constraints");
-      continue;
-    }
-    WindowFactor f = MakeImuFactor(c, *a, *b);
-    impl_->archive.push_back(f);
-    if (window_.Contains(*a) && window_.Contains(*b)) window_.AddFactor(std::move(f));
-  }
-  impl_->landmarks.Attach(impl_->new_observations, id_at, window_, window_options_, counts_);
-  impl_->new_relative.clear();
-  impl_->new_imu.clear();
-  impl_->new_observations.clear();
+}
 
-  AttachPositions(/*final=*/false);
-
+void Estimator::SolveWindow(core::Timestamp stamp) {
   const auto t0 = Clock::now();
   const SolveReport report = window_.Solve();
   Time("backend", "solve", MsSince(t0));
   counts_.Add("solver_iterations", report.iterations);
-  impl_->landmarks.AfterSolve(window_, window_options_, counts_);
+  landmarks_.AfterSolve(window_, window_options_, counts_);
   if (!report.usable) {
     counts_.Add("unusable_solves");
     logger_->Warn("backend: window solve at t=" + core::FormatSeconds(stamp) +
                   " s not usable: " + report.message);
   }
-  for (const auto& [kid, s] : window_.States()) {
-    history_[kid].state = s;
-    history_[kid].covariance = window_.Covariance(kid);
-  }
-  if (alignment_ && impl_->alignment_in_window) {
-    alignment_->T_geo_world = AlignmentFromValues(window_.SharedBlock(BlockKind::kAlignment));
-    alignment_->time_offset_s = window_.SharedBlock(BlockKind::kTimeOffset).at(0);
-    HoldAlignmentOnceKnown(stamp);
-  }
-  Publish(false);
+  if (graph_.alignment() && graph_.alignment()->in_window) HoldAlignmentOnceKnown(stamp);
+}
+
+void Estimator::MarginalizeBeyondWindow() {
   while (static_cast<int>(window_.size()) > window_options_.window_size) {
-    const auto t1 = Clock::now();
+    const auto t0 = Clock::now();
     const std::int64_t oldest = window_.States().front().first;
     window_.MarginalizeOldest();
-    Time("backend", "marginalize", MsSince(t1));
-    KeyframeRecord& r = history_[oldest];
+    Time("backend", "marginalize", MsSince(t0));
+    const KeyframeRecord& r = graph_.Keyframe(oldest);
     core::KeyframePose p;
     p.id = oldest;
     p.stamp_ns = r.state.stamp_ns;
@@ -449,6 +379,9 @@ void Estimator::CreateKeyframe(core::Timestamp stamp) {
     p.final = true;
     bus_.Publish({p});
   }
+}
+
+void Estimator::NotifyOptimized() {
   std::vector<core::NavState> states;
   for (const auto& [kid, s] : window_.States()) states.push_back(s);
   for (auto& f : frontends_) {
@@ -465,20 +398,20 @@ void Estimator::HoldAlignmentOnceKnown(core::Timestamp stamp) {
   // alignment has a baseline, the window keeps it and the keyframes follow the fixes. Only a
   // yaw-only alignment (an IMU gives gravity): a full rotation from a short, nearly straight
   // stretch leaves the roll about it open.
-  if (impl_->alignment_held || options_.hold_alignment_after_m <= 0.0 ||
-      !alignment_->estimate_alignment || !alignment_->yaw_only || window_.States().empty())
+  GeoAlignmentState& a = *graph_.alignment();
+  if (a.held || options_.hold_alignment_after_m <= 0.0 || !a.settings.estimate_alignment ||
+      !a.settings.yaw_only || window_.States().empty())
     return;
   const Eigen::Vector3d p = window_.States().back().second.T_world_body.translation;
-  if (impl_->alignment_path_last)
-    impl_->alignment_path_m += (p - *impl_->alignment_path_last).norm();
-  impl_->alignment_path_last = p;
-  if (impl_->alignment_path_m < options_.hold_alignment_after_m) return;
+  if (a.path_last) a.path_m += (p - *a.path_last).norm();
+  a.path_last = p;
+  if (a.path_m < options_.hold_alignment_after_m) return;
   window_.SetSharedBlock(BlockKind::kAlignment, window_.SharedBlock(BlockKind::kAlignment), true);
-  impl_->alignment_held = true;
+  a.held = true;
   counts_.Set("alignment_held", 1.0);
   logger_->Info(
       "estimator: GNSS alignment held fixed in the window from t=" + core::FormatSeconds(stamp) +
-      " s, after " + std::to_string(static_cast<int>(impl_->alignment_path_m)) +
+      " s, after " + std::to_string(static_cast<int>(a.path_m)) +
       " m with it (estimator.hold_alignment_after_m; the final batch still estimates it)");
 }
 

@@ -10,10 +10,12 @@
 ///      attitude found); then proposals pass the keyframe policy (EstimatorOptions: translation,
 ///      rotation, time), and with a motion model (IMU) a keyframe is forced after
 ///      keyframe_max_interval_s so outages of the other sensors are bridged;
-///   4. a new keyframe starts at the predicted state; the frontends add their constraints to
-///      it (factors built by backends/factor_builder.hpp); GNSS positions are bracketed by the
-///      keyframes around their (clock-corrected) time; the window is solved, the oldest
-///      keyframe marginalized when the window is full, and moved keyframes published.
+///   4. a new keyframe starts at the predicted state in the graph's state (graph_state.hpp, the
+///      one owner of every keyframe, shared block, landmark and archived factor); the frontends
+///      hand their constraints (core::GraphConstraint), which the factor makers attach
+///      (constraint_makers.hpp; GNSS positions are bracketed by the keyframes around their
+///      clock-corrected time); the window is solved, moved keyframes published, and the oldest
+///      keyframe marginalized (published as final) while the window is over its size.
 /// Finish() attaches what is left and, when WindowOptions::final_batch, re-solves every
 /// keyframe with every factor at once (the global batch; SuiteSparse through Ceres) and
 /// publishes the corrections as new revisions.
@@ -27,6 +29,9 @@
 #include <vector>
 
 #include "backends/backend_options.hpp"
+#include "backends/constraint_makers.hpp"
+#include "backends/factor_builder.hpp"
+#include "backends/graph_state.hpp"
 #include "backends/keyframe_data_router.hpp"
 #include "backends/sliding_window.hpp"
 #include "core/counters.hpp"
@@ -41,16 +46,6 @@ struct ModuleTiming {
   std::size_t count = 0;  ///< Calls.
   double total_ms = 0.0;  ///< Sum of wall times, ms.
   double max_ms = 0.0;    ///< Longest call, ms.
-};
-
-/// One keyframe as the run ends.
-struct KeyframeRecord {
-  std::int64_t id = 0;                   ///< Keyframe id.
-  core::NavState state;                  ///< Newest estimate (stamp included).
-  std::optional<core::SE3> T_odom_body;  ///< The reporting frontend's odometry at the stamp.
-  int revision = -1;                     ///< Last published revision.
-  core::SE3 published;                   ///< Pose of that revision.
-  core::Matrix6d covariance = core::Matrix6d::Zero();  ///< Last window marginal, [dt, dphi].
 };
 
 /// Frontends + sliding window + PoseBus.
@@ -79,9 +74,9 @@ class Estimator {
   /// keyframes; the keyframes themselves when no frontend reports frames.
   core::Trajectory Trajectory() const;
   /// The world-to-geo alignment estimate, when GNSS aligned the run.
-  std::optional<frontends::GeoAlignment> geo_alignment() const { return alignment_; }
+  std::optional<frontends::GeoAlignment> geo_alignment() const { return graph_.GeoAlignment(); }
   /// The WGS84 origin of the geo-frame, when the fixes were geodetic.
-  std::optional<core::Geodetic> geo_origin() const { return geo_origin_; }
+  std::optional<core::Geodetic> geo_origin() const { return graph_.geo_origin(); }
   /// Time per module ("imu", "gnss", "backend.solve", ...) and measurement kind.
   const std::map<std::string, std::map<std::string, ModuleTiming>>& timing() const {
     return timing_;
@@ -93,20 +88,28 @@ class Estimator {
 
  private:
   class Context;
-  struct Impl;
   friend class Context;
 
-  void CreateKeyframe(core::Timestamp stamp);
+  // Feed's keyframe decisions.
+  void StartWhenReady(core::Timestamp stamp);
+  void CreateProposedKeyframes(core::Timestamp stamp);
   bool AcceptProposal(core::Timestamp stamp) const;
-  std::optional<core::SE3> FramePose(core::Timestamp stamp) const;
-  void Publish(bool all_final);
-  void AttachPositions(bool final);
+  // CreateKeyframe's steps, in order.
+  void CreateKeyframe(core::Timestamp stamp);
+  std::int64_t AddKeyframeAt(core::Timestamp stamp);
+  void AddGauge(std::int64_t id);
+  void CollectConstraints(std::optional<core::Timestamp> previous, core::Timestamp stamp);
+  void AttachConstraints(AttachPhase phase);
+  void SolveWindow(core::Timestamp stamp);
+  void MarginalizeBeyondWindow();
+  void NotifyOptimized();
   // estimator.hold_alignment_after_m: the window holds the GNSS alignment once it has a baseline.
   void HoldAlignmentOnceKnown(core::Timestamp stamp);
-  bool RunBatch();         // false when the batch was not usable (the window estimates stay)
-  void FinishFrontends();  // Frontend::Finish; late relative poses into the archive
-  // The relative poses added since into the final batch's archive; how many went in.
-  std::size_t ArchiveNewRelative();
+
+  std::optional<core::SE3> FramePose(core::Timestamp stamp) const;
+  void Publish(bool all_final);
+  bool RunBatch();             // false when the batch was not usable (the window estimates stay)
+  void FinishFrontends();      // Frontend::Finish; late relative poses into the archive
   bool AfterBatchFrontends();  // Frontend::AfterBatch; true when it archived new factors
   void Time(const std::string& module, const std::string& kind, double ms);
 
@@ -115,21 +118,17 @@ class Estimator {
   std::vector<std::unique_ptr<frontends::Frontend>> frontends_;
   core::LoggerPtr logger_;
   std::unique_ptr<Context> context_;
-  std::unique_ptr<Impl> impl_;
-  SlidingWindow window_;
+  GraphState graph_;      // the one owner of the graph's state
+  SlidingWindow window_;  // the active subset of graph_
+  ConstraintQueue queue_;
+  LandmarkBook landmarks_;  // tight visual coupling: which observations make which landmark
   core::PoseBus bus_;
   KeyframeDataRouter data_router_;
-  std::map<std::int64_t, KeyframeRecord> history_;  // every keyframe, by id
-  std::map<core::Timestamp, std::int64_t> id_of_stamp_;
-  std::map<core::Timestamp, core::SE3> frames_;  // T_odom_body of the reporting frontend
   std::string frame_source_;
   std::vector<core::Timestamp> proposals_;
-  std::optional<frontends::GeoAlignment> alignment_;
-  std::optional<core::Geodetic> geo_origin_;
   std::optional<core::Timestamp> newest_stamp_;
   std::optional<core::Timestamp> ready_since_;  // when every frontend became ready
   bool gravity_aligned_ = false;
-  std::int64_t next_id_ = 0;
   std::map<std::string, std::map<std::string, ModuleTiming>> timing_;
   core::Counters counts_;
 };

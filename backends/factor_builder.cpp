@@ -206,7 +206,8 @@ void LandmarkBook::Attach(const std::vector<core::StereoLandmarkObservation>& ob
       f = MakeStereoReprojectionFactor(o, cam, track->anchor_id, *t, options);
       // It must evaluate at the current estimate (point in front of both cameras).
       const core::NavState sa = window.State(track->anchor_id), st = window.State(*t);
-      double pa[7], pt[7], rho = track->inverse_depth;
+      double pa[7], pt[7];
+      double rho = window.graph().Landmark(block).value_or(track->inverse_depth);
       factors::PackPose(sa.T_world_body, pa);
       factors::PackPose(st.T_world_body, pt);
       const std::vector<double> e = ExtrinsicsValues(cam);
@@ -255,7 +256,6 @@ void LandmarkBook::AfterSolve(SlidingWindow& window, const WindowOptions& option
       }
       continue;
     }
-    track.inverse_depth = d->second;
     if (!gone.empty())
       track.factors.erase(
           std::remove_if(track.factors.begin(), track.factors.end(),
@@ -269,7 +269,7 @@ void LandmarkBook::AddToBatch(SlidingWindow& batch) const {
   batch.SetSharedBlock(BlockKind::kExtrinsics, ExtrinsicsValues(*camera_), true);
   for (const auto& [id, track] : tracks_) {
     if (!track.in_window || track.pruned || track.factors.empty()) continue;
-    batch.AddLandmark(id, track.inverse_depth);
+    batch.AddLandmark(id, batch.graph().Landmark(id).value_or(track.inverse_depth));
     for (const WindowFactor& f : track.factors) batch.AddFactor(f);
   }
 }

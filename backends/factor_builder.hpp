@@ -60,8 +60,8 @@ std::vector<double> ExtrinsicsValues(const core::StereoCameraModel& camera);
 /// block in that keyframe (its earlier information lives in the marginalization prior).
 /// After each solve, outlier observations (landmark_outlier_sigma) and landmarks whose depth
 /// left [landmark_min_depth_m, landmark_max_depth_m] or that lost their last observation are
-/// removed. Every factor that stayed is kept for the final batch with the landmark's last
-/// inverse depth.
+/// removed. Every factor that stayed is kept for the final batch, which starts from the
+/// landmark's last inverse depth in the graph.
 class LandmarkBook {
  public:
   /// Maps a keyframe stamp to its id (nullopt: not a keyframe).
@@ -86,7 +86,7 @@ class LandmarkBook {
   struct Track {
     std::int64_t anchor_id = -1;
     Eigen::Vector2d bearing = Eigen::Vector2d::Zero();  // in the anchor's camera
-    double inverse_depth = 0.0;
+    double inverse_depth = 0.0;         // initial value; the graph holds it once it entered
     bool in_window = false;             // its block is (or was, until marginalized) in the window
     bool closed = false;                // no new observations are taken
     bool pruned = false;                // removed as bad: not in the batch

@@ -29,80 +29,51 @@ ceres::LinearSolverType LinearSolverOf(const std::string& name) {
 
 }  // namespace
 
-SlidingWindow::SlidingWindow(const WindowOptions& options) : options_(options) {}
+SlidingWindow::SlidingWindow(const WindowOptions& options)
+    : options_(options), own_(std::make_unique<GraphState>()), graph_(own_.get()) {}
+
+SlidingWindow::SlidingWindow(const WindowOptions& options, GraphState& graph)
+    : options_(options), graph_(&graph) {}
 
 void SlidingWindow::AddKeyframe(std::int64_t id, const core::NavState& state) {
-  if (!keyframes_.empty() && id <= keyframes_.rbegin()->first)
+  if (!keyframes_.empty() && id <= *keyframes_.rbegin())
     core::ThrowInvalidArgument("SlidingWindow: keyframe id " + std::to_string(id) +
                                " is not after the newest");
-  Keyframe kf;
-  kf.state = state;
-  factors::PackPose(state.T_world_body, kf.pose.data());
-  factors::PackSpeedBias(state, kf.speed_bias.data());
-  keyframes_.emplace(id, kf);
+  if (graph_->HasKeyframe(id))
+    graph_->SetState(id, state);
+  else
+    graph_->InsertKeyframe(id, state);
+  keyframes_.insert(keyframes_.end(), id);
 }
 
 void SlidingWindow::SetSharedBlock(BlockKind kind, const std::vector<double>& values,
                                    bool constant) {
-  Shared& s = shared_[kind];
-  s.values = values;
-  s.constant = constant;
+  graph_->SetSharedBlock(kind, values, constant);
 }
 
 double* SlidingWindow::Values(const BlockKey& key) {
   switch (key.kind) {
-    case BlockKind::kPose: {
-      auto it = keyframes_.find(key.id);
-      return it == keyframes_.end() ? nullptr : it->second.pose.data();
-    }
-    case BlockKind::kSpeedBias: {
-      auto it = keyframes_.find(key.id);
-      return it == keyframes_.end() ? nullptr : it->second.speed_bias.data();
-    }
-    case BlockKind::kLandmark: {
-      auto it = landmarks_.find(key.id);
-      return it == landmarks_.end() ? nullptr : &it->second;
-    }
-    default: {
-      auto it = shared_.find(key.kind);
-      return it == shared_.end() ? nullptr : it->second.values.data();
-    }
-  }
-}
-
-int SlidingWindow::SizeOf(const BlockKey& key) const {
-  switch (key.kind) {
     case BlockKind::kPose:
-      return factors::kPoseSize;
     case BlockKind::kSpeedBias:
-      return factors::kSpeedBiasSize;
+      return keyframes_.count(key.id) ? graph_->Values(key) : nullptr;
     case BlockKind::kLandmark:
-      return 1;
-    default: {
-      auto it = shared_.find(key.kind);
-      return it == shared_.end() ? 0 : static_cast<int>(it->second.values.size());
-    }
+      return landmarks_.count(key.id) ? graph_->Values(key) : nullptr;
+    default:
+      return graph_->Values(key);
   }
-}
-
-bool SlidingWindow::IsPose(const BlockKey& key) const {
-  return key.kind == BlockKind::kPose ||
-         ((key.kind == BlockKind::kAlignment || key.kind == BlockKind::kExtrinsics) &&
-          SizeOf(key) == factors::kPoseSize);
-}
-
-bool SlidingWindow::IsConstant(const BlockKey& key) const {
-  if (key.kind == BlockKind::kPose || key.kind == BlockKind::kSpeedBias ||
-      key.kind == BlockKind::kLandmark)
-    return false;
-  auto it = shared_.find(key.kind);
-  return it != shared_.end() && it->second.constant;
 }
 
 void SlidingWindow::AddLandmark(std::int64_t id, double inverse_depth) {
-  if (!landmarks_.emplace(id, inverse_depth).second)
+  if (!landmarks_.insert(id).second)
     core::ThrowInvalidArgument("SlidingWindow: landmark " + std::to_string(id) +
                                " is already in the window");
+  graph_->SetLandmark(id, inverse_depth);
+}
+
+std::map<std::int64_t, double> SlidingWindow::Landmarks() const {
+  std::map<std::int64_t, double> out;
+  for (std::int64_t id : landmarks_) out.emplace_hint(out.end(), id, *graph_->Landmark(id));
+  return out;
 }
 
 void SlidingWindow::RemoveLandmark(std::int64_t id) {
@@ -114,6 +85,7 @@ void SlidingWindow::RemoveLandmark(std::int64_t id) {
                                 }),
                  factors_.end());
   landmarks_.erase(id);
+  graph_->RemoveLandmark(id);
 }
 
 int SlidingWindow::PruneLandmarks(double max_whitened_norm, double min_inverse_depth,
@@ -147,7 +119,7 @@ int SlidingWindow::PruneLandmarks(double max_whitened_norm, double min_inverse_d
   }
   factors_ = std::move(kept);
   std::vector<std::int64_t> gone;
-  for (const auto& [id, rho] : landmarks_) {
+  for (const auto& [id, rho] : Landmarks()) {
     if (!std::isfinite(rho) || rho < min_inverse_depth || rho > max_inverse_depth ||
         observations[id] == 0)
       gone.push_back(id);
@@ -242,17 +214,20 @@ SolveReport SlidingWindow::Solve(int max_iterations) {
     covariance_options.num_threads = options_.num_threads;
     ceres::Covariance covariance(covariance_options);
     std::vector<std::pair<const double*, const double*>> blocks;
-    for (auto& [id, kf] : keyframes_)
-      if (used.count({BlockKind::kPose, id})) blocks.emplace_back(kf.pose.data(), kf.pose.data());
+    for (std::int64_t id : keyframes_) {
+      const double* pose = Values({BlockKind::kPose, id});
+      if (used.count({BlockKind::kPose, id})) blocks.emplace_back(pose, pose);
+    }
     if (!blocks.empty() && covariance.Compute(blocks, &problem)) {
-      for (auto& [id, kf] : keyframes_) {
+      for (std::int64_t id : keyframes_) {
         if (!used.count({BlockKind::kPose, id})) continue;
+        const double* pose = Values({BlockKind::kPose, id});
         Eigen::Matrix<double, 6, 6, Eigen::RowMajor> C;
-        if (covariance.GetCovarianceBlockInTangentSpace(kf.pose.data(), kf.pose.data(), C.data()))
-          covariances_[id] = C;
+        if (covariance.GetCovarianceBlockInTangentSpace(pose, pose, C.data())) covariances_[id] = C;
       }
     }
   }
+  for (std::int64_t id : keyframes_) graph_->SetCovariance(id, Covariance(id));
   return report;
 }
 
@@ -335,7 +310,7 @@ void SlidingWindow::SchurCovariances(const std::set<BlockKey>& used) {
   if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return;
   const Eigen::MatrixXd C = ldlt.solve(Eigen::MatrixXd::Identity(n_rest, n_rest));
   if (!C.allFinite()) return;
-  for (auto& [id, kf] : keyframes_) {
+  for (std::int64_t id : keyframes_) {
     auto it = offset.find({BlockKind::kPose, id});
     if (it == offset.end()) continue;
     const core::Matrix6d block = C.block<6, 6>(it->second, it->second);
@@ -344,19 +319,12 @@ void SlidingWindow::SchurCovariances(const std::set<BlockKey>& used) {
 }
 
 void SlidingWindow::PullStates() {
-  for (auto& [id, kf] : keyframes_) {
-    kf.state.T_world_body = factors::UnpackPose(kf.pose.data());
-    kf.state.T_world_body.rotation.normalize();
-    const Eigen::Map<const Eigen::Matrix<double, 9, 1>> sb(kf.speed_bias.data());
-    kf.state.v_world = sb.head<3>();
-    kf.state.gyro_bias = sb.segment<3>(3);
-    kf.state.accel_bias = sb.tail<3>();
-  }
+  for (std::int64_t id : keyframes_) graph_->PullState(id);
 }
 
 std::optional<core::NavState> SlidingWindow::MarginalizeOldest() {
   if (keyframes_.empty()) return std::nullopt;
-  const std::int64_t oldest = keyframes_.begin()->first;
+  const std::int64_t oldest = *keyframes_.begin();
   const auto is_oldest = [oldest](const BlockKey& k) {
     return (k.kind == BlockKind::kPose || k.kind == BlockKind::kSpeedBias) && k.id == oldest;
   };
@@ -392,7 +360,7 @@ std::optional<core::NavState> SlidingWindow::MarginalizeOldest() {
     }
     terms.push_back(std::move(term));
   }
-  const core::NavState state = keyframes_.begin()->second.state;
+  const core::NavState state = graph_->Keyframe(oldest).state;
   if (!terms.empty()) {
     const auto ref = [this](const BlockKey& k) {
       factors::BlockRef r;
@@ -446,6 +414,7 @@ std::optional<core::NavState> SlidingWindow::MarginalizeOldest() {
   }
   factors_ = std::move(remaining);
   keyframes_.erase(keyframes_.begin());
+  // The landmarks' last values stay in the graph: the global solves start from them.
   for (const BlockKey& k : leaving) landmarks_.erase(k.id);
   ++num_marginalized_;
   return state;
@@ -457,21 +426,20 @@ core::Matrix6d SlidingWindow::Covariance(std::int64_t id) const {
 }
 
 core::NavState SlidingWindow::State(std::int64_t id) const {
-  auto it = keyframes_.find(id);
-  if (it == keyframes_.end())
+  if (!keyframes_.count(id))
     core::ThrowInvalidArgument("SlidingWindow: keyframe " + std::to_string(id) + " not in window");
-  return it->second.state;
+  return graph_->Keyframe(id).state;
 }
 
 std::vector<std::pair<std::int64_t, core::NavState>> SlidingWindow::States() const {
   std::vector<std::pair<std::int64_t, core::NavState>> out;
-  for (const auto& [id, kf] : keyframes_) out.emplace_back(id, kf.state);
+  out.reserve(keyframes_.size());
+  for (std::int64_t id : keyframes_) out.emplace_back(id, graph_->Keyframe(id).state);
   return out;
 }
 
 std::vector<double> SlidingWindow::SharedBlock(BlockKind kind) const {
-  auto it = shared_.find(kind);
-  return it == shared_.end() ? std::vector<double>{} : it->second.values;
+  return graph_->SharedBlock(kind);
 }
 
 }  // namespace fieldslam::backends

@@ -1,10 +1,12 @@
 #pragma once
-/// The sliding window: keyframe states in one Ceres problem, with Schur-complement
-/// marginalization of the oldest keyframe into a prior.
+/// The sliding window: the active subset of the graph's keyframes (graph_state.hpp) in one
+/// Ceres problem, with Schur-complement marginalization of the oldest keyframe into a prior.
 ///
-/// The window's states live in one ordered container (`keyframes_`, by id = time order),
-/// mutated in one place each: AddKeyframe inserts, Solve writes the optimized values,
-/// MarginalizeOldest erases. Parameter blocks (factors/parameter_layout.hpp): per keyframe a
+/// The window holds no state of its own: its blocks are the GraphState's, which Solve writes in
+/// place; the window keeps which keyframes and landmarks are active, its factors and its
+/// marginalization prior. AddKeyframe activates (the ids increase), MarginalizeOldest
+/// deactivates. Constructed without a GraphState it owns one (a window of its own, tests).
+/// Parameter blocks (factors/parameter_layout.hpp): per keyframe a
 /// pose [t q] (7, PoseManifold) and a speed-bias [v b_g b_a] (9, only when a factor uses it);
 /// shared blocks: the world-to-geo alignment (7 full or 4 yaw-only) and the GNSS clock
 /// offset (1). Factors name their blocks by BlockKey; the window owns the cost functions
@@ -31,60 +33,35 @@
 #include <vector>
 
 #include "backends/backend_options.hpp"
+#include "backends/graph_state.hpp"
+#include "backends/sliding_window_types.hpp"
 #include "core/state.hpp"
 #include "factors/pose_manifold.hpp"
 
 namespace fieldslam::backends {
 
-/// What a parameter block is. kLandmark: an inverse depth (1, id = landmark id);
-/// kExtrinsics: the stereo camera in the body [t q] (7, shared, normally constant).
-enum class BlockKind { kPose, kSpeedBias, kAlignment, kTimeOffset, kLandmark, kExtrinsics };
-
-/// Names one parameter block of the window.
-struct BlockKey {
-  BlockKind kind = BlockKind::kPose;
-  std::int64_t id = 0;  ///< Keyframe or landmark id (0 for the shared blocks).
-  bool operator<(const BlockKey& o) const { return kind != o.kind ? kind < o.kind : id < o.id; }
-  bool operator==(const BlockKey& o) const { return kind == o.kind && id == o.id; }
-};
-
-/// A factor of the window: a cost on named blocks (shared ownership: the estimator also keeps
-/// it for the final batch).
-struct WindowFactor {
-  std::shared_ptr<ceres::CostFunction> cost;  ///< Residual and Jacobians.
-  std::shared_ptr<ceres::LossFunction> loss;  ///< Robust loss, or null.
-  std::vector<BlockKey> blocks;               ///< In the cost's parameter order.
-  std::string source;                         ///< "imu", "gnss", "prior", ...
-};
-
-/// The outcome of one solve.
-struct SolveReport {
-  int iterations = 0;         ///< LM iterations.
-  double solve_ms = 0.0;      ///< Wall time of Ceres, ms.
-  double initial_cost = 0.0;  ///< Cost before.
-  double final_cost = 0.0;    ///< Cost after.
-  bool usable = false;        ///< Ceres reported a usable solution.
-  std::string message;        ///< Ceres' termination message.
-};
-
 /// Keyframe states + factors + marginalization prior.
 class SlidingWindow {
  public:
+  /// A window over a GraphState of its own.
   explicit SlidingWindow(const WindowOptions& options);
+  /// A window over `graph` (not owned; it must outlive the window).
+  SlidingWindow(const WindowOptions& options, GraphState& graph);
 
-  /// Adds a keyframe (ids must increase).
+  /// Activates a keyframe (ids must increase) at `state`, adding it to the graph when absent.
   void AddKeyframe(std::int64_t id, const core::NavState& state);
   /// Sets a shared block's values (creating it); `constant` blocks are never optimized.
   void SetSharedBlock(BlockKind kind, const std::vector<double>& values, bool constant);
   /// Adds a factor; every block it names must exist. Throws kInvalidArgument otherwise.
   void AddFactor(WindowFactor factor);
-  /// Adds an inverse-depth landmark block (ids unique). Throws kInvalidArgument when present.
+  /// Activates an inverse-depth landmark block at `inverse_depth` (ids unique in the window).
+  /// Throws kInvalidArgument when it is already in the window.
   void AddLandmark(std::int64_t id, double inverse_depth);
   /// Whether a landmark block is in the window.
   bool HasLandmark(std::int64_t id) const { return landmarks_.count(id) > 0; }
-  /// Current inverse depths of the landmarks, by id.
-  const std::map<std::int64_t, double>& Landmarks() const { return landmarks_; }
-  /// Removes a landmark and every factor on it.
+  /// Current inverse depths of the window's landmarks, by id.
+  std::map<std::int64_t, double> Landmarks() const;
+  /// Removes a landmark (from the graph too) and every factor on it.
   void RemoveLandmark(std::int64_t id);
   /// After a solve: removes landmark factors whose whitened residual norm exceeds
   /// `max_whitened_norm` (outliers), then landmarks whose inverse depth left
@@ -112,7 +89,8 @@ class SlidingWindow {
   /// A keyframe's current state; throws kInvalidArgument when not in the window.
   core::NavState State(std::int64_t id) const;
   /// Marginal covariance of a keyframe pose after the last Solve, tangent [dt (m), dphi (rad)];
-  /// zero when not computed (WindowOptions::compute_covariance) or singular.
+  /// zero when not computed (WindowOptions::compute_covariance) or singular. Solve also writes
+  /// it to the graph's keyframe record.
   core::Matrix6d Covariance(std::int64_t id) const;
   /// All states, oldest first, with their ids.
   std::vector<std::pair<std::int64_t, core::NavState>> States() const;
@@ -122,28 +100,23 @@ class SlidingWindow {
   std::size_t num_factors() const { return factors_.size(); }
   /// Number of marginalizations done.
   int num_marginalized() const { return num_marginalized_; }
+  /// The graph whose blocks the window optimizes.
+  GraphState& graph() { return *graph_; }
 
  private:
-  struct Keyframe {
-    core::NavState state;  // stamp and, after Solve, the optimized values
-    std::array<double, 7> pose{};
-    std::array<double, 9> speed_bias{};
-  };
-  struct Shared {
-    std::vector<double> values;
-    bool constant = false;
-  };
+  // A block's values when it is active in the window (shared blocks: when in the graph).
   double* Values(const BlockKey& key);
-  int SizeOf(const BlockKey& key) const;
-  bool IsPose(const BlockKey& key) const;
-  bool IsConstant(const BlockKey& key) const;
+  int SizeOf(const BlockKey& key) const { return graph_->SizeOf(key); }
+  bool IsPose(const BlockKey& key) const { return graph_->IsPose(key); }
+  bool IsConstant(const BlockKey& key) const { return graph_->IsConstant(key); }
   void SchurCovariances(const std::set<BlockKey>& used);
   void PullStates();
 
   WindowOptions options_;
-  std::map<std::int64_t, Keyframe> keyframes_;
-  std::map<BlockKind, Shared> shared_;
-  std::map<std::int64_t, double> landmarks_;  // inverse depths, by landmark id
+  std::unique_ptr<GraphState> own_;  // when constructed without a graph
+  GraphState* graph_ = nullptr;
+  std::set<std::int64_t> keyframes_;  // active keyframe ids
+  std::set<std::int64_t> landmarks_;  // active landmark ids
   std::vector<WindowFactor> factors_;
   std::map<std::int64_t, core::Matrix6d> covariances_;
   factors::PoseManifold pose_manifold_;

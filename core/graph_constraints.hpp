@@ -1,8 +1,11 @@
 #pragma once
 /// Measurements for the graph: what a frontend hands the backend. Frontends never see the
 /// solver (DESIGN.md); they express what they measured with these value types, stamped with
-/// the keyframe stamps the estimator told them (frontends/frontend.hpp), and the backend turns
-/// each into a factor (backends/factor_builder.hpp).
+/// the keyframe stamps the estimator told them (frontends/api/frontend.hpp), and hand each as a
+/// GraphConstraint (EstimatorContext::Add). The backend's table of factor makers
+/// (backends/constraint_makers.hpp) turns each kind into factors of the window and of the
+/// archive every global solve reads. A new kind of measurement is one value type here, one
+/// alternative of GraphConstraint and one maker.
 ///
 /// Tangent conventions follow factors/parameter_layout.hpp: a pose difference is
 /// [dt (m), dphi (rad)] with the rotation part in the body frame.
@@ -10,6 +13,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
+#include <variant>
 
 #include "core/preintegrated_imu.hpp"
 #include "core/se3.hpp"
@@ -75,5 +79,11 @@ struct StereoLandmarkObservation {
   double initial_inverse_depth = 0.0;  ///< 1/z in the anchor from its stereo match, 1/m.
   std::string source = "visual";       ///< Frontend name.
 };
+
+/// What a frontend hands the graph. The estimator attaches the kinds in this order at each
+/// keyframe (each kind in the order handed), so the window's factor order does not depend on
+/// which frontend ran first.
+using GraphConstraint = std::variant<RelativePoseConstraint, ImuConstraint, StereoCameraModel,
+                                     StereoLandmarkObservation, PositionConstraint>;
 
 }  // namespace fieldslam::core

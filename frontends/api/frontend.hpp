@@ -48,18 +48,12 @@ class EstimatorContext {
   virtual void ProposeKeyframe(core::Timestamp stamp) = 0;
   /// Reports the frontend's own odometry of the body at a frame (for per-frame outputs).
   virtual void ReportFramePose(core::Timestamp stamp, const core::SE3& T_odom_body) = 0;
-  /// Hands the graph a relative-pose measurement between two keyframe stamps.
-  virtual void AddRelativePose(const core::RelativePoseConstraint& c) = 0;
-  /// Hands the graph a geo-frame position (the estimator brackets it with keyframes).
-  virtual void AddPosition(const core::PositionConstraint& c) = 0;
-  /// Hands the graph a preintegrated IMU interval between two keyframe stamps.
-  virtual void AddImu(const core::ImuConstraint& c) = 0;
-  /// Registers the stereo camera of the landmark observations (once, before the first).
-  /// A context without landmark support ignores it (the default).
-  virtual void SetStereoCamera(const core::StereoCameraModel& camera) { (void)camera; }
-  /// Hands the graph a stereo landmark observation at a keyframe (tight visual coupling);
-  /// the estimator adds a landmark once two keyframes observe it. Ignored by default.
-  virtual void AddStereoObservation(const core::StereoLandmarkObservation& o) { (void)o; }
+  /// Hands the graph a measurement (core/graph_constraints.hpp): a relative pose or IMU interval
+  /// between two keyframe stamps, a geo-frame position (the estimator brackets it with the
+  /// keyframes around its clock-corrected time), the stereo camera of landmark observations
+  /// (once, before the first) or a stereo landmark observation at a keyframe (tight visual
+  /// coupling; the landmark enters once two keyframes observe it). Attached at the next keyframe.
+  virtual void Add(const core::GraphConstraint& c) = 0;
   /// True when someone (a mapper) takes keyframe data: only then do frontends hand it.
   virtual bool WantsKeyframeData() const { return false; }
   /// Hands the data of the frame at `data.stamp_ns` (its deskewed scan); the estimator passes

@@ -126,7 +126,7 @@ void GnssFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
     rejected_run_.clear();
     last_accepted_ = *c;
     counts_.Add("accepted");
-    ctx.AddPosition(*c);
+    ctx.Add(*c);
     return;
   }
   // A run of rejected fixes that agree with each other means the prediction drifted (a long
@@ -143,7 +143,7 @@ void GnssFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
                    std::to_string(rejected_run_.size()) +
                    " consistent fixes disagreed with the prediction");
     for (const auto& r : rejected_run_) {
-      ctx.AddPosition(r);
+      ctx.Add(r);
       counts_.Add("accepted");
     }
     counts_.Add("reacquisitions");
@@ -184,7 +184,7 @@ void GnssFrontend::HandleBeforeAlignment(const core::PositionConstraint& c, Esti
     a.estimate_time_offset = options_.estimate_time_offset;
     ctx.SetGeoAlignment(a);
     counts_.Add("accepted");
-    ctx.AddPosition(c);
+    ctx.Add(c);
     return;
   }
   buffer_.push_back(c);
@@ -237,7 +237,7 @@ void GnssFrontend::HandleBeforeAlignment(const core::PositionConstraint& c, Esti
   ctx.log().Info(s.str());
   ctx.SetGeoAlignment(a);
   for (const auto& b : buffer_) {
-    ctx.AddPosition(b);
+    ctx.Add(b);
     counts_.Add("accepted");
   }
   counts_.Set("aligned", 1.0);

@@ -95,7 +95,7 @@ void ImuFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::Time
   core::ImuConstraint c;
   c.preintegrated = preintegrator_.result();
   if (c.preintegrated.num_gaps > 0) counts_.Add("gaps", c.preintegrated.num_gaps);
-  ctx.AddImu(c);
+  ctx.Add(c);
   preintegrator_.Reset(stamp, bias_);
 }
 

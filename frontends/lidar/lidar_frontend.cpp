@@ -389,7 +389,7 @@ void LidarFrontend::Emit(core::Timestamp previous, core::Timestamp stamp, Estima
   B.topLeftCorner<3, 3>() = c.T_from_to.rotation.toRotationMatrix();
   c.information = B * b->second.information * B.transpose();
   if (c.information.isZero(0.0)) return;
-  ctx.AddRelativePose(c);
+  ctx.Add(c);
   // With map_from_optimized the window's frames stay for OnOptimized, which prunes them.
   if (!options_.map_from_optimized) frames_.erase(frames_.begin(), a);
 }
@@ -463,7 +463,7 @@ void LidarFrontend::Deliver(const LoopAttempt& attempt, EstimatorContext& ctx) {
   s.precision(3);
   s << what << " (moved the estimate " << attempt.correction_m << " m)";
   ctx.log().Info(s.str());
-  ctx.AddRelativePose(attempt.constraint);
+  ctx.Add(attempt.constraint);
 }
 
 }  // namespace fieldslam::frontends::lidar

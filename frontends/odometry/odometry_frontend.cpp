@@ -65,7 +65,7 @@ void OdometryFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core:
   c.information.setZero();
   c.information.diagonal() << Eigen::Vector3d::Constant(1.0 / (st * st)),
       Eigen::Vector3d::Constant(1.0 / (sr * sr));
-  ctx.AddRelativePose(c);
+  ctx.Add(c);
   poses_.erase(poses_.begin(), poses_.lower_bound(*previous));
 }
 

@@ -93,7 +93,7 @@ void VisualFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::T
   c.information = ldlt.solve(core::Matrix6d::Identity());
   c.information = 0.5 * (c.information + c.information.transpose()).eval();
   counts_.Add("constraints");
-  ctx.AddRelativePose(c);
+  ctx.Add(c);
 }
 
 void VisualFrontend::SendObservations(core::Timestamp stamp, EstimatorContext& ctx) {
@@ -107,7 +107,7 @@ void VisualFrontend::SendObservations(core::Timestamp stamp, EstimatorContext& c
     model.baseline_m = cam.baseline_m;
     model.T_body_camera = T_body_camera_ * odometry_.T_left_rectified();
     model.source = name();
-    ctx.SetStereoCamera(model);
+    ctx.Add(model);
     camera_sent_ = true;
   }
   // Landmarks the odometry culled never come back: forget their anchors.
@@ -142,7 +142,7 @@ void VisualFrontend::SendObservations(core::Timestamp stamp, EstimatorContext& c
     out.anchor_ns = a->second.stamp;
     out.anchor_bearing = a->second.bearing;
     out.initial_inverse_depth = a->second.inverse_depth;
-    ctx.AddStereoObservation(out);
+    ctx.Add(out);
     counts_.Add("landmark_observations");
   }
 }

@@ -65,12 +65,12 @@ class ScriptedLoops final : public frontends::Frontend {
   void OnKeyframe(std::optional<core::Timestamp>, core::Timestamp stamp,
                   frontends::EstimatorContext& ctx) override {
     for (const Closure& c : closures_)
-      if (!c.after_batch && c.to == IndexOf(stamp)) ctx.AddRelativePose(Make(c));
+      if (!c.after_batch && c.to == IndexOf(stamp)) ctx.Add(Make(c));
   }
   void AfterBatch(frontends::EstimatorContext& ctx) override {
     if ((*after_batch_calls_)++ > 0) return;
     for (const Closure& c : closures_)
-      if (c.after_batch) ctx.AddRelativePose(Make(c));
+      if (c.after_batch) ctx.Add(Make(c));
   }
 
  private:

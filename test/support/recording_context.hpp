@@ -24,7 +24,7 @@ class RecordingContext : public frontends::EstimatorContext {
   std::vector<core::RelativePoseConstraint> relative;
   bool wants_data = false;                          // WantsKeyframeData()
   std::vector<core::KeyframeData> data;             // what AttachKeyframeData got
-  std::vector<core::PositionConstraint> positions;  // AddPosition, in order
+  std::vector<core::PositionConstraint> positions;  // positions handed to Add, in order
   std::vector<frontends::GeoAlignment> alignments;  // SetGeoAlignment, in order
   std::optional<core::Geodetic> origin;             // SetGeoOrigin
   std::shared_ptr<core::MemoryLogger> logger = std::make_shared<core::MemoryLogger>();
@@ -35,11 +35,12 @@ class RecordingContext : public frontends::EstimatorContext {
   bool GravityAligned() const override { return gravity_aligned; }
   void ProposeKeyframe(core::Timestamp stamp) override { proposals.push_back(stamp); }
   void ReportFramePose(core::Timestamp stamp, const core::SE3& T) override { frames[stamp] = T; }
-  void AddRelativePose(const core::RelativePoseConstraint& c) override { relative.push_back(c); }
+  void Add(const core::GraphConstraint& c) override {
+    if (const auto* r = std::get_if<core::RelativePoseConstraint>(&c)) relative.push_back(*r);
+    if (const auto* p = std::get_if<core::PositionConstraint>(&c)) positions.push_back(*p);
+  }
   bool WantsKeyframeData() const override { return wants_data; }
   void AttachKeyframeData(core::KeyframeData d) override { data.push_back(std::move(d)); }
-  void AddPosition(const core::PositionConstraint& c) override { positions.push_back(c); }
-  void AddImu(const core::ImuConstraint&) override {}
   void SetGeoAlignment(const frontends::GeoAlignment& a) override { alignments.push_back(a); }
   std::optional<frontends::GeoAlignment> CurrentGeoAlignment() const override {
     if (alignments.empty()) return std::nullopt;

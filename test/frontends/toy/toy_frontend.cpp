@@ -31,7 +31,7 @@ void FixDeltaFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core:
   c.information.bottomRightCorner<3, 3>() =
       Eigen::Matrix3d::Identity() / (options_.rotation_sigma_rad * options_.rotation_sigma_rad);
   c.source = name();
-  ctx.AddRelativePose(c);
+  ctx.Add(c);
   counts_.Add("relative_poses");
 }
 

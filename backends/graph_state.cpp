@@ -1,0 +1,228 @@
+#include "backends/graph_state.hpp"
+
+#include <Eigen/Core>
+
+#include "backends/factor_builder.hpp"
+#include "core/error.hpp"
+#include "factors/parameter_layout.hpp"
+
+namespace fieldslam::backends {
+
+GraphState::Entry& GraphState::At(std::int64_t id) {
+  auto it = keyframes_.find(id);
+  if (it == keyframes_.end())
+    core::ThrowInvalidArgument("GraphState: no keyframe " + std::to_string(id));
+  return it->second;
+}
+
+const GraphState::Entry& GraphState::At(std::int64_t id) const {
+  auto it = keyframes_.find(id);
+  if (it == keyframes_.end())
+    core::ThrowInvalidArgument("GraphState: no keyframe " + std::to_string(id));
+  return it->second;
+}
+
+std::int64_t GraphState::AddKeyframe(const core::NavState& state) {
+  if (!keyframes_.empty() && state.stamp_ns <= Newest().state.stamp_ns)
+    core::ThrowInvalidArgument("GraphState: keyframe at t=" + core::FormatSeconds(state.stamp_ns) +
+                               " s is not after the newest");
+  const std::int64_t id = next_id_;
+  InsertKeyframe(id, state);
+  return id;
+}
+
+void GraphState::InsertKeyframe(std::int64_t id, const core::NavState& state) {
+  if (!keyframes_.empty() && id <= keyframes_.rbegin()->first)
+    core::ThrowInvalidArgument("GraphState: keyframe id " + std::to_string(id) +
+                               " is not after the newest");
+  next_id_ = id + 1;
+  Entry& e = keyframes_[id];
+  e.record.id = id;
+  if (auto it = frames_.find(state.stamp_ns); it != frames_.end())
+    e.record.T_odom_body = it->second;
+  id_of_stamp_[state.stamp_ns] = id;
+  SetState(id, state);
+}
+
+void GraphState::SetState(std::int64_t id, const core::NavState& state) {
+  Entry& e = At(id);
+  e.record.state = state;
+  factors::PackPose(state.T_world_body, e.pose.data());
+  factors::PackSpeedBias(state, e.speed_bias.data());
+}
+
+void GraphState::PullState(std::int64_t id) {
+  Entry& e = At(id);
+  core::NavState& s = e.record.state;
+  s.T_world_body = factors::UnpackPose(e.pose.data());
+  s.T_world_body.rotation.normalize();
+  const Eigen::Map<const Eigen::Matrix<double, 9, 1>> sb(e.speed_bias.data());
+  s.v_world = sb.head<3>();
+  s.gyro_bias = sb.segment<3>(3);
+  s.accel_bias = sb.tail<3>();
+}
+
+void GraphState::SetCovariance(std::int64_t id, const core::Matrix6d& covariance) {
+  At(id).record.covariance = covariance;
+}
+
+const KeyframeRecord& GraphState::Keyframe(std::int64_t id) const { return At(id).record; }
+
+const KeyframeRecord& GraphState::Newest() const {
+  if (keyframes_.empty()) core::ThrowInvalidArgument("GraphState: no keyframes");
+  return keyframes_.rbegin()->second.record;
+}
+
+std::map<std::int64_t, KeyframeRecord> GraphState::Keyframes() const {
+  std::map<std::int64_t, KeyframeRecord> out;
+  for (const auto& [id, e] : keyframes_) out.emplace_hint(out.end(), id, e.record);
+  return out;
+}
+
+std::optional<std::int64_t> GraphState::IdAt(core::Timestamp stamp) const {
+  auto it = id_of_stamp_.find(stamp);
+  if (it == id_of_stamp_.end()) return std::nullopt;
+  return it->second;
+}
+
+void GraphState::ReportFrame(core::Timestamp stamp, const core::SE3& T_odom_body) {
+  frames_[stamp] = T_odom_body;
+  // A frame reported after its keyframe was made (a LiDAR scan held for its IMU deskew).
+  if (const auto id = IdAt(stamp)) {
+    KeyframeRecord& kf = At(*id).record;
+    if (!kf.T_odom_body) kf.T_odom_body = T_odom_body;
+  }
+}
+
+std::optional<core::KeyframePose> GraphState::Publication(std::int64_t id, bool final) {
+  KeyframeRecord& r = At(id).record;
+  const bool moved = r.revision < 0 ||
+                     (r.state.T_world_body.translation - r.published.translation).norm() > 1e-6 ||
+                     r.state.T_world_body.rotation.angularDistance(r.published.rotation) > 1e-7;
+  if (!moved && !final) return std::nullopt;
+  if (moved) r.revision += 1;
+  r.published = r.state.T_world_body;
+  core::KeyframePose p;
+  p.id = r.id;
+  p.stamp_ns = r.state.stamp_ns;
+  p.T_world_body = r.state.T_world_body;
+  p.revision = r.revision;
+  p.final = final;
+  p.covariance = r.covariance;
+  return p;
+}
+
+void GraphState::SetSharedBlock(BlockKind kind, const std::vector<double>& values, bool constant) {
+  Shared& s = shared_[kind];
+  s.values = values;
+  s.constant = constant;
+}
+
+std::vector<double> GraphState::SharedBlock(BlockKind kind) const {
+  auto it = shared_.find(kind);
+  return it == shared_.end() ? std::vector<double>{} : it->second.values;
+}
+
+void GraphState::SetLandmark(std::int64_t id, double inverse_depth) {
+  landmarks_[id] = inverse_depth;
+}
+
+std::optional<double> GraphState::Landmark(std::int64_t id) const {
+  auto it = landmarks_.find(id);
+  if (it == landmarks_.end()) return std::nullopt;
+  return it->second;
+}
+
+double* GraphState::Values(const BlockKey& key) {
+  switch (key.kind) {
+    case BlockKind::kPose: {
+      auto it = keyframes_.find(key.id);
+      return it == keyframes_.end() ? nullptr : it->second.pose.data();
+    }
+    case BlockKind::kSpeedBias: {
+      auto it = keyframes_.find(key.id);
+      return it == keyframes_.end() ? nullptr : it->second.speed_bias.data();
+    }
+    case BlockKind::kLandmark: {
+      auto it = landmarks_.find(key.id);
+      return it == landmarks_.end() ? nullptr : &it->second;
+    }
+    default: {
+      auto it = shared_.find(key.kind);
+      return it == shared_.end() ? nullptr : it->second.values.data();
+    }
+  }
+}
+
+int GraphState::SizeOf(const BlockKey& key) const {
+  switch (key.kind) {
+    case BlockKind::kPose:
+      return factors::kPoseSize;
+    case BlockKind::kSpeedBias:
+      return factors::kSpeedBiasSize;
+    case BlockKind::kLandmark:
+      return 1;
+    default: {
+      auto it = shared_.find(key.kind);
+      return it == shared_.end() ? 0 : static_cast<int>(it->second.values.size());
+    }
+  }
+}
+
+bool GraphState::IsPose(const BlockKey& key) const {
+  return key.kind == BlockKind::kPose ||
+         ((key.kind == BlockKind::kAlignment || key.kind == BlockKind::kExtrinsics) &&
+          SizeOf(key) == factors::kPoseSize);
+}
+
+bool GraphState::IsConstant(const BlockKey& key) const {
+  if (key.kind == BlockKind::kPose || key.kind == BlockKind::kSpeedBias ||
+      key.kind == BlockKind::kLandmark)
+    return false;
+  auto it = shared_.find(key.kind);
+  return it != shared_.end() && it->second.constant;
+}
+
+void GraphState::SetGeoAlignment(const frontends::GeoAlignment& alignment) {
+  if (!alignment_) alignment_.emplace();
+  alignment_->settings = alignment;
+  alignment_->changed = true;
+}
+
+std::optional<frontends::GeoAlignment> GraphState::GeoAlignment() const {
+  if (!alignment_) return std::nullopt;
+  frontends::GeoAlignment a = alignment_->settings;
+  // Once attached, the blocks hold the estimate; before, the values as set.
+  if (alignment_->in_window && !alignment_->changed) {
+    const std::vector<double> values = SharedBlock(BlockKind::kAlignment);
+    const std::vector<double> offset = SharedBlock(BlockKind::kTimeOffset);
+    if (!values.empty()) a.T_geo_world = AlignmentFromValues(values);
+    if (!offset.empty()) a.time_offset_s = offset.at(0);
+  }
+  return a;
+}
+
+GraphState GraphState::CopyForSolve() const {
+  GraphState copy;
+  copy.keyframes_ = keyframes_;
+  copy.id_of_stamp_ = id_of_stamp_;
+  copy.next_id_ = next_id_;
+  copy.shared_ = shared_;
+  copy.landmarks_ = landmarks_;
+  copy.alignment_ = alignment_;
+  return copy;
+}
+
+void GraphState::Commit(const GraphState& solved) {
+  for (const auto& [id, e] : solved.keyframes_) {
+    Entry& mine = At(id);
+    mine.pose = e.pose;
+    mine.speed_bias = e.speed_bias;
+    mine.record.state = e.record.state;
+  }
+  for (const auto& [kind, s] : solved.shared_) shared_[kind].values = s.values;
+  for (const auto& [id, rho] : solved.landmarks_)
+    if (landmarks_.count(id)) landmarks_[id] = rho;
+}
+
+}  // namespace fieldslam::backends
