@@ -4,7 +4,9 @@ fieldslam_add_library(backends SOURCES
   constraint_makers.cpp
   estimator.cpp
   estimator_finish.cpp
+  estimator_global.cpp
   factor_builder.cpp
+  global_graph.cpp
   graph_state.cpp
   keyframe_data_router.cpp
   sliding_window.cpp)

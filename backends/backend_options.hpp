@@ -8,6 +8,34 @@
 
 namespace fieldslam::backends {
 
+/// The online global graph (backends/global_graph.hpp; `backend.global_graph:`).
+struct GlobalGraphOptions {
+  bool online = true;           ///< Solve the global graph while the run goes on.
+  bool on_loop_closure = true;  ///< A new loop closure triggers a solve.
+  int every_keyframes = 0;      ///< Also every this many keyframes (0: off).
+  double gnss_trigger_m = 1.0;  ///< The window's alignment moved this far since the last, m.
+  int max_iterations = 20;      ///< LM iterations of an online solve.
+
+  void Visit(core::ConfigVisitor& v) {
+    v.Field("online", online,
+            core::Spec("",
+                       "solve every keyframe with every factor on a worker thread while the run "
+                       "goes on, and publish the past keyframes it moves as new revisions"));
+    v.Field("on_loop_closure", on_loop_closure,
+            core::Spec("", "a loop closure handed to the graph triggers an online solve"));
+    v.Field(
+        "every_keyframes", every_keyframes,
+        core::Spec("", "also trigger an online solve every this many keyframes (0: off)").Min(0));
+    v.Field("gnss_trigger_m", gnss_trigger_m,
+            core::Spec("m",
+                       "trigger an online solve when the window moved the GNSS alignment's "
+                       "translation this far since the last (0: off)")
+                .Min(0.0));
+    v.Field("max_iterations", max_iterations,
+            core::Spec("", "Levenberg-Marquardt iterations of an online solve").Min(1));
+  }
+};
+
 /// The sliding window and its solver.
 struct WindowOptions {
   int window_size = 10;                       ///< Keyframes kept; older ones are marginalized.
@@ -30,6 +58,7 @@ struct WindowOptions {
   std::string landmark_marginalization = "marginalize";  ///< Landmarks of the oldest keyframe.
   double landmark_min_depth_m = 0.2;                     ///< Nearer landmarks are removed, m.
   double landmark_max_depth_m = 500.0;                   ///< Farther (unobservable) ones too, m.
+  GlobalGraphOptions global_graph;                       ///< The online global graph.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("window_size", window_size,
@@ -98,6 +127,8 @@ struct WindowOptions {
     v.Field(
         "landmark_max_depth_m", landmark_max_depth_m,
         core::Spec("m", "landmarks farther than this (depth unobservable) are removed").Min(1.0));
+    v.Section("global_graph", global_graph,
+              "the global graph over every keyframe, solved online on a worker thread");
   }
 };
 

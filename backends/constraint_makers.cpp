@@ -57,6 +57,7 @@ void FactorMaker<core::RelativePoseConstraint>::Make(
     if (c.loop_closure) f.loss = LoopLossOf(ctx.options);
     ctx.graph.Archive(f);
     ctx.archived += 1;
+    if (c.loop_closure) ctx.loops += 1;
     if (online) AttachRelativeToWindow(c, *a, *b, f, ctx);
   }
   pending.clear();

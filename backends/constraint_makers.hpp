@@ -42,6 +42,7 @@ struct MakerContext {
   core::Logger& log;
   AttachPhase phase = AttachPhase::kKeyframe;
   std::size_t archived = 0;  ///< Factors the makers added to the archive in this pass.
+  std::size_t loops = 0;     ///< Of them, loop closures.
 };
 
 /// The maker of one kind: consumes from `pending` what it can attach now and leaves what must

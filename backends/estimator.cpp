@@ -164,10 +164,11 @@ bool Estimator::AfterBatchFrontends() {
   return ctx.archived > 0;
 }
 
-void Estimator::AttachConstraints(AttachPhase phase) {
+std::size_t Estimator::AttachConstraints(AttachPhase phase) {
   MakerContext ctx{graph_,          window_, landmarks_, options_,
                    window_options_, counts_, *logger_,   phase};
   queue_.AttachAll(ctx);
+  return ctx.loops;
 }
 
 bool Estimator::AcceptProposal(core::Timestamp stamp) const {
@@ -283,10 +284,11 @@ void Estimator::CreateKeyframe(core::Timestamp stamp) {
   const std::int64_t id = AddKeyframeAt(stamp);
   if (!previous) AddGauge(id);
   CollectConstraints(previous, stamp);
-  AttachConstraints(AttachPhase::kKeyframe);
+  loops_since_global_ += AttachConstraints(AttachPhase::kKeyframe);
   SolveWindow(stamp);
   Publish(false);
   MarginalizeBeyondWindow();
+  UpdateGlobalGraph();
   NotifyOptimized();
 }
 
@@ -373,7 +375,7 @@ void Estimator::MarginalizeBeyondWindow() {
     core::KeyframePose p;
     p.id = oldest;
     p.stamp_ns = r.state.stamp_ns;
-    p.T_world_body = r.state.T_world_body;
+    p.T_world_body = graph_.PublishedPose(oldest, false);
     p.revision = std::max(r.revision, 0);
     p.covariance = r.covariance;
     p.final = true;

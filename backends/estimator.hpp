@@ -31,6 +31,7 @@
 #include "backends/backend_options.hpp"
 #include "backends/constraint_makers.hpp"
 #include "backends/factor_builder.hpp"
+#include "backends/global_graph.hpp"
 #include "backends/graph_state.hpp"
 #include "backends/keyframe_data_router.hpp"
 #include "backends/sliding_window.hpp"
@@ -83,6 +84,11 @@ class Estimator {
   }
   /// Counters of the frontends and the backend, by module.
   core::ModuleCounters Diagnostics() const;
+  /// Brings the online global graph up to date: waits for the solve in progress (if any),
+  /// publishes its revisions now instead of at the next keyframe, and solves once more when a
+  /// trigger came meanwhile (tests, benchmarks, an embedding program that wants the corrected
+  /// past before it goes on). The sensor-rate path never calls it.
+  void WaitForGlobalGraph();
   /// The estimated state at a stamp (see EstimatorContext::PredictState).
   std::optional<core::NavState> PredictState(core::Timestamp stamp) const;
 
@@ -99,10 +105,15 @@ class Estimator {
   std::int64_t AddKeyframeAt(core::Timestamp stamp);
   void AddGauge(std::int64_t id);
   void CollectConstraints(std::optional<core::Timestamp> previous, core::Timestamp stamp);
-  void AttachConstraints(AttachPhase phase);
+  std::size_t AttachConstraints(AttachPhase phase);  // the loop closures among them
   void SolveWindow(core::Timestamp stamp);
   void MarginalizeBeyondWindow();
+  void UpdateGlobalGraph();
   void NotifyOptimized();
+  // The online global graph: what triggers a solve, its job, and taking over its result.
+  bool GlobalSolveDue() const;
+  GlobalSolveJob PrepareGlobalSolve(int max_iterations);
+  void ApplyGlobalResult(const GlobalSolveResult& result);
   // estimator.hold_alignment_after_m: the window holds the GNSS alignment once it has a baseline.
   void HoldAlignmentOnceKnown(core::Timestamp stamp);
 
@@ -131,6 +142,12 @@ class Estimator {
   bool gravity_aligned_ = false;
   std::map<std::string, std::map<std::string, ModuleTiming>> timing_;
   core::Counters counts_;
+  // The online global graph: loops and keyframes since the last solve started, and the
+  // alignment's translation then.
+  std::size_t loops_since_global_ = 0;
+  int keyframes_since_global_ = 0;
+  std::optional<Eigen::Vector3d> alignment_at_global_;
+  GlobalGraph global_;  // last member: its worker is joined before the rest goes
 };
 
 }  // namespace fieldslam::backends

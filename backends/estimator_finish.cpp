@@ -1,4 +1,4 @@
-// The estimator's publication, final batch and outputs (backends/estimator.hpp).
+// The estimator's publication, the end of the stream and outputs (backends/estimator.hpp).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -13,7 +13,7 @@ namespace fieldslam::backends {
 void Estimator::Publish(bool all_final) {
   std::vector<core::KeyframePose> batch;
   const auto consider = [&](std::int64_t id, bool final) {
-    if (auto p = graph_.Publication(id, final)) batch.push_back(*p);
+    if (auto p = graph_.Publication(id, final, !final)) batch.push_back(*p);
   };
   if (all_final) {
     for (const auto& [stamp, id] : graph_.IdsByStamp()) consider(id, true);
@@ -21,51 +21,6 @@ void Estimator::Publish(bool all_final) {
     for (const auto& [id, s] : window_.States()) consider(id, false);
   }
   if (!batch.empty()) bus_.Publish(batch);
-}
-
-bool Estimator::RunBatch() {
-  const auto t0 = std::chrono::steady_clock::now();
-  WindowOptions options = window_options_;
-  options.linear_solver = "sparse_normal_cholesky";
-  // Only the batch's states are taken over (below): its marginal covariances, over every
-  // keyframe, would cost more than the solve and be thrown away.
-  options.compute_covariance = false;
-  const std::optional<frontends::GeoAlignment> alignment = graph_.GeoAlignment();
-  const bool with_alignment = graph_.alignment() && graph_.alignment()->in_window;
-  const int passes = alignment && alignment->estimate_time_offset ? 3 : 1;
-  for (int pass = 0; pass < passes; ++pass) {
-    // A copy to solve: the graph takes the result only when it is usable.
-    GraphState solved = graph_.CopyForSolve();
-    SlidingWindow batch(options, solved);
-    std::vector<std::pair<std::int64_t, core::Timestamp>> all;
-    for (const auto& [stamp, id] : graph_.IdsByStamp()) {
-      batch.AddKeyframe(id, graph_.Keyframe(id).state);
-      all.emplace_back(id, stamp);
-    }
-    if (with_alignment) {
-      const frontends::GeoAlignment a = *graph_.GeoAlignment();
-      batch.SetSharedBlock(BlockKind::kAlignment, AlignmentValues(a), !a.estimate_alignment);
-      batch.SetSharedBlock(BlockKind::kTimeOffset, {a.time_offset_s}, !a.estimate_time_offset);
-      for (const auto& c : graph_.archive_positions()) {
-        const auto bracket = BracketPosition(all, c.stamp_ns + core::FromSeconds(a.time_offset_s),
-                                             true, !a.estimate_time_offset);
-        if (bracket) batch.AddFactor(MakePositionFactor(c, *bracket, a.yaw_only, window_options_));
-      }
-    }
-    for (const WindowFactor& f : graph_.archive()) batch.AddFactor(f);
-    landmarks_.AddToBatch(batch);
-    const SolveReport report = batch.Solve(window_options_.batch_max_iterations);
-    counts_.Add("batch_iterations", report.iterations);
-    if (!report.usable) {
-      logger_->Warn("backend: final batch solve not usable (" + report.message +
-                    "); keeping the window estimates");
-      return false;
-    }
-    graph_.Commit(solved);
-  }
-  Time("backend", "batch",
-       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-  return true;
 }
 
 void Estimator::Finish() {
@@ -87,6 +42,9 @@ void Estimator::Finish() {
       }
     }
   }
+  // The final solve's result (or the window's, without one) is what the outputs hold: the
+  // online global estimates go.
+  graph_.ClearGlobalEstimates();
   Publish(true);
   bus_.Close();
 }

@@ -274,6 +274,16 @@ void LandmarkBook::AddToBatch(SlidingWindow& batch) const {
   }
 }
 
+void LandmarkBook::BatchFactors(std::vector<std::int64_t>& landmarks,
+                                std::vector<WindowFactor>& factors) const {
+  if (!camera_) return;
+  for (const auto& [id, track] : tracks_) {
+    if (!track.in_window || track.pruned || track.factors.empty()) continue;
+    landmarks.push_back(id);
+    factors.insert(factors.end(), track.factors.begin(), track.factors.end());
+  }
+}
+
 WindowFactor MakePositionFactor(const core::PositionConstraint& c, const PositionBracket& bracket,
                                 bool yaw_only, const WindowOptions& options) {
   WindowFactor f;

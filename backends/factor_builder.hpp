@@ -79,6 +79,9 @@ class LandmarkBook {
   /// Adds the extrinsics, every kept landmark and its factors to a batch window holding all
   /// keyframes.
   void AddToBatch(SlidingWindow& batch) const;
+  /// The same for a global solve prepared elsewhere: the landmarks to activate and, appended to
+  /// `factors`, their factors (the extrinsics block is the graph's).
+  void BatchFactors(std::vector<std::int64_t>& landmarks, std::vector<WindowFactor>& factors) const;
   /// Landmarks currently in `window`.
   std::size_t InWindow(const SlidingWindow& window) const { return window.Landmarks().size(); }
 

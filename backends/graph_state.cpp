@@ -94,22 +94,38 @@ void GraphState::ReportFrame(core::Timestamp stamp, const core::SE3& T_odom_body
   }
 }
 
-std::optional<core::KeyframePose> GraphState::Publication(std::int64_t id, bool final) {
+core::SE3 GraphState::PublishedPose(std::int64_t id, bool in_window) const {
+  const KeyframeRecord& r = At(id).record;
+  if (!in_window && r.T_world_body_global) return *r.T_world_body_global;
+  return T_global_window_ ? *T_global_window_ * r.state.T_world_body : r.state.T_world_body;
+}
+
+std::optional<core::KeyframePose> GraphState::Publication(std::int64_t id, bool final,
+                                                          bool in_window) {
+  const core::SE3 pose = PublishedPose(id, in_window);
   KeyframeRecord& r = At(id).record;
-  const bool moved = r.revision < 0 ||
-                     (r.state.T_world_body.translation - r.published.translation).norm() > 1e-6 ||
-                     r.state.T_world_body.rotation.angularDistance(r.published.rotation) > 1e-7;
+  const bool moved = r.revision < 0 || (pose.translation - r.published.translation).norm() > 1e-6 ||
+                     pose.rotation.angularDistance(r.published.rotation) > 1e-7;
   if (!moved && !final) return std::nullopt;
   if (moved) r.revision += 1;
-  r.published = r.state.T_world_body;
+  r.published = pose;
   core::KeyframePose p;
   p.id = r.id;
   p.stamp_ns = r.state.stamp_ns;
-  p.T_world_body = r.state.T_world_body;
+  p.T_world_body = pose;
   p.revision = r.revision;
   p.final = final;
   p.covariance = r.covariance;
   return p;
+}
+
+void GraphState::SetGlobalPose(std::int64_t id, const core::SE3& T_world_body) {
+  At(id).record.T_world_body_global = T_world_body;
+}
+
+void GraphState::ClearGlobalEstimates() {
+  for (auto& [id, e] : keyframes_) e.record.T_world_body_global.reset();
+  T_global_window_.reset();
 }
 
 void GraphState::SetSharedBlock(BlockKind kind, const std::vector<double>& values, bool constant) {

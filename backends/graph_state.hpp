@@ -36,6 +36,8 @@ struct KeyframeRecord {
   int revision = -1;                     ///< Last published revision.
   core::SE3 published;                   ///< Pose of that revision.
   core::Matrix6d covariance = core::Matrix6d::Zero();  ///< Last window marginal, [dt, dphi].
+  /// The online global graph's pose once the keyframe left the window (global_graph.hpp).
+  std::optional<core::SE3> T_world_body_global;
 };
 
 /// What the geo alignment's blocks are and how far the window has held them.
@@ -89,9 +91,21 @@ class GraphState {
   const std::map<core::Timestamp, core::SE3>& Frames() const { return frames_; }
 
   // --- publication -----------------------------------------------------------------------
-  /// The keyframe's pose to publish, with its next revision when it moved since the last
-  /// publication (or was never published); nullopt when it did not move and !final.
-  std::optional<core::KeyframePose> Publication(std::int64_t id, bool final);
+  /// The pose the PoseBus shows: the global graph's for a keyframe that left the window, else
+  /// the state placed by the window correction (identity until a global solve).
+  core::SE3 PublishedPose(std::int64_t id, bool in_window) const;
+  /// The keyframe's pose to publish (PublishedPose), with its next revision when it moved since
+  /// the last publication (or was never published); nullopt when it did not move and !final.
+  std::optional<core::KeyframePose> Publication(std::int64_t id, bool final, bool in_window);
+  /// Records the online global graph's pose of a keyframe that left the window.
+  void SetGlobalPose(std::int64_t id, const core::SE3& T_world_body);
+  /// The correction of the window's keyframes: T_global_window where the window meets the
+  /// solved past.
+  void SetWindowCorrection(const core::SE3& T_global_window) { T_global_window_ = T_global_window; }
+  /// The correction; nullopt until a global solve set one.
+  const std::optional<core::SE3>& window_correction() const { return T_global_window_; }
+  /// Forgets the online global estimates (the final solve's result replaces them).
+  void ClearGlobalEstimates();
 
   // --- parameter blocks ------------------------------------------------------------------
   /// Sets a shared block's values (creating it); `constant` blocks are never optimized.
@@ -120,6 +134,7 @@ class GraphState {
   std::optional<frontends::GeoAlignment> GeoAlignment() const;
   /// The alignment's bookkeeping (nullopt until one was set).
   std::optional<GeoAlignmentState>& alignment() { return alignment_; }
+  const std::optional<GeoAlignmentState>& alignment() const { return alignment_; }
   /// The WGS84 origin of the geo-frame.
   void SetGeoOrigin(const core::Geodetic& origin) { geo_origin_ = origin; }
   std::optional<core::Geodetic> geo_origin() const { return geo_origin_; }
@@ -161,6 +176,7 @@ class GraphState {
   std::map<std::int64_t, double> landmarks_;
   std::optional<GeoAlignmentState> alignment_;
   std::optional<core::Geodetic> geo_origin_;
+  std::optional<core::SE3> T_global_window_;
   std::vector<WindowFactor> archive_;
   std::vector<core::PositionConstraint> archive_positions_;
 };

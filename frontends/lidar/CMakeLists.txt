@@ -15,4 +15,5 @@ fieldslam_add_library(frontends_lidar SOURCES
   sweep_registration.cpp
   voxel_downsample.cpp
   voxel_hash_map.cpp)
-target_link_libraries(fieldslam_frontends_lidar PUBLIC fieldslam::core fieldslam::frontends_api Eigen3::Eigen TBB::tbb)
+target_link_libraries(fieldslam_frontends_lidar PUBLIC fieldslam::core fieldslam::frontends_api
+                      fieldslam::frontends_loop Eigen3::Eigen TBB::tbb)

@@ -50,7 +50,8 @@ LidarFrontend::LidarFrontend(const LidarOdometryOptions& odometry,
       options_(options),
       T_body_lidar_(T_body_lidar),
       deskew_enabled_(odometry.preprocess.deskew),
-      loop_(options.loop_closure, options.point_sigma_m) {
+      loop_(options.loop_closure, options.point_sigma_m),
+      loop_guard_(options.loop_closure.place_recognition.guard) {
   odometry_.set_keep_points(options.loop_closure.enabled);
 }
 
@@ -398,7 +399,9 @@ void LidarFrontend::CloseLoop(core::Timestamp stamp, EstimatorContext& ctx) {
   const auto points = scan_points_.find(stamp);
   if (points == scan_points_.end()) return;
   const std::size_t forgotten = loop_.forgotten();
-  loop_.AddKeyframe(stamp, points->second);
+  const std::optional<core::NavState> estimate = ctx.PredictState(stamp);
+  loop_.AddKeyframe(stamp, points->second,
+                    estimate ? std::optional<core::SE3>(estimate->T_world_body) : std::nullopt);
   if (loop_.forgotten() > forgotten) {
     if (forgotten == 0)
       ctx.log().Warn(
@@ -457,13 +460,28 @@ void LidarFrontend::Deliver(const LoopAttempt& attempt, EstimatorContext& ctx) {
     }
     return;
   }
-  counts_.Add("loop_closures");
   loop_closed_.insert(attempt.constraint.to_ns);
   std::ostringstream s;
   s.precision(3);
   s << what << " (moved the estimate " << attempt.correction_m << " m)";
-  ctx.log().Info(s.str());
-  ctx.Add(attempt.constraint);
+  if (!attempt.place_recognition) {
+    counts_.Add("loop_closures");
+    ctx.log().Info(s.str());
+    ctx.Add(attempt.constraint);
+    return;
+  }
+  // Found by its descriptor beyond the search radius: to the graph only once consistent.
+  counts_.Add("loop_place_candidates");
+  const std::vector<core::RelativePoseConstraint> consistent =
+      loop_guard_.Offer(attempt.constraint, ctx);
+  ctx.log().Debug(s.str() + " by place recognition: " +
+                  (consistent.empty() ? "held until a consistent one comes" : "consistent"));
+  for (const core::RelativePoseConstraint& c : consistent) {
+    counts_.Add("loop_closures");
+    counts_.Add("loop_place_closures");
+    ctx.Add(c);
+  }
+  counts_.Set("loop_place_withdrawn_later", static_cast<double>(loop_guard_.withdrawn_later()));
 }
 
 }  // namespace fieldslam::frontends::lidar

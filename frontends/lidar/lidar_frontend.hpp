@@ -198,6 +198,7 @@ class LidarFrontend final : public Frontend {
   std::map<core::Timestamp, Frame> frames_;
   std::map<std::int64_t, core::Timestamp> map_keyframes_;  // odometry keyframe id -> scan stamp
   LoopCloser loop_;
+  loop::LoopGuard loop_guard_;  // place-recognition closures wait here until consistent
   // The latest scans' deskewed points (body frame), until their keyframe is decided (loop_).
   std::map<core::Timestamp, std::vector<Eigen::Vector3d>> scan_points_;
   // The background attempt (loop_closure.background): a TBB task in the odometry's arena (the

@@ -19,14 +19,37 @@ bool Finite(const core::SE3& T) {
   return T.translation.allFinite() && T.rotation.coeffs().allFinite();
 }
 
+// The rotation that removes the body's roll and pitch and keeps its heading: R_level_body with
+// R_world_body = Rz(yaw) R_level_body (Scan Context wants z up).
+Eigen::Quaterniond Levelling(const Eigen::Quaterniond& q_world_body) {
+  const Eigen::Matrix3d R = q_world_body.normalized().toRotationMatrix();
+  const double yaw = std::atan2(R(1, 0), R(0, 0));
+  return (Eigen::Quaterniond(Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ())) *
+          q_world_body.normalized())
+      .normalized();
+}
+
 }  // namespace
 
 LoopCloser::LoopCloser(const LoopClosureOptions& options, double point_sigma_m)
-    : options_(options), point_sigma_m_(point_sigma_m) {}
+    : options_(options),
+      point_sigma_m_(point_sigma_m),
+      places_(options.place_recognition.scan_context) {}
 
-void LoopCloser::AddKeyframe(core::Timestamp stamp,
-                             const std::vector<Eigen::Vector3d>& points_body) {
+void LoopCloser::AddKeyframe(core::Timestamp stamp, const std::vector<Eigen::Vector3d>& points_body,
+                             const std::optional<core::SE3>& T_world_body) {
   const std::vector<Eigen::Vector3d> kept = VoxelDownsample(points_body, options_.store_voxel_m);
+  const bool newest = place_index_.empty() || stamp > place_index_.rbegin()->first;
+  if (options_.enabled && options_.place_recognition.enabled && T_world_body &&
+      Finite(*T_world_body) && newest) {
+    const Eigen::Quaterniond level = Levelling(T_world_body->rotation);
+    std::vector<Eigen::Vector3f> levelled;
+    levelled.reserve(kept.size());
+    for (const auto& p : kept) levelled.push_back((level * p).cast<float>());
+    places_.Add(stamp, stamp,
+                loop::MakeScanContext(levelled, options_.place_recognition.scan_context));
+    place_index_[stamp] = {places_.size() - 1, level};
+  }
   std::vector<Eigen::Vector3f>& out = keyframes_[stamp];
   stored_points_ -= out.size();
   out.clear();
@@ -44,6 +67,7 @@ void LoopCloser::AddKeyframe(core::Timestamp stamp,
 std::optional<std::pair<core::Timestamp, core::SE3>> LoopCloser::Nearest(
     const Eigen::Vector3d& p_world, core::Timestamp newest, const PoseOf& pose_of) const {
   std::optional<std::pair<core::Timestamp, core::SE3>> best;
+  if (options_.search_radius_m <= 0.0) return best;
   double best_d2 = options_.search_radius_m * options_.search_radius_m;
   for (auto it = keyframes_.begin(); it != keyframes_.end() && it->first <= newest; ++it) {
     const std::optional<core::SE3> T = pose_of(it->first);
@@ -78,6 +102,24 @@ std::vector<Eigen::Vector3d> LoopCloser::Submap(core::Timestamp centre_stamp,
   return VoxelDownsample(submap, options_.store_voxel_m);
 }
 
+std::optional<std::pair<core::Timestamp, core::SE3>> LoopCloser::Place(
+    core::Timestamp stamp, core::Timestamp newest, const PoseOf& pose_of) const {
+  const auto self = place_index_.find(stamp);
+  if (self == place_index_.end()) return std::nullopt;
+  const loop::PlaceQuery q = places_.Query(places_.descriptor(self->second.first), stamp);
+  if (!q.match || q.match->stamp_ns > newest || !keyframes_.count(q.match->stamp_ns))
+    return std::nullopt;
+  const auto candidate = place_index_.find(q.match->stamp_ns);
+  if (candidate == place_index_.end() || !pose_of(q.match->stamp_ns)) return std::nullopt;
+  // In the levelled frames p_candidate = Rz(yaw) p_new (the descriptor's shift), at an unknown
+  // offset the registration finds: T_from_to = R_level_from^-1 Rz(yaw) R_level_to.
+  const Eigen::Quaterniond yaw(Eigen::AngleAxisd(q.match->yaw_rad, Eigen::Vector3d::UnitZ()));
+  const core::SE3 guess(
+      (candidate->second.second.conjugate() * yaw * self->second.second).normalized(),
+      Eigen::Vector3d::Zero());
+  return std::make_pair(q.match->stamp_ns, guess);
+}
+
 std::vector<core::Timestamp> LoopCloser::Stamps() const {
   std::vector<core::Timestamp> out;
   out.reserve(keyframes_.size());
@@ -106,16 +148,30 @@ std::optional<LoopJob> LoopCloser::Prepare(core::Timestamp stamp, const PoseOf& 
       std::min(stamp - 1, stamp - core::FromSeconds(options_.min_age_s));
   const std::optional<std::pair<core::Timestamp, core::SE3>> best =
       Nearest(T_world_new->translation, newest_candidate, pose_of);
-  if (!best) return std::nullopt;
-  last_attempt_ = stamp;
   LoopJob job;
-  job.from_ns = best->first;
   job.to_ns = stamp;
-  const core::SE3 T_best_world = best->second.Inverse();
-  job.submap = Submap(best->first, T_best_world, newest_candidate, pose_of);
+  if (best) {
+    job.from_ns = best->first;
+    const core::SE3 T_best_world = best->second.Inverse();
+    job.submap = Submap(best->first, T_best_world, newest_candidate, pose_of);
+    job.guess = T_best_world * *T_world_new;
+    job.max_correction_m = options_.max_correction_m;
+    job.max_rotation_deg = options_.max_rotation_deg;
+  } else {
+    // Nothing within the search radius: the drift may have outgrown it.
+    const auto place =
+        options_.place_recognition.enabled ? Place(stamp, newest_candidate, pose_of) : std::nullopt;
+    if (!place) return std::nullopt;
+    job.from_ns = place->first;
+    job.submap = Submap(place->first, pose_of(place->first)->Inverse(), newest_candidate, pose_of);
+    job.guess = place->second;
+    job.place_recognition = true;
+    job.max_correction_m = options_.place_recognition.max_correction_m;
+    job.max_rotation_deg = options_.place_recognition.max_rotation_deg;
+  }
+  last_attempt_ = stamp;
   job.source.reserve(self->second.size());
   for (const auto& p : self->second) job.source.push_back(p.cast<double>());
-  job.guess = T_best_world * *T_world_new;
   return job;
 }
 
@@ -135,6 +191,7 @@ LoopAttempt LoopCloser::TrySolve(const LoopJob& job) const {
 
 LoopAttempt LoopCloser::Solve(const LoopJob& job) const {
   LoopAttempt attempt;
+  attempt.place_recognition = job.place_recognition;
   ScanPairOptions pair;
   pair.voxel_sizes_m = options_.voxel_sizes_m;
   pair.registration.remap_fraction = options_.weak_mode_fraction;
@@ -181,8 +238,7 @@ LoopAttempt LoopCloser::Solve(const LoopJob& job) const {
   } else if (attempt.inlier_ratio < options_.min_inlier_ratio) {
     why << "poor fit (" << attempt.inlier_ratio << " of the points within " << options_.fit_radius_m
         << " m)";
-  } else if (attempt.correction_m > options_.max_correction_m ||
-             rotation_deg > options_.max_rotation_deg) {
+  } else if (attempt.correction_m > job.max_correction_m || rotation_deg > job.max_rotation_deg) {
     why << "moved the guess " << attempt.correction_m << " m, " << rotation_deg << " deg";
   }
   attempt.reason = why.str();

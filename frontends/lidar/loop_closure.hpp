@@ -47,8 +47,39 @@
 #include "core/se3.hpp"
 #include "core/time.hpp"
 #include "frontends/lidar/registration.hpp"
+#include "frontends/loop/loop_guard.hpp"
+#include "frontends/loop/scan_context.hpp"
 
 namespace fieldslam::frontends::lidar {
+
+/// Place recognition (YAML `lidar_frontend.loop_closure.place_recognition:`): when no stored
+/// keyframe lies within search_radius_m of the estimate (the drift outgrew it), the candidate
+/// is the keyframe whose Scan Context (frontends/loop/scan_context.hpp) matches, the guess its
+/// yaw at zero translation; the closure is registered as any other, with its own correction
+/// limits, and goes to the graph only through the pairwise-consistency guard
+/// (frontends/loop/loop_guard.hpp).
+struct PlaceRecognitionOptions {
+  bool enabled = true;                    ///< Look for places beyond the search radius.
+  loop::ScanContextOptions scan_context;  ///< The descriptor and its database.
+  double max_correction_m = 8.0;          ///< Registration may move the guess this far, m.
+  double max_rotation_deg = 10.0;         ///< And rotate it this much, deg.
+  loop::LoopGuardOptions guard;           ///< Pairwise consistency before the graph.
+
+  void Visit(core::ConfigVisitor& v) {
+    v.Field("enabled", enabled,
+            core::Spec("",
+                       "when no stored keyframe lies within search_radius_m of the estimate, "
+                       "look for the place by its Scan Context descriptor"));
+    v.Section("scan_context", scan_context, "the rotation-invariant place descriptor");
+    v.Field("max_correction_m", max_correction_m,
+            core::Spec("m", "a place-recognition closure may move the descriptor's guess this far")
+                .Min(0.0));
+    v.Field("max_rotation_deg", max_rotation_deg,
+            core::Spec("deg", "and rotate it this much").Min(0.0));
+    v.Section("guard", guard,
+              "place-recognition closures reach the graph only when pairwise consistent");
+  }
+};
 
 /// Options of LoopCloser (YAML `lidar_frontend.loop_closure:`).
 struct LoopClosureOptions {
@@ -71,6 +102,7 @@ struct LoopClosureOptions {
   int batch_passes = 1;  ///< Searches again after the final batch, from its estimates (0: off).
   int deliver_after_keyframes = 3;  ///< A background result goes out this many keyframes later.
                                     ///< (estimator keyframes; below backend.window_size)
+  PlaceRecognitionOptions place_recognition;  ///< Candidates beyond the search radius.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("enabled", enabled,
@@ -80,8 +112,10 @@ struct LoopClosureOptions {
     v.Field("min_age_s", min_age_s,
             core::Spec("s", "loop candidates are keyframes at least this much older").Min(0.0));
     v.Field("search_radius_m", search_radius_m,
-            core::Spec("m", "a candidate lies within this distance of the new keyframe's estimate")
-                .Min(0.1));
+            core::Spec("m",
+                       "a candidate lies within this distance of the new keyframe's estimate "
+                       "(0: none; place recognition alone)")
+                .Min(0.0));
     v.Field("min_interval_s", min_interval_s,
             core::Spec("s", "at most one loop-closure attempt per this time").Min(0.0));
     v.Field("submap_keyframes", submap_keyframes,
@@ -138,6 +172,8 @@ struct LoopClosureOptions {
                        "frontend is built), and a few below it, or it reaches only the final "
                        "batch (counter relative_poses_batch_only)")
                 .Range(1, 1000));
+    v.Section("place_recognition", place_recognition,
+              "candidates by place descriptor when the drift outgrew search_radius_m");
   }
 };
 
@@ -149,6 +185,7 @@ struct LoopAttempt {
   core::RelativePoseConstraint constraint;  ///< from = the earlier keyframe, to = the new one.
   double correction_m = 0.0;                ///< How far the registration moved the guess, m.
   double inlier_ratio = 0.0;                ///< Fit at fit_radius_m, 1.
+  bool place_recognition = false;           ///< The candidate came from the place descriptor.
   std::string reason;                       ///< Why it was rejected (empty if accepted).
 };
 
@@ -160,6 +197,9 @@ struct LoopJob {
   std::vector<Eigen::Vector3d> source;  ///< The new keyframe's points, its body frame.
   std::vector<Eigen::Vector3d> submap;  ///< The earlier keyframes' points, from_ns's frame.
   core::SE3 guess;                      ///< T_from_to from the estimates.
+  bool place_recognition = false;       ///< From the place descriptor (its limits apply).
+  double max_correction_m = 0.0;        ///< The registration may move the guess this far, m.
+  double max_rotation_deg = 0.0;        ///< And rotate it this much, deg.
 };
 
 /// Keyframe scans and the loop-closure search (see the file comment).
@@ -172,8 +212,11 @@ class LoopCloser {
   LoopCloser(const LoopClosureOptions& options, double point_sigma_m);
 
   /// Stores the scan of a keyframe (body frame, m), downsampled at store_voxel_m; forgets the
-  /// oldest keyframes while more than max_stored_points are kept.
-  void AddKeyframe(core::Timestamp stamp, const std::vector<Eigen::Vector3d>& points_body);
+  /// oldest keyframes while more than max_stored_points are kept. With place recognition and
+  /// the keyframe's estimate, its descriptor (the points levelled by the estimate's roll and
+  /// pitch) joins the place database.
+  void AddKeyframe(core::Timestamp stamp, const std::vector<Eigen::Vector3d>& points_body,
+                   const std::optional<core::SE3>& T_world_body = std::nullopt);
   /// Looks for a closure of keyframe `stamp` (stored before); `pose_of` gives the estimates.
   /// Prepare + Solve.
   LoopAttempt Detect(core::Timestamp stamp, const PoseOf& pose_of);
@@ -204,6 +247,10 @@ class LoopCloser {
   // The points of `centre_stamp` and its neighbours (at or before `newest`) in its frame.
   std::vector<Eigen::Vector3d> Submap(core::Timestamp centre_stamp, const core::SE3& T_centre_world,
                                       core::Timestamp newest, const PoseOf& pose_of) const;
+  // The keyframe the place descriptor matches (at or before `newest`), with T_from_to's guess.
+  std::optional<std::pair<core::Timestamp, core::SE3>> Place(core::Timestamp stamp,
+                                                             core::Timestamp newest,
+                                                             const PoseOf& pose_of) const;
 
   const LoopClosureOptions options_;
   const double point_sigma_m_ = 0.05;
@@ -211,6 +258,9 @@ class LoopCloser {
   std::optional<core::Timestamp> last_attempt_;
   std::size_t stored_points_ = 0;
   std::size_t forgotten_ = 0;
+  loop::ScanContextDatabase places_;
+  // Per keyframe in places_: its index there and its levelling rotation (R_level_body).
+  std::map<core::Timestamp, std::pair<std::size_t, Eigen::Quaterniond>> place_index_;
 };
 
 }  // namespace fieldslam::frontends::lidar

@@ -56,10 +56,15 @@ struct ConfigRun {
   std::map<std::string, std::map<std::string, backends::ModuleTiming>> timing;
 };
 
+/// Called with the estimator once before the first measurement (`finishing` false) and once
+/// before Finish (true): a test subscribes to the PoseBus and reads what it saw online.
+using EstimatorHook = std::function<void(backends::Estimator&, bool finishing)>;
+
 /// Runs `config` (+ overrides) on `dataset`; `keep` may drop measurements (return false).
 inline ConfigRun RunConfig(const std::string& config, const std::string& dataset,
                            const std::vector<core::ConfigOverride>& overrides = {},
-                           const std::function<bool(const core::Measurement&)>& keep = {}) {
+                           const std::function<bool(const core::Measurement&)>& keep = {},
+                           const EstimatorHook& hook = {}) {
   ConfigRun run;
   const auto eo =
       core::LoadConfigSection<backends::EstimatorOptions>(config, "estimator", overrides);
@@ -76,10 +81,12 @@ inline ConfigRun RunConfig(const std::string& config, const std::string& dataset
   backends::Estimator estimator(
       eo, wo, frontends::DefaultFrontendRegistry().CreateAll(eo.frontends, setup), run.log);
   auto source = io::OpenDataset(dataset, dataset_options, run.log);
+  if (hook) hook(estimator, false);
   while (auto m = source->Next()) {
     if (keep && !keep(*m)) continue;
     estimator.Feed(*m);
   }
+  if (hook) hook(estimator, true);
   estimator.Finish();
   run.trajectory = estimator.Trajectory();
   run.keyframes = estimator.Keyframes();

@@ -7,6 +7,8 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <map>
+#include <memory>
 #include <string>
 
 #include "sim/sim_options.hpp"
@@ -68,6 +70,53 @@ TEST(SimForestLidar, LoopClosureBoundsTheDriftUnderTheCanopy) {
   // The odometry alone stays bounded too, and the closures improve on it.
   EXPECT_LE(off.ape, 0.09);
   EXPECT_LT(on.ape, off.ape);
+}
+
+// The drift outgrows the proximity search (search_radius_m 0: none at all): the second lap's
+// keyframes find the first lap's by their Scan Context, the closures pass the consistency guard,
+// and the online global graph revises the first lap on the PoseBus before the stream ends.
+TEST(SimForestLidar, PlaceRecognitionClosesTheLoopAndRevisesThePastOnline) {
+  std::map<std::int64_t, core::KeyframePose> online;
+  std::shared_ptr<core::PoseSubscription> mailbox;
+  const test::EstimatorHook hook = [&](backends::Estimator& e, bool finishing) {
+    if (!finishing) {
+      mailbox = e.pose_bus().Subscribe();
+      return;
+    }
+    e.WaitForGlobalGraph();
+    for (const core::KeyframePose& p : mailbox->Poll()) online[p.id] = p;
+  };
+  const std::vector<core::ConfigOverride> overrides = {
+      core::ParseOverride("lidar_frontend.loop_closure.enabled=true"),
+      core::ParseOverride("lidar_frontend.loop_closure.search_radius_m=0")};
+  const auto run =
+      test::RunConfig(test::Configs() + "lidar_inertial.yaml", Flight(), overrides, {}, hook);
+  core::Trajectory online_keyframes;
+  int revised = 0;
+  for (const auto& [id, p] : online) {
+    online_keyframes.push_back({p.stamp_ns, p.T_world_body});
+    revised += p.revision >= 1 && p.final ? 1 : 0;
+  }
+  const double online_ape =
+      test::ScoreAgainstGroundTruth(Flight(), online_keyframes, {100}).ape.stats.rmse;
+  const double final_ape =
+      test::ScoreAgainstGroundTruth(Flight(), run.trajectory, {100}).ape.stats.rmse;
+  const auto& lidar = run.diagnostics.at("lidar");
+  const auto& backend = run.diagnostics.at("backend");
+  const auto value = [](const std::map<std::string, double>& m, const char* k) {
+    return m.count(k) ? m.at(k) : 0.0;
+  };
+  std::printf(
+      "sim forest, place recognition only: %.0f candidates, %.0f closures through the guard, "
+      "%.0f online global solves, %d past keyframes revised before the end; APE online %.3f m, "
+      "final %.3f m\n",
+      value(lidar, "loop_place_candidates"), value(lidar, "loop_place_closures"),
+      value(backend, "global_solves_applied"), revised, online_ape, final_ape);
+  EXPECT_GE(value(lidar, "loop_place_closures"), 5.0);
+  EXPECT_GE(value(backend, "global_solves_applied"), 1.0);
+  EXPECT_GE(revised, 20);
+  EXPECT_LE(online_ape, 0.15);
+  EXPECT_LE(final_ape, 0.06);
 }
 
 }  // namespace

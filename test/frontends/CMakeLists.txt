@@ -2,5 +2,6 @@
 add_subdirectory(gnss)
 add_subdirectory(imu)
 add_subdirectory(lidar)
+add_subdirectory(loop)
 add_subdirectory(visual)
 add_subdirectory(toy)

@@ -1,0 +1,138 @@
+// The estimator's global graph: online solves on the worker, their revisions of the past, and
+// the final batch as the last global solve (backends/estimator.hpp, backends/global_graph.hpp).
+#include <chrono>
+
+#include "backends/constraint_makers.hpp"
+#include "backends/estimator.hpp"
+#include "backends/factor_builder.hpp"
+
+namespace fieldslam::backends {
+
+GlobalSolveJob Estimator::PrepareGlobalSolve(int max_iterations) {
+  GlobalSolveJob job;
+  job.state = graph_.CopyForSolve();
+  job.max_iterations = max_iterations;
+  job.trigger_keyframe = graph_.Newest().id;
+  std::vector<std::pair<std::int64_t, core::Timestamp>> all;
+  all.reserve(graph_.size());
+  for (const auto& [stamp, id] : graph_.IdsByStamp()) {
+    job.keyframes.push_back(id);
+    all.emplace_back(id, stamp);
+  }
+  job.with_alignment = graph_.alignment() && graph_.alignment()->in_window;
+  if (job.with_alignment) {
+    // The window may hold the alignment; the global graph estimates what the settings free.
+    const frontends::GeoAlignment a = *graph_.GeoAlignment();
+    job.alignment = a;
+    job.state.SetSharedBlock(BlockKind::kAlignment, AlignmentValues(a), !a.estimate_alignment);
+    job.state.SetSharedBlock(BlockKind::kTimeOffset, {a.time_offset_s}, !a.estimate_time_offset);
+    for (const auto& c : graph_.archive_positions()) {
+      const auto bracket = BracketPosition(all, c.stamp_ns + core::FromSeconds(a.time_offset_s),
+                                           true, !a.estimate_time_offset);
+      if (bracket)
+        job.factors.push_back(MakePositionFactor(c, *bracket, a.yaw_only, window_options_));
+    }
+  }
+  job.factors.insert(job.factors.end(), graph_.archive().begin(), graph_.archive().end());
+  landmarks_.BatchFactors(job.landmarks, job.factors);
+  return job;
+}
+
+bool Estimator::GlobalSolveDue() const {
+  const GlobalGraphOptions& o = window_options_.global_graph;
+  if (!o.online || window_.num_marginalized() == 0) return false;  // no past to revise yet
+  if (o.on_loop_closure && loops_since_global_ > 0) return true;
+  if (o.every_keyframes > 0 && keyframes_since_global_ >= o.every_keyframes) return true;
+  if (o.gnss_trigger_m > 0.0 && graph_.alignment() && graph_.alignment()->in_window) {
+    const Eigen::Vector3d t = graph_.GeoAlignment()->T_geo_world.translation;
+    return !alignment_at_global_ || (t - *alignment_at_global_).norm() > o.gnss_trigger_m;
+  }
+  return false;
+}
+
+void Estimator::UpdateGlobalGraph() {
+  if (!window_options_.global_graph.online) return;
+  if (auto result = global_.TakeResult()) ApplyGlobalResult(*result);
+  keyframes_since_global_ += 1;
+  if (!GlobalSolveDue() || global_.busy()) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  GlobalSolveJob job = PrepareGlobalSolve(window_options_.global_graph.max_iterations);
+  if (!global_.Submit(std::move(job), window_options_)) return;  // a result not taken yet
+  Time("backend", "global_prepare",
+       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  counts_.Add("global_solves_started");
+  loops_since_global_ = 0;
+  keyframes_since_global_ = 0;
+  if (graph_.alignment() && graph_.alignment()->in_window)
+    alignment_at_global_ = graph_.GeoAlignment()->T_geo_world.translation;
+}
+
+void Estimator::WaitForGlobalGraph() {
+  // Until nothing is due: a loop that came while the worker was busy gets its solve too.
+  for (int round = 0; round < 2; ++round) {
+    global_.WaitIdle();
+    if (auto result = global_.TakeResult()) ApplyGlobalResult(*result);
+    if (!GlobalSolveDue()) return;
+    keyframes_since_global_ -= 1;  // UpdateGlobalGraph counts a keyframe; this is none
+    UpdateGlobalGraph();
+  }
+}
+
+void Estimator::ApplyGlobalResult(const GlobalSolveResult& result) {
+  Time("backend", "global_solve", result.wall_ms);
+  if (!result.report.usable) {
+    counts_.Add("global_solves_unusable");
+    logger_->Warn("backend: online global solve (" + std::to_string(result.keyframes) +
+                  " keyframes) not usable: " + result.report.message);
+    return;
+  }
+  if (window_.size() == 0) return;
+  // Keyframes that left the window take the global pose; the window's keyframes are placed by
+  // the correction where the window meets the solved past (the newest solved keyframe that left
+  // it), so the published trajectory has no seam there.
+  const std::int64_t oldest_in_window = window_.States().front().first;
+  std::optional<std::int64_t> junction;
+  for (std::int64_t id = 0; id <= result.trigger_keyframe && id < oldest_in_window; ++id) {
+    if (!result.state.HasKeyframe(id)) continue;
+    graph_.SetGlobalPose(id, result.state.Keyframe(id).state.T_world_body);
+    junction = id;
+  }
+  if (!junction) return;
+  graph_.SetWindowCorrection(result.state.Keyframe(*junction).state.T_world_body *
+                             graph_.Keyframe(*junction).state.T_world_body.Inverse());
+  std::vector<core::KeyframePose> revised;
+  for (std::int64_t id = 0; id <= *junction; ++id) {
+    if (!graph_.HasKeyframe(id)) continue;
+    if (auto p = graph_.Publication(id, false, false)) {
+      p->final = true;
+      revised.push_back(*p);
+    }
+  }
+  counts_.Add("global_solves_applied");
+  counts_.Add("global_revisions", static_cast<double>(revised.size()));
+  if (!revised.empty()) bus_.Publish(revised);
+  Publish(false);
+}
+
+bool Estimator::RunBatch() {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::optional<frontends::GeoAlignment> alignment = graph_.GeoAlignment();
+  const int passes = alignment && alignment->estimate_time_offset ? 3 : 1;
+  for (int pass = 0; pass < passes; ++pass) {
+    // The graph takes the result only when it is usable.
+    GlobalSolveResult r = GlobalGraph::Solve(
+        PrepareGlobalSolve(window_options_.batch_max_iterations), window_options_);
+    counts_.Add("batch_iterations", r.report.iterations);
+    if (!r.report.usable) {
+      logger_->Warn("backend: final batch solve not usable (" + r.report.message +
+                    "); keeping the window estimates");
+      return false;
+    }
+    graph_.Commit(r.state);
+  }
+  Time("backend", "batch",
+       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  return true;
+}
+
+}  // namespace fieldslam::backends

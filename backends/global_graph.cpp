@@ -1,0 +1,102 @@
+#include "backends/global_graph.hpp"
+
+#include <chrono>
+
+#include "backends/factor_builder.hpp"
+#include "backends/sliding_window.hpp"
+
+namespace fieldslam::backends {
+
+GlobalGraph::~GlobalGraph() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  if (worker_.joinable()) worker_.join();
+}
+
+GlobalSolveResult GlobalGraph::Solve(GlobalSolveJob job, const WindowOptions& window_options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  WindowOptions options = window_options;
+  options.linear_solver = "sparse_normal_cholesky";
+  // Only the states are taken over: marginal covariances over every keyframe would cost more
+  // than the solve.
+  options.compute_covariance = false;
+  GlobalSolveResult out;
+  out.trigger_keyframe = job.trigger_keyframe;
+  out.keyframes = job.keyframes.size();
+  {
+    SlidingWindow solve(options, job.state);
+    for (std::int64_t id : job.keyframes) solve.AddKeyframe(id, job.state.Keyframe(id).state);
+    if (job.with_alignment) {
+      const frontends::GeoAlignment& a = job.alignment;
+      solve.SetSharedBlock(BlockKind::kAlignment, job.state.SharedBlock(BlockKind::kAlignment),
+                           !a.estimate_alignment);
+      solve.SetSharedBlock(BlockKind::kTimeOffset, job.state.SharedBlock(BlockKind::kTimeOffset),
+                           !a.estimate_time_offset);
+    }
+    for (std::int64_t id : job.landmarks)
+      solve.AddLandmark(id, job.state.Landmark(id).value_or(0.0));
+    for (WindowFactor& f : job.factors) solve.AddFactor(std::move(f));
+    out.report = solve.Solve(job.max_iterations);
+  }
+  out.state = std::move(job.state);
+  out.wall_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+bool GlobalGraph::Submit(GlobalSolveJob job, const WindowOptions& options) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (job_ || solving_ || result_) return false;
+    job_ = std::move(job);
+    options_ = options;
+    if (!worker_.joinable()) worker_ = std::thread([this] { Run(); });
+  }
+  wake_.notify_all();
+  return true;
+}
+
+std::optional<GlobalSolveResult> GlobalGraph::TakeResult() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::optional<GlobalSolveResult> out = std::move(result_);
+  result_.reset();
+  return out;
+}
+
+bool GlobalGraph::busy() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return job_.has_value() || solving_;
+}
+
+void GlobalGraph::WaitIdle() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  idle_.wait(lock, [this] { return !job_ && !solving_; });
+}
+
+void GlobalGraph::Run() {
+  for (;;) {
+    GlobalSolveJob job;
+    WindowOptions options;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      wake_.wait(lock, [this] { return stop_ || job_.has_value(); });
+      if (stop_) return;
+      job = std::move(*job_);
+      job_.reset();
+      options = options_;
+      solving_ = true;
+    }
+    GlobalSolveResult result = Solve(std::move(job), options);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      result_ = std::move(result);
+      solving_ = false;
+    }
+    idle_.notify_all();
+  }
+}
+
+}  // namespace fieldslam::backends

@@ -1,0 +1,57 @@
+#pragma once
+/// The false-positive guard of loop closures from place recognition: a verified closure is held
+/// until it is pairwise consistent (pcm.hpp) with others and the estimate between them, and
+/// handed to the graph only as a member of the largest consistent set. Robust losses bound what
+/// one wrong loop does to the map; this guard keeps it out of the graph.
+///
+/// The relative pose between two keyframes for the consistency test comes from the estimator's
+/// current estimates (EstimatorContext::PredictState); its covariance is a drift model: a
+/// translation sigma of `translation_drift` times the distance between the keyframes (at least
+/// `min_sigma_m`), a rotation sigma of `rotation_drift_deg_per_m` times the distance (at least
+/// `min_sigma_deg`), per axis. Loops are keyed by their keyframe stamps.
+///
+/// A loop once handed to the graph stays there (EstimatorContext has no way to withdraw one):
+/// PCM's later `removed` loops are counted, not undone.
+
+#include <set>
+#include <vector>
+
+#include "core/config.hpp"
+#include "core/graph_constraints.hpp"
+#include "frontends/api/frontend.hpp"
+#include "frontends/loop/pcm.hpp"
+
+namespace fieldslam::frontends::loop {
+
+/// Options of LoopGuard (YAML `...place_recognition.guard:`).
+struct LoopGuardOptions {
+  PcmOptions pcm;                          ///< Pairwise consistency.
+  double translation_drift = 0.05;         ///< Estimate's translation sigma per metre apart, 1.
+  double rotation_drift_deg_per_m = 0.05;  ///< Its rotation sigma per metre apart, deg/m.
+  double min_sigma_m = 0.2;                ///< Translation sigma at least, m.
+  double min_sigma_deg = 1.0;              ///< Rotation sigma at least, deg.
+
+  void Visit(core::ConfigVisitor& v);
+};
+
+/// Held loops and the consistent ones handed out.
+class LoopGuard {
+ public:
+  explicit LoopGuard(const LoopGuardOptions& options = {});
+  /// Offers a verified loop; returns the loops to hand to the graph now (this one and earlier
+  /// held ones that its arrival made consistent), in the order they were offered.
+  std::vector<core::RelativePoseConstraint> Offer(const core::RelativePoseConstraint& loop,
+                                                  const EstimatorContext& ctx);
+  /// Loops offered, handed out, and handed out but no longer in the consistent set.
+  std::size_t offered() const { return loops_.size(); }
+  std::size_t handed() const { return handed_.size(); }
+  std::size_t withdrawn_later() const { return withdrawn_later_; }
+
+ private:
+  LoopGuardOptions options_;
+  std::vector<core::RelativePoseConstraint> loops_;  // by PCM index
+  std::set<std::size_t> handed_;
+  std::size_t withdrawn_later_ = 0;
+};
+
+}  // namespace fieldslam::frontends::loop
