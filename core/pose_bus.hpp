@@ -36,8 +36,10 @@ struct KeyframePose {
   SE3 T_world_body;        ///< Optimized pose.
   /// Marginal covariance of [dt (m), dphi (rad)] when the backend computed it, else zero.
   Matrix6d covariance = Matrix6d::Zero();
-  int revision = 0;    ///< 0 at first publication, +1 per later correction.
-  bool final = false;  ///< True when the keyframe left the window (no more online changes).
+  int revision = 0;  ///< 0 at first publication, +1 per later correction.
+  /// True once the keyframe left the window: from then on only the global graph moves it
+  /// (a loop closure or GNSS correction publishes a new revision, still final).
+  bool final = false;
 };
 
 namespace pose_bus_detail {

@@ -402,6 +402,7 @@ void LidarFrontend::CloseLoop(core::Timestamp stamp, EstimatorContext& ctx) {
   const std::optional<core::NavState> estimate = ctx.PredictState(stamp);
   loop_.AddKeyframe(stamp, points->second,
                     estimate ? std::optional<core::SE3>(estimate->T_world_body) : std::nullopt);
+  if (estimate) loop_guard_.NoteKeyframe(stamp, estimate->T_world_body.translation);
   if (loop_.forgotten() > forgotten) {
     if (forgotten == 0)
       ctx.log().Warn(
@@ -479,9 +480,13 @@ void LidarFrontend::Deliver(const LoopAttempt& attempt, EstimatorContext& ctx) {
   for (const core::RelativePoseConstraint& c : consistent) {
     counts_.Add("loop_closures");
     counts_.Add("loop_place_closures");
+    ctx.log().Info("lidar: loop closure of the keyframe at t=" + core::FormatSeconds(c.to_ns) +
+                   " s with the one at t=" + core::FormatSeconds(c.from_ns) +
+                   " s by place recognition (consistent with the other closures)");
     ctx.Add(c);
   }
   counts_.Set("loop_place_withdrawn_later", static_cast<double>(loop_guard_.withdrawn_later()));
+  counts_.Set("loop_place_implausible", static_cast<double>(loop_guard_.implausible()));
 }
 
 }  // namespace fieldslam::frontends::lidar

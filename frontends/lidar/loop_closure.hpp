@@ -57,7 +57,10 @@ namespace fieldslam::frontends::lidar {
 /// is the keyframe whose Scan Context (frontends/loop/scan_context.hpp) matches, the guess its
 /// yaw at zero translation; the closure is registered as any other, with its own correction
 /// limits, and goes to the graph only through the pairwise-consistency guard
-/// (frontends/loop/loop_guard.hpp).
+/// (frontends/loop/loop_guard.hpp). A match whose estimate lies farther from the new keyframe's
+/// than the guard's drift bound for the path between them (a look-alike stretch of a canal) is
+/// not registered at all. Its attempts have a rate limit of their own (min_interval_s), so the
+/// proximity search's schedule does not depend on them.
 struct PlaceRecognitionOptions {
   bool enabled = true;                    ///< Look for places beyond the search radius.
   loop::ScanContextOptions scan_context;  ///< The descriptor and its database.
@@ -234,7 +237,10 @@ class LoopCloser {
   /// The stored keyframes' stamps, oldest first.
   std::vector<core::Timestamp> Stamps() const;
   /// Forgets the last attempt's stamp (a second pass over the stored keyframes).
-  void ResetRateLimit() { last_attempt_.reset(); }
+  void ResetRateLimit() {
+    last_attempt_.reset();
+    last_place_attempt_.reset();
+  }
   /// Keyframes forgotten to stay within max_stored_points.
   std::size_t forgotten() const { return forgotten_; }
 
@@ -261,6 +267,10 @@ class LoopCloser {
   loop::ScanContextDatabase places_;
   // Per keyframe in places_: its index there and its levelling rotation (R_level_body).
   std::map<core::Timestamp, std::pair<std::size_t, Eigen::Quaterniond>> place_index_;
+  // The path length up to each keyframe (estimates when stored), for the drift bound.
+  std::map<core::Timestamp, double> path_m_;
+  std::optional<Eigen::Vector3d> last_position_;
+  std::optional<core::Timestamp> last_place_attempt_;
 };
 
 }  // namespace fieldslam::frontends::lidar

@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 
 #include "core/units.hpp"
 
@@ -20,6 +21,24 @@ void LoopGuardOptions::Visit(core::ConfigVisitor& v) {
           core::Spec("m", "translation sigma of the estimate at least").Min(1e-3));
   v.Field("min_sigma_deg", min_sigma_deg,
           core::Spec("deg", "rotation sigma of the estimate at least").Min(1e-3));
+  v.Field("max_drift_fraction", max_drift_fraction,
+          core::Spec("",
+                     "a loop may move the estimate's relative pose by this fraction of the path "
+                     "between its keyframes at most (look-alike places farther off are rejected)")
+              .Min(0.0));
+  v.Field("min_drift_m", min_drift_m,
+          core::Spec("m", "and by this much at least, however short the path").Min(0.0));
+  v.Field("max_drift_deg_per_m", max_drift_deg_per_m,
+          core::Spec("deg/m", "a loop may rotate the estimate's relative pose by this per metre")
+              .Min(0.0));
+  v.Field("min_drift_deg", min_drift_deg, core::Spec("deg", "and by this much at least").Min(0.0));
+}
+
+void LoopGuard::NoteKeyframe(core::Timestamp stamp, const Eigen::Vector3d& p_world) {
+  if (!p_world.allFinite() || (!path_m_.empty() && stamp <= path_m_.rbegin()->first)) return;
+  const double before = path_m_.empty() ? 0.0 : path_m_.rbegin()->second;
+  path_m_[stamp] = before + (last_position_ ? (p_world - *last_position_).norm() : 0.0);
+  last_position_ = p_world;
 }
 
 LoopGuard::LoopGuard(const LoopGuardOptions& options) : options_(options) {}
@@ -41,6 +60,39 @@ core::Matrix6d CovarianceOf(const core::Matrix6d& information) {
 
 std::vector<core::RelativePoseConstraint> LoopGuard::Offer(const core::RelativePoseConstraint& loop,
                                                            const EstimatorContext& ctx) {
+  // Plausible against the estimate: within the drift the path between them allows.
+  const auto from = ctx.PredictState(loop.from_ns);
+  const auto to = ctx.PredictState(loop.to_ns);
+  if (!from || !to) {
+    ++implausible_;
+    return {};
+  }
+  const auto path_at = [this](core::Timestamp t) {
+    auto it = path_m_.upper_bound(t);
+    return it == path_m_.begin() ? 0.0 : std::prev(it)->second;
+  };
+  const double path = std::abs(path_at(loop.to_ns) - path_at(loop.from_ns));
+  // Only along the directions the loop measures: where its information is zero (a canal's
+  // axis) its motion is the registration's starting guess, not a claim.
+  const core::SE3 T_est = from->T_world_body.Inverse() * to->T_world_body;
+  Eigen::Matrix<double, 6, 1> e;
+  e.head<3>() = loop.T_from_to.translation - T_est.translation;
+  const Eigen::AngleAxisd turn(T_est.rotation.conjugate() * loop.T_from_to.rotation);
+  e.tail<3>() = turn.angle() * turn.axis();
+  const Eigen::SelfAdjointEigenSolver<core::Matrix6d> es(
+      0.5 * (loop.information + loop.information.transpose()));
+  const double top = std::max(es.eigenvalues().maxCoeff(), 1e-12);
+  Eigen::Matrix<double, 6, 1> measured = Eigen::Matrix<double, 6, 1>::Zero();
+  for (int i = 0; i < 6; ++i)
+    if (es.eigenvalues()(i) > 1e-6 * top)
+      measured += es.eigenvectors().col(i) * es.eigenvectors().col(i).dot(e);
+  const double angle_deg = core::RadToDeg(measured.tail<3>().norm());
+  if (measured.head<3>().norm() >
+          std::max(options_.min_drift_m, options_.max_drift_fraction * path) ||
+      angle_deg > std::max(options_.min_drift_deg, options_.max_drift_deg_per_m * path)) {
+    ++implausible_;
+    return {};
+  }
   loops_.push_back(loop);
   const LoopGuardOptions o = options_;
   const RelativePoseOf estimate = [&ctx, o](std::int64_t a,
@@ -58,9 +110,13 @@ std::vector<core::RelativePoseConstraint> LoopGuard::Offer(const core::RelativeP
     return e;
   };
   // The candidates are rebuilt with the current estimates: they move as the graph does.
+  const std::size_t first = loops_.size() > static_cast<std::size_t>(options_.max_candidates)
+                                ? loops_.size() - static_cast<std::size_t>(options_.max_candidates)
+                                : 0;
   std::vector<LoopCandidate> candidates;
-  candidates.reserve(loops_.size());
-  for (const auto& c : loops_) {
+  candidates.reserve(loops_.size() - first);
+  for (std::size_t i = first; i < loops_.size(); ++i) {
+    const auto& c = loops_[i];
     LoopCandidate k;
     k.from_id = c.from_ns;
     k.to_id = c.to_ns;
@@ -70,11 +126,14 @@ std::vector<core::RelativePoseConstraint> LoopGuard::Offer(const core::RelativeP
   }
   const PcmUpdate update = SelectConsistentLoops(candidates, estimate, options_.pcm);
   std::vector<core::RelativePoseConstraint> out;
-  std::set<std::size_t> accepted(update.accepted.begin(), update.accepted.end());
+  std::set<std::size_t> accepted;  // indices into loops_
+  for (std::size_t i : update.accepted) accepted.insert(first + i);
   for (std::size_t i : accepted)
     if (handed_.insert(i).second) out.push_back(loops_[i]);
-  withdrawn_later_ = static_cast<std::size_t>(std::count_if(
-      handed_.begin(), handed_.end(), [&](std::size_t i) { return !accepted.count(i); }));
+  // Among the loops PCM looked at: handed earlier, outside the consistent set now.
+  withdrawn_later_ =
+      static_cast<std::size_t>(std::count_if(handed_.lower_bound(first), handed_.end(),
+                                             [&](std::size_t i) { return !accepted.count(i); }));
   return out;
 }
 

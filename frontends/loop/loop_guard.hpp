@@ -10,9 +10,22 @@
 /// `min_sigma_m`), a rotation sigma of `rotation_drift_deg_per_m` times the distance (at least
 /// `min_sigma_deg`), per axis. Loops are keyed by their keyframe stamps.
 ///
+/// Before that, a loop must be plausible against the estimate itself: along the directions it
+/// measures (non-zero information), the motion it claims may differ from the estimate's by at
+/// most the drift the path between the two keyframes can have
+/// built up (`max_drift_fraction` of that path, at least `min_drift_m`; `max_drift_deg_per_m`,
+/// at least `min_drift_deg`). Where the scene repeats (a canal's banks, rows of trees), wrong
+/// matches far along it agree with each other, so pairwise consistency alone cannot reject
+/// them; the drift bound does. The path comes from NoteKeyframe (the caller's keyframes with
+/// their estimated positions).
+///
+/// PCM runs over the newest `max_candidates` plausible loops only: its maximum clique is
+/// exponential in the worst case, and a revisit is checked against the loops around it.
+///
 /// A loop once handed to the graph stays there (EstimatorContext has no way to withdraw one):
 /// PCM's later `removed` loops are counted, not undone.
 
+#include <map>
 #include <set>
 #include <vector>
 
@@ -30,6 +43,11 @@ struct LoopGuardOptions {
   double rotation_drift_deg_per_m = 0.05;  ///< Its rotation sigma per metre apart, deg/m.
   double min_sigma_m = 0.2;                ///< Translation sigma at least, m.
   double min_sigma_deg = 1.0;              ///< Rotation sigma at least, deg.
+  double max_drift_fraction = 0.03;        ///< A loop may correct the estimate by this per metre.
+  double min_drift_m = 1.0;                ///< And by this much at least, m.
+  double max_drift_deg_per_m = 0.05;       ///< Its rotation by this per metre, deg/m.
+  double min_drift_deg = 3.0;              ///< And by this much at least, deg.
+  int max_candidates = 40;                 ///< PCM looks at the newest this many loops.
 
   void Visit(core::ConfigVisitor& v);
 };
@@ -42,8 +60,12 @@ class LoopGuard {
   /// held ones that its arrival made consistent), in the order they were offered.
   std::vector<core::RelativePoseConstraint> Offer(const core::RelativePoseConstraint& loop,
                                                   const EstimatorContext& ctx);
-  /// Loops offered, handed out, and handed out but no longer in the consistent set.
-  std::size_t offered() const { return loops_.size(); }
+  /// Notes a keyframe and its estimated position (time order), for the path between loops.
+  void NoteKeyframe(core::Timestamp stamp, const Eigen::Vector3d& p_world);
+  /// Loops offered (implausible ones included), rejected as implausible against the estimate,
+  /// handed out, and handed out but no longer in the consistent set.
+  std::size_t offered() const { return loops_.size() + implausible_; }
+  std::size_t implausible() const { return implausible_; }
   std::size_t handed() const { return handed_.size(); }
   std::size_t withdrawn_later() const { return withdrawn_later_; }
 
@@ -52,6 +74,9 @@ class LoopGuard {
   std::vector<core::RelativePoseConstraint> loops_;  // by PCM index
   std::set<std::size_t> handed_;
   std::size_t withdrawn_later_ = 0;
+  std::size_t implausible_ = 0;
+  std::map<core::Timestamp, double> path_m_;  // path length from the first noted keyframe
+  std::optional<Eigen::Vector3d> last_position_;
 };
 
 }  // namespace fieldslam::frontends::loop

@@ -1,5 +1,6 @@
 # Visual frontend: rectification, ORB with grid bucketing, stereo matching, tracking against a
-# local landmark map with PnP-RANSAC and a stereo refinement.
+# local landmark map with PnP-RANSAC and a stereo refinement; loop closure by place recognition
+# (frontends/loop's bag of words and consistency guard).
 fieldslam_add_library(frontends_visual SOURCES
   landmark_map.cpp
   orb_extractor.cpp
@@ -8,8 +9,10 @@ fieldslam_add_library(frontends_visual SOURCES
   stereo_odometry.cpp
   stereo_rectifier.cpp
   visual_frontend.cpp
+  visual_loop_closure.cpp
   visual_module.cpp
   visual_options.cpp)
 target_link_libraries(fieldslam_frontends_visual
-  PUBLIC fieldslam::core fieldslam::frontends_api Eigen3::Eigen opencv_core opencv_features2d
+  PUBLIC fieldslam::core fieldslam::frontends_api fieldslam::frontends_loop Eigen3::Eigen
+         opencv_core opencv_features2d
   PRIVATE opencv_imgproc opencv_calib3d)

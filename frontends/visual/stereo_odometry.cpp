@@ -225,10 +225,32 @@ VisualOdometryResult StereoOdometry::Track(const core::StereoFrame& frame,
     T_wr_last_ = T_wr;
     last_stamp_ns_ = frame.stamp_ns;
   }
+  if (keep_features_ && result.status != TrackingStatus::kLost) result.features = FeaturesOf(data);
   ++frame_count_;
   result.T_world_camera = ToOutput(T_wr);
   diag.total_ms = MsSince(t_start);
   return result;
+}
+
+StereoFeatures StereoOdometry::FeaturesOf(const FrameData& data) const {
+  StereoFeatures out;
+  const auto n = static_cast<std::size_t>(data.stereo.count);
+  out.descriptors.reserve(n);
+  out.points.reserve(n);
+  out.pixels.reserve(n);
+  out.u_right.reserve(n);
+  out.sigma_px.reserve(n);
+  for (std::size_t i = 0; i < data.left.size(); ++i) {
+    if (!data.stereo.Has(i)) continue;
+    const auto& k = data.left.keypoints[i];
+    out.descriptors.push_back(data.left.descriptors[i]);
+    out.points.push_back(data.stereo.points[i].cast<float>());
+    out.pixels.emplace_back(k.pt.x, k.pt.y);
+    out.u_right.push_back(static_cast<float>(data.stereo.u_right[i]));
+    out.sigma_px.push_back(
+        static_cast<float>(options_.tracking.pixel_sigma_px * extractor_.LevelScale(k.octave)));
+  }
+  return out;
 }
 
 StereoObservation StereoOdometry::Observe(const FrameData& data, int feature,

@@ -55,6 +55,9 @@ class StereoOdometry {
   const VisualOdometryOptions& options() const { return options_; }
   /// Forgets all state (map, motion, keyframes); the next frame starts a new world.
   void Reset();
+  /// Track also returns each frame's stereo features (VisualOdometryResult::features), for
+  /// loop closure; off by default, as they are a copy of about 60 kB per frame.
+  void KeepStereoFeatures(bool keep) { keep_features_ = keep; }
 
  private:
   struct FrameData;
@@ -69,6 +72,7 @@ class StereoOdometry {
                              const std::optional<core::SE3>& predicted) const;
   core::SE3 ToOutput(const core::SE3& T_wr) const;
   core::SE3 ToRectified(const core::SE3& T_world_camera) const;
+  StereoFeatures FeaturesOf(const FrameData& data) const;
 
   VisualOdometryOptions options_;
   core::LoggerPtr logger_;
@@ -78,6 +82,7 @@ class StereoOdometry {
   StereoMatcher matcher_;
   LandmarkMap map_;
 
+  bool keep_features_ = false;
   bool started_ = false;      // A frame has been processed (world defined, stamps known).
   bool initialized_ = false;  // The map holds landmarks tracked against.
   core::Timestamp last_stamp_ns_ = 0;

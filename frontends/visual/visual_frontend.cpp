@@ -12,7 +12,15 @@ VisualFrontend::VisualFrontend(const core::StereoCalibration& calibration,
                                core::LoggerPtr logger)
     : odometry_(calibration, odometry, std::move(logger)),
       options_(options),
-      T_body_camera_(T_body_camera) {}
+      T_body_camera_(T_body_camera),
+      loop_guard_(options.loop_closure.guard) {
+  if (options_.loop_closure.enabled) {
+    odometry_.KeepStereoFeatures(true);
+    loop_.emplace(options_.loop_closure, odometry_.camera(),
+                  T_body_camera_ * odometry_.T_left_rectified(), odometry.tracking,
+                  options_.information_scale);
+  }
+}
 
 void VisualFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
   const auto* frame_ptr = std::get_if<std::shared_ptr<const core::StereoFrame>>(&m);
@@ -44,6 +52,7 @@ void VisualFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) 
   }
   if (options_.coupling == "tight" && r.status != TrackingStatus::kLost)
     f.observations = r.observations;
+  if (loop_) f.features = std::move(r.features);
   last_stamp_ = frame.stamp_ns;
   frames_[frame.stamp_ns] = std::move(f);
   ctx.ReportFramePose(frame.stamp_ns, T_body_camera_ * r.T_world_camera * T_body_camera_.Inverse());
@@ -52,6 +61,7 @@ void VisualFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) 
 
 void VisualFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
                                 EstimatorContext& ctx) {
+  if (loop_) CloseLoop(stamp, ctx);
   if (options_.coupling == "tight") {
     SendObservations(stamp, ctx);
     frames_.erase(frames_.begin(), frames_.lower_bound(stamp));
@@ -94,6 +104,46 @@ void VisualFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::T
   c.information = 0.5 * (c.information + c.information.transpose()).eval();
   counts_.Add("constraints");
   ctx.Add(c);
+}
+
+void VisualFrontend::CloseLoop(core::Timestamp stamp, EstimatorContext& ctx) {
+  // The guard's drift bound needs the path between the keyframes of a loop.
+  if (const auto estimate = ctx.PredictState(stamp))
+    loop_guard_.NoteKeyframe(stamp, estimate->T_world_body.translation);
+  const auto frame = frames_.find(stamp);
+  if (frame == frames_.end() || frame->second.features.size() == 0) return;
+  const auto pose_of = [&ctx](core::Timestamp t) -> std::optional<core::SE3> {
+    const auto s = ctx.PredictState(t);
+    if (!s) return std::nullopt;
+    return s->T_world_body;
+  };
+  const std::size_t forgotten = loop_->forgotten();
+  const VisualLoopAttempt a = loop_->AddKeyframe(stamp, std::move(frame->second.features), pose_of);
+  if (loop_->forgotten() > forgotten) {
+    if (forgotten == 0)
+      ctx.log().Warn("visual: loop closure keeps the features of " + std::to_string(loop_->size()) +
+                     " keyframes (loop_closure.max_stored_features); older places cannot be "
+                     "closed any more");
+    counts_.Set("loop_place_forgotten", static_cast<double>(loop_->forgotten()));
+  }
+  if (a.verified == 0) return;
+  counts_.Add("loop_place_verified", a.verified);
+  if (!a.accepted) {
+    ctx.log().Debug("visual: no loop closure of the keyframe at t=" + core::FormatSeconds(stamp) +
+                    " s: " + a.reason);
+    return;
+  }
+  // Verified, but found by appearance alone: to the graph only once consistent.
+  counts_.Add("loop_place_candidates");
+  for (const core::RelativePoseConstraint& c : loop_guard_.Offer(a.constraint, ctx)) {
+    counts_.Add("loop_place_closures");
+    ctx.log().Info("visual: loop closure of the keyframe at t=" + core::FormatSeconds(c.to_ns) +
+                   " s with the one at t=" + core::FormatSeconds(c.from_ns) +
+                   " s by place recognition");
+    ctx.Add(c);
+  }
+  counts_.Set("loop_place_implausible", static_cast<double>(loop_guard_.implausible()));
+  counts_.Set("loop_place_withdrawn_later", static_cast<double>(loop_guard_.withdrawn_later()));
 }
 
 void VisualFrontend::SendObservations(core::Timestamp stamp, EstimatorContext& ctx) {

@@ -23,6 +23,12 @@
 /// only predicts and interpolates the per-frame outputs, so nothing is counted twice. The camera
 /// registered (a core::StereoCameraModel handed to EstimatorContext::Add) is the rectified left
 /// camera, T_body_camera T_left_rectified.
+///
+/// Loop closure (`loop_closure.enabled`, either coupling): each keyframe's stereo features go to
+/// a VisualLoopCloser (visual_loop_closure.hpp); a verified closure is offered to a
+/// loop::LoopGuard, and what the guard hands back goes to the graph as a relative pose marked
+/// loop_closure (the estimator's backend.loop_loss applies), as the LiDAR frontend's
+/// place-recognition closures do.
 
 #include <map>
 #include <optional>
@@ -32,7 +38,9 @@
 #include "core/se3.hpp"
 #include "frontends/api/frontend.hpp"
 #include "frontends/api/frontend_registry.hpp"
+#include "frontends/loop/loop_guard.hpp"
 #include "frontends/visual/stereo_odometry.hpp"
+#include "frontends/visual/visual_loop_closure.hpp"
 
 namespace fieldslam::frontends::visual {
 
@@ -45,6 +53,7 @@ struct VisualFrontendOptions {
   std::string coupling = "loose";        ///< loose: relative poses; tight: landmark observations.
   double min_anchor_disparity_px = 1.0;  ///< Stereo disparity a landmark's anchor needs, px.
   int max_new_landmarks_per_keyframe = 150;  ///< New anchors per keyframe (tight), at most.
+  VisualLoopClosureOptions loop_closure;     ///< Place recognition and verification.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("information_scale", information_scale,
@@ -67,6 +76,9 @@ struct VisualFrontendOptions {
                 .Min(0.0));
     v.Field("max_new_landmarks_per_keyframe", max_new_landmarks_per_keyframe,
             core::Spec("", "tight: landmarks anchored per keyframe, at most (solve time)").Min(0));
+    v.Section("loop_closure", loop_closure,
+              "loop closure by place recognition: bag of words, PnP verification, "
+              "consistency guard");
   }
 };
 
@@ -92,6 +104,7 @@ class VisualFrontend final : public Frontend {
     core::Matrix6d covariance = core::Matrix6d::Zero();  // Of its motion from the previous.
     bool measured = false;                        // The motion from the previous frame was tracked.
     std::vector<StereoObservation> observations;  // Tracked landmarks (tight coupling).
+    StereoFeatures features;                      // For loop closure, when enabled.
   };
   struct Anchor {
     core::Timestamp stamp = 0;
@@ -99,6 +112,7 @@ class VisualFrontend final : public Frontend {
     double inverse_depth = 0.0;
   };
   void SendObservations(core::Timestamp stamp, EstimatorContext& ctx);
+  void CloseLoop(core::Timestamp stamp, EstimatorContext& ctx);
 
   StereoOdometry odometry_;
   VisualFrontendOptions options_;
@@ -107,6 +121,8 @@ class VisualFrontend final : public Frontend {
   std::optional<core::Timestamp> last_stamp_;
   std::map<std::int64_t, Anchor> anchors_;  // landmark id -> its anchor keyframe (tight)
   bool camera_sent_ = false;
+  std::optional<VisualLoopCloser> loop_;  // when loop_closure.enabled
+  loop::LoopGuard loop_guard_;
   core::Counters counts_;
 };
 

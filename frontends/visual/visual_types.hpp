@@ -7,6 +7,7 @@
 /// pose is T_world_camera * T_left_rectified (identity for rectified rigs such as KITTI).
 
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -48,6 +49,18 @@ struct StereoObservation {
 
   /// True when the observation carries the right image (a stereo residual is possible).
   bool has_right() const { return !std::isnan(u_right); }
+};
+
+/// The left features of one frame that have a stereo match, in the rectified left camera (what
+/// loop closure stores per keyframe, visual_loop_closure.hpp).
+struct StereoFeatures {
+  std::vector<std::array<std::uint64_t, 4>> descriptors;  ///< ORB, as OrbExtractor's Descriptor.
+  std::vector<Eigen::Vector3f> points;                    ///< Triangulated point, m.
+  std::vector<Eigen::Vector2f> pixels;                    ///< (u, v) in the left image, px.
+  std::vector<float> u_right;                             ///< Column in the right image, px.
+  std::vector<float> sigma_px;  ///< Pixel noise of the feature's level (1 sigma), px.
+
+  std::size_t size() const { return descriptors.size(); }
 };
 
 /// Per-frame diagnostics of the frontend.
@@ -100,6 +113,9 @@ struct VisualOdometryResult {
   /// uses for stereo reprojection factors.
   std::vector<StereoObservation> observations;
   FrameDiagnostics diagnostics;  ///< Counts and timings.
+  /// The frame's stereo features; only when StereoOdometry::KeepStereoFeatures is set and the
+  /// frame was tracked or (re)initialized.
+  StereoFeatures features;
 };
 
 }  // namespace fieldslam::frontends::visual

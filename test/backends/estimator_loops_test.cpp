@@ -17,35 +17,18 @@
 
 #include "backends/estimator.hpp"
 #include "frontends/odometry/odometry_frontend.hpp"
+#include "test/backends/circle_run.hpp"
 
 namespace fieldslam {
 namespace {
 
 constexpr int kKeyframes = 60;  // a circle of 10 m radius, one keyframe a second
 
-core::Timestamp StampOf(int k) { return 1'000'000'000LL * (k + 1); }
-int IndexOf(core::Timestamp stamp) { return static_cast<int>(stamp / 1'000'000'000LL) - 1; }
-
-// In the estimator's world frame: the first keyframe at the origin (its gauge).
-core::SE3 Truth(int k) {
-  const auto circle = [](int i) {
-    const double a = 2.0 * M_PI * i / kKeyframes;
-    return core::SE3(Eigen::Quaterniond(Eigen::AngleAxisd(a + M_PI / 2, Eigen::Vector3d::UnitZ())),
-                     Eigen::Vector3d(10.0 * std::cos(a), 10.0 * std::sin(a), 0.0));
-  };
-  return circle(0).Inverse() * circle(k);
-}
-
-// The odometry: the truth's steps, each turned by `yaw_error_rad` more (a drift that leaves
-// the loop open by itself).
+core::Timestamp StampOf(int k) { return test::CircleStamp(k); }
+int IndexOf(core::Timestamp stamp) { return test::CircleIndex(stamp); }
+core::SE3 Truth(int k) { return test::CircleTruth(k, kKeyframes, 10.0); }
 std::vector<core::SE3> Odometry(double yaw_error_rad) {
-  std::vector<core::SE3> out = {Truth(0)};
-  const core::SE3 turn(
-      Eigen::Quaterniond(Eigen::AngleAxisd(yaw_error_rad, Eigen::Vector3d::UnitZ())),
-      Eigen::Vector3d::Zero());
-  for (int k = 1; k < kKeyframes; ++k)
-    out.push_back(out.back() * Truth(k - 1).Inverse() * Truth(k) * turn);
-  return out;
+  return test::DriftingOdometry(kKeyframes, Truth, yaw_error_rad);
 }
 
 struct Closure {
@@ -111,16 +94,7 @@ LoopRun RunLoop(const std::vector<Closure>& closures, const std::string& loss, b
       frontends::odometry::OdometryOptions{}));
   fronts.push_back(std::make_unique<ScriptedLoops>(closures, &run.after_batch_calls));
   backends::Estimator estimator(eo, wo, std::move(fronts));
-  const std::vector<core::SE3> odometry = Odometry(yaw_error_rad);
-  for (int k = 0; k < kKeyframes; ++k) {
-    core::OdometryPose p;
-    p.stamp_ns = StampOf(k);
-    p.index = k;
-    p.t_odom_body = odometry[static_cast<std::size_t>(k)].translation;
-    const Eigen::Quaterniond& q = odometry[static_cast<std::size_t>(k)].rotation;
-    p.q_odom_body = Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());
-    estimator.Feed(core::Measurement(p));
-  }
+  test::FeedOdometry(estimator, Odometry(yaw_error_rad));
   estimator.Finish();
   const auto keyframes = estimator.Keyframes();
   EXPECT_EQ(keyframes.size(), static_cast<std::size_t>(kKeyframes));

@@ -18,33 +18,19 @@
 #include "backends/factor_builder.hpp"
 #include "frontends/loop/loop_guard.hpp"
 #include "frontends/odometry/odometry_frontend.hpp"
+#include "test/backends/circle_run.hpp"
 
 namespace fieldslam {
 namespace {
 
 constexpr int kKeyframes = 80;  // a circle of 20 m radius, one keyframe a second
 
-core::Timestamp StampOf(int k) { return 1'000'000'000LL * (k + 1); }
-int IndexOf(core::Timestamp stamp) { return static_cast<int>(stamp / 1'000'000'000LL) - 1; }
-
-core::SE3 Truth(int k) {
-  const auto circle = [](int i) {
-    const double a = 2.0 * M_PI * i / (kKeyframes - 4);  // the last keyframes revisit the start
-    return core::SE3(Eigen::Quaterniond(Eigen::AngleAxisd(a + M_PI / 2, Eigen::Vector3d::UnitZ())),
-                     Eigen::Vector3d(20.0 * std::cos(a), 20.0 * std::sin(a), 0.0));
-  };
-  return circle(0).Inverse() * circle(k);
-}
-
-// Odometry turning `yaw_error_rad` too much per step: the loop stays open by metres.
+core::Timestamp StampOf(int k) { return test::CircleStamp(k); }
+int IndexOf(core::Timestamp stamp) { return test::CircleIndex(stamp); }
+// The last keyframes revisit the start.
+core::SE3 Truth(int k) { return test::CircleTruth(k, kKeyframes - 4, 20.0); }
 std::vector<core::SE3> Odometry(double yaw_error_rad) {
-  std::vector<core::SE3> out = {Truth(0)};
-  const core::SE3 turn(
-      Eigen::Quaterniond(Eigen::AngleAxisd(yaw_error_rad, Eigen::Vector3d::UnitZ())),
-      Eigen::Vector3d::Zero());
-  for (int k = 1; k < kKeyframes; ++k)
-    out.push_back(out.back() * Truth(k - 1).Inverse() * Truth(k) * turn);
-  return out;
+  return test::DriftingOdometry(kKeyframes, Truth, yaw_error_rad);
 }
 
 // Closes the loop online: at each of the last keyframes, a closure to the start's keyframes.
@@ -97,16 +83,7 @@ CircleRun RunCircle(bool online) {
   backends::Estimator estimator(eo, wo, std::move(fronts));
   auto mailbox = estimator.pose_bus().Subscribe();
   CircleRun run;
-  const std::vector<core::SE3> odometry = Odometry(0.3 * M_PI / 180.0);
-  for (int k = 0; k < kKeyframes; ++k) {
-    core::OdometryPose p;
-    p.stamp_ns = StampOf(k);
-    p.index = k;
-    p.t_odom_body = odometry[static_cast<std::size_t>(k)].translation;
-    const Eigen::Quaterniond& q = odometry[static_cast<std::size_t>(k)].rotation;
-    p.q_odom_body = Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());
-    estimator.Feed(core::Measurement(p));
-  }
+  test::FeedOdometry(estimator, Odometry(0.3 * M_PI / 180.0));
   estimator.WaitForGlobalGraph();
   for (const core::KeyframePose& p : mailbox->Poll()) run.online[p.id] = p;
   estimator.Finish();
@@ -218,13 +195,17 @@ namespace {
 // look-alike place 6, 9, ... 63 keyframes before it (identical tree rows), each plausible alone.
 class GuardedRevisits final : public frontends::Frontend {
  public:
-  explicit GuardedRevisits(bool wrong) : wrong_(wrong) {}
+  // The odometry here turns 0.3 deg a keyframe too much (0.18 deg/m): far worse than the
+  // guard's defaults allow for, so the guard is told.
+  explicit GuardedRevisits(bool wrong) : wrong_(wrong), guard_(Options()) {}
   std::string name() const override { return "loops"; }
   void Consume(const core::Measurement&, frontends::EstimatorContext&) override {}
   void OnKeyframe(std::optional<core::Timestamp>, core::Timestamp stamp,
                   frontends::EstimatorContext& ctx) override {
     const int to = IndexOf(stamp);
     const int lap = kKeyframes - 4;
+    if (const auto s = ctx.PredictState(stamp))
+      guard_.NoteKeyframe(stamp, s->T_world_body.translation);
     std::vector<core::RelativePoseConstraint> offers;
     if (to >= lap) offers.push_back(Make(to - lap, to, to - lap));
     if (wrong_ && to >= 40 && to < 60) {
@@ -237,6 +218,12 @@ class GuardedRevisits final : public frontends::Frontend {
   const frontends::loop::LoopGuard& guard() const { return guard_; }
 
  private:
+  static frontends::loop::LoopGuardOptions Options() {
+    frontends::loop::LoopGuardOptions o;
+    o.max_drift_fraction = 0.1;
+    o.max_drift_deg_per_m = 0.3;
+    return o;
+  }
   static core::RelativePoseConstraint Make(int from, int to, int true_from) {
     core::RelativePoseConstraint r;
     r.from_ns = StampOf(from);
@@ -271,16 +258,7 @@ GuardedRun RunGuarded(bool wrong) {
   const GuardedRevisits* guard = loops.get();
   fronts.push_back(std::move(loops));
   backends::Estimator estimator(eo, wo, std::move(fronts));
-  const std::vector<core::SE3> odometry = Odometry(0.3 * M_PI / 180.0);
-  for (int k = 0; k < kKeyframes; ++k) {
-    core::OdometryPose p;
-    p.stamp_ns = StampOf(k);
-    p.index = k;
-    p.t_odom_body = odometry[static_cast<std::size_t>(k)].translation;
-    const Eigen::Quaterniond& q = odometry[static_cast<std::size_t>(k)].rotation;
-    p.q_odom_body = Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());
-    estimator.Feed(core::Measurement(p));
-  }
+  test::FeedOdometry(estimator, Odometry(0.3 * M_PI / 180.0));
   GuardedRun run;
   run.offered = guard->guard().offered();
   run.handed = guard->guard().handed();

@@ -60,6 +60,34 @@ struct ConfigRun {
 /// before Finish (true): a test subscribes to the PoseBus and reads what it saw online.
 using EstimatorHook = std::function<void(backends::Estimator&, bool finishing)>;
 
+/// What a PoseBus subscriber saw before the stream ended: the newest revision of every keyframe,
+/// after the online global graph was brought up to date (Estimator::WaitForGlobalGraph).
+struct OnlinePoses {
+  std::map<std::int64_t, core::KeyframePose> poses;
+  std::shared_ptr<core::PoseSubscription> mailbox;
+  EstimatorHook Hook() {
+    return [this](backends::Estimator& e, bool finishing) {
+      if (!finishing) {
+        mailbox = e.pose_bus().Subscribe();
+        return;
+      }
+      e.WaitForGlobalGraph();
+      for (const core::KeyframePose& p : mailbox->Poll()) poses[p.id] = p;
+    };
+  }
+  /// The keyframes as a trajectory, and how many were revised after they left the window.
+  core::Trajectory Trajectory() const {
+    core::Trajectory out;
+    for (const auto& [id, p] : poses) out.push_back({p.stamp_ns, p.T_world_body});
+    return out;
+  }
+  int RevisedAfterLeavingTheWindow() const {
+    int n = 0;
+    for (const auto& [id, p] : poses) n += p.revision >= 1 && p.final ? 1 : 0;
+    return n;
+  }
+};
+
 /// Runs `config` (+ overrides) on `dataset`; `keep` may drop measurements (return false).
 inline ConfigRun RunConfig(const std::string& config, const std::string& dataset,
                            const std::vector<core::ConfigOverride>& overrides = {},

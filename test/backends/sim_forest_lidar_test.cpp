@@ -76,27 +76,15 @@ TEST(SimForestLidar, LoopClosureBoundsTheDriftUnderTheCanopy) {
 // keyframes find the first lap's by their Scan Context, the closures pass the consistency guard,
 // and the online global graph revises the first lap on the PoseBus before the stream ends.
 TEST(SimForestLidar, PlaceRecognitionClosesTheLoopAndRevisesThePastOnline) {
-  std::map<std::int64_t, core::KeyframePose> online;
-  std::shared_ptr<core::PoseSubscription> mailbox;
-  const test::EstimatorHook hook = [&](backends::Estimator& e, bool finishing) {
-    if (!finishing) {
-      mailbox = e.pose_bus().Subscribe();
-      return;
-    }
-    e.WaitForGlobalGraph();
-    for (const core::KeyframePose& p : mailbox->Poll()) online[p.id] = p;
-  };
+  test::OnlinePoses online;
+  const test::EstimatorHook hook = online.Hook();
   const std::vector<core::ConfigOverride> overrides = {
       core::ParseOverride("lidar_frontend.loop_closure.enabled=true"),
       core::ParseOverride("lidar_frontend.loop_closure.search_radius_m=0")};
   const auto run =
       test::RunConfig(test::Configs() + "lidar_inertial.yaml", Flight(), overrides, {}, hook);
-  core::Trajectory online_keyframes;
-  int revised = 0;
-  for (const auto& [id, p] : online) {
-    online_keyframes.push_back({p.stamp_ns, p.T_world_body});
-    revised += p.revision >= 1 && p.final ? 1 : 0;
-  }
+  const core::Trajectory online_keyframes = online.Trajectory();
+  const int revised = online.RevisedAfterLeavingTheWindow();
   const double online_ape =
       test::ScoreAgainstGroundTruth(Flight(), online_keyframes, {100}).ape.stats.rmse;
   const double final_ape =

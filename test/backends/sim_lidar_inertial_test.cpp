@@ -15,6 +15,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -235,6 +237,75 @@ TEST(SimLidarInertial, WithoutGnssDriftAndApeBoundedAndNoJumpOnTheStraightStretc
   EXPECT_LE(s.max_step_error_straight_m, 0.15);
   const auto& lidar = run.diagnostics.at("lidar");
   EXPECT_GT(lidar.count("degenerate_scans") ? lidar.at("degenerate_scans") : 0.0, 100.0);
+}
+
+// False loops in a world of look-alike places: the canal's banks repeat along its axis, and
+// without GNSS and with the proximity search off (search_radius_m 0) every closure would have
+// to come from place recognition. Scan Context matches look-alike stretches and the
+// registration accepts them (its weak modes hold the axis at the guess); the guard must keep
+// every wrong one out of the graph: each closure it hands pairs keyframes truly at one place
+// (within 4 m), and the estimate is the one without loop closure to 1 cm otherwise.
+TEST(SimLidarInertial, WithoutGnssLookAlikePlacesNeverMoveTheEstimate) {
+  test::OnlinePoses online;
+  const test::EstimatorHook hook = online.Hook();
+  std::vector<core::ConfigOverride> overrides = Overrides();
+  overrides.push_back(core::ParseOverride("lidar_frontend.loop_closure.enabled=true"));
+  overrides.push_back(core::ParseOverride("lidar_frontend.loop_closure.search_radius_m=0"));
+  const auto run =
+      test::RunConfig(Configs() + "lidar_inertial.yaml", Flight(), overrides, {}, hook);
+  std::vector<core::ConfigOverride> off = Overrides();
+  off.push_back(core::ParseOverride("lidar_frontend.loop_closure.enabled=false"));
+  const auto without = test::RunConfig(Configs() + "lidar_inertial.yaml", Flight(), off);
+  // Every handed closure against the ground truth.
+  const io::TrajectoryTable gt = io::ReadTum(Flight() + "/groundtruth.tum");
+  const auto truth_at = [&gt](double t_s) {
+    std::size_t best = 0;
+    for (std::size_t i = 0; i < gt.size(); ++i)
+      if (std::abs(gt.stamps_s[i] - t_s) < std::abs(gt.stamps_s[best] - t_s)) best = i;
+    return gt.position(best);
+  };
+  int handed = 0, wrong = 0;
+  double worst_m = 0.0, latest_to_s = 0.0;
+  for (const auto& r : run.log->records()) {
+    const std::string& m = r.message;
+    if (m.find("by place recognition (consistent") == std::string::npos) continue;
+    double to_s = 0.0, from_s = 0.0;
+    ASSERT_EQ(std::sscanf(m.c_str(),
+                          "lidar: loop closure of the keyframe at t=%lf s with the one at t=%lf",
+                          &to_s, &from_s),
+              2)
+        << m;
+    const double d = (truth_at(to_s) - truth_at(from_s)).norm();
+    worst_m = std::max(worst_m, d);
+    wrong += d > 4.0 ? 1 : 0;
+    latest_to_s = std::max(latest_to_s, to_s);
+    ++handed;
+  }
+  const core::Trajectory online_keyframes = online.Trajectory();
+  const int revised = online.RevisedAfterLeavingTheWindow();
+  const Scores online_s = Score(online_keyframes);
+  const Scores with_s = Score(FromFirstKeyframe(run));
+  const Scores without_s = Score(FromFirstKeyframe(without));
+  const auto& lidar = run.diagnostics.at("lidar");
+  const auto& backend = run.diagnostics.at("backend");
+  const auto value = [](const std::map<std::string, double>& m, const char* k) {
+    return m.count(k) ? m.at(k) : 0.0;
+  };
+  std::printf(
+      "sim canal %.0f m, no GNSS, place recognition only: %.0f candidates (%.0f implausible "
+      "against the estimate's drift), %d closures through "
+      "the guard (worst %.2f m apart in truth, %d wrong, the last at t=%.1f s of %.1f s), %.0f "
+      "online global solves, %d keyframes revised before the end; APE online %.3f m, final "
+      "%.3f m, without loop closure %.3f m\n",
+      with_s.path_m, value(lidar, "loop_place_candidates"), value(lidar, "loop_place_implausible"),
+      handed, worst_m, wrong, latest_to_s - gt.stamps_s.front(),
+      gt.stamps_s.back() - gt.stamps_s.front(), value(backend, "global_solves_applied"), revised,
+      online_s.ape, with_s.ape, without_s.ape);
+  EXPECT_GE(value(lidar, "loop_place_candidates"), 20.0);  // look-alikes that passed registration
+  EXPECT_EQ(wrong, 0);
+  if (handed == 0) {
+    EXPECT_NEAR(with_s.ape, without_s.ape, 0.01);
+  }
 }
 
 // The online estimate (backend.final_batch: false: each keyframe as it leaves the window), what

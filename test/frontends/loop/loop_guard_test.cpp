@@ -47,9 +47,21 @@ test::RecordingContext Estimates() {
   return ctx;
 }
 
+// The guard with the path of keyframes 0 .. 2 laps noted, told of the estimate's heading drift
+// (0.2 deg a keyframe, 0.13 deg/m: far above the defaults' odometry).
+frontends::loop::LoopGuard NotedGuard(const test::RecordingContext& ctx) {
+  frontends::loop::LoopGuardOptions o;
+  o.max_drift_fraction = 0.1;
+  o.max_drift_deg_per_m = 0.3;
+  frontends::loop::LoopGuard guard(o);
+  for (int k = 0; k < 2 * kLap; ++k)
+    guard.NoteKeyframe(StampOf(k), ctx.PredictState(StampOf(k))->T_world_body.translation);
+  return guard;
+}
+
 TEST(LoopGuard, ALoneRevisitWaitsAndTheSecondHandsBoth) {
   test::RecordingContext ctx = Estimates();
-  frontends::loop::LoopGuard guard;
+  frontends::loop::LoopGuard guard = NotedGuard(ctx);
   EXPECT_TRUE(guard.Offer(Loop(0, kLap, 0), ctx).empty());
   const auto out = guard.Offer(Loop(1, kLap + 1, 1), ctx);
   ASSERT_EQ(out.size(), 2u);
@@ -61,7 +73,7 @@ TEST(LoopGuard, ALoneRevisitWaitsAndTheSecondHandsBoth) {
 
 TEST(LoopGuard, LookAlikePlacesNeverReachTheGraph) {
   test::RecordingContext ctx = Estimates();
-  frontends::loop::LoopGuard guard;
+  frontends::loop::LoopGuard guard = NotedGuard(ctx);
   std::size_t wrong_handed = 0, true_handed = 0;
   // 20 look-alikes (measured from a place 6, 8, ... 56 keyframes off) among 6 revisits.
   for (int k = 0; k < 26; ++k) {
@@ -79,6 +91,21 @@ TEST(LoopGuard, LookAlikePlacesNeverReachTheGraph) {
   EXPECT_EQ(wrong_handed, 0u);
   EXPECT_EQ(true_handed, 6u);
   EXPECT_EQ(guard.withdrawn_later(), 0u);
+}
+
+TEST(LoopGuard, ALoopFartherOffThanThePathsDriftIsRejectedOutright) {
+  test::RecordingContext ctx = Estimates();
+  frontends::loop::LoopGuard guard = NotedGuard(ctx);
+  // Revisits 1 and 2 claim the place 20 keyframes (31 m, 120 deg) away: beyond 10 % of the
+  // lap's 94 m.
+  EXPECT_TRUE(guard.Offer(Loop(1, kLap + 1, 21), ctx).empty());
+  EXPECT_TRUE(guard.Offer(Loop(2, kLap + 2, 22), ctx).empty());
+  EXPECT_EQ(guard.implausible(), 2u);
+  EXPECT_EQ(guard.offered(), 2u);
+  // Without the path noted, only min_drift_m (1 m) is allowed: the drifted revisits are too.
+  frontends::loop::LoopGuard blind;
+  EXPECT_TRUE(blind.Offer(Loop(0, kLap, 0), ctx).empty());
+  EXPECT_EQ(blind.implausible(), 1u);
 }
 
 TEST(LoopGuard, UnknownEstimatesHoldEverything) {

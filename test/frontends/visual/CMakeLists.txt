@@ -15,3 +15,11 @@ fieldslam_add_test(frontends_visual_sim_test
   SOURCES simulated_data_test.cpp visual_test_support.cpp
   LIBS fieldslam::frontends_visual fieldslam::io fieldslam::eval fieldslam::sim
   LABEL scenario FLIGHTS)
+
+# Loop closure by place recognition through the estimator: KITTI 06 driven there and back
+# (realdata), a simulated canal flight out and back (scenario).
+fieldslam_add_test(frontends_visual_loop_test
+  SOURCES visual_loop_test.cpp visual_test_support.cpp
+  LIBS fieldslam::backends fieldslam::frontends fieldslam::io fieldslam::eval fieldslam::sim
+  LABEL scenario FLIGHTS
+  GROUPS realdata "VisualLoop.Kitti*")
