@@ -29,6 +29,7 @@
 
 #include "backends/factor_builder.hpp"
 #include "backends/global_graph.hpp"
+#include "bench/backends/lap_path.hpp"
 #include "core/se3.hpp"
 #include "core/units.hpp"
 #include "frontends/imu/imu_preintegrator.hpp"
@@ -52,12 +53,7 @@ double Ms(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-// CPU time of this thread, ms: the machine is shared, so wall time alone can mislead.
-double ThreadCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
-}
+using fs::bench::ThreadCpuMs;
 
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -65,17 +61,7 @@ double Median(std::vector<double> v) {
 }
 
 // The true pose at path parameter u (keyframes; one keyframe per metre).
-SE3 Truth(double u) {
-  const double a = 2.0 * M_PI * u / kLap;
-  const double r = kLap / (2.0 * M_PI) + 0.8 * std::sin(0.37 * a) + 0.2 * std::sin(5.0 * a);
-  const Eigen::Vector3d p(r * std::cos(a), r * std::sin(a),
-                          3.0 + 0.6 * std::sin(3.0 * a) + 0.4 * std::sin(0.23 * a));
-  const Eigen::Quaterniond q =
-      Eigen::AngleAxisd(a + M_PI / 2, Eigen::Vector3d::UnitZ()) *
-      Eigen::AngleAxisd(0.04 * std::sin(2.0 * a), Eigen::Vector3d::UnitY()) *
-      Eigen::AngleAxisd(0.06 * std::sin(1.3 * a), Eigen::Vector3d::UnitX());
-  return SE3(q, p);
-}
+SE3 Truth(double u) { return fs::bench::LapTruth(u, kLap); }
 
 fs::core::Matrix6d RegistrationInformation() {
   const double sr = fs::core::DegToRad(kSigmaRDeg);

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "backends/estimator.hpp"
+#include "bench/backends/lap_path.hpp"
 #include "core/se3.hpp"
 #include "core/units.hpp"
 #include "frontends/odometry/odometry_frontend.hpp"
@@ -43,25 +44,9 @@ constexpr double kStepM = 0.25;                  // odometry pose spacing
 constexpr std::int64_t kPeriodNs = 100'000'000;  // 10 Hz
 constexpr std::int64_t kStartNs = 1'000'000'000;
 
-SE3 Truth(double u) {  // u: path length, m
-  const double a = 2.0 * M_PI * u / kLapM;
-  const double r = kLapM / (2.0 * M_PI) + 0.8 * std::sin(0.37 * a) + 0.2 * std::sin(5.0 * a);
-  const Eigen::Vector3d p(r * std::cos(a), r * std::sin(a),
-                          3.0 + 0.6 * std::sin(3.0 * a) + 0.4 * std::sin(0.23 * a));
-  const Eigen::Quaterniond q =
-      Eigen::AngleAxisd(a + M_PI / 2, Eigen::Vector3d::UnitZ()) *
-      Eigen::AngleAxisd(0.04 * std::sin(2.0 * a), Eigen::Vector3d::UnitY()) *
-      Eigen::AngleAxisd(0.06 * std::sin(1.3 * a), Eigen::Vector3d::UnitX());
-  return SE3(q, p);
-}
+SE3 Truth(double u) { return fs::bench::LapTruth(u, kLapM); }  // u: path length, m
 
-// CPU time of this thread, ms: wall minus CPU of a Feed is the time it was not running (another
-// thread, the worker or the machine's other load, had the core).
-double ThreadCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
-}
+using fs::bench::ThreadCpuMs;
 
 double PathAt(fs::core::Timestamp stamp) {
   return kStepM * static_cast<double>((stamp - kStartNs) / kPeriodNs);
