@@ -267,11 +267,12 @@ void LandmarkBook::AfterSolve(SlidingWindow& window, const WindowOptions& option
 void LandmarkBook::AddToBatch(SlidingWindow& batch) const {
   if (!camera_) return;
   batch.SetSharedBlock(BlockKind::kExtrinsics, ExtrinsicsValues(*camera_), true);
-  for (const auto& [id, track] : tracks_) {
-    if (!track.in_window || track.pruned || track.factors.empty()) continue;
-    batch.AddLandmark(id, batch.graph().Landmark(id).value_or(track.inverse_depth));
-    for (const WindowFactor& f : track.factors) batch.AddFactor(f);
-  }
+  std::vector<std::int64_t> landmarks;
+  std::vector<WindowFactor> factors;
+  BatchFactors(landmarks, factors);
+  for (std::int64_t id : landmarks)
+    batch.AddLandmark(id, batch.graph().Landmark(id).value_or(tracks_.at(id).inverse_depth));
+  for (WindowFactor& f : factors) batch.AddFactor(std::move(f));
 }
 
 void LandmarkBook::BatchFactors(std::vector<std::int64_t>& landmarks,

@@ -73,12 +73,6 @@ const KeyframeRecord& GraphState::Newest() const {
   return keyframes_.rbegin()->second.record;
 }
 
-std::map<std::int64_t, KeyframeRecord> GraphState::Keyframes() const {
-  std::map<std::int64_t, KeyframeRecord> out;
-  for (const auto& [id, e] : keyframes_) out.emplace_hint(out.end(), id, e.record);
-  return out;
-}
-
 std::optional<std::int64_t> GraphState::IdAt(core::Timestamp stamp) const {
   auto it = id_of_stamp_.find(stamp);
   if (it == id_of_stamp_.end()) return std::nullopt;

@@ -71,8 +71,6 @@ class GraphState {
   const KeyframeRecord& Keyframe(std::int64_t id) const;
   /// The newest keyframe; throws kInvalidArgument when there is none.
   const KeyframeRecord& Newest() const;
-  /// Every keyframe by id (= time order).
-  std::map<std::int64_t, KeyframeRecord> Keyframes() const;
   /// Number of keyframes.
   std::size_t size() const { return keyframes_.size(); }
   bool empty() const { return keyframes_.empty(); }

@@ -52,6 +52,8 @@ LidarFrontend::LidarFrontend(const LidarOdometryOptions& odometry,
       deskew_enabled_(odometry.preprocess.deskew),
       loop_(options.loop_closure, options.point_sigma_m),
       loop_guard_(options.loop_closure.place_recognition.guard) {
+  loop_.SetDriftBound(
+      [this](core::Timestamp a, core::Timestamp b) { return loop_guard_.MaxDriftM(a, b); });
   odometry_.set_keep_points(options.loop_closure.enabled);
 }
 

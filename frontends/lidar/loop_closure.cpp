@@ -40,13 +40,6 @@ void LoopCloser::AddKeyframe(core::Timestamp stamp, const std::vector<Eigen::Vec
                              const std::optional<core::SE3>& T_world_body) {
   const std::vector<Eigen::Vector3d> kept = VoxelDownsample(points_body, options_.store_voxel_m);
   const bool newest = place_index_.empty() || stamp > place_index_.rbegin()->first;
-  if (T_world_body && Finite(*T_world_body) &&
-      (path_m_.empty() || stamp > path_m_.rbegin()->first)) {
-    const double before = path_m_.empty() ? 0.0 : path_m_.rbegin()->second;
-    path_m_[stamp] =
-        before + (last_position_ ? (T_world_body->translation - *last_position_).norm() : 0.0);
-    last_position_ = T_world_body->translation;
-  }
   if (options_.enabled && options_.place_recognition.enabled && T_world_body &&
       Finite(*T_world_body) && newest) {
     const Eigen::Quaterniond level = Levelling(T_world_body->rotation);
@@ -121,15 +114,9 @@ std::optional<std::pair<core::Timestamp, core::SE3>> LoopCloser::Place(
   const std::optional<core::SE3> T_world_new = pose_of(stamp);
   if (candidate == place_index_.end() || !T_world_candidate || !T_world_new) return std::nullopt;
   // Farther apart than the drift the path between them allows: a look-alike place.
-  const auto path_at = [this](core::Timestamp t) {
-    auto it = path_m_.upper_bound(t);
-    return it == path_m_.begin() ? 0.0 : std::prev(it)->second;
-  };
-  const loop::LoopGuardOptions& g = options_.place_recognition.guard;
-  const double path = std::abs(path_at(stamp) - path_at(q.match->stamp_ns));
-  if ((T_world_candidate->translation - T_world_new->translation).norm() >
-      std::max(g.min_drift_m, g.max_drift_fraction * path) +
-          options_.place_recognition.max_correction_m)
+  if (max_drift_m_ &&
+      (T_world_candidate->translation - T_world_new->translation).norm() >
+          max_drift_m_(q.match->stamp_ns, stamp) + options_.place_recognition.max_correction_m)
     return std::nullopt;
   // In the levelled frames p_candidate = Rz(yaw) p_new (the descriptor's shift), at an unknown
   // offset the registration finds: T_from_to = R_level_from^-1 Rz(yaw) R_level_to.

@@ -232,6 +232,11 @@ class LoopCloser {
   /// Solve that does not throw: a registration that throws becomes a failed attempt
   /// (LoopAttempt::failed, reason "failed: ..."), as an optional closure must not end a run.
   LoopAttempt TrySolve(const LoopJob& job) const;
+  /// The drift bound of place matches: how far apart two keyframes' estimates may be, m (the
+  /// guard's, loop::LoopGuard::MaxDriftM); unset: no bound.
+  void SetDriftBound(std::function<double(core::Timestamp, core::Timestamp)> max_drift_m) {
+    max_drift_m_ = std::move(max_drift_m);
+  }
   /// Stored keyframes.
   std::size_t size() const { return keyframes_.size(); }
   /// The stored keyframes' stamps, oldest first.
@@ -267,9 +272,7 @@ class LoopCloser {
   loop::ScanContextDatabase places_;
   // Per keyframe in places_: its index there and its levelling rotation (R_level_body).
   std::map<core::Timestamp, std::pair<std::size_t, Eigen::Quaterniond>> place_index_;
-  // The path length up to each keyframe (estimates when stored), for the drift bound.
-  std::map<core::Timestamp, double> path_m_;
-  std::optional<Eigen::Vector3d> last_position_;
+  std::function<double(core::Timestamp, core::Timestamp)> max_drift_m_;
   std::optional<core::Timestamp> last_place_attempt_;
 };
 

@@ -43,6 +43,18 @@ void LoopGuard::NoteKeyframe(core::Timestamp stamp, const Eigen::Vector3d& p_wor
 
 LoopGuard::LoopGuard(const LoopGuardOptions& options) : options_(options) {}
 
+double LoopGuard::PathBetween(core::Timestamp a, core::Timestamp b) const {
+  const auto path_at = [this](core::Timestamp t) {
+    auto it = path_m_.upper_bound(t);
+    return it == path_m_.begin() ? 0.0 : std::prev(it)->second;
+  };
+  return std::abs(path_at(b) - path_at(a));
+}
+
+double LoopGuard::MaxDriftM(core::Timestamp a, core::Timestamp b) const {
+  return std::max(options_.min_drift_m, options_.max_drift_fraction * PathBetween(a, b));
+}
+
 namespace {
 
 // The covariance of a relative-pose measurement from its information (pseudo-inverse along
@@ -67,11 +79,7 @@ std::vector<core::RelativePoseConstraint> LoopGuard::Offer(const core::RelativeP
     ++implausible_;
     return {};
   }
-  const auto path_at = [this](core::Timestamp t) {
-    auto it = path_m_.upper_bound(t);
-    return it == path_m_.begin() ? 0.0 : std::prev(it)->second;
-  };
-  const double path = std::abs(path_at(loop.to_ns) - path_at(loop.from_ns));
+  const double path = PathBetween(loop.from_ns, loop.to_ns);
   // Only along the directions the loop measures: where its information is zero (a canal's
   // axis) its motion is the registration's starting guess, not a claim.
   const core::SE3 T_est = from->T_world_body.Inverse() * to->T_world_body;

@@ -62,6 +62,9 @@ class LoopGuard {
                                                   const EstimatorContext& ctx);
   /// Notes a keyframe and its estimated position (time order), for the path between loops.
   void NoteKeyframe(core::Timestamp stamp, const Eigen::Vector3d& p_world);
+  /// How far a loop between two noted keyframes may move the estimate's relative translation:
+  /// max(min_drift_m, max_drift_fraction * the path between them), m.
+  double MaxDriftM(core::Timestamp a, core::Timestamp b) const;
   /// Loops offered (implausible ones included), rejected as implausible against the estimate,
   /// handed out, and handed out but no longer in the consistent set.
   std::size_t offered() const { return loops_.size() + implausible_; }
@@ -70,6 +73,8 @@ class LoopGuard {
   std::size_t withdrawn_later() const { return withdrawn_later_; }
 
  private:
+  double PathBetween(core::Timestamp a, core::Timestamp b) const;
+
   LoopGuardOptions options_;
   std::vector<core::RelativePoseConstraint> loops_;  // by PCM index
   std::set<std::size_t> handed_;
