@@ -9,6 +9,7 @@ fieldslam_add_library(backends SOURCES
   global_graph.cpp
   graph_state.cpp
   keyframe_data_router.cpp
+  pose_graph.cpp
   sliding_window.cpp)
 target_link_libraries(fieldslam_backends PUBLIC fieldslam::core fieldslam::factors
                                                 fieldslam::frontends_api Ceres::ceres)

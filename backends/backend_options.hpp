@@ -15,12 +15,19 @@ struct GlobalGraphOptions {
   int every_keyframes = 0;      ///< Also every this many keyframes (0: off).
   double gnss_trigger_m = 1.0;  ///< The window's alignment moved this far since the last, m.
   int max_iterations = 20;      ///< LM iterations of an online solve.
+  /// Online solves over the pose graph summarized from the window (pose_graph.hpp); false:
+  /// over every archived factor, as the final batch.
+  bool pose_graph = true;
+  double edge_sigma_m = 0.05;            ///< A summary edge's sigma without a window covariance.
+  double edge_sigma_deg = 0.5;           ///< Its rotation sigma, deg.
+  double revision_tolerance_m = 0.001;   ///< A solve republishes keyframes that moved this far.
+  double revision_tolerance_deg = 0.01;  ///< Or turned this far, deg.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("online", online,
             core::Spec("",
-                       "solve every keyframe with every factor on a worker thread while the run "
-                       "goes on, and publish the past keyframes it moves as new revisions"));
+                       "solve the global graph over every keyframe on a worker thread while the "
+                       "run goes on, and publish the past keyframes it moves as new revisions"));
     v.Field("on_loop_closure", on_loop_closure,
             core::Spec("", "a loop closure handed to the graph triggers an online solve"));
     v.Field(
@@ -33,6 +40,24 @@ struct GlobalGraphOptions {
                 .Min(0.0));
     v.Field("max_iterations", max_iterations,
             core::Spec("", "Levenberg-Marquardt iterations of an online solve").Min(1));
+    v.Field("pose_graph", pose_graph,
+            core::Spec("",
+                       "online solves over the pose graph summarized from the window (a relative "
+                       "pose with its marginal information per keyframe that leaves it, the loop "
+                       "closures, GNSS); false: over every archived factor, as the final batch"));
+    v.Field("edge_sigma_m", edge_sigma_m,
+            core::Spec("m", "a summary edge's translation sigma when the window has no covariance")
+                .Min(1e-6));
+    v.Field("edge_sigma_deg", edge_sigma_deg,
+            core::Spec("deg", "a summary edge's rotation sigma when the window has no covariance")
+                .Min(1e-6));
+    v.Field("revision_tolerance_m", revision_tolerance_m,
+            core::Spec("m",
+                       "an online solve publishes a new revision of a past keyframe that moved "
+                       "at least this far since its last revision")
+                .Min(0.0));
+    v.Field("revision_tolerance_deg", revision_tolerance_deg,
+            core::Spec("deg", "or that turned at least this far").Min(0.0));
   }
 };
 

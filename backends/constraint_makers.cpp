@@ -57,7 +57,11 @@ void FactorMaker<core::RelativePoseConstraint>::Make(
     if (c.loop_closure) f.loss = LoopLossOf(ctx.options);
     ctx.graph.Archive(f);
     ctx.archived += 1;
-    if (c.loop_closure) ctx.loops += 1;
+    if (c.loop_closure) ctx.loop_ends.push_back(std::max(*a, *b));
+    // A loop to a keyframe that left the window is an edge of the online pose graph; one
+    // inside the window reaches it through the summary edges.
+    if (online && c.loop_closure && !(ctx.window.Contains(*a) && ctx.window.Contains(*b)))
+      ctx.graph.AddPoseGraphFactor(f);
     if (online) AttachRelativeToWindow(c, *a, *b, f, ctx);
   }
   pending.clear();

@@ -42,7 +42,8 @@ struct MakerContext {
   core::Logger& log;
   AttachPhase phase = AttachPhase::kKeyframe;
   std::size_t archived = 0;  ///< Factors the makers added to the archive in this pass.
-  std::size_t loops = 0;     ///< Of them, loop closures.
+  /// Of them, the loop closures: the newer keyframe of each.
+  std::vector<std::int64_t> loop_ends = {};
 };
 
 /// The maker of one kind: consumes from `pending` what it can attach now and leaves what must

@@ -7,6 +7,7 @@
 
 #include "backends/factor_builder.hpp"
 #include "backends/keyframe_policy.hpp"
+#include "backends/pose_graph.hpp"
 #include "core/error.hpp"
 #include "core/units.hpp"
 
@@ -164,11 +165,11 @@ bool Estimator::AfterBatchFrontends() {
   return ctx.archived > 0;
 }
 
-std::size_t Estimator::AttachConstraints(AttachPhase phase) {
+std::vector<std::int64_t> Estimator::AttachConstraints(AttachPhase phase) {
   MakerContext ctx{graph_,          window_, landmarks_, options_,
                    window_options_, counts_, *logger_,   phase};
   queue_.AttachAll(ctx);
-  return ctx.loops;
+  return ctx.loop_ends;
 }
 
 bool Estimator::AcceptProposal(core::Timestamp stamp) const {
@@ -284,7 +285,7 @@ void Estimator::CreateKeyframe(core::Timestamp stamp) {
   const std::int64_t id = AddKeyframeAt(stamp);
   if (!previous) AddGauge(id);
   CollectConstraints(previous, stamp);
-  loops_since_global_ += AttachConstraints(AttachPhase::kKeyframe);
+  for (std::int64_t end : AttachConstraints(AttachPhase::kKeyframe)) loops_pending_.push_back(end);
   SolveWindow(stamp);
   Publish(false);
   MarginalizeBeyondWindow();
@@ -329,6 +330,7 @@ void Estimator::AddGauge(std::int64_t id) {
   WindowFactor prior = MakePosePrior(id, state.T_world_body, info);
   window_.AddFactor(prior);
   graph_.Archive(prior);
+  graph_.AddPoseGraphFactor(prior);
   if (!gravity_aligned_) return;
   double velocity_sigma = options_.initial_velocity_sigma_mps;
   for (const auto& f : frontends_)
@@ -365,10 +367,31 @@ void Estimator::SolveWindow(core::Timestamp stamp) {
   if (graph_.alignment() && graph_.alignment()->in_window) HoldAlignmentOnceKnown(stamp);
 }
 
+WindowFactor Estimator::WindowEdge(std::int64_t a, std::int64_t b) {
+  // The window's relative pose a -> b with the information of their joint marginal.
+  if (const auto* joint = window_.PairCovariance(a))
+    if (auto edge = SummarizeRelativePose(a, graph_.Values({BlockKind::kPose, a}), b,
+                                          graph_.Values({BlockKind::kPose, b}), *joint))
+      return std::move(*edge);
+  const GlobalGraphOptions& o = window_options_.global_graph;
+  counts_.Add("summary_edges_without_covariance");
+  return FixedRelativePose(a, graph_.Keyframe(a).state.T_world_body, b,
+                           graph_.Keyframe(b).state.T_world_body, o.edge_sigma_m,
+                           core::DegToRad(o.edge_sigma_deg));
+}
+
+void Estimator::SummarizeOldest() {
+  // The oldest keyframe's edge to its successor in the online pose graph (pose_graph.hpp).
+  const auto states = window_.States();
+  if (states.size() < 2 || !window_options_.global_graph.online) return;
+  graph_.AddSummaryEdge(WindowEdge(states[0].first, states[1].first), states[1].first);
+}
+
 void Estimator::MarginalizeBeyondWindow() {
   while (static_cast<int>(window_.size()) > window_options_.window_size) {
     const auto t0 = Clock::now();
     const std::int64_t oldest = window_.States().front().first;
+    SummarizeOldest();
     window_.MarginalizeOldest();
     Time("backend", "marginalize", MsSince(t0));
     const KeyframeRecord& r = graph_.Keyframe(oldest);

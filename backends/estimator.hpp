@@ -105,14 +105,20 @@ class Estimator {
   std::int64_t AddKeyframeAt(core::Timestamp stamp);
   void AddGauge(std::int64_t id);
   void CollectConstraints(std::optional<core::Timestamp> previous, core::Timestamp stamp);
-  std::size_t AttachConstraints(AttachPhase phase);  // the loop closures among them
+  std::vector<std::int64_t> AttachConstraints(AttachPhase phase);  // the loops' newer ends
   void SolveWindow(core::Timestamp stamp);
   void MarginalizeBeyondWindow();
+  void SummarizeOldest();  // its summary edge, before it leaves the window
+  WindowFactor WindowEdge(std::int64_t a, std::int64_t b);  // pose_graph.hpp
   void UpdateGlobalGraph();
   void NotifyOptimized();
   // The online global graph: what triggers a solve, its job, and taking over its result.
   bool GlobalSolveDue() const;
-  GlobalSolveJob PrepareGlobalSolve(int max_iterations);
+  GlobalSolveJob PrepareGlobalSolve(int max_iterations);  // every archived factor
+  GlobalSolveJob PreparePoseGraphSolve();                 // the summarized pose graph
+  void AddGnssToJob(GlobalSolveJob& job,
+                    const std::vector<std::pair<std::int64_t, core::Timestamp>>& keyframes,
+                    bool extrapolate) const;
   void ApplyGlobalResult(const GlobalSolveResult& result);
   // estimator.hold_alignment_after_m: the window holds the GNSS alignment once it has a baseline.
   void HoldAlignmentOnceKnown(core::Timestamp stamp);
@@ -144,7 +150,7 @@ class Estimator {
   core::Counters counts_;
   // The online global graph: loops and keyframes since the last solve started, and the
   // alignment's translation then.
-  std::size_t loops_since_global_ = 0;
+  std::vector<std::int64_t> loops_pending_;  // newer ends of loops no online solve has had
   int keyframes_since_global_ = 0;
   std::optional<Eigen::Vector3d> alignment_at_global_;
   GlobalGraph global_;  // last member: its worker is joined before the rest goes

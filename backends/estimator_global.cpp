@@ -1,47 +1,78 @@
 // The estimator's global graph: online solves on the worker, their revisions of the past, and
 // the final batch as the last global solve (backends/estimator.hpp, backends/global_graph.hpp).
+#include <algorithm>
 #include <chrono>
 
 #include "backends/constraint_makers.hpp"
 #include "backends/estimator.hpp"
 #include "backends/factor_builder.hpp"
+#include "core/units.hpp"
 
 namespace fieldslam::backends {
+
+namespace {
+
+// The job's keyframes (all of its copy, oldest first) with their stamps.
+std::vector<std::pair<std::int64_t, core::Timestamp>> JobKeyframes(GlobalSolveJob& job) {
+  std::vector<std::pair<std::int64_t, core::Timestamp>> all;
+  all.reserve(job.state.size());
+  for (const auto& [stamp, id] : job.state.IdsByStamp()) {
+    job.keyframes.push_back(id);
+    all.emplace_back(id, stamp);
+  }
+  return all;
+}
+
+}  // namespace
+
+void Estimator::AddGnssToJob(GlobalSolveJob& job,
+                             const std::vector<std::pair<std::int64_t, core::Timestamp>>& all,
+                             bool extrapolate) const {
+  job.with_alignment = graph_.alignment() && graph_.alignment()->in_window;
+  if (!job.with_alignment) return;
+  // The window may hold the alignment; the global graph estimates what the settings free.
+  const frontends::GeoAlignment a = *graph_.GeoAlignment();
+  job.alignment = a;
+  job.state.SetSharedBlock(BlockKind::kAlignment, AlignmentValues(a), !a.estimate_alignment);
+  job.state.SetSharedBlock(BlockKind::kTimeOffset, {a.time_offset_s}, !a.estimate_time_offset);
+  for (const auto& c : graph_.archive_positions()) {
+    const auto bracket = BracketPosition(all, c.stamp_ns + core::FromSeconds(a.time_offset_s),
+                                         extrapolate, !a.estimate_time_offset);
+    if (bracket)
+      job.factors.push_back(MakePositionFactor(c, *bracket, a.yaw_only, window_options_));
+  }
+}
 
 GlobalSolveJob Estimator::PrepareGlobalSolve(int max_iterations) {
   GlobalSolveJob job;
   job.state = graph_.CopyForSolve();
   job.max_iterations = max_iterations;
   job.trigger_keyframe = graph_.Newest().id;
-  std::vector<std::pair<std::int64_t, core::Timestamp>> all;
-  all.reserve(graph_.size());
-  for (const auto& [stamp, id] : graph_.IdsByStamp()) {
-    job.keyframes.push_back(id);
-    all.emplace_back(id, stamp);
-  }
-  job.with_alignment = graph_.alignment() && graph_.alignment()->in_window;
-  if (job.with_alignment) {
-    // The window may hold the alignment; the global graph estimates what the settings free.
-    const frontends::GeoAlignment a = *graph_.GeoAlignment();
-    job.alignment = a;
-    job.state.SetSharedBlock(BlockKind::kAlignment, AlignmentValues(a), !a.estimate_alignment);
-    job.state.SetSharedBlock(BlockKind::kTimeOffset, {a.time_offset_s}, !a.estimate_time_offset);
-    for (const auto& c : graph_.archive_positions()) {
-      const auto bracket = BracketPosition(all, c.stamp_ns + core::FromSeconds(a.time_offset_s),
-                                           true, !a.estimate_time_offset);
-      if (bracket)
-        job.factors.push_back(MakePositionFactor(c, *bracket, a.yaw_only, window_options_));
-    }
-  }
+  AddGnssToJob(job, JobKeyframes(job), true);
   job.factors.insert(job.factors.end(), graph_.archive().begin(), graph_.archive().end());
   landmarks_.BatchFactors(job.landmarks, job.factors);
+  return job;
+}
+
+GlobalSolveJob Estimator::PreparePoseGraphSolve() {
+  // Every keyframe: the summary edges of those that left the window, and the window's own
+  // relative poses as its last solve knows them (a loop inside the window is in those).
+  GlobalSolveJob job;
+  job.state = graph_.CopyPosesForSolve(graph_.Newest().id);
+  job.max_iterations = window_options_.global_graph.max_iterations;
+  job.trigger_keyframe = graph_.Newest().id;
+  AddGnssToJob(job, JobKeyframes(job), false);
+  job.factors = graph_.pose_graph();
+  const auto states = window_.States();
+  for (std::size_t i = 0; i + 1 < states.size(); ++i)
+    job.factors.push_back(WindowEdge(states[i].first, states[i + 1].first));
   return job;
 }
 
 bool Estimator::GlobalSolveDue() const {
   const GlobalGraphOptions& o = window_options_.global_graph;
   if (!o.online || window_.num_marginalized() == 0) return false;  // no past to revise yet
-  if (o.on_loop_closure && loops_since_global_ > 0) return true;
+  if (o.on_loop_closure && !loops_pending_.empty()) return true;
   if (o.every_keyframes > 0 && keyframes_since_global_ >= o.every_keyframes) return true;
   if (o.gnss_trigger_m > 0.0 && graph_.alignment() && graph_.alignment()->in_window) {
     const Eigen::Vector3d t = graph_.GeoAlignment()->T_geo_world.translation;
@@ -56,12 +87,14 @@ void Estimator::UpdateGlobalGraph() {
   keyframes_since_global_ += 1;
   if (!GlobalSolveDue() || global_.busy()) return;
   const auto t0 = std::chrono::steady_clock::now();
-  GlobalSolveJob job = PrepareGlobalSolve(window_options_.global_graph.max_iterations);
+  const GlobalGraphOptions& o = window_options_.global_graph;
+  GlobalSolveJob job =
+      o.pose_graph ? PreparePoseGraphSolve() : PrepareGlobalSolve(o.max_iterations);
   if (!global_.Submit(std::move(job), window_options_)) return;  // a result not taken yet
   Time("backend", "global_prepare",
        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   counts_.Add("global_solves_started");
-  loops_since_global_ = 0;
+  loops_pending_.clear();
   keyframes_since_global_ = 0;
   if (graph_.alignment() && graph_.alignment()->in_window)
     alignment_at_global_ = graph_.GeoAlignment()->T_geo_world.translation;
@@ -101,9 +134,11 @@ void Estimator::ApplyGlobalResult(const GlobalSolveResult& result) {
   graph_.SetWindowCorrection(result.state.Keyframe(*junction).state.T_world_body *
                              graph_.Keyframe(*junction).state.T_world_body.Inverse());
   std::vector<core::KeyframePose> revised;
+  const GlobalGraphOptions& o = window_options_.global_graph;
+  const double tolerance_rad = core::DegToRad(o.revision_tolerance_deg);
   for (std::int64_t id = 0; id <= *junction; ++id) {
     if (!graph_.HasKeyframe(id)) continue;
-    if (auto p = graph_.Publication(id, false, false)) {
+    if (auto p = graph_.Publication(id, false, false, o.revision_tolerance_m, tolerance_rad)) {
       p->final = true;
       revised.push_back(*p);
     }

@@ -1,5 +1,8 @@
 #include "backends/global_graph.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <chrono>
 
 #include "backends/factor_builder.hpp"
@@ -77,6 +80,11 @@ void GlobalGraph::WaitIdle() {
 }
 
 void GlobalGraph::Run() {
+  // The worker only takes time the sensor-rate path leaves over: on a busy core, a solve at
+  // normal priority would share the core with the estimator and delay keyframes.
+  sched_param idle{};
+  idle.sched_priority = 0;
+  pthread_setschedparam(pthread_self(), SCHED_IDLE, &idle);
   for (;;) {
     GlobalSolveJob job;
     WindowOptions options;

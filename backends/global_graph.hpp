@@ -36,11 +36,12 @@ struct GlobalSolveJob {
   std::vector<std::int64_t> keyframes;  ///< Every keyframe, oldest first.
   /// Landmarks to activate with their factors (tight visual coupling), in factor order.
   std::vector<std::int64_t> landmarks;
-  std::vector<WindowFactor> factors;   ///< GNSS positions, the archive, the landmarks' factors.
-  bool with_alignment = false;         ///< The alignment and clock-offset blocks are solved.
-  frontends::GeoAlignment alignment;   ///< Which of them are free.
-  int max_iterations = 50;             ///< LM iterations (no time limit: runs repeat).
-  std::int64_t trigger_keyframe = -1;  ///< The newest keyframe when it was prepared.
+  std::vector<WindowFactor> factors;  ///< GNSS positions, the archive, the landmarks' factors.
+  bool with_alignment = false;        ///< The alignment and clock-offset blocks are solved.
+  frontends::GeoAlignment alignment;  ///< Which of them are free.
+  int max_iterations = 50;            ///< LM iterations (no time limit: runs repeat).
+  /// The newest keyframe it solves (the pose graph: where the solved past meets the window).
+  std::int64_t trigger_keyframe = -1;
 };
 
 /// What a global solve gives back.

@@ -95,11 +95,13 @@ core::SE3 GraphState::PublishedPose(std::int64_t id, bool in_window) const {
 }
 
 std::optional<core::KeyframePose> GraphState::Publication(std::int64_t id, bool final,
-                                                          bool in_window) {
+                                                          bool in_window, double tolerance_m,
+                                                          double tolerance_rad) {
   const core::SE3 pose = PublishedPose(id, in_window);
   KeyframeRecord& r = At(id).record;
-  const bool moved = r.revision < 0 || (pose.translation - r.published.translation).norm() > 1e-6 ||
-                     pose.rotation.angularDistance(r.published.rotation) > 1e-7;
+  const bool moved = r.revision < 0 ||
+                     (pose.translation - r.published.translation).norm() > tolerance_m ||
+                     pose.rotation.angularDistance(r.published.rotation) > tolerance_rad;
   if (!moved && !final) return std::nullopt;
   if (moved) r.revision += 1;
   r.published = pose;
@@ -221,6 +223,23 @@ GraphState GraphState::CopyForSolve() const {
   copy.landmarks_ = landmarks_;
   copy.alignment_ = alignment_;
   return copy;
+}
+
+GraphState GraphState::CopyPosesForSolve(std::int64_t until) const {
+  GraphState copy;
+  for (auto it = keyframes_.begin(); it != keyframes_.end() && it->first <= until; ++it) {
+    copy.keyframes_.emplace_hint(copy.keyframes_.end(), *it);
+    copy.id_of_stamp_.emplace(it->second.record.state.stamp_ns, it->first);
+  }
+  copy.next_id_ = next_id_;
+  copy.shared_ = shared_;
+  copy.alignment_ = alignment_;
+  return copy;
+}
+
+void GraphState::AddSummaryEdge(WindowFactor edge, std::int64_t to_id) {
+  pose_graph_.push_back(std::move(edge));
+  summarized_until_ = to_id;
 }
 
 void GraphState::Commit(const GraphState& solved) {

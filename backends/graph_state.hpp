@@ -94,7 +94,10 @@ class GraphState {
   core::SE3 PublishedPose(std::int64_t id, bool in_window) const;
   /// The keyframe's pose to publish (PublishedPose), with its next revision when it moved since
   /// the last publication (or was never published); nullopt when it did not move and !final.
-  std::optional<core::KeyframePose> Publication(std::int64_t id, bool final, bool in_window);
+  /// A move counts when it exceeds `tolerance_m` or `tolerance_rad`.
+  std::optional<core::KeyframePose> Publication(std::int64_t id, bool final, bool in_window,
+                                                double tolerance_m = 1e-6,
+                                                double tolerance_rad = 1e-7);
   /// Records the online global graph's pose of a keyframe that left the window.
   void SetGlobalPose(std::int64_t id, const core::SE3& T_world_body);
   /// The correction of the window's keyframes: T_global_window where the window meets the
@@ -147,9 +150,22 @@ class GraphState {
     return archive_positions_;
   }
 
+  // --- the online pose graph (pose_graph.hpp) ---------------------------------------------
+  /// Adds the summary edge from a keyframe that left the window to its successor `to_id`.
+  void AddSummaryEdge(WindowFactor edge, std::int64_t to_id);
+  /// Adds a factor the summary edges do not carry: a loop closure to a keyframe that had left
+  /// the window, or the gauge prior.
+  void AddPoseGraphFactor(WindowFactor factor) { pose_graph_.push_back(std::move(factor)); }
+  /// Summary edges, loop closures and the gauge prior, in the order they came.
+  const std::vector<WindowFactor>& pose_graph() const { return pose_graph_; }
+  /// The newest keyframe the summary edges reach; nullopt before the first left the window.
+  std::optional<std::int64_t> summarized_until() const { return summarized_until_; }
+
   // --- global solves ---------------------------------------------------------------------
   /// The keyframes, shared blocks and landmarks for a solve of its own (no archive, frames).
   GraphState CopyForSolve() const;
+  /// The keyframes up to `until` and the shared blocks, for a pose-graph solve.
+  GraphState CopyPosesForSolve(std::int64_t until) const;
   /// Takes over the keyframe states, shared blocks and landmarks of a solved copy.
   void Commit(const GraphState& solved);
 
@@ -176,6 +192,8 @@ class GraphState {
   std::optional<core::Geodetic> geo_origin_;
   std::optional<core::SE3> T_global_window_;
   std::vector<WindowFactor> archive_;
+  std::vector<WindowFactor> pose_graph_;
+  std::optional<std::int64_t> summarized_until_;
   std::vector<core::PositionConstraint> archive_positions_;
 };
 

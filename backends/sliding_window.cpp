@@ -205,6 +205,7 @@ SolveReport SlidingWindow::Solve(int max_iterations) {
   report.message = summary.message;
   PullStates();
   covariances_.clear();
+  pair_covariances_.clear();
   if (options_.compute_covariance && report.usable && any_landmark) {
     SchurCovariances(used);
   }
@@ -218,6 +219,9 @@ SolveReport SlidingWindow::Solve(int max_iterations) {
       const double* pose = Values({BlockKind::kPose, id});
       if (used.count({BlockKind::kPose, id})) blocks.emplace_back(pose, pose);
     }
+    const auto pairs = ConsecutivePairs(used);
+    for (const auto& [a, b] : pairs)
+      blocks.emplace_back(Values({BlockKind::kPose, a}), Values({BlockKind::kPose, b}));
     if (!blocks.empty() && covariance.Compute(blocks, &problem)) {
       for (std::int64_t id : keyframes_) {
         if (!used.count({BlockKind::kPose, id})) continue;
@@ -225,6 +229,7 @@ SolveReport SlidingWindow::Solve(int max_iterations) {
         Eigen::Matrix<double, 6, 6, Eigen::RowMajor> C;
         if (covariance.GetCovarianceBlockInTangentSpace(pose, pose, C.data())) covariances_[id] = C;
       }
+      for (const auto& pair : pairs) PairCovarianceFrom(covariance, pair);
     }
   }
   for (std::int64_t id : keyframes_) graph_->SetCovariance(id, Covariance(id));
@@ -316,6 +321,40 @@ void SlidingWindow::SchurCovariances(const std::set<BlockKey>& used) {
     const core::Matrix6d block = C.block<6, 6>(it->second, it->second);
     if (block.diagonal().minCoeff() > 0.0) covariances_[id] = block;
   }
+  for (const auto& [id_a, id_b] : ConsecutivePairs(used)) {
+    const Eigen::Index a = offset.at({BlockKind::kPose, id_a});
+    const Eigen::Index b = offset.at({BlockKind::kPose, id_b});
+    Eigen::Matrix<double, 12, 12> joint;
+    joint << C.block<6, 6>(a, a), C.block<6, 6>(a, b), C.block<6, 6>(b, a), C.block<6, 6>(b, b);
+    pair_covariances_[id_a] = joint;
+  }
+}
+
+std::vector<std::pair<std::int64_t, std::int64_t>> SlidingWindow::ConsecutivePairs(
+    const std::set<BlockKey>& used) const {
+  // The summary edges of the global pose graph (pose_graph.hpp): each keyframe with the next.
+  std::vector<std::pair<std::int64_t, std::int64_t>> out;
+  const auto variable = [&](std::int64_t id) {
+    return used.count({BlockKind::kPose, id}) && !IsConstant({BlockKind::kPose, id});
+  };
+  for (auto it = keyframes_.begin(); it != keyframes_.end() && std::next(it) != keyframes_.end();
+       ++it)
+    if (variable(*it) && variable(*std::next(it))) out.emplace_back(*it, *std::next(it));
+  return out;
+}
+
+void SlidingWindow::PairCovarianceFrom(const ceres::Covariance& covariance,
+                                       const std::pair<std::int64_t, std::int64_t>& pair) {
+  const double* a = Values({BlockKind::kPose, pair.first});
+  const double* b = Values({BlockKind::kPose, pair.second});
+  Eigen::Matrix<double, 6, 6, Eigen::RowMajor> aa, ab, bb;
+  if (!covariance.GetCovarianceBlockInTangentSpace(a, a, aa.data()) ||
+      !covariance.GetCovarianceBlockInTangentSpace(a, b, ab.data()) ||
+      !covariance.GetCovarianceBlockInTangentSpace(b, b, bb.data()))
+    return;
+  Eigen::Matrix<double, 12, 12> joint;
+  joint << aa, ab, ab.transpose(), bb;
+  pair_covariances_[pair.first] = joint;
 }
 
 void SlidingWindow::PullStates() {
@@ -325,6 +364,7 @@ void SlidingWindow::PullStates() {
 std::optional<core::NavState> SlidingWindow::MarginalizeOldest() {
   if (keyframes_.empty()) return std::nullopt;
   const std::int64_t oldest = *keyframes_.begin();
+  pair_covariances_.erase(oldest);
   const auto is_oldest = [oldest](const BlockKey& k) {
     return (k.kind == BlockKind::kPose || k.kind == BlockKind::kSpeedBias) && k.id == oldest;
   };

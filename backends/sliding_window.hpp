@@ -21,6 +21,7 @@
 /// factor lives on in the prior.
 
 #include <ceres/cost_function.h>
+#include <ceres/covariance.h>
 #include <ceres/loss_function.h>
 #include <ceres/problem.h>
 
@@ -92,6 +93,12 @@ class SlidingWindow {
   /// zero when not computed (WindowOptions::compute_covariance) or singular. Solve also writes
   /// it to the graph's keyframe record.
   core::Matrix6d Covariance(std::int64_t id) const;
+  /// Joint covariance of the poses of keyframe `id` and the next one in the window after the
+  /// last Solve, tangent [dt_a, dphi_a, dt_b, dphi_b]; nullptr when not computed or singular.
+  const Eigen::Matrix<double, 12, 12>* PairCovariance(std::int64_t id) const {
+    auto it = pair_covariances_.find(id);
+    return it == pair_covariances_.end() ? nullptr : &it->second;
+  }
   /// All states, oldest first, with their ids.
   std::vector<std::pair<std::int64_t, core::NavState>> States() const;
   /// A shared block's values (empty when absent).
@@ -110,6 +117,10 @@ class SlidingWindow {
   bool IsPose(const BlockKey& key) const { return graph_->IsPose(key); }
   bool IsConstant(const BlockKey& key) const { return graph_->IsConstant(key); }
   void SchurCovariances(const std::set<BlockKey>& used);
+  std::vector<std::pair<std::int64_t, std::int64_t>> ConsecutivePairs(
+      const std::set<BlockKey>& used) const;
+  void PairCovarianceFrom(const ceres::Covariance& covariance,
+                          const std::pair<std::int64_t, std::int64_t>& pair);
   void PullStates();
 
   WindowOptions options_;
@@ -119,6 +130,7 @@ class SlidingWindow {
   std::set<std::int64_t> landmarks_;  // active landmark ids
   std::vector<WindowFactor> factors_;
   std::map<std::int64_t, core::Matrix6d> covariances_;
+  std::map<std::int64_t, Eigen::Matrix<double, 12, 12>> pair_covariances_;  // by the older id
   factors::PoseManifold pose_manifold_;
   int num_marginalized_ = 0;
 };

@@ -60,10 +60,11 @@ Scene BuildForestScene(const SimOptions& options, const core::LocalEnuFrame& /*e
     // Closed loops around the centre with a wobbling radius; ends where it started.
     const double r_max = 0.35 * std::min(o.size_x_m, o.size_y_m);
     // A long run loops (closed, so the start is revisited); a short one flies an open arc.
-    const bool closed = budget >= 2.0 * M_PI * 8.0;
-    const int laps = std::max(1, static_cast<int>(std::ceil(budget / (2.0 * M_PI * r_max))));
-    const double r = closed ? std::clamp(budget / (2.0 * M_PI * laps), 8.0, r_max) : r_max;
-    const double span = closed ? 2.0 * M_PI * laps : budget / r;
+    const double lap_budget = std::max(0.0, budget - tr.overrun_m);
+    const bool closed = lap_budget >= 2.0 * M_PI * 8.0;
+    const int laps = std::max(1, static_cast<int>(std::ceil(lap_budget / (2.0 * M_PI * r_max))));
+    const double r = closed ? std::clamp(lap_budget / (2.0 * M_PI * laps), 8.0, r_max) : r_max;
+    const double span = closed ? 2.0 * M_PI * laps + tr.overrun_m / r : budget / r;
     const int n = std::max(2, static_cast<int>(std::ceil(span / (2.0 * M_PI) * 720.0)));
     for (int k = 0; k <= n; ++k) {
       const double phi = span * k / n;

@@ -97,6 +97,11 @@ void TrajectoryOptions::Visit(core::ConfigVisitor& v) {
   v.Field("lane_spacing_m", lane_spacing_m,
           Spec("m", "lawnmower / gantry lane spacing").Range(0.1, 500));
   v.Field("return_to_start", return_to_start, Spec("", "come back to the start (loop closure)"));
+  v.Field("overrun_m", overrun_m,
+          Spec("m",
+               "under_canopy: after the closed laps fly on this far along the first lap again "
+               "(the overlap a survey flies past its start)")
+              .Range(0, 100000));
   v.Field("knot_interval_s", knot_interval_s,
           Spec("s", "spline knot spacing; larger is smoother").Range(0.1, 20));
   v.Field("still_start_s", still_start_s,

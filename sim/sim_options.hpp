@@ -87,6 +87,7 @@ struct TrajectoryOptions {
   double lateral_offset_m = 0.0;  ///< Offset from the canal centerline (left +), m.
   double lane_spacing_m = 10.0;   ///< Lawnmower / gantry lane spacing, m.
   bool return_to_start = true;    ///< Come back to the start (loop closure).
+  double overrun_m = 0.0;         ///< under_canopy: fly on past the start this far, m.
   double knot_interval_s = 1.0;   ///< Spline knot spacing (larger = smoother), s.
   double still_start_s = 2.0;     ///< Rest before moving (in duration_s, <= 1/4 of it), s.
   void Visit(core::ConfigVisitor& v);

@@ -66,7 +66,7 @@ TEST(ConstraintMakers, AClosureToAKeyframeThatLeftTheWindowIsAnchoredOnItsEstima
   f.queue.Push(Relative(1'000'000'000, 2'000'000'000, true));
   backends::MakerContext ctx = f.Context(backends::AttachPhase::kKeyframe);
   f.queue.AttachAll(ctx);
-  EXPECT_EQ(ctx.loops, 1u);
+  ASSERT_EQ(ctx.loop_ends.size(), 1u);
   EXPECT_EQ(f.counts.ValueOr("anchored_relative_poses", 0.0), 1.0);
   ASSERT_EQ(f.window.num_factors(), 1u);
   ASSERT_EQ(f.graph.archive().size(), 1u);

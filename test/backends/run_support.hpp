@@ -56,29 +56,39 @@ struct ConfigRun {
   std::map<std::string, std::map<std::string, backends::ModuleTiming>> timing;
 };
 
-/// Called with the estimator once before the first measurement (`finishing` false) and once
-/// before Finish (true): a test subscribes to the PoseBus and reads what it saw online.
-using EstimatorHook = std::function<void(backends::Estimator&, bool finishing)>;
+/// When RunConfig calls its hook: before the first measurement, after each, before Finish.
+enum class RunPhase { kStart, kFed, kFinishing };
+/// Called with the estimator at each RunPhase: a test subscribes to the PoseBus and reads what
+/// it saw online.
+using EstimatorHook = std::function<void(backends::Estimator&, RunPhase)>;
 
 /// What a PoseBus subscriber saw before the stream ended: the newest revision of every keyframe,
 /// after the online global graph was brought up to date (Estimator::WaitForGlobalGraph).
 struct OnlinePoses {
   std::map<std::int64_t, core::KeyframePose> poses;
+  /// Each keyframe as it left the window (its first final revision): the estimate before any
+  /// online global solve revised it.
+  std::map<std::int64_t, core::KeyframePose> left_window;
   std::shared_ptr<core::PoseSubscription> mailbox;
   EstimatorHook Hook() {
-    return [this](backends::Estimator& e, bool finishing) {
-      if (!finishing) {
+    return [this](backends::Estimator& e, RunPhase phase) {
+      if (phase == RunPhase::kStart) {
         mailbox = e.pose_bus().Subscribe();
         return;
       }
-      e.WaitForGlobalGraph();
-      for (const core::KeyframePose& p : mailbox->Poll()) poses[p.id] = p;
+      if (phase == RunPhase::kFinishing) e.WaitForGlobalGraph();
+      for (const core::KeyframePose& p : mailbox->Poll()) {
+        poses[p.id] = p;
+        if (p.final) left_window.emplace(p.id, p);
+      }
     };
   }
-  /// The keyframes as a trajectory, and how many were revised after they left the window.
-  core::Trajectory Trajectory() const {
+  /// The keyframes as a trajectory (newest revisions, or as they left the window), and how many
+  /// were revised after they left the window.
+  core::Trajectory Trajectory(bool as_they_left_the_window = false) const {
     core::Trajectory out;
-    for (const auto& [id, p] : poses) out.push_back({p.stamp_ns, p.T_world_body});
+    for (const auto& [id, p] : as_they_left_the_window ? left_window : poses)
+      out.push_back({p.stamp_ns, p.T_world_body});
     return out;
   }
   int RevisedAfterLeavingTheWindow() const {
@@ -109,12 +119,13 @@ inline ConfigRun RunConfig(const std::string& config, const std::string& dataset
   backends::Estimator estimator(
       eo, wo, frontends::DefaultFrontendRegistry().CreateAll(eo.frontends, setup), run.log);
   auto source = io::OpenDataset(dataset, dataset_options, run.log);
-  if (hook) hook(estimator, false);
+  if (hook) hook(estimator, RunPhase::kStart);
   while (auto m = source->Next()) {
     if (keep && !keep(*m)) continue;
     estimator.Feed(*m);
+    if (hook) hook(estimator, RunPhase::kFed);
   }
-  if (hook) hook(estimator, true);
+  if (hook) hook(estimator, RunPhase::kFinishing);
   estimator.Finish();
   run.trajectory = estimator.Trajectory();
   run.keyframes = estimator.Keyframes();
