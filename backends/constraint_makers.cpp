@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <iterator>
+#include <set>
 
 #include "core/strings.hpp"
 
@@ -29,6 +30,7 @@ void AttachRelativeToWindow(const core::RelativePoseConstraint& c, std::int64_t 
     WindowFactor anchored =
         MakeAnchoredRelativePoseFactor(c, ctx.graph.Keyframe(a).state.T_world_body, b);
     anchored.loss = f.loss;
+    if (c.loop_closure) ctx.graph.NoteLoopFactor(a, b, anchored);
     ctx.window.AddFactor(std::move(anchored));
     ctx.counts.Add("anchored_relative_poses");
   } else {
@@ -57,12 +59,38 @@ void FactorMaker<core::RelativePoseConstraint>::Make(
     if (c.loop_closure) f.loss = LoopLossOf(ctx.options);
     ctx.graph.Archive(f);
     ctx.archived += 1;
-    if (c.loop_closure) ctx.loop_ends.push_back(std::max(*a, *b));
+    if (c.loop_closure) {
+      ctx.loop_ends.push_back(std::max(*a, *b));
+      ctx.graph.NoteLoopFactor(*a, *b, f);
+    }
     // A loop to a keyframe that left the window is an edge of the online pose graph; one
     // inside the window reaches it through the summary edges.
     if (online && c.loop_closure && !(ctx.window.Contains(*a) && ctx.window.Contains(*b)))
       ctx.graph.AddPoseGraphFactor(f);
     if (online) AttachRelativeToWindow(c, *a, *b, f, ctx);
+  }
+  pending.clear();
+}
+
+void FactorMaker<core::LoopWithdrawal>::Make(std::vector<core::LoopWithdrawal>& pending,
+                                             MakerContext& ctx) {
+  for (const auto& w : pending) {
+    const auto a = ctx.graph.IdAt(w.from_ns);
+    const auto b = ctx.graph.IdAt(w.to_ns);
+    std::set<const ceres::CostFunction*> costs;
+    if (a && b) costs = ctx.graph.WithdrawLoop(*a, *b);
+    if (costs.empty()) {
+      ctx.counts.Add("loop_withdrawals_unknown");
+      continue;
+    }
+    ctx.counts.Add("loops_withdrawn");
+    // Once its keyframe left the window, the loop's window factor is in the marginalization
+    // prior: that trace stays.
+    if (ctx.window.RemoveFactors(costs) == 0 && !ctx.window.Contains(*b))
+      ctx.counts.Add("loops_withdrawn_outside_the_window");
+    ctx.loop_ends.push_back(std::max(*a, *b));  // the global graph solves without it
+    ctx.log.Debug("estimator: " + w.source + " loop " + core::FormatSeconds(w.from_ns) + " -> " +
+                  core::FormatSeconds(w.to_ns) + " s withdrawn");
   }
   pending.clear();
 }

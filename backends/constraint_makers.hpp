@@ -56,6 +56,10 @@ struct FactorMaker<core::RelativePoseConstraint> {
   static void Make(std::vector<core::RelativePoseConstraint>& pending, MakerContext& ctx);
 };
 template <>
+struct FactorMaker<core::LoopWithdrawal> {
+  static void Make(std::vector<core::LoopWithdrawal>& pending, MakerContext& ctx);
+};
+template <>
 struct FactorMaker<core::ImuConstraint> {
   static void Make(std::vector<core::ImuConstraint>& pending, MakerContext& ctx);
 };

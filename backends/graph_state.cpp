@@ -1,6 +1,7 @@
 #include "backends/graph_state.hpp"
 
 #include <Eigen/Core>
+#include <algorithm>
 
 #include "backends/factor_builder.hpp"
 #include "core/error.hpp"
@@ -235,6 +236,22 @@ GraphState GraphState::CopyPosesForSolve(std::int64_t until) const {
   copy.shared_ = shared_;
   copy.alignment_ = alignment_;
   return copy;
+}
+
+void GraphState::NoteLoopFactor(std::int64_t a, std::int64_t b, const WindowFactor& factor) {
+  loops_[{a, b}].insert(factor.cost.get());
+}
+
+std::set<const ceres::CostFunction*> GraphState::WithdrawLoop(std::int64_t a, std::int64_t b) {
+  auto it = loops_.find({a, b});
+  if (it == loops_.end()) return {};
+  std::set<const ceres::CostFunction*> costs = std::move(it->second);
+  loops_.erase(it);
+  const auto made_for_it = [&costs](const WindowFactor& f) { return costs.count(f.cost.get()); };
+  archive_.erase(std::remove_if(archive_.begin(), archive_.end(), made_for_it), archive_.end());
+  pose_graph_.erase(std::remove_if(pose_graph_.begin(), pose_graph_.end(), made_for_it),
+                    pose_graph_.end());
+  return costs;
 }
 
 void GraphState::AddSummaryEdge(WindowFactor edge, std::int64_t to_id) {

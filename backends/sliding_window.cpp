@@ -361,6 +361,15 @@ void SlidingWindow::PullStates() {
   for (std::int64_t id : keyframes_) graph_->PullState(id);
 }
 
+std::size_t SlidingWindow::RemoveFactors(const std::set<const ceres::CostFunction*>& costs) {
+  const std::size_t before = factors_.size();
+  factors_.erase(
+      std::remove_if(factors_.begin(), factors_.end(),
+                     [&costs](const WindowFactor& f) { return costs.count(f.cost.get()); }),
+      factors_.end());
+  return before - factors_.size();
+}
+
 std::optional<core::NavState> SlidingWindow::MarginalizeOldest() {
   if (keyframes_.empty()) return std::nullopt;
   const std::int64_t oldest = *keyframes_.begin();

@@ -80,10 +80,20 @@ struct StereoLandmarkObservation {
   std::string source = "visual";       ///< Frontend name.
 };
 
+/// Takes back a loop closure handed earlier (a RelativePoseConstraint with loop_closure, same
+/// stamps and source): its consistency guard found it outside the consistent set. The loop
+/// leaves the global graph, the final batch and the window; where the window already
+/// marginalized it, its trace in the window's prior stays.
+struct LoopWithdrawal {
+  Timestamp from_ns = 0;  ///< The loop's earlier keyframe stamp, ns.
+  Timestamp to_ns = 0;    ///< Its later keyframe stamp, ns.
+  std::string source;     ///< Frontend name of the loop.
+};
+
 /// What a frontend hands the graph. The estimator attaches the kinds in this order at each
 /// keyframe (each kind in the order handed), so the window's factor order does not depend on
 /// which frontend ran first.
 using GraphConstraint = std::variant<RelativePoseConstraint, ImuConstraint, StereoCameraModel,
-                                     StereoLandmarkObservation, PositionConstraint>;
+                                     StereoLandmarkObservation, PositionConstraint, LoopWithdrawal>;
 
 }  // namespace fieldslam::core

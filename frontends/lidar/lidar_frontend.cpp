@@ -487,6 +487,12 @@ void LidarFrontend::Deliver(const LoopAttempt& attempt, EstimatorContext& ctx) {
                    " s by place recognition (consistent with the other closures)");
     ctx.Add(c);
   }
+  for (const core::LoopWithdrawal& w : loop_guard_.TakeWithdrawn()) {
+    ctx.log().Info("lidar: loop closure of the keyframe at t=" + core::FormatSeconds(w.to_ns) +
+                   " s with the one at t=" + core::FormatSeconds(w.from_ns) +
+                   " s withdrawn: no longer consistent with the other closures");
+    ctx.Add(w);
+  }
   counts_.Set("loop_place_withdrawn_later", static_cast<double>(loop_guard_.withdrawn_later()));
   counts_.Set("loop_place_implausible", static_cast<double>(loop_guard_.implausible()));
 }

@@ -66,19 +66,7 @@ void LoopCloser::AddKeyframe(core::Timestamp stamp, const std::vector<Eigen::Vec
 
 std::optional<std::pair<core::Timestamp, core::SE3>> LoopCloser::Nearest(
     const Eigen::Vector3d& p_world, core::Timestamp newest, const PoseOf& pose_of) const {
-  std::optional<std::pair<core::Timestamp, core::SE3>> best;
-  if (options_.search_radius_m <= 0.0) return best;
-  double best_d2 = options_.search_radius_m * options_.search_radius_m;
-  for (auto it = keyframes_.begin(); it != keyframes_.end() && it->first <= newest; ++it) {
-    const std::optional<core::SE3> T = pose_of(it->first);
-    if (!T || !Finite(*T)) continue;
-    const double d2 = (T->translation - p_world).squaredNorm();
-    if (d2 <= best_d2) {
-      best_d2 = d2;
-      best = std::make_pair(it->first, *T);
-    }
-  }
-  return best;
+  return loop::NearestWithin(keyframes_, newest, p_world, options_.search_radius_m, pose_of);
 }
 
 std::vector<Eigen::Vector3d> LoopCloser::Submap(core::Timestamp centre_stamp,

@@ -48,6 +48,7 @@
 #include "core/time.hpp"
 #include "frontends/lidar/registration.hpp"
 #include "frontends/loop/loop_guard.hpp"
+#include "frontends/loop/proximity.hpp"
 #include "frontends/loop/scan_context.hpp"
 
 namespace fieldslam::frontends::lidar {

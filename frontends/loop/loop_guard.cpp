@@ -138,10 +138,25 @@ std::vector<core::RelativePoseConstraint> LoopGuard::Offer(const core::RelativeP
   for (std::size_t i : update.accepted) accepted.insert(first + i);
   for (std::size_t i : accepted)
     if (handed_.insert(i).second) out.push_back(loops_[i]);
-  // Among the loops PCM looked at: handed earlier, outside the consistent set now.
-  withdrawn_later_ =
-      static_cast<std::size_t>(std::count_if(handed_.lower_bound(first), handed_.end(),
-                                             [&](std::size_t i) { return !accepted.count(i); }));
+  // Among the loops PCM looked at: handed earlier, outside the consistent set now. They are
+  // taken back (TakeWithdrawn); should they become consistent again, they are handed again.
+  for (auto it = handed_.lower_bound(first); it != handed_.end();) {
+    if (accepted.count(*it)) {
+      ++it;
+      continue;
+    }
+    withdrawn_.push_back(loops_[*it]);
+    ++withdrawn_later_;
+    it = handed_.erase(it);
+  }
+  return out;
+}
+
+std::vector<core::LoopWithdrawal> LoopGuard::TakeWithdrawn() {
+  std::vector<core::LoopWithdrawal> out;
+  out.reserve(withdrawn_.size());
+  for (const auto& c : withdrawn_) out.push_back({c.from_ns, c.to_ns, c.source});
+  withdrawn_.clear();
   return out;
 }
 

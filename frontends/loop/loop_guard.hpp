@@ -22,8 +22,9 @@
 /// PCM runs over the newest `max_candidates` plausible loops only: its maximum clique is
 /// exponential in the worst case, and a revisit is checked against the loops around it.
 ///
-/// A loop once handed to the graph stays there (EstimatorContext has no way to withdraw one):
-/// PCM's later `removed` loops are counted, not undone.
+/// A handed loop that a later consistent set leaves out is taken back: TakeWithdrawn returns it
+/// for the caller to hand the graph a core::LoopWithdrawal (it leaves the global graph and the
+/// final batch); should it become consistent again, it is handed again.
 
 #include <map>
 #include <set>
@@ -66,11 +67,13 @@ class LoopGuard {
   /// max(min_drift_m, max_drift_fraction * the path between them), m.
   double MaxDriftM(core::Timestamp a, core::Timestamp b) const;
   /// Loops offered (implausible ones included), rejected as implausible against the estimate,
-  /// handed out, and handed out but no longer in the consistent set.
+  /// handed out (and not taken back), and taken back (withdrawals, counted each time).
   std::size_t offered() const { return loops_.size() + implausible_; }
   std::size_t implausible() const { return implausible_; }
   std::size_t handed() const { return handed_.size(); }
   std::size_t withdrawn_later() const { return withdrawn_later_; }
+  /// The handed loops taken back since the last call (each once), in the order found.
+  std::vector<core::LoopWithdrawal> TakeWithdrawn();
 
  private:
   double PathBetween(core::Timestamp a, core::Timestamp b) const;
@@ -79,6 +82,7 @@ class LoopGuard {
   std::vector<core::RelativePoseConstraint> loops_;  // by PCM index
   std::set<std::size_t> handed_;
   std::size_t withdrawn_later_ = 0;
+  std::vector<core::RelativePoseConstraint> withdrawn_;  // not taken yet
   std::size_t implausible_ = 0;
   std::map<core::Timestamp, double> path_m_;  // path length from the first noted keyframe
   std::optional<Eigen::Vector3d> last_position_;

@@ -142,6 +142,12 @@ void VisualFrontend::CloseLoop(core::Timestamp stamp, EstimatorContext& ctx) {
                    " s by place recognition");
     ctx.Add(c);
   }
+  for (const core::LoopWithdrawal& w : loop_guard_.TakeWithdrawn()) {
+    ctx.log().Info("visual: loop closure of the keyframe at t=" + core::FormatSeconds(w.to_ns) +
+                   " s with the one at t=" + core::FormatSeconds(w.from_ns) +
+                   " s withdrawn: no longer consistent with the other closures");
+    ctx.Add(w);
+  }
   counts_.Set("loop_place_implausible", static_cast<double>(loop_guard_.implausible()));
   counts_.Set("loop_place_withdrawn_later", static_cast<double>(loop_guard_.withdrawn_later()));
 }

@@ -84,6 +84,34 @@ TEST(ConstraintMakers, BothEndsOutsideTheWindowReachOnlyTheArchive) {
   EXPECT_EQ(f.counts.ValueOr("relative_poses_batch_only", 0.0), 1.0);
 }
 
+TEST(ConstraintMakers, AWithdrawnLoopLeavesTheWindowTheArchiveAndThePoseGraph) {
+  Fixture f;
+  f.Keyframe(1'000'000'000, false);
+  f.Keyframe(2'000'000'000);
+  f.Keyframe(3'000'000'000);
+  f.queue.Push(Relative(2'000'000'000, 3'000'000'000));
+  f.queue.Push(Relative(1'000'000'000, 3'000'000'000, true));
+  f.Attach(backends::AttachPhase::kKeyframe);
+  ASSERT_EQ(f.window.num_factors(), 2u);
+  ASSERT_EQ(f.graph.archive().size(), 2u);
+  ASSERT_EQ(f.graph.pose_graph().size(), 1u);
+  f.queue.Push(core::LoopWithdrawal{1'000'000'000, 3'000'000'000, "test"});
+  backends::MakerContext ctx = f.Context(backends::AttachPhase::kKeyframe);
+  f.queue.AttachAll(ctx);
+  EXPECT_EQ(f.counts.ValueOr("loops_withdrawn", 0.0), 1.0);
+  EXPECT_EQ(ctx.loop_ends.size(), 1u);  // the global graph solves again without it
+  EXPECT_EQ(f.window.num_factors(), 1u);
+  ASSERT_EQ(f.graph.archive().size(), 1u);
+  EXPECT_FALSE(f.graph.archive()[0].loss);  // the odometry stays
+  EXPECT_TRUE(f.graph.pose_graph().empty());
+  // Withdrawn twice, or never handed: counted, nothing else moves.
+  f.queue.Push(core::LoopWithdrawal{1'000'000'000, 3'000'000'000, "test"});
+  f.queue.Push(core::LoopWithdrawal{2'000'000'000, 3'000'000'000, "test"});
+  f.Attach(backends::AttachPhase::kKeyframe);
+  EXPECT_EQ(f.counts.ValueOr("loop_withdrawals_unknown", 0.0), 2.0);
+  EXPECT_EQ(f.graph.archive().size(), 1u);
+}
+
 TEST(ConstraintMakers, ARelativePoseNotBetweenKeyframesIsDroppedWithAWarning) {
   Fixture f;
   f.Keyframe(1'000'000'000);

@@ -56,8 +56,8 @@ struct ConfigRun {
   std::map<std::string, std::map<std::string, backends::ModuleTiming>> timing;
 };
 
-/// When RunConfig calls its hook: before the first measurement, after each, before Finish.
-enum class RunPhase { kStart, kFed, kFinishing };
+/// When RunConfig calls its hook: before the first measurement, and before Finish.
+enum class RunPhase { kStart, kFinishing };
 /// Called with the estimator at each RunPhase: a test subscribes to the PoseBus and reads what
 /// it saw online.
 using EstimatorHook = std::function<void(backends::Estimator&, RunPhase)>;
@@ -66,9 +66,9 @@ using EstimatorHook = std::function<void(backends::Estimator&, RunPhase)>;
 /// after the online global graph was brought up to date (Estimator::WaitForGlobalGraph).
 struct OnlinePoses {
   std::map<std::int64_t, core::KeyframePose> poses;
-  /// Each keyframe as it left the window (its first final revision): the estimate before any
-  /// online global solve revised it.
-  std::map<std::int64_t, core::KeyframePose> left_window;
+  /// The window's own estimates of the keyframes before Finish (what each keyframe was when it
+  /// left the window; the online global graph never writes them): the estimate without it.
+  core::Trajectory window_estimates;
   std::shared_ptr<core::PoseSubscription> mailbox;
   EstimatorHook Hook() {
     return [this](backends::Estimator& e, RunPhase phase) {
@@ -76,19 +76,16 @@ struct OnlinePoses {
         mailbox = e.pose_bus().Subscribe();
         return;
       }
-      if (phase == RunPhase::kFinishing) e.WaitForGlobalGraph();
-      for (const core::KeyframePose& p : mailbox->Poll()) {
-        poses[p.id] = p;
-        if (p.final) left_window.emplace(p.id, p);
-      }
+      e.WaitForGlobalGraph();
+      for (const core::KeyframePose& p : mailbox->Poll()) poses[p.id] = p;
+      for (const backends::KeyframeRecord& r : e.Keyframes())
+        window_estimates.push_back({r.state.stamp_ns, r.state.T_world_body});
     };
   }
-  /// The keyframes as a trajectory (newest revisions, or as they left the window), and how many
-  /// were revised after they left the window.
-  core::Trajectory Trajectory(bool as_they_left_the_window = false) const {
+  /// The keyframes as a trajectory, and how many were revised after they left the window.
+  core::Trajectory Trajectory() const {
     core::Trajectory out;
-    for (const auto& [id, p] : as_they_left_the_window ? left_window : poses)
-      out.push_back({p.stamp_ns, p.T_world_body});
+    for (const auto& [id, p] : poses) out.push_back({p.stamp_ns, p.T_world_body});
     return out;
   }
   int RevisedAfterLeavingTheWindow() const {
@@ -123,7 +120,6 @@ inline ConfigRun RunConfig(const std::string& config, const std::string& dataset
   while (auto m = source->Next()) {
     if (keep && !keep(*m)) continue;
     estimator.Feed(*m);
-    if (hook) hook(estimator, RunPhase::kFed);
   }
   if (hook) hook(estimator, RunPhase::kFinishing);
   estimator.Finish();

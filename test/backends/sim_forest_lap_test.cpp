@@ -5,8 +5,9 @@
 // PnP on the camera (configs/sim_stereo_imu.yaml; the camera at 376x240 and 5 Hz, which keeps
 // the rendering affordable). The closures pass the loop guard, the online global graph revises
 // the lap on the PoseBus before the stream ends, and the online estimate at the end is bounded.
-// Printed: APE of the keyframes as they left the window (before any revision), after the online
-// revisions, and of the final batch. Figures: docs/BACKEND.md.
+// Printed: APE of the window's own estimates (what each keyframe was when it left the window,
+// without the global graph), after the online revisions, and of the final batch. Figures:
+// docs/BACKEND.md.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -75,15 +76,15 @@ void CheckLap(const std::string& config, const std::string& frontend,
     const auto ape = [&flight](const core::Trajectory& t) {
       return test::ScoreAgainstGroundTruth(flight, t, {100}).ape;
     };
-    const eval::EvalResult before = ape(online.Trajectory(true));
+    const eval::EvalResult before = ape(online.window_estimates);
     const double after = ape(online.Trajectory()).stats.rmse;
     const double final_ape = ape(run.trajectory).stats.rmse;
     const auto& front = run.diagnostics.at(frontend);
     const auto& backend = run.diagnostics.at("backend");
     std::printf(
         "sim forest lap, %s, seed %d, %.0f m, place recognition only: %.0f closures of %.0f "
-        "candidates, %.0f online solves, %d past keyframes revised before the end; APE as they "
-        "left the window %.3f m, after the online revisions %.3f m, final %.3f m\n",
+        "candidates, %.0f online solves, %d past keyframes revised before the end; APE of the "
+        "window's own estimates %.3f m, after the online revisions %.3f m, final %.3f m\n",
         frontend.c_str(), seed, before.ref_path_length_m, Value(front, "loop_place_closures"),
         Value(front, "loop_place_candidates"), Value(backend, "global_solves_applied"),
         online.RevisedAfterLeavingTheWindow(), before.stats.rmse, after, final_ape);

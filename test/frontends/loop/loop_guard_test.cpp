@@ -93,6 +93,25 @@ TEST(LoopGuard, LookAlikePlacesNeverReachTheGraph) {
   EXPECT_EQ(guard.withdrawn_later(), 0u);
 }
 
+TEST(LoopGuard, HandedLoopsThatALargerConsistentSetLeavesOutAreTakenBack) {
+  test::RecordingContext ctx = Estimates();
+  frontends::loop::LoopGuard guard = NotedGuard(ctx);
+  // Two wrong loops that agree with each other (both measured from two keyframes earlier,
+  // about 3 m off) are handed; three true ones then form the larger consistent set.
+  EXPECT_TRUE(guard.Offer(Loop(0, kLap, -2), ctx).empty());
+  EXPECT_EQ(guard.Offer(Loop(1, kLap + 1, -1), ctx).size(), 2u);
+  EXPECT_TRUE(guard.TakeWithdrawn().empty());
+  for (int k = 2; k < 5; ++k) guard.Offer(Loop(k, kLap + k, k), ctx);
+  const auto withdrawn = guard.TakeWithdrawn();
+  ASSERT_EQ(withdrawn.size(), 2u);
+  EXPECT_EQ(withdrawn[0].from_ns, StampOf(0));
+  EXPECT_EQ(withdrawn[0].to_ns, StampOf(kLap));
+  EXPECT_EQ(withdrawn[1].to_ns, StampOf(kLap + 1));
+  EXPECT_TRUE(guard.TakeWithdrawn().empty());  // each once
+  EXPECT_EQ(guard.handed(), 3u);
+  EXPECT_EQ(guard.withdrawn_later(), 2u);
+}
+
 TEST(LoopGuard, ALoopFartherOffThanThePathsDriftIsRejectedOutright) {
   test::RecordingContext ctx = Estimates();
   frontends::loop::LoopGuard guard = NotedGuard(ctx);
