@@ -25,3 +25,7 @@ fieldslam_set_warnings(fieldslam)
 add_executable(fieldslam_embed_example examples/embed_reader.cpp)
 target_link_libraries(fieldslam_embed_example PRIVATE fieldslam::core fieldslam::io)
 fieldslam_set_warnings(fieldslam_embed_example)
+# The System example, built in the tree too (test/install builds it against an install prefix).
+add_executable(fieldslam_embed_system examples/embed_system.cpp)
+target_link_libraries(fieldslam_embed_system PRIVATE fieldslam::api)
+fieldslam_set_warnings(fieldslam_embed_system)

@@ -10,6 +10,7 @@
 #include "backends/pose_graph.hpp"
 #include "core/error.hpp"
 #include "core/units.hpp"
+#include "factors/parameter_layout.hpp"
 
 namespace fieldslam::backends {
 
@@ -237,6 +238,27 @@ std::optional<core::SE3> Estimator::FramePose(core::Timestamp stamp) const {
   const double s =
       static_cast<double>(stamp - lo->first) / static_cast<double>(hi->first - lo->first);
   return core::Interpolate(*a, *b, s);
+}
+
+std::optional<core::Matrix6d> Estimator::NewestStepCovariance() const {
+  const auto states = window_.States();
+  if (states.size() < 2) return std::nullopt;
+  const std::int64_t a = states[states.size() - 2].first, b = states.back().first;
+  const auto* joint = window_.PairCovariance(a);
+  if (!joint) return std::nullopt;
+  double pa[7], pb[7];
+  factors::PackPose(graph_.Keyframe(a).state.T_world_body, pa);
+  factors::PackPose(graph_.Keyframe(b).state.T_world_body, pb);
+  return RelativePoseCovariance(pa, pb, *joint);
+}
+
+std::optional<core::NavState> Estimator::PredictPublished(core::Timestamp stamp) const {
+  std::optional<core::NavState> s = PredictState(stamp);
+  const std::optional<core::SE3>& correction = graph_.window_correction();
+  if (!s || !correction) return s;
+  s->T_world_body = *correction * s->T_world_body;
+  s->v_world = correction->rotation * s->v_world;
+  return s;
 }
 
 std::optional<core::NavState> Estimator::PredictState(core::Timestamp stamp) const {

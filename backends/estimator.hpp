@@ -91,6 +91,16 @@ class Estimator {
   void WaitForGlobalGraph();
   /// The estimated state at a stamp (see EstimatorContext::PredictState).
   std::optional<core::NavState> PredictState(core::Timestamp stamp) const;
+  /// PredictState placed like the published poses (through the online global graph's
+  /// correction of the window), so it agrees with the PoseBus.
+  std::optional<core::NavState> PredictPublished(core::Timestamp stamp) const;
+  /// Covariance of the relative pose between the two newest keyframes after the last window
+  /// solve, [dt (m), dphi (rad)] in the older one; nullopt when not computed.
+  std::optional<core::Matrix6d> NewestStepCovariance() const;
+  /// The newest keyframe's record; nullopt before the first.
+  std::optional<KeyframeRecord> NewestKeyframe() const {
+    return graph_.empty() ? std::nullopt : std::optional<KeyframeRecord>(graph_.Newest());
+  }
 
  private:
   class Context;

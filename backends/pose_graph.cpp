@@ -23,9 +23,8 @@ WindowFactor Edge(std::int64_t a, std::int64_t b, const core::SE3& T_a_b,
 
 }  // namespace
 
-std::optional<WindowFactor> SummarizeRelativePose(std::int64_t a, const double* pose_a,
-                                                  std::int64_t b, const double* pose_b,
-                                                  const Eigen::Matrix<double, 12, 12>& joint) {
+std::optional<core::Matrix6d> RelativePoseCovariance(const double* pose_a, const double* pose_b,
+                                                     const Eigen::Matrix<double, 12, 12>& joint) {
   const core::SE3 T_a_b = factors::UnpackPose(pose_a).Inverse() * factors::UnpackPose(pose_b);
   // The relative-pose residual with unit information is the tangent error of the relative pose;
   // its Jacobian in the blocks' tangent spaces maps the joint covariance onto it.
@@ -43,11 +42,20 @@ std::optional<WindowFactor> SummarizeRelativePose(std::int64_t a, const double* 
     return std::nullopt;
   Eigen::Matrix<double, 6, 12> J;
   J << ja * pa, jb * pb;
-  Eigen::Matrix<double, 6, 6> S = J * joint * J.transpose();
+  core::Matrix6d S = J * joint * J.transpose();
   S = 0.5 * (S + S.transpose()).eval();
-  const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt(S);
+  const Eigen::LLT<core::Matrix6d> llt(S);
   if (!S.allFinite() || llt.info() != Eigen::Success) return std::nullopt;
-  const core::Matrix6d information = llt.solve(core::Matrix6d::Identity());
+  return S;
+}
+
+std::optional<WindowFactor> SummarizeRelativePose(std::int64_t a, const double* pose_a,
+                                                  std::int64_t b, const double* pose_b,
+                                                  const Eigen::Matrix<double, 12, 12>& joint) {
+  const std::optional<core::Matrix6d> S = RelativePoseCovariance(pose_a, pose_b, joint);
+  if (!S) return std::nullopt;
+  const core::SE3 T_a_b = factors::UnpackPose(pose_a).Inverse() * factors::UnpackPose(pose_b);
+  const core::Matrix6d information = S->llt().solve(core::Matrix6d::Identity());
   if (!information.allFinite()) return std::nullopt;
   return Edge(a, b, T_a_b, 0.5 * (information + information.transpose()));
 }

@@ -16,6 +16,11 @@
 
 namespace fieldslam::backends {
 
+/// The covariance of the relative pose T_a^-1 T_b ([dt (m, in a), dphi (rad)]) that the joint
+/// tangent covariance of the two poses implies; nullopt when it is not positive definite.
+std::optional<core::Matrix6d> RelativePoseCovariance(const double* pose_a, const double* pose_b,
+                                                     const Eigen::Matrix<double, 12, 12>& joint);
+
 /// The relative pose from keyframe `a` to `b` at their current values (7-value pose blocks
 /// [t, q]), weighted by the inverse covariance of the relative pose that their joint tangent
 /// covariance `joint` ([dt_a, dphi_a, dt_b, dphi_b]) implies. nullopt when that covariance is

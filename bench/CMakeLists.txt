@@ -12,7 +12,7 @@ function(fieldslam_add_bench name)
   fieldslam_set_warnings(${name})
 endfunction()
 
-foreach(area backends core eval imu lidar loop mappers sim visual)
+foreach(area api backends core eval imu lidar loop mappers sim visual)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

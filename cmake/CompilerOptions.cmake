@@ -16,7 +16,10 @@ function(fieldslam_add_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES" ${ARGN})
   add_library(fieldslam_${name} ${ARG_SOURCES})
   add_library(fieldslam::${name} ALIAS fieldslam_${name})
-  target_include_directories(fieldslam_${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  # Installed, the headers live under include/fieldslam/ with the same folder names.
+  target_include_directories(fieldslam_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                                                      $<INSTALL_INTERFACE:include/fieldslam>)
+  set_target_properties(fieldslam_${name} PROPERTIES EXPORT_NAME ${name})
   target_compile_features(fieldslam_${name} PUBLIC cxx_std_17)
   fieldslam_set_warnings(fieldslam_${name})
 endfunction()

@@ -1,0 +1,188 @@
+#include "api/system.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <optional>
+
+#include "backends/backend_options.hpp"
+#include "backends/estimator.hpp"
+#include "core/config.hpp"
+#include "core/error.hpp"
+#include "frontends/builtin_frontends.hpp"
+#include "io/dataset.hpp"
+
+namespace fieldslam::api {
+
+const char* ToString(TrackingStatus status) {
+  switch (status) {
+    case TrackingStatus::kInitializing:
+      return "initializing";
+    case TrackingStatus::kTracking:
+      return "tracking";
+    case TrackingStatus::kDegenerate:
+      return "degenerate";
+    case TrackingStatus::kLost:
+      return "lost";
+  }
+  return "unknown";
+}
+
+struct Recording::Impl {
+  core::SensorRigCalibration calibration;
+  std::unique_ptr<io::MeasurementSource> source;
+};
+
+Recording::Recording(const std::string& dataset_dir, const std::string& config,
+                     core::LoggerPtr logger)
+    : impl_(std::make_unique<Impl>()) {
+  const auto options = core::LoadConfigSection<io::DatasetOptions>(config, "dataset");
+  impl_->calibration = io::InspectDataset(dataset_dir, options).calibration;
+  impl_->source = io::OpenDataset(dataset_dir, options, std::move(logger));
+}
+
+Recording::~Recording() = default;
+
+std::optional<core::Measurement> Recording::Next() { return impl_->source->Next(); }
+
+const core::SensorRigCalibration& Recording::calibration() const { return impl_->calibration; }
+
+namespace {
+
+[[noreturn]] void Reject(const std::string& message) {
+  throw core::Error(core::ErrorKind::kInvalidArgument, core::ErrorLocation{}, message);
+}
+
+std::unique_ptr<backends::Estimator> MakeEstimator(const SystemOptions& o,
+                                                   backends::EstimatorOptions& eo) {
+  std::vector<core::ConfigOverride> overrides;
+  for (const auto& s : o.overrides) overrides.push_back(core::ParseOverride(s));
+  eo = core::LoadConfigSection<backends::EstimatorOptions>(o.config, "estimator", overrides);
+  const auto wo = core::LoadConfigSection<backends::WindowOptions>(o.config, "backend", overrides);
+  const frontends::FrontendRegistry registry = frontends::DefaultFrontendRegistry();
+  registry.Check(eo.frontends, o.config);
+  if (eo.frontends.empty()) {
+    core::ErrorLocation loc;
+    loc.file = o.config;
+    loc.key = "estimator.frontends";
+    throw core::Error(core::ErrorKind::kConfig, loc, "no frontend to run");
+  }
+  frontends::FrontendSetup setup;
+  setup.load_section = core::FileSectionLoader(o.config, overrides, registry.Sections());
+  setup.calibration = o.calibration;
+  setup.window_size = wo.window_size;
+  setup.logger = o.logger;
+  return std::make_unique<backends::Estimator>(eo, wo, registry.CreateAll(eo.frontends, setup),
+                                               o.logger);
+}
+
+}  // namespace
+
+struct System::Impl {
+  SystemOptions options;
+  backends::EstimatorOptions estimator_options;
+  std::unique_ptr<backends::Estimator> estimator;
+  mutable std::mutex mutex;
+  std::map<std::string, core::Timestamp> newest_of_stream;
+  std::optional<core::Timestamp> newest;      // of any stream
+  std::optional<core::Timestamp> newest_imu;  // the IMU's
+  std::uint64_t accepted = 0;
+  bool finished = false;
+
+  void Check(const core::Measurement& m) const {
+    const char* kind = core::KindOf(m);
+    const core::Timestamp stamp = core::StampOf(m);
+    if (finished)
+      Reject(std::string(kind) + " at t=" + core::FormatSeconds(stamp) +
+             " s rejected: the system has finished");
+    const auto it = newest_of_stream.find(kind);
+    if (it != newest_of_stream.end() && stamp <= it->second)
+      Reject(std::string(kind) + " at t=" + core::FormatSeconds(stamp) +
+             " s rejected: " + (stamp == it->second ? "the same stamp as" : "older than") +
+             " the previous " + kind + " at t=" + core::FormatSeconds(it->second) + " s");
+    const core::Timestamp slack = core::FromSeconds(estimator_options.max_stamp_regression_s);
+    if (newest && stamp < *newest - slack)
+      Reject(std::string(kind) + " at t=" + core::FormatSeconds(stamp) +
+             " s rejected: older than the newest measurement at t=" + core::FormatSeconds(*newest) +
+             " s by more than estimator.max_stamp_regression_s");
+  }
+
+  LatestState StatusOf(const backends::KeyframeRecord& k) const {
+    LatestState out;
+    out.keyframe_id = k.id;
+    out.covariance = k.covariance;
+    out.status = TrackingStatus::kTracking;
+    const double behind_s = static_cast<double>(*newest - k.state.stamp_ns) * 1e-9;
+    double step_sigma = 0.0;
+    if (const auto step = estimator->NewestStepCovariance()) {
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> t(step->topLeftCorner<3, 3>());
+      step_sigma = std::sqrt(std::max(0.0, t.eigenvalues().maxCoeff()));
+    }
+    if (behind_s > options.lost_after_s) {
+      out.status = TrackingStatus::kLost;
+      out.reason = "no keyframe for " + core::FormatSeconds(core::FromSeconds(behind_s)) + " s";
+    } else if (step_sigma > options.degenerate_sigma_m) {
+      out.status = TrackingStatus::kDegenerate;
+      out.reason = "the newest motion's sigma is " + std::to_string(step_sigma) +
+                   " m along its weakest direction";
+    }
+    return out;
+  }
+};
+
+System::System(const SystemOptions& options) : impl_(std::make_unique<Impl>()) {
+  impl_->options = options;
+  impl_->estimator = MakeEstimator(options, impl_->estimator_options);
+}
+
+System::~System() = default;
+
+void System::Push(const core::Measurement& m) {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->Check(m);
+  const core::Timestamp stamp = core::StampOf(m);
+  impl_->estimator->Feed(m);
+  impl_->newest_of_stream[core::KindOf(m)] = stamp;
+  impl_->newest = impl_->newest ? std::max(*impl_->newest, stamp) : stamp;
+  if (std::holds_alternative<core::ImuSample>(m)) impl_->newest_imu = stamp;
+  impl_->accepted += 1;
+}
+
+LatestState System::Latest() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  const std::optional<backends::KeyframeRecord> newest = impl_->estimator->NewestKeyframe();
+  if (!newest || !impl_->newest) {
+    LatestState out;
+    out.reason = "no keyframe yet";
+    return out;
+  }
+  LatestState out = impl_->StatusOf(*newest);
+  const core::Timestamp at = impl_->newest_imu.value_or(*impl_->newest);
+  out.state = impl_->estimator->PredictPublished(at).value_or(newest->state);
+  return out;
+}
+
+std::shared_ptr<core::PoseSubscription> System::Subscribe() {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->estimator->pose_bus().Subscribe();
+}
+
+void System::Finish() {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  if (impl_->finished) return;
+  impl_->finished = true;
+  impl_->estimator->Finish();
+}
+
+core::Trajectory System::Trajectory() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->estimator->Trajectory();
+}
+
+std::uint64_t System::accepted() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->accepted;
+}
+
+}  // namespace fieldslam::api

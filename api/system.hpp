@@ -1,0 +1,120 @@
+#pragma once
+/// fieldslam::api::System: fieldslam as the localization backend of your own program. Build it
+/// from an experiment config (the same YAML `fieldslam run` reads) and the sensors'
+/// calibration, push measurements as they arrive, read the newest state at IMU rate, subscribe
+/// to the optimized keyframes (with their revisions from loop closures and GNSS), and finish.
+///
+/// Thread-safety: every call may come from any thread; calls are serialized inside (one mutex),
+/// so Push from a sensor thread and Latest from a control thread need no locking of their own.
+/// Latest waits only for a Push in progress (a keyframe solve, about a millisecond), never for
+/// the online global graph, which runs on a worker thread of its own.
+///
+/// Errors: only core::Error (kConfig for a bad config, kInvalidArgument for a rejected
+/// measurement or a call after Finish). Nothing is printed: messages go to the injected
+/// core::Logger.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/calibration.hpp"
+#include "core/logger.hpp"
+#include "core/measurements.hpp"
+#include "core/pose_bus.hpp"
+#include "core/state.hpp"
+
+namespace fieldslam::api {
+
+/// How the estimate stands.
+enum class TrackingStatus {
+  kInitializing,  ///< No keyframe yet (the IMU's still period, the first scans).
+  kTracking,      ///< Keyframes keep coming and the newest is well constrained.
+  kDegenerate,    ///< The newest motion is poorly constrained along some direction.
+  kLost,          ///< No keyframe for SystemOptions::lost_after_s of newer measurements.
+};
+
+/// "initializing", "tracking", "degenerate", "lost".
+const char* ToString(TrackingStatus status);
+
+/// The newest state: what a controller reads.
+struct LatestState {
+  TrackingStatus status = TrackingStatus::kInitializing;
+  std::string reason;  ///< Why the status is not kTracking (empty when it is).
+  /// The state at `state.stamp_ns`: the newest IMU sample's stamp (propagated from the newest
+  /// keyframe) when an IMU runs, else the newest measurement's; placed like the published
+  /// keyframes. Default-constructed while initializing.
+  core::NavState state;
+  /// The newest keyframe's marginal covariance, tangent [dt (m), dphi (rad)] (zero unknown).
+  core::Matrix6d covariance = core::Matrix6d::Zero();
+  std::int64_t keyframe_id = -1;  ///< The newest keyframe (-1 while initializing).
+};
+
+/// How to build a System.
+struct SystemOptions {
+  std::string config;                           ///< Experiment YAML (configs/*.yaml).
+  std::vector<std::string> overrides;           ///< key=value, applied after the file.
+  core::SensorRigCalibration calibration;       ///< Extrinsics, stereo rig, IMU noise.
+  core::LoggerPtr logger = core::NullLogger();  ///< Where the library's messages go.
+  double lost_after_s = 2.0;  ///< kLost once measurements run this far past the newest keyframe, s.
+  /// kDegenerate when the motion between the two newest keyframes is this uncertain along its
+  /// weakest direction (1 sigma), m: the scene does not constrain it (a straight canal's axis).
+  double degenerate_sigma_m = 0.1;
+};
+
+/// A recorded dataset folder (any layout `fieldslam run` reads: KITTI, EuRoC/ASL, scan
+/// folders, the simulator's) as one time-ordered measurement stream, read with the `dataset:`
+/// section of `config`: for programs that replay a recording through a System.
+/// Not thread-safe (one reader).
+class Recording {
+ public:
+  /// Opens the folder; throws core::Error (kConfig, kNotFound, kInput) naming what is wrong.
+  Recording(const std::string& dataset_dir, const std::string& config,
+            core::LoggerPtr logger = core::NullLogger());
+  ~Recording();
+  Recording(const Recording&) = delete;
+  Recording& operator=(const Recording&) = delete;
+  /// The next measurement; nullopt at the end.
+  std::optional<core::Measurement> Next();
+  /// The sensors' calibration the folder carries (for SystemOptions::calibration).
+  const core::SensorRigCalibration& calibration() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The estimator behind one call surface.
+class System {
+ public:
+  /// Loads the config (frontends, backend, keyframe policy) and builds the estimator. Throws
+  /// core::Error kConfig for a bad file, key or value, or an unknown frontend.
+  explicit System(const SystemOptions& options);
+  ~System();
+  System(const System&) = delete;
+  System& operator=(const System&) = delete;
+
+  /// Hands one measurement to the estimator. Each stream (imu, lidar, stereo, gnss, odometry,
+  /// ...) must come in increasing stamps, and no measurement may be older than the newest of
+  /// any stream by more than estimator.max_stamp_regression_s: otherwise it is rejected with a
+  /// core::Error (kInvalidArgument) that names both stamps, and the state does not change.
+  /// Also kInvalidArgument after Finish.
+  void Push(const core::Measurement& m);
+  /// The newest state with its covariance and status. Never throws.
+  LatestState Latest() const;
+  /// A mailbox of the optimized keyframes: each keyframe's newest revision (core/pose_bus.hpp).
+  std::shared_ptr<core::PoseSubscription> Subscribe();
+  /// Ends the stream: the final batch solve, then the subscriptions close. Later Push calls are
+  /// rejected; a second Finish does nothing.
+  void Finish();
+  /// One pose per frame a frontend reported, on the optimized keyframes (final after Finish).
+  core::Trajectory Trajectory() const;
+  /// Measurements pushed and accepted.
+  std::uint64_t accepted() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace fieldslam::api

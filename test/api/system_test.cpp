@@ -1,0 +1,144 @@
+// api::System (api/system.hpp) on a simulated canal flight through configs/lidar_inertial.yaml:
+// the same trajectory as the estimator run directly, Latest() at IMU rate from another thread,
+// stamps checked per stream, nothing accepted after Finish.
+#include "api/system.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <filesystem>
+#include <thread>
+
+#include "core/error.hpp"
+#include "sim/sim_options.hpp"
+#include "test/backends/run_support.hpp"
+
+namespace fieldslam {
+namespace {
+
+const std::string& Flight() {
+  static const std::string dir =
+      test::GenerateFlight("sim_canal_small.yaml", "api_canal_flight", [](sim::SimOptions& o) {
+        o.duration_s = 20.0;
+        o.camera.enabled = false;
+      });
+  return dir;
+}
+
+TEST(FlightCache, GeneratesTheFlightsOfThisFile) {
+  EXPECT_TRUE(std::filesystem::exists(Flight() + "/groundtruth.tum"));
+}
+
+api::SystemOptions Options() {
+  api::SystemOptions o;
+  o.config = test::Configs() + "lidar_inertial.yaml";
+  o.calibration = api::Recording(Flight(), o.config).calibration();
+  return o;
+}
+
+std::vector<core::Measurement> Stream() {
+  api::Recording recording(Flight(), test::Configs() + "lidar_inertial.yaml");
+  std::vector<core::Measurement> out;
+  while (auto m = recording.Next()) out.push_back(*m);
+  return out;
+}
+
+std::string RejectionOf(api::System& system, const core::Measurement& m) {
+  try {
+    system.Push(m);
+  } catch (const core::Error& e) {
+    EXPECT_EQ(e.kind(), core::ErrorKind::kInvalidArgument);
+    return e.what();
+  }
+  return "";
+}
+
+TEST(System, GivesTheEstimatorsTrajectoryAndItsStateAtImuRate) {
+  const auto stream = Stream();
+  api::System system(Options());
+  auto mailbox = system.Subscribe();
+  // A controller thread reads Latest() while the sensor thread pushes.
+  std::atomic<bool> done{false};
+  std::atomic<int> reads{0}, tracking{0};
+  std::thread controller([&] {
+    while (!done) {
+      const api::LatestState s = system.Latest();
+      reads += 1;
+      if (s.status == api::TrackingStatus::kTracking) tracking += 1;
+    }
+  });
+  std::size_t imu = 0, at_imu_rate = 0;
+  for (const auto& m : stream) {
+    system.Push(m);
+    if (const auto* sample = std::get_if<core::ImuSample>(&m)) {
+      const api::LatestState s = system.Latest();
+      if (s.status == api::TrackingStatus::kInitializing) continue;
+      imu += 1;
+      at_imu_rate += s.state.stamp_ns == sample->stamp_ns ? 1 : 0;
+      ASSERT_TRUE(s.state.T_world_body.translation.allFinite());
+    }
+  }
+  done = true;
+  controller.join();
+  system.Finish();
+  const auto run = test::RunConfig(test::Configs() + "lidar_inertial.yaml", Flight());
+  const core::Trajectory trajectory = system.Trajectory();
+  ASSERT_EQ(trajectory.size(), run.trajectory.size());
+  for (std::size_t i = 0; i < trajectory.size(); ++i) {
+    EXPECT_EQ(trajectory[i].stamp_ns, run.trajectory[i].stamp_ns) << i;
+    EXPECT_EQ(trajectory[i].T_world_body.translation, run.trajectory[i].T_world_body.translation)
+        << i;
+  }
+  const double ape = test::ScoreAgainstGroundTruth(Flight(), trajectory, {10}).ape.stats.rmse;
+  std::printf(
+      "api::System on the canal: %zu IMU samples after initialization, %zu with the state "
+      "at their stamp; %d Latest() calls from another thread (%d tracking); APE %.3f m\n",
+      imu, at_imu_rate, reads.load(), tracking.load(), ape);
+  EXPECT_GT(imu, 3000u);
+  EXPECT_EQ(at_imu_rate, imu);
+  EXPECT_GT(tracking.load(), 0);
+  EXPECT_EQ(system.accepted(), stream.size());
+  // A sanity bound only: the accuracy is the estimator's (the backends' tests bound it), and the
+  // trajectory is the direct run's, compared above.
+  EXPECT_LE(ape, 0.5);
+  EXPECT_FALSE(mailbox->Poll().empty());
+}
+
+TEST(System, RejectsOutOfOrderAndDuplicateStampsWithAReason) {
+  const auto stream = Stream();
+  api::System system(Options());
+  std::size_t k = 0;
+  for (; k < stream.size() && k < 500; ++k) system.Push(stream[k]);
+  core::ImuSample last;
+  for (std::size_t i = k; i-- > 0;)
+    if (const auto* s = std::get_if<core::ImuSample>(&stream[i])) {
+      last = *s;
+      break;
+    }
+  EXPECT_NE(RejectionOf(system, last).find("the same stamp as the previous imu"),
+            std::string::npos);
+  core::ImuSample older = last;
+  older.stamp_ns -= 1'000'000;
+  EXPECT_NE(RejectionOf(system, older).find("older than the previous imu"), std::string::npos);
+  EXPECT_EQ(system.accepted(), k);                        // the rejected ones left no trace
+  for (; k < stream.size(); ++k) system.Push(stream[k]);  // the stream goes on
+  system.Finish();
+  system.Finish();  // a second Finish does nothing
+  core::ImuSample late = last;
+  late.stamp_ns += 1'000'000'000'000LL;
+  EXPECT_NE(RejectionOf(system, late).find("finished"), std::string::npos);
+}
+
+TEST(System, ABadConfigIsAConfigError) {
+  api::SystemOptions o = Options();
+  o.overrides = {"estimator.frontends=[nosuchfrontend]"};
+  try {
+    api::System system(o);
+    FAIL() << "accepted an unknown frontend";
+  } catch (const core::Error& e) {
+    EXPECT_EQ(e.kind(), core::ErrorKind::kConfig);
+  }
+}
+
+}  // namespace
+}  // namespace fieldslam
