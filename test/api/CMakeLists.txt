@@ -5,3 +5,19 @@ fieldslam_add_test(api_system_test SOURCES system_test.cpp
                    LABEL scenario FLIGHTS)
 fieldslam_add_test(api_system_header_test SOURCES system_header_test.cpp LIBS fieldslam::api
                    LABEL unit)
+
+# Every installed header compiles alone: one translation unit per header, which includes only it
+# (api/ and core/ are what cmake --install puts under include/fieldslam/).
+file(GLOB installed_headers RELATIVE ${PROJECT_SOURCE_DIR} CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/api/*.hpp ${PROJECT_SOURCE_DIR}/core/*.hpp)
+set(header_units "")
+foreach(header IN LISTS installed_headers)
+  string(MAKE_C_IDENTIFIER ${header} unit)
+  set(unit_file ${CMAKE_CURRENT_BINARY_DIR}/header_alone/${unit}.cpp)
+  file(CONFIGURE OUTPUT ${unit_file} CONTENT "#include \"${header}\"  // and nothing else\n")
+  list(APPEND header_units ${unit_file})
+endforeach()
+add_library(api_installed_headers_alone OBJECT ${header_units})
+target_link_libraries(api_installed_headers_alone PRIVATE fieldslam::api)
+fieldslam_set_warnings(api_installed_headers_alone)
+add_dependencies(api_system_header_test api_installed_headers_alone)
