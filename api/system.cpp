@@ -12,6 +12,7 @@
 #include "core/error.hpp"
 #include "frontends/builtin_frontends.hpp"
 #include "io/dataset.hpp"
+#include "io/map_file.hpp"
 
 namespace fieldslam::api {
 
@@ -173,6 +174,19 @@ void System::Finish() {
   if (impl_->finished) return;
   impl_->finished = true;
   impl_->estimator->Finish();
+}
+
+void System::SaveMap(const std::string& path) const {
+  io::SavedMap map;
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    const backends::Estimator& e = *impl_->estimator;
+    for (const backends::KeyframeRecord& k : e.Keyframes())
+      map.keyframes.push_back({k.id, k.state.stamp_ns, k.state.T_world_body, k.covariance});
+    if (e.geo_origin() && e.geo_alignment())
+      map.georeference = io::MapGeoreference{*e.geo_origin(), e.geo_alignment()->T_geo_world};
+  }
+  io::WriteMap(path, map);
 }
 
 core::Trajectory System::Trajectory() const {

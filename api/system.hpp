@@ -107,6 +107,9 @@ class System {
   /// Ends the stream: the final batch solve, then the subscriptions close. Later Push calls are
   /// rejected; a second Finish does nothing.
   void Finish();
+  /// Writes the map (io/map_file.hpp: every keyframe's pose and covariance, the georeference)
+  /// to `path` atomically; after Finish it holds the final batch's poses. Throws kIo.
+  void SaveMap(const std::string& path) const;
   /// One pose per frame a frontend reported, on the optimized keyframes (final after Finish).
   core::Trajectory Trajectory() const;
   /// Measurements pushed and accepted.

@@ -10,7 +10,7 @@ PACKAGES=(
   libgeographiclib-dev libyaml-cpp-dev
   libcli11-dev nlohmann-json3-dev libtbb-dev libnanoflann-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  liblzf-dev clang-format
+  liblzf-dev zlib1g-dev clang-format
 )
 
 missing=()

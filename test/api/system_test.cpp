@@ -10,6 +10,8 @@
 #include <thread>
 
 #include "core/error.hpp"
+#include "io/file_bytes.hpp"
+#include "io/map_file.hpp"
 #include "sim/sim_options.hpp"
 #include "test/backends/run_support.hpp"
 
@@ -124,6 +126,16 @@ TEST(System, RejectsOutOfOrderAndDuplicateStampsWithAReason) {
   for (; k < stream.size(); ++k) system.Push(stream[k]);  // the stream goes on
   system.Finish();
   system.Finish();  // a second Finish does nothing
+  // The map: every keyframe, read back and written again byte for byte.
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "fieldslam_api_system_test.fsmap").string();
+  system.SaveMap(path);
+  const io::SavedMap map = io::ReadMap(path);
+  EXPECT_GT(map.keyframes.size(), 20u);
+  for (std::size_t i = 1; i < map.keyframes.size(); ++i)
+    EXPECT_GT(map.keyframes[i].stamp_ns, map.keyframes[i - 1].stamp_ns);
+  EXPECT_EQ(io::EncodeMap(map), io::ReadFileBytes(path));
+  std::filesystem::remove(path);
   core::ImuSample late = last;
   late.stamp_ns += 1'000'000'000'000LL;
   EXPECT_NE(RejectionOf(system, late).find("finished"), std::string::npos);

@@ -1,0 +1,65 @@
+#pragma once
+/// fieldslam map files (`.fsmap`): what a run leaves for a later one to localize against,
+/// written by api::System::SaveMap. A versioned binary format of named sections:
+///
+///   header   "FSLMAP\0\0" (8 bytes), u32 format version, u32 section count
+///   section  u32 name length, name (UTF-8), u64 payload size, u32 CRC-32 of the payload
+///            (zlib's), payload
+///
+/// all little-endian. Sections this version knows: "keyframes" (u64 count; per keyframe i64
+/// id, i64 stamp ns, 3 doubles t, 4 doubles q (x y z w) of T_world_body, 36 doubles of its
+/// marginal covariance [dt, dphi], row-major) and "georeference" (3 doubles latitude deg,
+/// longitude deg, altitude m of the ENU origin, then 7 doubles t q of T_geo_world). Other
+/// sections are kept as opaque bytes, so a map read and written again is the same file.
+///
+/// Reading refuses, with a core::Error kInput naming the file and the section: a file that is
+/// not a map, a version newer than kMapFormatVersion, a truncated section, a checksum mismatch,
+/// a known section whose payload does not have its size.
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/geodesy.hpp"
+#include "core/se3.hpp"
+#include "core/time.hpp"
+
+namespace fieldslam::io {
+
+/// The format version this build writes and the newest it reads.
+inline constexpr std::uint32_t kMapFormatVersion = 1;
+
+/// One keyframe of a map.
+struct MapKeyframe {
+  std::int64_t id = 0;
+  core::Timestamp stamp_ns = 0;
+  core::SE3 T_world_body;
+  core::Matrix6d covariance = core::Matrix6d::Zero();  ///< [dt (m), dphi (rad)].
+};
+
+/// Where the map's world frame sits on the Earth.
+struct MapGeoreference {
+  core::Geodetic origin;  ///< WGS84 origin of the ENU geo-frame.
+  core::SE3 T_geo_world;  ///< The world frame in that ENU frame.
+};
+
+/// A map in memory.
+struct SavedMap {
+  std::vector<MapKeyframe> keyframes;
+  std::optional<MapGeoreference> georeference;
+  /// Sections this version does not interpret, by name, byte for byte.
+  std::map<std::string, std::string> other_sections;
+};
+
+/// The file's bytes.
+std::string EncodeMap(const SavedMap& map);
+/// Decodes bytes read from `name` (named in errors); throws core::Error kInput.
+SavedMap DecodeMap(const std::string& bytes, const std::string& name);
+/// Writes a map atomically (a temporary file renamed on completion); throws kIo.
+void WriteMap(const std::string& path, const SavedMap& map);
+/// Reads a map; throws kNotFound / kIo for the file, kInput for its content.
+SavedMap ReadMap(const std::string& path);
+
+}  // namespace fieldslam::io
