@@ -128,7 +128,8 @@ void AddDemoCommand(CLI::App& app, Console& console) {
   cmd->footer(
       "Writes into --out: demo.yaml (the embedded experiment), dataset/ (the simulated flight "
       "and its ground truth), and the outputs of `fieldslam run`: trajectory.tum, "
-      "trajectory_enu.tum, trajectory_wgs84.csv, trajectory_utm.csv, config.yaml, timing.json, "
+      "trajectory_enu.tum, trajectory_wgs84.csv, trajectory_utm.csv, map.fsmap, config.yaml, "
+      "timing.json, "
       "diagnostics.json, report.json/md/html, run.log.");
   cmd->callback([args, &console] { Demo(*args, console); });
 }

@@ -34,7 +34,8 @@ void AddRunCommand(CLI::App& app, Console& console) {
   cmd->footer(
       "Outputs in --out: trajectory.tum (stamp_s tx ty tz qx qy qz qw, T_world_body); "
       "trajectory_kitti.txt (KITTI datasets, one 3x4 row per frame); trajectory_enu.tum, "
-      "trajectory_wgs84.csv, trajectory_utm.csv (georeferenced runs); config.yaml; "
+      "trajectory_wgs84.csv, trajectory_utm.csv (georeferenced runs); map.fsmap (keyframes, "
+      "georeference); config.yaml; "
       "timing.json; diagnostics.json; report.json/md/html (with ground truth); run.log.\n"
       "Example:\n"
       "  fieldslam simulate --config configs/sim_canal_small.yaml --out /tmp/canal \\\n"

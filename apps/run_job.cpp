@@ -138,9 +138,13 @@ void Estimate(const RunJob& job, RunRecord& r, backends::Estimator& estimator,
 
   r.frame_stamps = stereo.empty() ? lidar : stereo;
   r.trajectory = estimator.Trajectory();
-  r.keyframes = estimator.Keyframes().size();
+  for (const backends::KeyframeRecord& k : estimator.Keyframes())
+    r.map.keyframes.push_back({k.id, k.state.stamp_ns, k.state.T_world_body, k.covariance});
+  r.keyframes = r.map.keyframes.size();
   r.geo_alignment = estimator.geo_alignment();
   r.geo_origin = estimator.geo_origin();
+  if (r.geo_origin && r.geo_alignment)
+    r.map.georeference = io::MapGeoreference{*r.geo_origin, r.geo_alignment->T_geo_world};
   r.timing = estimator.timing();
   r.timing["dataset"] = reading;
   r.diagnostics = estimator.Diagnostics();

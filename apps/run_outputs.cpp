@@ -140,6 +140,9 @@ std::vector<std::string> WriteTrajectories(const std::filesystem::path& out, con
   const std::string tum = (out / "trajectory.tum").string();
   io::WriteTum(tum, io::FromTrajectory(r.trajectory, tum));
   written.push_back(tum);
+  const std::string map = (out / "map.fsmap").string();
+  io::WriteMap(map, r.map);
+  written.push_back(map);
 
   if (r.info.format == "kitti") {
     const std::string kitti = (out / "trajectory_kitti.txt").string();

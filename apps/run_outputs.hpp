@@ -33,6 +33,7 @@
 #include "core/state.hpp"
 #include "eval/report.hpp"
 #include "io/dataset.hpp"
+#include "io/map_file.hpp"
 
 namespace fieldslam::apps {
 
@@ -63,6 +64,7 @@ struct RunRecord {
   AppConfig config;                           ///< The resolved configuration.
   core::Trajectory trajectory;                ///< Estimator::Trajectory().
   std::size_t keyframes = 0;                  ///< Keyframes made.
+  io::SavedMap map;                           ///< The keyframes and georeference (map.fsmap).
   std::vector<core::Timestamp> frame_stamps;  ///< Input frames (stereo, else LiDAR), in order.
   std::optional<frontends::GeoAlignment> geo_alignment;  ///< World-to-geo, when aligned.
   std::optional<core::Geodetic> geo_origin;              ///< WGS84 origin of the geo-frame.
@@ -85,7 +87,8 @@ core::Trajectory SampleTrajectory(const core::Trajectory& trajectory,
                                   const std::vector<core::Timestamp>& stamps, std::size_t* held);
 
 /// Writes trajectory.tum and, when they apply, trajectory_kitti.txt, trajectory_enu.tum,
-/// trajectory_wgs84.csv and trajectory_utm.csv; returns the paths written.
+/// trajectory_wgs84.csv and trajectory_utm.csv, and map.fsmap (io/map_file.hpp); returns the
+/// paths written.
 std::vector<std::string> WriteTrajectories(const std::filesystem::path& out, const RunRecord& r,
                                            core::Logger& logger);
 

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "eval/evaluate.hpp"
+#include "io/map_file.hpp"
 #include "io/trajectory_io.hpp"
 #include "sim/sim_options.hpp"
 #include "test/support/files.hpp"
@@ -73,6 +74,7 @@ TEST(Demo, RunsTheEstimatorOnTheEmbeddedFlightAndWritesEveryOutput) {
                            "trajectory_enu.tum",
                            "trajectory_wgs84.csv",
                            "trajectory_utm.csv",
+                           "map.fsmap",
                            "timing.json",
                            "diagnostics.json",
                            "report.json",
@@ -122,6 +124,10 @@ TEST(Demo, RunsTheEstimatorOnTheEmbeddedFlightAndWritesEveryOutput) {
     ASSERT_EQ(trajectory.stamps_ns[i], scans[i]) << "pose " << i;
     ASSERT_TRUE(trajectory.poses[i].allFinite()) << "pose " << i;
   }
+  // The map: one keyframe per keyframe the diagnostics count, georeferenced (GNSS).
+  const io::SavedMap map = io::ReadMap((dir / "map.fsmap").string());
+  EXPECT_GT(map.keyframes.size(), 100u);
+  EXPECT_TRUE(map.georeference);
   EXPECT_EQ(DataLines(dir / "trajectory_wgs84.csv"), trajectory.size() + 1);  // + header
   EXPECT_EQ(DataLines(dir / "trajectory_utm.csv"), trajectory.size() + 1);
 
