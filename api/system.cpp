@@ -182,7 +182,8 @@ void System::SaveMap(const std::string& path) const {
     std::lock_guard<std::mutex> lock(impl_->mutex);
     const backends::Estimator& e = *impl_->estimator;
     for (const backends::KeyframeRecord& k : e.Keyframes())
-      map.keyframes.push_back({k.id, k.state.stamp_ns, k.state.T_world_body, k.covariance});
+      map.keyframes.push_back({k.id, k.state.stamp_ns,
+                               k.revision >= 0 ? k.published : k.state.T_world_body, k.covariance});
     if (e.geo_origin() && e.geo_alignment())
       map.georeference = io::MapGeoreference{*e.geo_origin(), e.geo_alignment()->T_geo_world};
   }

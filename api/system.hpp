@@ -6,8 +6,8 @@
 ///
 /// Thread-safety: every call may come from any thread; calls are serialized inside (one mutex),
 /// so Push from a sensor thread and Latest from a control thread need no locking of their own.
-/// Latest waits only for a Push in progress (a keyframe solve, about a millisecond), never for
-/// the online global graph, which runs on a worker thread of its own.
+/// Latest waits for a call in progress: a Push (its keyframe solve, milliseconds) or Finish
+/// (the final batch); never for the online global graph, which has a worker thread of its own.
 ///
 /// Errors: only core::Error (kConfig for a bad config, kInvalidArgument for a rejected
 /// measurement or a call after Finish). Nothing is printed: messages go to the injected
@@ -100,15 +100,16 @@ class System {
   /// core::Error (kInvalidArgument) that names both stamps, and the state does not change.
   /// Also kInvalidArgument after Finish.
   void Push(const core::Measurement& m);
-  /// The newest state with its covariance and status. Never throws.
+  /// The newest state with its covariance and status.
   LatestState Latest() const;
   /// A mailbox of the optimized keyframes: each keyframe's newest revision (core/pose_bus.hpp).
   std::shared_ptr<core::PoseSubscription> Subscribe();
   /// Ends the stream: the final batch solve, then the subscriptions close. Later Push calls are
   /// rejected; a second Finish does nothing.
   void Finish();
-  /// Writes the map (io/map_file.hpp: every keyframe's pose and covariance, the georeference)
-  /// to `path` atomically; after Finish it holds the final batch's poses. Throws kIo.
+  /// Writes the map (io/map_file.hpp: every keyframe's pose as last published on the PoseBus,
+  /// its covariance, the georeference) to `path` atomically; after Finish the final batch's
+  /// poses. Throws kIo.
   void SaveMap(const std::string& path) const;
   /// One pose per frame a frontend reported, on the optimized keyframes (final after Finish).
   core::Trajectory Trajectory() const;

@@ -139,7 +139,8 @@ void Estimate(const RunJob& job, RunRecord& r, backends::Estimator& estimator,
   r.frame_stamps = stereo.empty() ? lidar : stereo;
   r.trajectory = estimator.Trajectory();
   for (const backends::KeyframeRecord& k : estimator.Keyframes())
-    r.map.keyframes.push_back({k.id, k.state.stamp_ns, k.state.T_world_body, k.covariance});
+    r.map.keyframes.push_back({k.id, k.state.stamp_ns,
+                               k.revision >= 0 ? k.published : k.state.T_world_body, k.covariance});
   r.keyframes = r.map.keyframes.size();
   r.geo_alignment = estimator.geo_alignment();
   r.geo_origin = estimator.geo_origin();

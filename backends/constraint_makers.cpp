@@ -30,7 +30,7 @@ void AttachRelativeToWindow(const core::RelativePoseConstraint& c, std::int64_t 
     WindowFactor anchored =
         MakeAnchoredRelativePoseFactor(c, ctx.graph.Keyframe(a).state.T_world_body, b);
     anchored.loss = f.loss;
-    if (c.loop_closure) ctx.graph.NoteLoopFactor(a, b, anchored);
+    if (c.loop_closure) ctx.graph.NoteLoopFactor(a, b, c.source, anchored);
     ctx.window.AddFactor(std::move(anchored));
     ctx.counts.Add("anchored_relative_poses");
   } else {
@@ -61,7 +61,7 @@ void FactorMaker<core::RelativePoseConstraint>::Make(
     ctx.archived += 1;
     if (c.loop_closure) {
       ctx.loop_ends.push_back(std::max(*a, *b));
-      ctx.graph.NoteLoopFactor(*a, *b, f);
+      ctx.graph.NoteLoopFactor(*a, *b, c.source, f);
     }
     // A loop to a keyframe that left the window is an edge of the online pose graph; one
     // inside the window reaches it through the summary edges.
@@ -72,13 +72,37 @@ void FactorMaker<core::RelativePoseConstraint>::Make(
   pending.clear();
 }
 
+bool ConstraintQueue::CancelsAPendingOpposite(const core::GraphConstraint& c) {
+  const auto same = [](const core::RelativePoseConstraint& r, const core::LoopWithdrawal& w) {
+    return r.loop_closure && r.from_ns == w.from_ns && r.to_ns == w.to_ns && r.source == w.source;
+  };
+  auto& loops = QueueOf<core::RelativePoseConstraint>();
+  auto& withdrawals = QueueOf<core::LoopWithdrawal>();
+  if (const auto* w = std::get_if<core::LoopWithdrawal>(&c)) {
+    const auto it =
+        std::find_if(loops.begin(), loops.end(),
+                     [&](const core::RelativePoseConstraint& r) { return same(r, *w); });
+    if (it == loops.end()) return false;
+    loops.erase(it);
+    return true;
+  }
+  if (const auto* r = std::get_if<core::RelativePoseConstraint>(&c)) {
+    const auto it = std::find_if(withdrawals.begin(), withdrawals.end(),
+                                 [&](const core::LoopWithdrawal& w) { return same(*r, w); });
+    if (it == withdrawals.end()) return false;
+    withdrawals.erase(it);
+    return true;
+  }
+  return false;
+}
+
 void FactorMaker<core::LoopWithdrawal>::Make(std::vector<core::LoopWithdrawal>& pending,
                                              MakerContext& ctx) {
   for (const auto& w : pending) {
     const auto a = ctx.graph.IdAt(w.from_ns);
     const auto b = ctx.graph.IdAt(w.to_ns);
-    std::set<const ceres::CostFunction*> costs;
-    if (a && b) costs = ctx.graph.WithdrawLoop(*a, *b);
+    std::vector<std::shared_ptr<ceres::CostFunction>> costs;
+    if (a && b) costs = ctx.graph.WithdrawLoop(*a, *b, w.source);
     if (costs.empty()) {
       ctx.counts.Add("loop_withdrawals_unknown");
       continue;

@@ -88,6 +88,7 @@ class ConstraintQueue {
  public:
   /// Queues a constraint of any kind.
   void Push(const core::GraphConstraint& c) {
+    if (CancelsAPendingOpposite(c)) return;
     std::visit([this](const auto& v) { QueueOf<std::decay_t<decltype(v)>>().push_back(v); }, c);
   }
   /// Runs every kind's maker, in the order of GraphConstraint's alternatives.
@@ -96,6 +97,9 @@ class ConstraintQueue {
   }
 
  private:
+  // A loop closure and a withdrawal of the same loop (stamps, source) waiting for the same
+  // keyframe cancel each other: they came in that order, but the makers run kind by kind.
+  bool CancelsAPendingOpposite(const core::GraphConstraint& c);
   template <class Variant>
   struct Queues;
   template <class... Kinds>

@@ -396,7 +396,6 @@ WindowFactor Estimator::WindowEdge(std::int64_t a, std::int64_t b) {
                                           graph_.Values({BlockKind::kPose, b}), *joint))
       return std::move(*edge);
   const GlobalGraphOptions& o = window_options_.global_graph;
-  counts_.Add("summary_edges_without_covariance");
   return FixedRelativePose(a, graph_.Keyframe(a).state.T_world_body, b,
                            graph_.Keyframe(b).state.T_world_body, o.edge_sigma_m,
                            core::DegToRad(o.edge_sigma_deg));
@@ -406,6 +405,7 @@ void Estimator::SummarizeOldest() {
   // The oldest keyframe's edge to its successor in the online pose graph (pose_graph.hpp).
   const auto states = window_.States();
   if (states.size() < 2 || !window_options_.global_graph.online) return;
+  if (!window_.PairCovariance(states[0].first)) counts_.Add("summary_edges_without_covariance");
   graph_.AddSummaryEdge(WindowEdge(states[0].first, states[1].first), states[1].first);
 }
 

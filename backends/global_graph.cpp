@@ -10,13 +10,29 @@
 
 namespace fieldslam::backends {
 
+namespace {
+
+// The worker only takes time the sensor-rate path leaves over: on a busy core, a solve at
+// normal priority would share the core with the estimator and delay keyframes. Where the
+// scheduler refuses, it stays at normal priority.
+void SetIdle(std::thread::native_handle_type thread, bool idle) {
+  sched_param param{};
+  param.sched_priority = 0;
+  pthread_setschedparam(thread, idle ? SCHED_IDLE : SCHED_OTHER, &param);
+}
+
+}  // namespace
+
 GlobalGraph::~GlobalGraph() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     stop_ = true;
   }
   wake_.notify_all();
-  if (worker_.joinable()) worker_.join();
+  if (!worker_.joinable()) return;
+  // Someone waits for it now: on saturated cores an idle-class solve would take far longer.
+  SetIdle(worker_.native_handle(), false);
+  worker_.join();
 }
 
 GlobalSolveResult GlobalGraph::Solve(GlobalSolveJob job, const WindowOptions& window_options) {
@@ -76,15 +92,13 @@ bool GlobalGraph::busy() const {
 
 void GlobalGraph::WaitIdle() {
   std::unique_lock<std::mutex> lock(mutex_);
+  if (worker_.joinable()) SetIdle(worker_.native_handle(), false);
   idle_.wait(lock, [this] { return !job_ && !solving_; });
+  if (worker_.joinable()) SetIdle(worker_.native_handle(), true);
 }
 
 void GlobalGraph::Run() {
-  // The worker only takes time the sensor-rate path leaves over: on a busy core, a solve at
-  // normal priority would share the core with the estimator and delay keyframes.
-  sched_param idle{};
-  idle.sched_priority = 0;
-  pthread_setschedparam(pthread_self(), SCHED_IDLE, &idle);
+  SetIdle(pthread_self(), true);
   for (;;) {
     GlobalSolveJob job;
     WindowOptions options;

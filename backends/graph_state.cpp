@@ -238,16 +238,20 @@ GraphState GraphState::CopyPosesForSolve(std::int64_t until) const {
   return copy;
 }
 
-void GraphState::NoteLoopFactor(std::int64_t a, std::int64_t b, const WindowFactor& factor) {
-  loops_[{a, b}].insert(factor.cost.get());
+void GraphState::NoteLoopFactor(std::int64_t a, std::int64_t b, const std::string& source,
+                                const WindowFactor& factor) {
+  loops_[{a, b, source}].push_back(factor.cost);
 }
 
-std::set<const ceres::CostFunction*> GraphState::WithdrawLoop(std::int64_t a, std::int64_t b) {
-  auto it = loops_.find({a, b});
+std::vector<std::shared_ptr<ceres::CostFunction>> GraphState::WithdrawLoop(
+    std::int64_t a, std::int64_t b, const std::string& source) {
+  auto it = loops_.find({a, b, source});
   if (it == loops_.end()) return {};
-  std::set<const ceres::CostFunction*> costs = std::move(it->second);
+  std::vector<std::shared_ptr<ceres::CostFunction>> costs = std::move(it->second);
   loops_.erase(it);
-  const auto made_for_it = [&costs](const WindowFactor& f) { return costs.count(f.cost.get()); };
+  const auto made_for_it = [&costs](const WindowFactor& f) {
+    return std::find(costs.begin(), costs.end(), f.cost) != costs.end();
+  };
   archive_.erase(std::remove_if(archive_.begin(), archive_.end(), made_for_it), archive_.end());
   pose_graph_.erase(std::remove_if(pose_graph_.begin(), pose_graph_.end(), made_for_it),
                     pose_graph_.end());

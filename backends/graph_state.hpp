@@ -19,6 +19,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "backends/sliding_window_types.hpp"
@@ -144,12 +145,15 @@ class GraphState {
   // --- the archive -----------------------------------------------------------------------
   /// Keeps a factor for every global solve.
   void Archive(WindowFactor factor) { archive_.push_back(std::move(factor)); }
-  /// Records a factor made for the loop closure between keyframes a and b (archived, in the
-  /// pose graph or in the window), so that WithdrawLoop finds it.
-  void NoteLoopFactor(std::int64_t a, std::int64_t b, const WindowFactor& factor);
+  /// Records a factor made for the loop closure of `source` between keyframes a and b
+  /// (archived, in the pose graph or in the window), so that WithdrawLoop finds it. The note
+  /// keeps the cost alive, so its address names it until the loop is withdrawn.
+  void NoteLoopFactor(std::int64_t a, std::int64_t b, const std::string& source,
+                      const WindowFactor& factor);
   /// Takes a loop closure out of the archive and the pose graph; returns the costs of every
   /// factor made for it (the window removes its own), empty when no such loop was noted.
-  std::set<const ceres::CostFunction*> WithdrawLoop(std::int64_t a, std::int64_t b);
+  std::vector<std::shared_ptr<ceres::CostFunction>> WithdrawLoop(std::int64_t a, std::int64_t b,
+                                                                 const std::string& source);
   /// Keeps a GNSS position for every global solve (bracketed there with the solve's offset).
   void ArchivePosition(const core::PositionConstraint& c) { archive_positions_.push_back(c); }
   const std::vector<WindowFactor>& archive() const { return archive_; }
@@ -200,7 +204,10 @@ class GraphState {
   std::optional<core::SE3> T_global_window_;
   std::vector<WindowFactor> archive_;
   std::vector<WindowFactor> pose_graph_;
-  std::map<std::pair<std::int64_t, std::int64_t>, std::set<const ceres::CostFunction*>> loops_;
+  // The factors made for each loop, by (a, b, source).
+  std::map<std::tuple<std::int64_t, std::int64_t, std::string>,
+           std::vector<std::shared_ptr<ceres::CostFunction>>>
+      loops_;
   std::optional<std::int64_t> summarized_until_;
   std::vector<core::PositionConstraint> archive_positions_;
 };

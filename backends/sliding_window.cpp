@@ -148,6 +148,7 @@ void SlidingWindow::AddFactor(WindowFactor factor) {
 
 SolveReport SlidingWindow::Solve(int max_iterations) {
   SolveReport report;
+  pair_covariances_.clear();
   if (factors_.empty()) return report;
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -361,12 +362,15 @@ void SlidingWindow::PullStates() {
   for (std::int64_t id : keyframes_) graph_->PullState(id);
 }
 
-std::size_t SlidingWindow::RemoveFactors(const std::set<const ceres::CostFunction*>& costs) {
+std::size_t SlidingWindow::RemoveFactors(
+    const std::vector<std::shared_ptr<ceres::CostFunction>>& costs) {
   const std::size_t before = factors_.size();
-  factors_.erase(
-      std::remove_if(factors_.begin(), factors_.end(),
-                     [&costs](const WindowFactor& f) { return costs.count(f.cost.get()); }),
-      factors_.end());
+  factors_.erase(std::remove_if(factors_.begin(), factors_.end(),
+                                [&costs](const WindowFactor& f) {
+                                  return std::find(costs.begin(), costs.end(), f.cost) !=
+                                         costs.end();
+                                }),
+                 factors_.end());
   return before - factors_.size();
 }
 

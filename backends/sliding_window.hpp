@@ -56,7 +56,7 @@ class SlidingWindow {
   /// Adds a factor; every block it names must exist. Throws kInvalidArgument otherwise.
   void AddFactor(WindowFactor factor);
   /// Removes the factors with these costs (a withdrawn loop); returns how many.
-  std::size_t RemoveFactors(const std::set<const ceres::CostFunction*>& costs);
+  std::size_t RemoveFactors(const std::vector<std::shared_ptr<ceres::CostFunction>>& costs);
   /// Activates an inverse-depth landmark block at `inverse_depth` (ids unique in the window).
   /// Throws kInvalidArgument when it is already in the window.
   void AddLandmark(std::int64_t id, double inverse_depth);

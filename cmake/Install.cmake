@@ -33,6 +33,9 @@ foreach(name api backends frontends frontends_lidar frontends_visual frontends_l
              core)
   string(APPEND pc_libs " -lfieldslam_${name}")
 endforeach()
+# Relocatable: the prefix relative to the .pc file's folder (lib/ or lib/<multiarch>/).
+file(RELATIVE_PATH pc_prefix_from_pcdir "${CMAKE_INSTALL_FULL_LIBDIR}/pkgconfig"
+     "${CMAKE_INSTALL_PREFIX}")
 configure_file(${PROJECT_SOURCE_DIR}/cmake/fieldslam.pc.in ${PROJECT_BINARY_DIR}/fieldslam.pc
                @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/fieldslam.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

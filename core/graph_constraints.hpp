@@ -81,9 +81,10 @@ struct StereoLandmarkObservation {
 };
 
 /// Takes back a loop closure handed earlier (a RelativePoseConstraint with loop_closure, same
-/// stamps and source): its consistency guard found it outside the consistent set. The loop
-/// leaves the global graph, the final batch and the window; where the window already
-/// marginalized it, its trace in the window's prior stays.
+/// stamps and source): its consistency guard found it outside the consistent set. Its factors
+/// leave the global graph, the final batch and the window; what the window already folded into
+/// its marginalization prior, and the online pose graph's summary edges made while it was in
+/// the window, keep its trace.
 struct LoopWithdrawal {
   Timestamp from_ns = 0;  ///< The loop's earlier keyframe stamp, ns.
   Timestamp to_ns = 0;    ///< Its later keyframe stamp, ns.

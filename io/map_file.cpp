@@ -32,7 +32,7 @@ void PutPose(std::string& out, const core::SE3& T) {
 
 std::uint32_t Crc(const std::string& payload) {
   return static_cast<std::uint32_t>(
-      crc32(0L, reinterpret_cast<const Bytef*>(payload.data()), static_cast<uInt>(payload.size())));
+      crc32_z(0L, reinterpret_cast<const Bytef*>(payload.data()), payload.size()));
 }
 
 class Reader {
@@ -94,9 +94,10 @@ std::string KeyframesPayload(const std::vector<MapKeyframe>& keyframes) {
 std::vector<MapKeyframe> DecodeKeyframes(const std::string& payload, const std::string& file) {
   Reader r(payload, file + " section 'keyframes'");
   const auto n = r.Get<std::uint64_t>("section 'keyframes'");
-  if (payload.size() != 8 + n * kKeyframeBytes)
-    r.Fail("section 'keyframes' holds " + std::to_string(payload.size()) + " bytes, " +
-           std::to_string(n) + " keyframes need " + std::to_string(8 + n * kKeyframeBytes));
+  // The count is untrusted: compare by division, so a huge one cannot wrap the product.
+  if ((payload.size() - 8) % kKeyframeBytes != 0 || n != (payload.size() - 8) / kKeyframeBytes)
+    r.Fail("declares " + std::to_string(n) + " keyframes of " + std::to_string(kKeyframeBytes) +
+           " bytes each but holds " + std::to_string(payload.size() - 8) + " bytes of them");
   std::vector<MapKeyframe> out(n);
   for (MapKeyframe& k : out) {
     k.id = r.Get<std::int64_t>("keyframe");
@@ -111,7 +112,7 @@ std::vector<MapKeyframe> DecodeKeyframes(const std::string& payload, const std::
 MapGeoreference DecodeGeoreference(const std::string& payload, const std::string& file) {
   Reader r(payload, file + " section 'georeference'");
   if (payload.size() != kGeoreferenceBytes)
-    r.Fail("section 'georeference' holds " + std::to_string(payload.size()) + " bytes, not " +
+    r.Fail("holds " + std::to_string(payload.size()) + " bytes, not " +
            std::to_string(kGeoreferenceBytes));
   MapGeoreference g;
   g.origin.latitude_deg = r.Get<double>("georeference");

@@ -20,8 +20,11 @@ cmake --build "$work/example" >/dev/null
 fieldslam simulate --config configs/sim_canal_small.yaml --out "$work/flight" --duration 12 \
   --no-camera >/dev/null 2>&1
 "$work/example/embed_system" configs/lidar_inertial.yaml "$work/flight" >"$work/out.txt"
-echo "embed_system against /usr: $(wc -l <"$work/out.txt") IMU-rate states," \
-     "$(grep -c ' tracking ' "$work/out.txt") tracking"
+lines=$(wc -l <"$work/out.txt")
+tracking=$(grep -c ' tracking ' "$work/out.txt" || true)
+echo "embed_system against /usr: $lines IMU-rate states, $tracking tracking"
+test "$lines" -ge 2300
+test "$tracking" -ge 1000
 if [ "${KEEP:-0}" != "1" ]; then
   $SUDO env DEBIAN_FRONTEND=noninteractive apt-get remove -y -qq fieldslam >/dev/null
 fi

@@ -104,11 +104,29 @@ TEST(ConstraintMakers, AWithdrawnLoopLeavesTheWindowTheArchiveAndThePoseGraph) {
   ASSERT_EQ(f.graph.archive().size(), 1u);
   EXPECT_FALSE(f.graph.archive()[0].loss);  // the odometry stays
   EXPECT_TRUE(f.graph.pose_graph().empty());
+  // A withdrawal and a new hand of the same loop before the next keyframe cancel: the loop stays
+  // once, as it was.
+  f.queue.Push(Relative(2'000'000'000, 3'000'000'000, true));
+  f.Attach(backends::AttachPhase::kKeyframe);
+  ASSERT_EQ(f.graph.archive().size(), 2u);
+  f.queue.Push(core::LoopWithdrawal{2'000'000'000, 3'000'000'000, "test"});
+  f.queue.Push(Relative(2'000'000'000, 3'000'000'000, true));
+  f.Attach(backends::AttachPhase::kKeyframe);
+  EXPECT_EQ(f.graph.archive().size(), 2u);
+  EXPECT_EQ(f.counts.ValueOr("loops_withdrawn", 0.0), 1.0);
+  // A withdrawal of another source's loop of the same keyframes leaves it alone.
+  f.queue.Push(core::LoopWithdrawal{2'000'000'000, 3'000'000'000, "other"});
+  f.Attach(backends::AttachPhase::kKeyframe);
+  EXPECT_EQ(f.graph.archive().size(), 2u);
+  f.queue.Push(core::LoopWithdrawal{2'000'000'000, 3'000'000'000, "test"});
+  f.Attach(backends::AttachPhase::kKeyframe);
+  EXPECT_EQ(f.graph.archive().size(), 1u);
+  EXPECT_EQ(f.counts.ValueOr("loops_withdrawn", 0.0), 2.0);
   // Withdrawn twice, or never handed: counted, nothing else moves.
   f.queue.Push(core::LoopWithdrawal{1'000'000'000, 3'000'000'000, "test"});
   f.queue.Push(core::LoopWithdrawal{2'000'000'000, 3'000'000'000, "test"});
   f.Attach(backends::AttachPhase::kKeyframe);
-  EXPECT_EQ(f.counts.ValueOr("loop_withdrawals_unknown", 0.0), 2.0);
+  EXPECT_EQ(f.counts.ValueOr("loop_withdrawals_unknown", 0.0), 3.0);  // "other" counted above
   EXPECT_EQ(f.graph.archive().size(), 1u);
 }
 

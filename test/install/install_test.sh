@@ -11,8 +11,10 @@ trap 'rm -rf "$work"' EXIT
 DESTDIR="$work/stage" cmake --install "$build" --prefix /usr/local >/dev/null
 prefix="$work/stage/usr/local"
 test -f "$prefix/include/fieldslam/api/system.hpp"
-test -f "$prefix/lib/cmake/fieldslam/fieldslamConfig.cmake"
-test -f "$prefix/lib/pkgconfig/fieldslam.pc"
+# lib/ or lib/<multiarch>/, as GNUInstallDirs chose for the build's prefix.
+pcdir="$(dirname "$(find "$prefix" -name fieldslam.pc | head -1)")"
+test -f "$pcdir/fieldslam.pc"
+test -f "$pcdir/../cmake/fieldslam/fieldslamConfig.cmake"
 cmake -S "$src/apps/examples/installed" -B "$work/example" -G Ninja \
   -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$work/example" >/dev/null
@@ -20,9 +22,9 @@ cmake --build "$work/example" >/dev/null
   --duration 12 --no-camera >/dev/null 2>&1
 "$work/example/embed_system" "$src/configs/lidar_inertial.yaml" "$work/flight" >"$work/out.txt"
 # The same program built with pkg-config only.
-PKG_CONFIG_PATH="$prefix/lib/pkgconfig" c++ -O1 -o "$work/embed_system_pc" \
+PKG_CONFIG_PATH="$pcdir" c++ -O1 -o "$work/embed_system_pc" \
   "$src/apps/examples/embed_system.cpp" \
-  $(PKG_CONFIG_PATH="$prefix/lib/pkgconfig" pkg-config --cflags --libs fieldslam)
+  $(PKG_CONFIG_PATH="$pcdir" pkg-config --cflags --libs fieldslam)
 "$work/embed_system_pc" "$src/configs/lidar_inertial.yaml" "$work/flight" >"$work/out_pc.txt"
 cmp "$work/out.txt" "$work/out_pc.txt"
 lines=$(wc -l <"$work/out.txt")

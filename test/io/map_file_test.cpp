@@ -4,7 +4,9 @@
 #include "io/map_file.hpp"
 
 #include <gtest/gtest.h>
+#include <zlib.h>
 
+#include <cstring>
 #include <filesystem>
 
 #include "core/error.hpp"
@@ -82,6 +84,24 @@ TEST(MapFile, ATruncatedFileNamesTheSectionItEndsIn) {
   EXPECT_NE(ErrorOf(bytes.substr(0, 12)).find("header truncated"), std::string::npos);
   for (std::size_t cut = 16; cut < bytes.size(); cut += 97)
     EXPECT_NE(ErrorOf(bytes.substr(0, cut)).find("truncated"), std::string::npos) << cut;
+}
+
+TEST(MapFile, AKeyframeCountThatDoesNotFitItsSectionIsRefused) {
+  io::SavedMap map;
+  map.keyframes.resize(1);
+  std::string bytes = io::EncodeMap(map);
+  // Header 16 bytes, then the one section "keyframes": name length, name, size, CRC, payload.
+  const std::size_t payload = 16 + 4 + 9 + 8 + 4;
+  const std::uint64_t huge = (std::uint64_t{1} << 61) + 1;  // wraps n * 360 to 360 + 8
+  std::memcpy(&bytes[payload], &huge, sizeof(huge));
+  // Recompute the CRC so only the count is wrong.
+  const std::string body = bytes.substr(payload);
+  const auto crc = static_cast<std::uint32_t>(
+      crc32_z(0L, reinterpret_cast<const Bytef*>(body.data()), body.size()));
+  std::memcpy(&bytes[payload - 4], &crc, sizeof(crc));
+  const std::string error = ErrorOf(bytes);
+  EXPECT_NE(error.find("section 'keyframes'"), std::string::npos) << error;
+  EXPECT_NE(error.find("declares 2305843009213693953 keyframes"), std::string::npos) << error;
 }
 
 TEST(MapFile, AFlippedByteIsAChecksumMismatchOfItsSection) {
