@@ -6,6 +6,7 @@
 #include <mutex>
 #include <optional>
 
+#include "api/saved_map.hpp"
 #include "backends/backend_options.hpp"
 #include "backends/estimator.hpp"
 #include "core/config.hpp"
@@ -84,6 +85,7 @@ struct System::Impl {
   SystemOptions options;
   backends::EstimatorOptions estimator_options;
   std::unique_ptr<backends::Estimator> estimator;
+  std::optional<io::SavedMap> localizing_on;  // estimator.mode localize: the loaded map
   mutable std::mutex mutex;
   std::map<std::string, core::Timestamp> newest_of_stream;
   std::optional<core::Timestamp> newest;      // of any stream
@@ -109,6 +111,18 @@ struct System::Impl {
              " s by more than estimator.max_stamp_regression_s");
   }
 
+  MapQuality Quality() const {
+    MapQuality q;
+    const core::ModuleCounters counters = estimator->Diagnostics();
+    const auto lidar = counters.find("lidar");
+    if (lidar == counters.end()) return q;
+    q.inlier_ratio = lidar->second.ValueOr("map_inlier_ratio", 0.0);
+    q.weakest_sigma = lidar->second.ValueOr("map_weakest_sigma", 0.0);
+    q.lost = lidar->second.ValueOr("map_lost", 0.0) > 0.0;
+    q.map_points = lidar->second.ValueOr("map_points", 0.0);
+    return q;
+  }
+
   LatestState StatusOf(const backends::KeyframeRecord& k) const {
     LatestState out;
     out.keyframe_id = k.id;
@@ -120,9 +134,13 @@ struct System::Impl {
       const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> t(step->topLeftCorner<3, 3>());
       step_sigma = std::sqrt(std::max(0.0, t.eigenvalues().maxCoeff()));
     }
+    if (localizing_on) out.localization = Quality();
     if (behind_s > options.lost_after_s) {
       out.status = TrackingStatus::kLost;
       out.reason = "no keyframe for " + core::FormatSeconds(core::FromSeconds(behind_s)) + " s";
+    } else if (out.localization && out.localization->lost) {
+      out.status = TrackingStatus::kLost;
+      out.reason = "not found in the map: searching all of it";
     } else if (step_sigma > options.degenerate_sigma_m) {
       out.status = TrackingStatus::kDegenerate;
       out.reason = "the newest motion's sigma is " + std::to_string(step_sigma) +
@@ -135,6 +153,8 @@ struct System::Impl {
 System::System(const SystemOptions& options) : impl_(std::make_unique<Impl>()) {
   impl_->options = options;
   impl_->estimator = MakeEstimator(options, impl_->estimator_options);
+  impl_->localizing_on =
+      LoadMapToLocalize(*impl_->estimator, impl_->estimator_options, options.config);
 }
 
 System::~System() = default;
@@ -180,12 +200,7 @@ void System::SaveMap(const std::string& path) const {
   io::SavedMap map;
   {
     std::lock_guard<std::mutex> lock(impl_->mutex);
-    const backends::Estimator& e = *impl_->estimator;
-    for (const backends::KeyframeRecord& k : e.Keyframes())
-      map.keyframes.push_back({k.id, k.state.stamp_ns,
-                               k.revision >= 0 ? k.published : k.state.T_world_body, k.covariance});
-    if (e.geo_origin() && e.geo_alignment())
-      map.georeference = io::MapGeoreference{*e.geo_origin(), e.geo_alignment()->T_geo_world};
+    map = impl_->localizing_on ? *impl_->localizing_on : SavedMapOf(*impl_->estimator);
   }
   io::WriteMap(path, map);
 }

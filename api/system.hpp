@@ -31,11 +31,23 @@ enum class TrackingStatus {
   kInitializing,  ///< No keyframe yet (the IMU's still period, the first scans).
   kTracking,      ///< Keyframes keep coming and the newest is well constrained.
   kDegenerate,    ///< The newest motion is poorly constrained along some direction.
-  kLost,          ///< No keyframe for SystemOptions::lost_after_s of newer measurements.
+  kLost,  ///< No keyframe for SystemOptions::lost_after_s of newer measurements, or not found in
+          ///< the saved map any more (localization-only mode).
 };
 
 /// "initializing", "tracking", "degenerate", "lost".
 const char* ToString(TrackingStatus status);
+
+/// Localization-only mode (estimator.mode: localize): how the newest keyframe's registration
+/// against the saved map went.
+struct MapQuality {
+  double inlier_ratio = 0.0;  ///< Fraction of the scan within the fit radius of the map, 1.
+  /// 1 sigma of the registration's weakest direction (infinite: a direction the map does not
+  /// constrain, such as a featureless canal's axis), m.
+  double weakest_sigma = 0.0;
+  bool lost = false;        ///< Poor fits in a row: the whole map is being searched.
+  double map_points = 0.0;  ///< Points of the loaded map (fixed: the map is not grown).
+};
 
 /// The newest state: what a controller reads.
 struct LatestState {
@@ -47,7 +59,8 @@ struct LatestState {
   core::NavState state;
   /// The newest keyframe's marginal covariance, tangent [dt (m), dphi (rad)] (zero unknown).
   core::Matrix6d covariance = core::Matrix6d::Zero();
-  std::int64_t keyframe_id = -1;  ///< The newest keyframe (-1 while initializing).
+  std::int64_t keyframe_id = -1;           ///< The newest keyframe (-1 while initializing).
+  std::optional<MapQuality> localization;  ///< Set while localizing on a saved map.
 };
 
 /// How to build a System.
@@ -87,8 +100,10 @@ class Recording {
 /// The estimator behind one call surface.
 class System {
  public:
-  /// Loads the config (frontends, backend, keyframe policy) and builds the estimator. Throws
-  /// core::Error kConfig for a bad file, key or value, or an unknown frontend.
+  /// Loads the config (frontends, backend, keyframe policy) and builds the estimator; with
+  /// estimator.mode localize, reads the saved map estimator.map to localize on (it is not
+  /// grown: docs/LOCALIZATION.md). Throws core::Error kConfig for a bad file, key or value, or
+  /// an unknown frontend; kNotFound, kIo or kInput for the map.
   explicit System(const SystemOptions& options);
   ~System();
   System(const System&) = delete;
@@ -108,8 +123,9 @@ class System {
   /// rejected; a second Finish does nothing.
   void Finish();
   /// Writes the map (io/map_file.hpp: every keyframe's pose as last published on the PoseBus,
-  /// its covariance, the georeference) to `path` atomically; after Finish the final batch's
-  /// poses. Throws kIo.
+  /// its covariance, the georeference, the LiDAR's keyframe scans) to `path` atomically; after
+  /// Finish the final batch's poses. While localizing, the loaded map as it was read. Throws
+  /// kIo.
   void SaveMap(const std::string& path) const;
   /// One pose per frame a frontend reported, on the optimized keyframes (final after Finish).
   core::Trajectory Trajectory() const;

@@ -15,7 +15,7 @@ add_executable(fieldslam
 target_include_directories(fieldslam PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(fieldslam PRIVATE fieldslam::core fieldslam::io fieldslam::eval fieldslam::eval_cli
                                         fieldslam::factors fieldslam::frontends
-                                        fieldslam::backends fieldslam::mappers
+                                        fieldslam::backends fieldslam::mappers fieldslam::api
                                         fieldslam::sim
                                         CLI11::CLI11 nlohmann_json::nlohmann_json
                                         Threads::Threads)

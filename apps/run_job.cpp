@@ -13,6 +13,7 @@
 #include <variant>
 #include <vector>
 
+#include "api/saved_map.hpp"
 #include "apps/app_config.hpp"
 #include "backends/estimator.hpp"
 #include "core/atomic_file.hpp"
@@ -138,14 +139,11 @@ void Estimate(const RunJob& job, RunRecord& r, backends::Estimator& estimator,
 
   r.frame_stamps = stereo.empty() ? lidar : stereo;
   r.trajectory = estimator.Trajectory();
-  for (const backends::KeyframeRecord& k : estimator.Keyframes())
-    r.map.keyframes.push_back({k.id, k.state.stamp_ns,
-                               k.revision >= 0 ? k.published : k.state.T_world_body, k.covariance});
-  r.keyframes = r.map.keyframes.size();
+  // A localizing run leaves the map it loaded as it was.
+  if (!estimator.localizing()) r.map = api::SavedMapOf(estimator);
+  r.keyframes = estimator.Keyframes().size();
   r.geo_alignment = estimator.geo_alignment();
   r.geo_origin = estimator.geo_origin();
-  if (r.geo_origin && r.geo_alignment)
-    r.map.georeference = io::MapGeoreference{*r.geo_origin, r.geo_alignment->T_geo_world};
   r.timing = estimator.timing();
   r.timing["dataset"] = reading;
   r.diagnostics = estimator.Diagnostics();
@@ -233,6 +231,8 @@ RunResult RunEstimator(const RunJob& job, Console& console) {
       r.config.frontend_sections.Get<frontends::visual::VisualOdometryOptions>("visual"));
   backends::Estimator estimator(r.config.estimator, r.config.backend,
                                 registry.CreateAll(r.config.estimator.frontends, setup), log);
+  if (auto loaded = api::LoadMapToLocalize(estimator, r.config.estimator, job.config))
+    r.map = std::move(*loaded);
   std::unique_ptr<mappers::MapperHost> host =
       MakeMapperHost(r.config.mapping, mapper_registry, setup, estimator);
 

@@ -5,6 +5,7 @@ fieldslam_add_library(backends SOURCES
   estimator.cpp
   estimator_finish.cpp
   estimator_global.cpp
+  estimator_map.cpp
   factor_builder.cpp
   global_graph.cpp
   graph_state.cpp

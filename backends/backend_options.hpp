@@ -173,6 +173,8 @@ struct EstimatorOptions {
   double time_offset_prior_sigma_s = 1.0;   ///< Prior width of an estimated clock offset, s.
   double max_stamp_regression_s = 0.0;      ///< Older measurements than the newest are dropped.
   double hold_alignment_after_m = 30.0;     ///< Window holds T_geo_world after this path; 0 never.
+  std::string mode = "map";  ///< "map": build a map; "localize": register against `map`.
+  std::string map;           ///< The saved map (.fsmap) of mode localize.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("frontends", frontends,
@@ -215,6 +217,16 @@ struct EstimatorOptions {
                        "measurements older than the newest by more are dropped with a "
                        "warning (0: any older stamp is dropped)")
                 .Min(0.0));
+    v.Field("mode", mode,
+            core::Spec("",
+                       "map: build the map as the run goes (what SaveMap and map.fsmap write); "
+                       "localize: register against the saved `map` without growing it "
+                       "(docs/LOCALIZATION.md)")
+                .Choices({"map", "localize"}));
+    v.Field("map", map,
+            core::Spec("",
+                       "the saved map (.fsmap) mode localize registers against; relative "
+                       "paths from the working directory"));
   }
 };
 

@@ -72,6 +72,31 @@ void FactorMaker<core::RelativePoseConstraint>::Make(
   pending.clear();
 }
 
+void FactorMaker<core::MapPoseConstraint>::Make(std::vector<core::MapPoseConstraint>& pending,
+                                                MakerContext& ctx) {
+  const bool online = ctx.phase == AttachPhase::kKeyframe;
+  for (const auto& c : pending) {
+    const auto id = ctx.graph.IdAt(c.stamp_ns);
+    if (!id || !c.T_world_body.translation.allFinite() || !c.information.allFinite()) {
+      ctx.counts.Add("dropped_constraints");
+      if (online)
+        ctx.log.Warn("estimator: " + c.source +
+                     " map pose at t=" + core::FormatSeconds(c.stamp_ns) +
+                     " s dropped: not at a keyframe or not finite");
+      continue;
+    }
+    WindowFactor f = MakePosePrior(*id, c.T_world_body, c.information);
+    f.source = c.source;
+    ctx.graph.Archive(f);
+    ctx.archived += 1;
+    ctx.counts.Add("map_poses");
+    // The map holds the world frame: every solve of the pose graph keeps it.
+    if (online) ctx.graph.AddPoseGraphFactor(f);
+    if (online && ctx.window.Contains(*id)) ctx.window.AddFactor(std::move(f));
+  }
+  pending.clear();
+}
+
 bool ConstraintQueue::CancelsAPendingOpposite(const core::GraphConstraint& c) {
   const auto same = [](const core::RelativePoseConstraint& r, const core::LoopWithdrawal& w) {
     return r.loop_closure && r.from_ns == w.from_ns && r.to_ns == w.to_ns && r.source == w.source;

@@ -60,6 +60,10 @@ struct FactorMaker<core::LoopWithdrawal> {
   static void Make(std::vector<core::LoopWithdrawal>& pending, MakerContext& ctx);
 };
 template <>
+struct FactorMaker<core::MapPoseConstraint> {
+  static void Make(std::vector<core::MapPoseConstraint>& pending, MakerContext& ctx);
+};
+template <>
 struct FactorMaker<core::ImuConstraint> {
   static void Make(std::vector<core::ImuConstraint>& pending, MakerContext& ctx);
 };

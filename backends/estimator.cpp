@@ -84,6 +84,9 @@ void Estimator::Time(const std::string& module, const std::string& kind, double 
 }
 
 void Estimator::Feed(const core::Measurement& m) {
+  if (options_.mode == "localize" && !map_loaded_)
+    throw core::Error(core::ErrorKind::kConfig, core::ErrorLocation{},
+                      "estimator.mode is localize but no map was loaded (estimator.map)");
   const core::Timestamp stamp = core::StampOf(m);
   if (newest_stamp_ &&
       stamp < *newest_stamp_ - core::FromSeconds(options_.max_stamp_regression_s)) {
@@ -322,6 +325,7 @@ std::int64_t Estimator::AddKeyframeAt(core::Timestamp stamp) {
   if (graph_.empty()) {
     for (const auto& f : frontends_)
       if (auto s = f->InitialState()) state = *s;
+    if (const auto start = StartPoseOfFrontends()) state.T_world_body = start->T_world_body;
   } else {
     state = PredictState(stamp).value_or(graph_.Newest().state);
   }
@@ -340,7 +344,13 @@ void Estimator::AddGauge(std::int64_t id) {
   const double sy = core::DegToRad(options_.initial_yaw_sigma_deg);
   core::Matrix6d info = core::Matrix6d::Zero();
   info.topLeftCorner<3, 3>() = Eigen::Matrix3d::Identity() / (sp * sp);
-  if (gravity_aligned_) {
+  if (const auto start = StartPoseOfFrontends()) {
+    // Localizing on a saved map: the map's world is the gauge, the start only a loose prior.
+    info.topLeftCorner<3, 3>() =
+        Eigen::Matrix3d::Identity() / (start->position_sigma_m * start->position_sigma_m);
+    info.bottomRightCorner<3, 3>() =
+        Eigen::Matrix3d::Identity() / (start->rotation_sigma_rad * start->rotation_sigma_rad);
+  } else if (gravity_aligned_) {
     const double st = core::DegToRad(options_.initial_tilt_sigma_deg);
     const Eigen::Vector3d z_body =
         state.T_world_body.rotation.conjugate() * Eigen::Vector3d::UnitZ();

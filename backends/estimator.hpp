@@ -64,6 +64,15 @@ class Estimator {
   /// Ends the stream: attaches pending measurements, runs the final batch, closes the bus.
   void Finish();
 
+  /// Localization-only mode (estimator.mode: localize): hands every frontend the saved map to
+  /// register against (Frontend::LoadMap); call before the first Feed. Throws core::Error
+  /// kInput (from a frontend: the map lacks what it needs) or kConfig (mode is not localize).
+  void LoadMap(const core::LocalizationMap& map);
+  /// The frontends' sections of a saved map (Frontend::MapSections), by name; none while
+  /// localizing (the loaded map is not grown).
+  std::map<std::string, std::string> MapSections() const;
+  /// True after LoadMap.
+  bool localizing() const { return map_loaded_; }
   /// Where the frontends' keyframe data (deskewed scans) goes, with the keyframe ids (not
   /// owned; it must outlive Feed and Finish); nullptr (the default): frontends hand none.
   void SetKeyframeDataSink(core::KeyframeDataSink* sink) { data_router_.SetSink(sink); }
@@ -114,6 +123,7 @@ class Estimator {
   void CreateKeyframe(core::Timestamp stamp);
   std::int64_t AddKeyframeAt(core::Timestamp stamp);
   void AddGauge(std::int64_t id);
+  std::optional<frontends::StartPose> StartPoseOfFrontends() const;  // localizing on a map
   void CollectConstraints(std::optional<core::Timestamp> previous, core::Timestamp stamp);
   std::vector<std::int64_t> AttachConstraints(AttachPhase phase);  // the loops' newer ends
   void SolveWindow(core::Timestamp stamp);
@@ -156,6 +166,7 @@ class Estimator {
   std::optional<core::Timestamp> newest_stamp_;
   std::optional<core::Timestamp> ready_since_;  // when every frontend became ready
   bool gravity_aligned_ = false;
+  bool map_loaded_ = false;  // LoadMap: localizing on a saved map
   std::map<std::string, std::map<std::string, ModuleTiming>> timing_;
   core::Counters counts_;
   // The online global graph: loops and keyframes since the last solve started, and the

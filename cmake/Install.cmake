@@ -15,7 +15,8 @@ install(TARGETS ${installed} EXPORT fieldslamTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/api ${PROJECT_SOURCE_DIR}/core
-        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/fieldslam FILES_MATCHING PATTERN "*.hpp")
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/fieldslam FILES_MATCHING PATTERN "*.hpp"
+        PATTERN "saved_map.hpp" EXCLUDE)
 install(EXPORT fieldslamTargets NAMESPACE fieldslam::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/fieldslam)
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/fieldslamConfig.cmake.in

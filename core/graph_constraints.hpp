@@ -91,10 +91,22 @@ struct LoopWithdrawal {
   std::string source;     ///< Frontend name of the loop.
 };
 
+/// A measured pose of a keyframe in the world frame: a registration against a saved map in
+/// localization-only mode (estimator.mode: localize), whose world is the map's.
+struct MapPoseConstraint {
+  Timestamp stamp_ns = 0;  ///< Stamp of the keyframe, ns.
+  SE3 T_world_body;        ///< The measured pose.
+  /// Information of [dt (m, world frame), dphi (rad, body frame)], 6x6, symmetric PSD; rows
+  /// with zero information (the registration's degenerate directions) carry no constraint.
+  Matrix6d information = Matrix6d::Zero();
+  std::string source;  ///< Frontend name ("lidar").
+};
+
 /// What a frontend hands the graph. The estimator attaches the kinds in this order at each
 /// keyframe (each kind in the order handed), so the window's factor order does not depend on
 /// which frontend ran first.
-using GraphConstraint = std::variant<RelativePoseConstraint, ImuConstraint, StereoCameraModel,
-                                     StereoLandmarkObservation, PositionConstraint, LoopWithdrawal>;
+using GraphConstraint =
+    std::variant<RelativePoseConstraint, ImuConstraint, StereoCameraModel,
+                 StereoLandmarkObservation, PositionConstraint, LoopWithdrawal, MapPoseConstraint>;
 
 }  // namespace fieldslam::core

@@ -2,9 +2,8 @@
 
 #include <zlib.h>
 
-#include <cstring>
-
 #include "core/atomic_file.hpp"
+#include "core/byte_codec.hpp"
 #include "core/error.hpp"
 #include "io/file_bytes.hpp"
 
@@ -16,79 +15,24 @@ constexpr char kMagic[8] = {'F', 'S', 'L', 'M', 'A', 'P', '\0', '\0'};
 constexpr std::size_t kKeyframeBytes = 2 * 8 + (3 + 4 + 36) * 8;
 constexpr std::size_t kGeoreferenceBytes = (3 + 7) * 8;
 
-// Little-endian on every platform this builds on (x86-64, arm64); raw copies keep the doubles
-// bit-exact, so a map read and written again is the same file.
-template <class T>
-void Put(std::string& out, const T& v) {
-  char b[sizeof(T)];
-  std::memcpy(b, &v, sizeof(T));
-  out.append(b, sizeof(T));
-}
-
-void PutPose(std::string& out, const core::SE3& T) {
-  for (int i = 0; i < 3; ++i) Put(out, T.translation[i]);
-  for (double q : {T.rotation.x(), T.rotation.y(), T.rotation.z(), T.rotation.w()}) Put(out, q);
-}
-
 std::uint32_t Crc(const std::string& payload) {
   return static_cast<std::uint32_t>(
       crc32_z(0L, reinterpret_cast<const Bytef*>(payload.data()), payload.size()));
 }
 
-class Reader {
- public:
-  Reader(const std::string& bytes, std::string file) : bytes_(bytes), file_(std::move(file)) {}
-  template <class T>
-  T Get(const std::string& what) {
-    Need(sizeof(T), what);
-    T v;
-    std::memcpy(&v, bytes_.data() + at_, sizeof(T));
-    at_ += sizeof(T);
-    return v;
-  }
-  std::string Take(std::size_t n, const std::string& what) {
-    Need(n, what);
-    std::string s = bytes_.substr(at_, n);
-    at_ += n;
-    return s;
-  }
-  core::SE3 Pose(const std::string& what) {
-    core::SE3 T;
-    for (int i = 0; i < 3; ++i) T.translation[i] = Get<double>(what);
-    const double x = Get<double>(what), y = Get<double>(what), z = Get<double>(what);
-    T.rotation = Eigen::Quaterniond(Get<double>(what), x, y, z);
-    return T;
-  }
-  bool done() const { return at_ == bytes_.size(); }
-  [[noreturn]] void Fail(const std::string& message) const {
-    core::ErrorLocation loc;
-    loc.file = file_;
-    loc.byte_offset = static_cast<std::int64_t>(at_);
-    throw core::Error(core::ErrorKind::kInput, loc, message);
-  }
-
- private:
-  void Need(std::size_t n, const std::string& what) const {
-    if (bytes_.size() - at_ < n)
-      Fail(what + " truncated: " + std::to_string(n) + " bytes needed, " +
-           std::to_string(bytes_.size() - at_) + " left");
-  }
-  const std::string& bytes_;
-  std::string file_;
-  std::size_t at_ = 0;
-};
+using Reader = core::ByteReader;
 
 std::string KeyframesPayload(const std::vector<MapKeyframe>& keyframes) {
-  std::string p;
-  Put(p, static_cast<std::uint64_t>(keyframes.size()));
+  core::ByteWriter p;
+  p.Put(static_cast<std::uint64_t>(keyframes.size()));
   for (const MapKeyframe& k : keyframes) {
-    Put(p, k.id);
-    Put(p, k.stamp_ns);
-    PutPose(p, k.T_world_body);
+    p.Put(k.id);
+    p.Put(k.stamp_ns);
+    p.PutPose(k.T_world_body);
     for (int r = 0; r < 6; ++r)
-      for (int c = 0; c < 6; ++c) Put(p, k.covariance(r, c));
+      for (int c = 0; c < 6; ++c) p.Put(k.covariance(r, c));
   }
-  return p;
+  return p.Take();
 }
 
 std::vector<MapKeyframe> DecodeKeyframes(const std::string& payload, const std::string& file) {
@@ -128,24 +72,25 @@ std::string EncodeMap(const SavedMap& map) {
   std::map<std::string, std::string> sections = map.other_sections;
   sections["keyframes"] = KeyframesPayload(map.keyframes);
   if (map.georeference) {
-    std::string p;
-    Put(p, map.georeference->origin.latitude_deg);
-    Put(p, map.georeference->origin.longitude_deg);
-    Put(p, map.georeference->origin.altitude_m);
-    PutPose(p, map.georeference->T_geo_world);
-    sections["georeference"] = p;
+    core::ByteWriter p;
+    p.Put(map.georeference->origin.latitude_deg);
+    p.Put(map.georeference->origin.longitude_deg);
+    p.Put(map.georeference->origin.altitude_m);
+    p.PutPose(map.georeference->T_geo_world);
+    sections["georeference"] = p.Take();
   }
-  std::string out(kMagic, sizeof(kMagic));
-  Put(out, kMapFormatVersion);
-  Put(out, static_cast<std::uint32_t>(sections.size()));
+  core::ByteWriter out;
+  out.Append(std::string(kMagic, sizeof(kMagic)));
+  out.Put(kMapFormatVersion);
+  out.Put(static_cast<std::uint32_t>(sections.size()));
   for (const auto& [name, payload] : sections) {  // by name: the same map, the same bytes
-    Put(out, static_cast<std::uint32_t>(name.size()));
-    out += name;
-    Put(out, static_cast<std::uint64_t>(payload.size()));
-    Put(out, Crc(payload));
-    out += payload;
+    out.Put(static_cast<std::uint32_t>(name.size()));
+    out.Append(name);
+    out.Put(static_cast<std::uint64_t>(payload.size()));
+    out.Put(Crc(payload));
+    out.Append(payload);
   }
-  return out;
+  return out.Take();
 }
 
 SavedMap DecodeMap(const std::string& bytes, const std::string& name) {
@@ -187,5 +132,17 @@ void WriteMap(const std::string& path, const SavedMap& map) {
 }
 
 SavedMap ReadMap(const std::string& path) { return DecodeMap(ReadFileBytes(path), path); }
+
+core::LocalizationMap ToLocalizationMap(const SavedMap& map, const std::string& name) {
+  core::LocalizationMap out;
+  out.name = name;
+  for (const MapKeyframe& k : map.keyframes) out.keyframes.push_back({k.stamp_ns, k.T_world_body});
+  if (map.georeference) {
+    out.geo_origin = map.georeference->origin;
+    out.T_geo_world = map.georeference->T_geo_world;
+  }
+  out.sections = map.other_sections;
+  return out;
+}
 
 }  // namespace fieldslam::io

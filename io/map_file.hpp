@@ -9,8 +9,9 @@
 /// all little-endian. Sections this version knows: "keyframes" (u64 count; per keyframe i64
 /// id, i64 stamp ns, 3 doubles t, 4 doubles q (x y z w) of T_world_body, 36 doubles of its
 /// marginal covariance [dt, dphi], row-major) and "georeference" (3 doubles latitude deg,
-/// longitude deg, altitude m of the ENU origin, then 7 doubles t q of T_geo_world). Other
-/// sections are kept as opaque bytes, so a map read and written again is the same file.
+/// longitude deg, altitude m of the ENU origin, then 7 doubles t q of T_geo_world). The other
+/// sections are the frontends' (Frontend::MapSections, e.g. "lidar_keyframe_scans"), kept here
+/// as opaque bytes, so a map read and written again is the same file.
 ///
 /// Reading refuses, with a core::Error kInput naming the file and the section: a file that is
 /// not a map, a version newer than kMapFormatVersion, a truncated section, a checksum mismatch,
@@ -23,6 +24,7 @@
 #include <vector>
 
 #include "core/geodesy.hpp"
+#include "core/map_data.hpp"
 #include "core/se3.hpp"
 #include "core/time.hpp"
 
@@ -61,5 +63,8 @@ SavedMap DecodeMap(const std::string& bytes, const std::string& name);
 void WriteMap(const std::string& path, const SavedMap& map);
 /// Reads a map; throws kNotFound / kIo for the file, kInput for its content.
 SavedMap ReadMap(const std::string& path);
+/// The map as the estimator localizes against it (estimator.mode: localize): the keyframes'
+/// stamps and poses, the georeference and the frontends' sections; `name` is where it came from.
+core::LocalizationMap ToLocalizationMap(const SavedMap& map, const std::string& name);
 
 }  // namespace fieldslam::io

@@ -53,7 +53,6 @@ void RunCamera(const std::string& dir, const SimOptions& options, const Scene& s
   const core::SE3 T_body_cam1 = T_body_cam0 * T_cam0_cam1;
   const auto n =
       static_cast<std::int64_t>(std::floor(trajectory.duration() * o.rate_hz + 1e-9)) + 1;
-  const auto seed = static_cast<std::uint64_t>(options.seed);
   std::vector<std::pair<std::int64_t, std::string>> index(static_cast<std::size_t>(n));
   const std::string mav = dir + "/mav0/";
   constexpr std::int64_t kBatch = 8;
@@ -66,12 +65,13 @@ void RunCamera(const std::string& dir, const SimOptions& options, const Scene& s
       const std::string name = std::to_string(stamp) + ".png";
       core::ImageU8 gray, labels;
       model.Render(*scene.world, T_world_body * T_body_cam0,
-                   StreamSeed(seed, 500, static_cast<std::uint64_t>(k)), &gray,
+                   StreamSeed(NoiseSeed(options), 500, static_cast<std::uint64_t>(k)), &gray,
                    o.write_labels ? &labels : nullptr);
       WritePng(mav + "cam0/data/" + name, gray, o.png_compression);
       if (o.write_labels) WritePng(mav + "label0/data/" + name, labels, o.png_compression);
       model.Render(*scene.world, T_world_body * T_body_cam1,
-                   StreamSeed(seed, 501, static_cast<std::uint64_t>(k)), &gray, nullptr);
+                   StreamSeed(NoiseSeed(options), 501, static_cast<std::uint64_t>(k)), &gray,
+                   nullptr);
       WritePng(mav + "cam1/data/" + name, gray, o.png_compression);
       index[static_cast<std::size_t>(k)] = {stamp, name};
     });

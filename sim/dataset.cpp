@@ -38,7 +38,6 @@ DatasetSummary GenerateDataset(const SimOptions& options_in, const std::string& 
                               : options.world == "forest" ? "under_canopy"
                                                           : "gantry";
   }
-  const auto seed = static_cast<std::uint64_t>(options.seed);
   DatasetSummary summary;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
@@ -74,15 +73,15 @@ DatasetSummary GenerateDataset(const SimOptions& options_in, const std::string& 
   ImuLog imu;
   if (options.imu.enabled) {
     Report(hooks, "imu", 0, 1);
-    imu = SimulateImu(trajectory, options.imu, t0, StreamSeed(seed, 200));
+    imu = SimulateImu(trajectory, options.imu, t0, StreamSeed(NoiseSeed(options), 200));
     WriteImu(dir, options.imu, imu);
     summary.imu_samples = imu.samples.size();
     Report(hooks, "imu", 1, 1);
   }
   summary.groundtruth_poses = WriteGroundTruth(dir, options, trajectory, imu, scene, enu);
   if (options.gnss.enabled) {
-    const auto fixes =
-        SimulateGnss(trajectory, options.gnss, *scene.world, enu, t0, StreamSeed(seed, 400));
+    const auto fixes = SimulateGnss(trajectory, options.gnss, *scene.world, enu, t0,
+                                    StreamSeed(NoiseSeed(options), 400));
     WriteGnss(dir, options.gnss, fixes);
     summary.gnss_fixes = fixes.size();
   }

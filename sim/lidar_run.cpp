@@ -22,7 +22,6 @@ void RunLidar(const std::string& dir, const SimOptions& options, const Scene& sc
   const auto n =
       static_cast<std::int64_t>(std::floor((trajectory.duration() - period) * o.rate_hz + 1e-9)) +
       1;
-  const auto seed = static_cast<std::uint64_t>(options.seed);
   const std::string base = dir + "/mav0/lidar0";
   std::vector<std::pair<std::int64_t, std::string>> index(
       static_cast<std::size_t>(std::max<std::int64_t>(n, 0)));
@@ -36,7 +35,7 @@ void RunLidar(const std::string& dir, const SimOptions& options, const Scene& sc
       const core::Timestamp stamp = SampleStamp(options.start_time_ns, k, o.rate_hz);
       const LidarSimScan scan =
           model.Simulate(*scene.world, trajectory, T_body_lidar, static_cast<double>(k) / o.rate_hz,
-                         stamp, StreamSeed(seed, 300, static_cast<std::uint64_t>(k)));
+                         stamp, StreamSeed(NoiseSeed(options), 300, static_cast<std::uint64_t>(k)));
       const std::string name = std::to_string(stamp) + ".pcd";
       core::AtomicFileWriter w(base + "/data/" + name, true);
       const std::string bytes = EncodePcdBinary(scan.points);

@@ -216,6 +216,11 @@ void OutputOptions::Visit(core::ConfigVisitor& v) {
 void SimOptions::Visit(core::ConfigVisitor& v) {
   v.Field("world", world, Spec("", "world to generate").Choices({"canal", "forest", "field"}));
   v.Field("seed", seed, Spec("", "random seed; same seed and config give the same bytes").Min(0));
+  v.Field("noise_seed", noise_seed,
+          Spec("",
+               "seed of the sensors' noise alone (IMU, GNSS, LiDAR, camera): the same world "
+               "and flight with other noise; -1: seed")
+              .Min(-1));
   v.Field("duration_s", duration_s, Spec("s", "length of the recording").Range(0.5, 7200));
   v.Field("start_time_ns", start_time_ns, Spec("ns", "stamp of the first sample").Min(0));
   v.Section("origin", origin, "WGS84 anchor of the ENU world frame");
@@ -259,6 +264,10 @@ core::SE3 PoseFromXyzRpyDeg(const std::vector<double>& v, const std::string& key
                                Eigen::AngleAxisd(v[4] * kDeg, Eigen::Vector3d::UnitY()) *
                                Eigen::AngleAxisd(v[3] * kDeg, Eigen::Vector3d::UnitX());
   return core::SE3(q.normalized(), Eigen::Vector3d(v[0], v[1], v[2]));
+}
+
+std::uint64_t NoiseSeed(const SimOptions& options) {
+  return static_cast<std::uint64_t>(options.noise_seed >= 0 ? options.noise_seed : options.seed);
 }
 
 }  // namespace fieldslam::sim

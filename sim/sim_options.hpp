@@ -5,6 +5,7 @@
 /// and degrees, rotation R = Rz(yaw) Ry(pitch) Rx(roll), mapping sensor points into the body
 /// frame (T_body_sensor). The body frame is the IMU frame (x forward, y left, z up).
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -182,11 +183,18 @@ struct OutputOptions {
   void Visit(core::ConfigVisitor& v);
 };
 
+struct SimOptions;
+/// The seed of the sensors' noise streams (SimOptions::noise_seed, else seed).
+std::uint64_t NoiseSeed(const SimOptions& options);
+
 /// The whole `sim` section.
 struct SimOptions {
   std::string world = "canal";  ///< canal, forest or field.
   long long seed = 1;           ///< Random seed: same seed and config, same bytes.
-  double duration_s = 60.0;     ///< Length of the recording, s.
+  /// Seed of the sensors' noise alone (IMU, GNSS, LiDAR, camera); -1: `seed`. The same world
+  /// and flight recorded again with other noise (a map's replay).
+  long long noise_seed = -1;
+  double duration_s = 60.0;                               ///< Length of the recording, s.
   long long start_time_ns = 1'700'000'000'000'000'000LL;  ///< Stamp of t = 0, ns.
   OriginOptions origin;
   CanalOptions canal;

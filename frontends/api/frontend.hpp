@@ -18,6 +18,7 @@
 #include "core/graph_constraints.hpp"
 #include "core/keyframe_data.hpp"
 #include "core/logger.hpp"
+#include "core/map_data.hpp"
 #include "core/measurements.hpp"
 #include "core/state.hpp"
 
@@ -33,6 +34,14 @@ struct GeoAlignment {
   bool estimate_alignment = true;     ///< False: T_geo_world is fixed (world = geo-frame).
   double translation_sigma_m = 1.0;   ///< Uncertainty of the initial translation, m.
   double rotation_sigma_rad = 0.02;   ///< Uncertainty of the initial rotation, rad.
+};
+
+/// A pose in the world a frontend found before the first keyframe (a search over a saved map):
+/// the first keyframe starts there, held by these sigmas instead of the gauge prior.
+struct StartPose {
+  core::SE3 T_world_body;
+  double position_sigma_m = 1.0;    ///< 1 sigma of its position, m.
+  double rotation_sigma_rad = 0.1;  ///< 1 sigma of its rotation, rad.
 };
 
 /// What a frontend may ask of and tell the estimator while it works.
@@ -97,6 +106,16 @@ class Frontend {
     (void)window;
     (void)ctx;
   }
+  /// Localization-only mode: where the body is in the map's world before the first keyframe,
+  /// once the frontend found it (ReadyToStart stays false until then); else nullopt.
+  virtual std::optional<StartPose> MapStartPose() const { return std::nullopt; }
+  /// Sections this frontend adds to a saved map, by name (bytes: core/byte_codec.hpp), for its
+  /// LoadMap in a later run; keyed by the keyframes' stamps (LiDAR: the keyframes' scans).
+  virtual std::map<std::string, std::string> MapSections() const { return {}; }
+  /// Localization-only mode (estimator.mode: localize): the map to register against without
+  /// growing it; frontends without map data ignore it. Throws core::Error kInput naming the
+  /// map and the section when what the frontend needs is missing or malformed.
+  virtual void LoadMap(const core::LocalizationMap& map) { (void)map; }
   /// A motion model: `from` propagated to `stamp` (IMU); nullopt when not a motion model.
   virtual std::optional<core::NavState> Propagate(const core::NavState& from,
                                                   core::Timestamp stamp) const {

@@ -3,11 +3,13 @@ fieldslam_add_library(frontends_lidar SOURCES
   degeneracy.cpp
   deskew.cpp
   lidar_frontend.cpp
+  lidar_frontend_map.cpp
   lidar_module.cpp
   lidar_odometry.cpp
   lidar_odometry_sweep.cpp
   local_map.cpp
   loop_closure.cpp
+  map_localizer.cpp
   preprocessor.cpp
   registration.cpp
   relocalizer.cpp

@@ -54,7 +54,7 @@ LidarFrontend::LidarFrontend(const LidarOdometryOptions& odometry,
       loop_guard_(options.loop_closure.place_recognition.guard) {
   loop_.SetDriftBound(
       [this](core::Timestamp a, core::Timestamp b) { return loop_guard_.MaxDriftM(a, b); });
-  odometry_.set_keep_points(options.loop_closure.enabled);
+  odometry_.set_keep_points(options.loop_closure.enabled || options.map_scans);
 }
 
 LidarFrontend::~LidarFrontend() {
@@ -67,6 +67,8 @@ LidarFrontend::~LidarFrontend() {
 }
 
 void LidarFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
+  if (const auto* fix = std::get_if<core::GnssFix>(&m); fix != nullptr && localizer_ && !start_)
+    ConsumeFix(*fix);
   const auto* scan_ptr = std::get_if<std::shared_ptr<const core::LidarScan>>(&m);
   // A held scan goes once a measurement past its sweep's end arrived (the IMU samples up to
   // there are in: the estimator feeds every frontend in stamp order) or the next scan came.
@@ -265,7 +267,12 @@ void LidarFrontend::Register(const std::shared_ptr<const core::LidarScan>& scan_
       ToBody(ProjectWellConstrained(H, r.registration.degeneracy, options_), T_body_lidar_);
   if (r.status == ScanStatus::kFirst) f.information.setZero();
   frames_[scan.stamp_ns] = f;
-  if (options_.loop_closure.enabled) {
+  if (localizer_ && !start_) {
+    for (auto& p : r.points) p = T_body_lidar_ * p;
+    TryStart(scan.stamp_ns, r.points, ctx);
+    if (start_) scan_points_[scan.stamp_ns] = std::move(r.points);
+    if (start_) propose = true;  // the first keyframe is at the scan found in the map
+  } else if (options_.loop_closure.enabled || options_.map_scans || localizer_) {
     // The odometry's copy of the points, moved here and placed in the body frame.
     for (auto& p : r.points) p = T_body_lidar_ * p;
     scan_points_[scan.stamp_ns] = std::move(r.points);
@@ -357,6 +364,8 @@ void LidarFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::Ti
   if (previous) {
     pending_keyframes_.emplace_back(*previous, stamp);
     EmitReady(ctx);
+  } else if (frames_.count(stamp) > 0) {
+    OnKeyframeScan(std::nullopt, stamp, ctx);
   }
   if (loop_pending_ && loop_pending_age_ >= options_.loop_closure.deliver_after_keyframes)
     DeliverPending(ctx);
@@ -379,7 +388,7 @@ void LidarFrontend::Emit(core::Timestamp previous, core::Timestamp stamp, Estima
   const auto a = frames_.find(previous);
   const auto b = frames_.find(stamp);
   // Also after a keyframe that is not at a scan (IMU forced): the scan's place is kept.
-  if (options_.loop_closure.enabled && b != frames_.end()) CloseLoop(stamp, ctx);
+  if (b != frames_.end()) OnKeyframeScan(previous, stamp, ctx);
   if (a == frames_.end() || b == frames_.end()) return;  // keyframe not at a scan (IMU forced)
   core::RelativePoseConstraint c;
   c.from_ns = previous;
@@ -397,12 +406,11 @@ void LidarFrontend::Emit(core::Timestamp previous, core::Timestamp stamp, Estima
   if (!options_.map_from_optimized) frames_.erase(frames_.begin(), a);
 }
 
-void LidarFrontend::CloseLoop(core::Timestamp stamp, EstimatorContext& ctx) {
-  const auto points = scan_points_.find(stamp);
-  if (points == scan_points_.end()) return;
+void LidarFrontend::CloseLoop(core::Timestamp stamp, const std::vector<Eigen::Vector3d>& points,
+                              EstimatorContext& ctx) {
   const std::size_t forgotten = loop_.forgotten();
   const std::optional<core::NavState> estimate = ctx.PredictState(stamp);
-  loop_.AddKeyframe(stamp, points->second,
+  loop_.AddKeyframe(stamp, points,
                     estimate ? std::optional<core::SE3>(estimate->T_world_body) : std::nullopt);
   if (estimate) loop_guard_.NoteKeyframe(stamp, estimate->T_world_body.translation);
   if (loop_.forgotten() > forgotten) {
@@ -414,7 +422,6 @@ void LidarFrontend::CloseLoop(core::Timestamp stamp, EstimatorContext& ctx) {
           " s on the oldest keyframes are forgotten (no closures with them)");
     counts_.Add("loop_keyframes_forgotten", static_cast<double>(loop_.forgotten() - forgotten));
   }
-  scan_points_.erase(scan_points_.begin(), std::next(points));
   if (loop_pending_) {
     // Due after a fixed number of estimator keyframes (OnKeyframe), not when the task happens
     // to finish: the same data give the same graph. No second attempt meanwhile.

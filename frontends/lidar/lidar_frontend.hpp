@@ -57,6 +57,7 @@
 #include "frontends/api/frontend_registry.hpp"
 #include "frontends/lidar/lidar_odometry.hpp"
 #include "frontends/lidar/loop_closure.hpp"
+#include "frontends/lidar/map_localizer.hpp"
 
 namespace fieldslam::frontends::lidar {
 
@@ -79,7 +80,10 @@ struct LidarFrontendOptions {
   bool imu_deskew = true;                      ///< Deskew with the IMU propagation (held scans).
   double imu_deskew_max_sweep_s = 0.5;         ///< Longer sweeps keep the odometry's model, s.
   bool map_from_optimized = false;             ///< Re-place the local map with the window's poses.
+  bool map_scans = true;                       ///< Keep each keyframe's scan for the saved map.
+  double map_scan_voxel_m = 0.5;               ///< Those scans downsampled at this voxel edge, m.
   LoopClosureOptions loop_closure;             ///< Registration against earlier passes.
+  MapLocalizerOptions localization;            ///< Registration against a saved map.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("point_sigma_m", point_sigma_m,
@@ -123,8 +127,17 @@ struct LidarFrontendOptions {
                        "and the frames not yet handed out with the optimized poses, so the map "
                        "follows the fused estimate, not the LiDAR's own drift (measured worse on "
                        "the simulated canal with the IMU; docs/LIDAR.md)"));
+    v.Field("map_scans", map_scans,
+            core::Spec("",
+                       "keep each keyframe's deskewed scan (downsampled) for the saved map "
+                       "(the section a later run in estimator.mode localize registers against)"));
+    v.Field("map_scan_voxel_m", map_scan_voxel_m,
+            core::Spec("m", "the saved map's scans are downsampled at this voxel edge").Min(0.01));
     v.Section("loop_closure", loop_closure,
               "keyframes registered against the earlier keyframes of the same place");
+    v.Section("localization", localization,
+              "estimator.mode localize: registration of the keyframes against the saved map "
+              "(docs/LOCALIZATION.md)");
   }
 };
 
@@ -145,6 +158,13 @@ class LidarFrontend final : public Frontend {
   /// Registers a scan still held for its IMU deskew.
   void Finish(EstimatorContext& ctx) override;
   void AfterBatch(EstimatorContext& ctx) override;
+  /// Localization-only mode: false until the first scan was found in the map.
+  bool ReadyToStart() const override { return !localizer_ || start_.has_value(); }
+  std::optional<StartPose> MapStartPose() const override;
+  /// "lidar_keyframe_scans": each keyframe's deskewed scan (body frame), map_scan_voxel_m.
+  std::map<std::string, std::string> MapSections() const override;
+  /// Builds the fixed map from the map's "lidar_keyframe_scans" (kInput when it has none).
+  void LoadMap(const core::LocalizationMap& map) override;
   /// With map_from_optimized: re-places the map's keyframes in the window's time span with
   /// the optimized poses (relative to the window's oldest registered keyframe).
   void OnOptimized(const std::vector<core::NavState>& window, EstimatorContext& ctx) override;
@@ -181,7 +201,21 @@ class LidarFrontend final : public Frontend {
   void Emit(core::Timestamp previous, core::Timestamp stamp, EstimatorContext& ctx);
   // Stores keyframe `stamp`'s scan for loop closure, hands out a finished background closure
   // that is due and starts the next attempt (on the worker, or here).
-  void CloseLoop(core::Timestamp stamp, EstimatorContext& ctx);
+  void CloseLoop(core::Timestamp stamp, const std::vector<Eigen::Vector3d>& points,
+                 EstimatorContext& ctx);
+  // A keyframe's registered scan (body frame): kept for the saved map, registered against the
+  // loaded one, or stored for loop closure (lidar_frontend_map.cpp).
+  void OnKeyframeScan(std::optional<core::Timestamp> previous, core::Timestamp stamp,
+                      EstimatorContext& ctx);
+  // Localization-only mode: finds the first scan in the map (a given pose, a GNSS position, or
+  // the global search).
+  void TryStart(core::Timestamp stamp, const std::vector<Eigen::Vector3d>& points_body,
+                EstimatorContext& ctx);
+  // Registers a keyframe's scan against the map and hands its pose to the graph.
+  void LocalizeKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
+                        const std::vector<Eigen::Vector3d>& points_body, EstimatorContext& ctx);
+  void NoteFit(const MapFit& fit);
+  void ConsumeFix(const core::GnssFix& fix);
   // Counts, logs and hands out one attempt's result.
   void Deliver(const LoopAttempt& attempt, EstimatorContext& ctx);
   // Waits for the background attempt and hands out its result.
@@ -214,10 +248,24 @@ class LidarFrontend final : public Frontend {
   int loop_pending_age_ = 0;
   std::optional<core::Timestamp> last_stamp_;
   core::Counters counts_;
-  bool was_degenerate_ = false;      // in a degenerate stretch (as logged)
-  int well_constrained_streak_ = 0;  // well-constrained scans in a row
-  int stretch_scans_ = 0;            // scans since the degenerate stretch began
-  int stretch_degenerate_ = 0;       // of which degenerate
+  // The saved map: the keyframes' scans kept for it (mapping), or the loaded one with the
+  // localization's state (estimator.mode: localize).
+  std::vector<std::pair<core::Timestamp, std::vector<Eigen::Vector3f>>> map_scans_;
+  std::unique_ptr<MapLocalizer> localizer_;
+  struct Start {
+    core::Timestamp stamp_ns = 0;
+    MapFit fit;
+  };
+  std::optional<Start> start_;
+  std::optional<core::Timestamp> last_search_;  // stamp of the last start or global search
+  int poor_fits_ = 0;                           // in a row
+  bool lost_ = false;
+  std::optional<core::LocalizationMap> map_geo_;  // the map's georeference (no keyframes)
+  std::optional<Eigen::Vector3d> fix_world_;      // the newest GNSS fix in the map's world
+  bool was_degenerate_ = false;                   // in a degenerate stretch (as logged)
+  int well_constrained_streak_ = 0;               // well-constrained scans in a row
+  int stretch_scans_ = 0;                         // scans since the degenerate stretch began
+  int stretch_degenerate_ = 0;                    // of which degenerate
 };
 
 /// The lidar frontend as a module: name, config sections, factory (registered in

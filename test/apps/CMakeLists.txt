@@ -159,6 +159,25 @@ if(EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans)
                      --set lidar_frontend.loop_closure.enabled=true --set backend.window_size=3
                      --out ${CMAKE_CURRENT_BINARY_DIR}/run_loop_delivery)
 endif()
+# Localization-only mode through `fieldslam run`: a map of the KITTI scans, then the same scans
+# localized on it; a localize run without a map is a config error naming the key, one with a
+# map file that is not there names the file.
+if(EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans)
+  add_test(NAME apps.run_localize_on_a_saved_map
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/localize_run.sh $<TARGET_FILE:fieldslam>
+                   ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans ${PROJECT_SOURCE_DIR}/configs/lidar_only.yaml
+                   ${CMAKE_CURRENT_BINARY_DIR}/run_localize)
+  set_tests_properties(apps.run_localize_on_a_saved_map PROPERTIES TIMEOUT 300 LABELS realdata)
+  fieldslam_realdata_cli_test(run_localize_without_map 3 "estimator.map.*name the saved map"
+                     $<TARGET_FILE:fieldslam> run --config ${PROJECT_SOURCE_DIR}/configs/lidar_only.yaml
+                     --dataset ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans --set estimator.mode=localize
+                     --out ${CMAKE_CURRENT_BINARY_DIR}/run_localize_without_map)
+  fieldslam_realdata_cli_test(run_localize_missing_map 5 "/nonexistent/map.fsmap"
+                     $<TARGET_FILE:fieldslam> run --config ${PROJECT_SOURCE_DIR}/configs/lidar_only.yaml
+                     --dataset ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans --set estimator.mode=localize
+                     --set estimator.map=/nonexistent/map.fsmap
+                     --out ${CMAKE_CURRENT_BINARY_DIR}/run_localize_missing_map)
+endif()
 fieldslam_cli_test(run_no_dataset_option 2 "--dataset is required"
                    $<TARGET_FILE:fieldslam> run --config ${PROJECT_SOURCE_DIR}/configs/sim_imu_gnss.yaml
                    --out ${CMAKE_CURRENT_BINARY_DIR}/run_missing)

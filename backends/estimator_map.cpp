@@ -1,0 +1,36 @@
+// The estimator and saved maps: what the frontends contribute to one, and localization-only
+// mode on a loaded one (estimator.mode: localize; docs/LOCALIZATION.md).
+#include "backends/estimator.hpp"
+#include "core/error.hpp"
+
+namespace fieldslam::backends {
+
+void Estimator::LoadMap(const core::LocalizationMap& map) {
+  if (options_.mode != "localize") {
+    core::ErrorLocation at;
+    at.key = "estimator.mode";
+    throw core::Error(core::ErrorKind::kConfig, at,
+                      "a map is loaded only to localize on it (mode is " + options_.mode + ")");
+  }
+  for (auto& f : frontends_) f->LoadMap(map);
+  map_loaded_ = true;
+  logger_->Info("estimator: localizing on " + map.name + " (" +
+                std::to_string(map.keyframes.size()) + " keyframes); the map is not grown");
+}
+
+std::map<std::string, std::string> Estimator::MapSections() const {
+  std::map<std::string, std::string> out;
+  if (map_loaded_) return out;
+  for (const auto& f : frontends_)
+    for (auto& [name, bytes] : f->MapSections()) out[name] = std::move(bytes);
+  return out;
+}
+
+std::optional<frontends::StartPose> Estimator::StartPoseOfFrontends() const {
+  if (!map_loaded_) return std::nullopt;
+  for (const auto& f : frontends_)
+    if (auto p = f->MapStartPose()) return p;
+  return std::nullopt;
+}
+
+}  // namespace fieldslam::backends
