@@ -141,6 +141,10 @@ struct System::Impl {
     } else if (out.localization && out.localization->lost) {
       out.status = TrackingStatus::kLost;
       out.reason = "not found in the map: searching all of it";
+    } else if (out.localization && out.localization->weakest_sigma > options.degenerate_sigma_m) {
+      out.status = TrackingStatus::kDegenerate;
+      out.reason = "the map constrains the newest keyframe's weakest direction to " +
+                   std::to_string(out.localization->weakest_sigma) + " m (1 sigma)";
     } else if (step_sigma > options.degenerate_sigma_m) {
       out.status = TrackingStatus::kDegenerate;
       out.reason = "the newest motion's sigma is " + std::to_string(step_sigma) +

@@ -30,7 +30,8 @@ namespace fieldslam::api {
 enum class TrackingStatus {
   kInitializing,  ///< No keyframe yet (the IMU's still period, the first scans).
   kTracking,      ///< Keyframes keep coming and the newest is well constrained.
-  kDegenerate,    ///< The newest motion is poorly constrained along some direction.
+  kDegenerate,    ///< The newest motion (or, localizing, its registration against the saved
+                  ///< map) is poorly constrained along some direction.
   kLost,  ///< No keyframe for SystemOptions::lost_after_s of newer measurements, or not found in
           ///< the saved map any more (localization-only mode).
 };

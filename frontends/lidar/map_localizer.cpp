@@ -182,24 +182,26 @@ MapFit MapLocalizer::Search(const std::vector<Eigen::Vector3d>& points_body,
   const std::size_t stride = std::max<std::size_t>(
       1, points_body.size() / static_cast<std::size_t>(options_.search_source_points));
   for (std::size_t i = 0; i < points_body.size(); i += stride) subsample.push_back(points_body[i]);
-  // Score every hypothesis after the coarsest stage; register the best through every stage.
-  const Stage& coarse = *stages.front();
+  // Score every hypothesis after the two coarsest stages (the coarsest alone ranks a turned
+  // pose on a ground plane as well as the right one); register the best through every stage.
+  const std::size_t scored = std::min<std::size_t>(2, stages.size());
   RegistrationOptions reg;
   reg.max_iterations = std::min(options_.max_iterations, 15);
   reg.convergence_threshold = 1e-3;
-  const IcpRadii radii{coarse.size, 0.5 * coarse.size};
   const int n = std::max(1, static_cast<int>(std::round(360.0 / options_.yaw_step_deg)));
   std::multimap<double, core::SE3, std::greater<double>> ranked;
   for (const core::SE3& g : guesses) {
     for (int k = 0; k < n; ++k) {
       const double yaw = core::DegToRad(options_.yaw_step_deg * k);
-      core::SE3 start = g;
-      start.rotation =
+      core::SE3 pose = g;
+      pose.rotation =
           Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())) * g.rotation;
-      const RegistrationResult c = AlignPointsToMap(subsample, coarse.map, start, radii, reg);
-      const FitQuality q =
-          EvaluateFit(subsample, coarse.map, c.T_target_source, 0.25 * coarse.size);
-      ranked.emplace(q.inlier_ratio, c.T_target_source);
+      for (std::size_t i = 0; i < scored; ++i) {
+        const IcpRadii radii{stages[i]->size, 0.5 * stages[i]->size};
+        pose = AlignPointsToMap(subsample, stages[i]->map, pose, radii, reg).T_target_source;
+      }
+      const Stage& last = *stages[scored - 1];
+      ranked.emplace(EvaluateFit(subsample, last.map, pose, 0.25 * last.size).inlier_ratio, pose);
     }
   }
   int refined = 0;

@@ -129,7 +129,7 @@ Replay Localize(long long noise_seed, bool loss, bool start_from_gnss) {
     const core::Timestamp t = core::StampOf(m);
     const bool scan = std::holds_alternative<std::shared_ptr<const core::LidarScan>>(m);
     if (loss && scan && t >= loss_begin && t < loss_end) continue;  // the LiDAR lost
-    if (start_from_gnss && scan && !fixed) continue;  // a fix before the first scan
+    if (start_from_gnss && scan && !fixed) continue;                // a fix before the first scan
     if (std::holds_alternative<core::GnssFix>(m)) fixed = true;
     system.Push(m);
     if (!std::holds_alternative<core::ImuSample>(m) || ++imu % 10 != 0) continue;
@@ -161,18 +161,14 @@ Replay Localize(long long noise_seed, bool loss, bool start_from_gnss) {
   return r;
 }
 
-// Seed 2 was used while choosing the localization's options; seed 3 never was. Seed 2 starts
-// by the global search over the map's keyframes, seed 3 from the first GNSS fix (the fixes end
-// there).
+// Seed 2 was used while choosing the localization's options; seed 3 never was. Both start by
+// the global search over the map's keyframes.
 class LocalizeCanal : public ::testing::TestWithParam<long long> {};
 
 TEST_P(LocalizeCanal, StaysOnTheSavedMapWithoutGnssAndRecoversAfterAFiveSecondLidarLoss) {
-  const bool gnss_start = GetParam() == 3;
-  const Replay cut = Localize(GetParam(), true, gnss_start);
-  const Replay whole = Localize(GetParam(), false, gnss_start);
-  EXPECT_NE(cut.start.find(gnss_start ? "from the GNSS fix" : "from the global search"),
-            std::string::npos)
-      << cut.start;
+  const Replay cut = Localize(GetParam(), true, false);
+  const Replay whole = Localize(GetParam(), false, false);
+  EXPECT_NE(cut.start.find("from the global search"), std::string::npos) << cut.start;
   // Recovery: how far the run with the outage is behind the one without, from the LiDAR's
   // return on. Along a featureless stretch of the canal neither run sees the canal's axis (the
   // map constrains it only where banks and bushes vary): both then drift alike.
@@ -211,6 +207,19 @@ TEST_P(LocalizeCanal, StaysOnTheSavedMapWithoutGnssAndRecoversAfterAFiveSecondLi
 }
 
 INSTANTIATE_TEST_SUITE_P(NoiseSeeds, LocalizeCanal, ::testing::Values(2LL, 3LL));
+
+// Started from the first GNSS fix (the fixes end there; noise seed 4, never used while
+// tuning): on a canal the fix's error along the axis stays until banks or bushes vary.
+TEST(LocalizeCanalFromGnss, StartsAtTheFirstFixAndStaysOnTheMap) {
+  const Replay r = Localize(4, false, true);
+  std::printf(
+      "canal replay noise seed 4 started from the first GNSS fix: APE %.3f m (online %.3f m)\n",
+      r.ape_m, r.online_rmse_m);
+  EXPECT_NE(r.start.find("from the GNSS fix"), std::string::npos) << r.start;
+  EXPECT_LE(r.ape_m, 0.2);
+  EXPECT_LE(r.online_rmse_m, 0.5);
+  EXPECT_TRUE(r.map_unchanged);
+}
 
 }  // namespace
 }  // namespace fieldslam

@@ -6,6 +6,7 @@ fieldslam_add_test(frontends_lidar_test
     lidar_odometry_test.cpp
     local_map_test.cpp
     loop_closure_test.cpp
+    map_localizer_test.cpp
     map_export_test.cpp
     preprocessor_test.cpp
     real_data_test.cpp
