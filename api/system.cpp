@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <condition_variable>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -14,6 +15,8 @@
 #include "frontends/builtin_frontends.hpp"
 #include "io/dataset.hpp"
 #include "io/map_file.hpp"
+#include "mappers/mapper_host.hpp"
+#include "mappers/mapper_registry.hpp"
 
 namespace fieldslam::api {
 
@@ -79,13 +82,35 @@ std::unique_ptr<backends::Estimator> MakeEstimator(const SystemOptions& o,
                                                o.logger);
 }
 
+// The mappers of mapping.mappers fed by `estimator` (nullptr when none is named).
+std::unique_ptr<mappers::MapperHost> MakeMapperHost(const SystemOptions& o,
+                                                    backends::Estimator& estimator) {
+  std::vector<core::ConfigOverride> overrides;
+  for (const auto& s : o.overrides) overrides.push_back(core::ParseOverride(s));
+  const auto mapping =
+      core::LoadConfigSection<mappers::MappingOptions>(o.config, "mapping", overrides);
+  if (mapping.mappers.empty()) return nullptr;
+  const mappers::MapperRegistry registry = mappers::DefaultMapperRegistry();
+  registry.Check(mapping.mappers, o.config);
+  mappers::MapperSetup setup;
+  setup.load_section = core::FileSectionLoader(o.config, overrides, registry.Sections());
+  setup.logger = o.logger;
+  auto host = std::make_unique<mappers::MapperHost>(
+      mapping, registry.CreateAll(mapping.mappers, setup), estimator.pose_bus(), o.logger);
+  estimator.SetKeyframeDataSink(host.get());
+  return host;
+}
+
 }  // namespace
 
 struct System::Impl {
   SystemOptions options;
   backends::EstimatorOptions estimator_options;
   std::unique_ptr<backends::Estimator> estimator;
-  std::optional<io::SavedMap> localizing_on;  // estimator.mode localize: the loaded map
+  std::optional<io::SavedMap> localizing_on;     // estimator.mode localize: the loaded map
+  std::unique_ptr<mappers::MapperHost> mappers;  // mapping.mappers (after the estimator)
+  bool serving = false;            // ServeMappers runs: Push leaves the mappers to it (under mutex)
+  std::condition_variable served;  // ServeMappers returned
   mutable std::mutex mutex;
   std::map<std::string, core::Timestamp> newest_of_stream;
   std::optional<core::Timestamp> newest;      // of any stream
@@ -159,15 +184,23 @@ System::System(const SystemOptions& options) : impl_(std::make_unique<Impl>()) {
   impl_->estimator = MakeEstimator(options, impl_->estimator_options);
   impl_->localizing_on =
       LoadMapToLocalize(*impl_->estimator, impl_->estimator_options, options.config);
+  impl_->mappers = MakeMapperHost(options, *impl_->estimator);
 }
 
-System::~System() = default;
+System::~System() {
+  // A ServeMappers still running returns once the host is closed; it must before Impl goes.
+  if (!impl_->mappers) return;
+  impl_->mappers->Close();
+  std::unique_lock<std::mutex> lock(impl_->mutex);
+  impl_->served.wait(lock, [this] { return !impl_->serving; });
+}
 
 void System::Push(const core::Measurement& m) {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   impl_->Check(m);
   const core::Timestamp stamp = core::StampOf(m);
   impl_->estimator->Feed(m);
+  if (impl_->mappers && !impl_->serving) impl_->mappers->Drain();
   impl_->newest_of_stream[core::KindOf(m)] = stamp;
   impl_->newest = impl_->newest ? std::max(*impl_->newest, stamp) : stamp;
   if (std::holds_alternative<core::ImuSample>(m)) impl_->newest_imu = stamp;
@@ -198,6 +231,42 @@ void System::Finish() {
   if (impl_->finished) return;
   impl_->finished = true;
   impl_->estimator->Finish();
+  if (!impl_->mappers) return;
+  impl_->mappers->Close();
+  if (!impl_->serving) impl_->mappers->Drain();
+}
+
+void System::ServeMappers() {
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    if (!impl_->mappers || impl_->finished || impl_->serving) return;
+    impl_->serving = true;
+  }
+  impl_->mappers->Serve();  // returns after Finish (or the destructor) closed the host
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    impl_->serving = false;
+  }
+  impl_->served.notify_all();
+}
+
+std::vector<LayerFiles> System::WriteLayers(const std::string& dir) {
+  std::unique_lock<std::mutex> lock(impl_->mutex);
+  if (!impl_->finished) Reject("WriteLayers before Finish: the layers need the final poses");
+  std::vector<LayerFiles> out;
+  if (!impl_->mappers) return out;
+  impl_->served.wait(lock, [this] { return !impl_->serving; });
+  mappers::LayerContext ctx;
+  ctx.out_dir = dir;
+  ctx.geo_origin = impl_->estimator->geo_origin();
+  if (const auto a = impl_->estimator->geo_alignment()) ctx.T_geo_world = a->T_geo_world;
+  if (!impl_->estimator->geo_alignment()) ctx.geo_origin.reset();
+  for (const mappers::LayerOutput& o : impl_->mappers->WriteLayers(ctx)) {
+    LayerFiles f{o.mapper, o.files, {}};
+    for (const mappers::LayerFigure& figure : o.figures) f.figures[figure.key] = figure.value;
+    out.push_back(std::move(f));
+  }
+  return out;
 }
 
 void System::SaveMap(const std::string& path) const {

@@ -13,6 +13,7 @@
 /// measurement or a call after Finish). Nothing is printed: messages go to the injected
 /// core::Logger.
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -62,6 +63,13 @@ struct LatestState {
   core::Matrix6d covariance = core::Matrix6d::Zero();
   std::int64_t keyframe_id = -1;           ///< The newest keyframe (-1 while initializing).
   std::optional<MapQuality> localization;  ///< Set while localizing on a saved map.
+};
+
+/// One mapper's layers as written by System::WriteLayers.
+struct LayerFiles {
+  std::string mapper;                     ///< Mapper name ("point_map", "water").
+  std::vector<std::string> files;         ///< Paths written.
+  std::map<std::string, double> figures;  ///< The layer's figures by key ("mean_width_m").
 };
 
 /// How to build a System.
@@ -128,6 +136,15 @@ class System {
   /// Finish the final batch's poses. While localizing, the loaded map as it was read. Throws
   /// kIo.
   void SaveMap(const std::string& path) const;
+  /// Feeds the mappers of the config's mapping.mappers (docs/MAPPERS.md) until Finish: blocks,
+  /// so call it from a thread of yours. Without it, each Push feeds them on the calling thread
+  /// (their work then adds to Push's latency). Returns at once when no mapper runs or after
+  /// Finish.
+  void ServeMappers();
+  /// After Finish: places every mapper's layers with the final poses and writes their files
+  /// into the folder `dir` (it must exist; waits for ServeMappers to return). Throws
+  /// kInvalidArgument before Finish, kIo when a file cannot be written. Empty when no mapper runs.
+  std::vector<LayerFiles> WriteLayers(const std::string& dir);
   /// One pose per frame a frontend reported, on the optimized keyframes (final after Finish).
   core::Trajectory Trajectory() const;
   /// Measurements pushed and accepted.

@@ -6,7 +6,7 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 set(FIELDSLAM_INSTALLED_LIBRARIES core io factors frontends_api frontends_loop frontends_lidar
-                                  frontends_visual frontends backends api)
+                                  frontends_visual frontends backends mappers api)
 set(installed "")
 foreach(name IN LISTS FIELDSLAM_INSTALLED_LIBRARIES)
   list(APPEND installed fieldslam_${name})
@@ -30,8 +30,8 @@ install(FILES ${PROJECT_BINARY_DIR}/fieldslamConfig.cmake
 
 # pkg-config: the libraries in link order, then the Debian libraries they need.
 set(pc_libs "")
-foreach(name api backends frontends frontends_lidar frontends_visual frontends_loop factors io
-             core)
+foreach(name api mappers backends frontends frontends_lidar frontends_visual frontends_loop
+             factors io core)
   string(APPEND pc_libs " -lfieldslam_${name}")
 endforeach()
 # Relocatable: the prefix relative to the .pc file's folder (lib/ or lib/<multiarch>/).

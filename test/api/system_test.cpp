@@ -141,6 +141,35 @@ TEST(System, RejectsOutOfOrderAndDuplicateStampsWithAReason) {
   EXPECT_NE(RejectionOf(system, late).find("finished"), std::string::npos);
 }
 
+// The layers of mapping.mappers, fed on the pushing thread or by ServeMappers on another:
+// the same files byte for byte.
+TEST(System, WritesTheMappersLayersFedEitherWay) {
+  const auto stream = Stream();
+  std::map<std::string, std::string> bytes[2];
+  for (int served = 0; served < 2; ++served) {
+    api::SystemOptions o = Options();
+    o.overrides = {"mapping.mappers=[point_map]"};
+    api::System system(o);
+    std::thread mapper;
+    if (served == 1) mapper = std::thread([&system] { system.ServeMappers(); });
+    for (const auto& m : stream) system.Push(m);
+    EXPECT_THROW(system.WriteLayers(::testing::TempDir()), core::Error);  // before Finish
+    system.Finish();
+    if (mapper.joinable()) mapper.join();
+    const std::string dir = ::testing::TempDir() + "/api_layers_" + std::to_string(served);
+    std::filesystem::create_directories(dir);
+    const std::vector<api::LayerFiles> layers = system.WriteLayers(dir);
+    ASSERT_EQ(layers.size(), 1u);
+    EXPECT_EQ(layers[0].mapper, "point_map");
+    ASSERT_FALSE(layers[0].files.empty());
+    for (const std::string& f : layers[0].files)
+      bytes[served][f.substr(dir.size())] = io::ReadFileBytes(f);
+    EXPECT_FALSE(layers[0].figures.empty());
+  }
+  EXPECT_EQ(bytes[0], bytes[1]);
+  EXPECT_GT(bytes[0].begin()->second.size(), 10000u);
+}
+
 TEST(System, ABadConfigIsAConfigError) {
   api::SystemOptions o = Options();
   o.overrides = {"estimator.frontends=[nosuchfrontend]"};
