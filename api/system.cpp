@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <condition_variable>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -143,6 +144,8 @@ struct System::Impl {
     if (lidar == counters.end()) return q;
     q.inlier_ratio = lidar->second.ValueOr("map_inlier_ratio", 0.0);
     q.weakest_sigma = lidar->second.ValueOr("map_weakest_sigma", 0.0);
+    if (q.weakest_sigma >= 1e9) q.weakest_sigma = std::numeric_limits<double>::infinity();
+    q.good = lidar->second.ValueOr("map_fit_good", 0.0) > 0.0;
     q.lost = lidar->second.ValueOr("map_lost", 0.0) > 0.0;
     q.map_points = lidar->second.ValueOr("map_points", 0.0);
     return q;
@@ -166,6 +169,9 @@ struct System::Impl {
     } else if (out.localization && out.localization->lost) {
       out.status = TrackingStatus::kLost;
       out.reason = "not found in the map: searching all of it";
+    } else if (out.localization && !out.localization->good) {
+      out.status = TrackingStatus::kDegenerate;
+      out.reason = "the newest keyframe did not fit the map";
     } else if (out.localization && out.localization->weakest_sigma > options.degenerate_sigma_m) {
       out.status = TrackingStatus::kDegenerate;
       out.reason = "the map constrains the newest keyframe's weakest direction to " +

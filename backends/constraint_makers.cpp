@@ -77,7 +77,8 @@ void FactorMaker<core::MapPoseConstraint>::Make(std::vector<core::MapPoseConstra
   const bool online = ctx.phase == AttachPhase::kKeyframe;
   for (const auto& c : pending) {
     const auto id = ctx.graph.IdAt(c.stamp_ns);
-    if (!id || !c.T_world_body.translation.allFinite() || !c.information.allFinite()) {
+    if (!id || !c.T_world_body.translation.allFinite() ||
+        !c.T_world_body.rotation.coeffs().allFinite() || !c.information.allFinite()) {
       ctx.counts.Add("dropped_constraints");
       if (online)
         ctx.log.Warn("estimator: " + c.source +

@@ -18,6 +18,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+constexpr double kUnknownVelocitySigma = 10.0;  // m/s: a start whose speed nobody knows
+
 double MsSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
@@ -365,8 +367,16 @@ void Estimator::AddGauge(std::int64_t id) {
   graph_.AddPoseGraphFactor(prior);
   if (!gravity_aligned_) return;
   double velocity_sigma = options_.initial_velocity_sigma_mps;
-  for (const auto& f : frontends_)
-    if (f->InitialState()) velocity_sigma = std::max(velocity_sigma, f->InitialVelocitySigma());
+  for (const auto& f : frontends_) {
+    if (!f->InitialState()) continue;
+    velocity_sigma = std::max(velocity_sigma, f->InitialVelocitySigma());
+    // Localizing, the start can come long after the IMU's still window (the map search, a
+    // GNSS fix awaited): the body may be moving by then.
+    constexpr double kStillFor = 2.0;  // s
+    if (StartPoseOfFrontends() &&
+        core::ToSeconds(state.stamp_ns - f->InitialState()->stamp_ns) > kStillFor)
+      velocity_sigma = std::max(velocity_sigma, kUnknownVelocitySigma);
+  }
   Eigen::Matrix<double, 9, 1> sigmas;
   sigmas << Eigen::Vector3d::Constant(velocity_sigma),
       Eigen::Vector3d::Constant(options_.initial_gyro_bias_sigma),

@@ -12,7 +12,21 @@ void Estimator::LoadMap(const core::LocalizationMap& map) {
     throw core::Error(core::ErrorKind::kConfig, at,
                       "a map is loaded only to localize on it (mode is " + options_.mode + ")");
   }
-  for (auto& f : frontends_) f->LoadMap(map);
+  if (newest_stamp_) {
+    core::ErrorLocation at;
+    at.key = "estimator.mode";
+    throw core::Error(core::ErrorKind::kConfig, at,
+                      "a map is loaded before the first measurement, not after");
+  }
+  bool taken = false;
+  for (auto& f : frontends_) taken = f->LoadMap(map) || taken;
+  if (!taken) {
+    core::ErrorLocation at;
+    at.key = "estimator.frontends";
+    throw core::Error(core::ErrorKind::kConfig, at,
+                      "estimator.mode is localize, but none of the frontends localizes on a "
+                      "saved map (the lidar frontend does)");
+  }
   map_loaded_ = true;
   logger_->Info("estimator: localizing on " + map.name + " (" +
                 std::to_string(map.keyframes.size()) + " keyframes); the map is not grown");

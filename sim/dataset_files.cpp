@@ -122,6 +122,7 @@ std::size_t WriteGroundTruth(const std::string& dir, const SimOptions& options,
       dir + "/ground_truth/world.yaml",
       "# fieldslam simulate: world frame = ENU at the origin below, z up, metres\nworld: " +
           options.world + "\nseed: " + std::to_string(options.seed) +
+          "\nnoise_seed: " + std::to_string(NoiseSeed(options)) +
           "\norigin:\n  latitude_deg: " + Fixed(enu.origin().latitude_deg, 9) +
           "\n  longitude_deg: " + Fixed(enu.origin().longitude_deg, 9) +
           "\n  altitude_m: " + Fixed(enu.origin().altitude_m, 4) +

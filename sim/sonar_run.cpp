@@ -16,7 +16,7 @@ void RunSonar(const std::string& dir, const SimOptions& options, const Scene& sc
               const Trajectory& trajectory, DatasetSummary* summary) {
   const SonarOptions& o = options.sonar;
   const core::SE3 T_body_sonar = PoseFromXyzRpyDeg(o.T_body_sensor, "sim.sonar.T_body_sensor");
-  Rng rng(StreamSeed(static_cast<std::uint64_t>(options.seed), 800));
+  Rng rng(StreamSeed(NoiseSeed(options), 800));
   // Beam directions in the sensor frame: axis +x, two rings inside the half cone.
   std::vector<Eigen::Vector3d> rays = {Eigen::Vector3d::UnitX()};
   const double half = core::DegToRad(0.5 * o.cone_deg);

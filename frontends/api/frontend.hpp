@@ -113,9 +113,13 @@ class Frontend {
   /// LoadMap in a later run; keyed by the keyframes' stamps (LiDAR: the keyframes' scans).
   virtual std::map<std::string, std::string> MapSections() const { return {}; }
   /// Localization-only mode (estimator.mode: localize): the map to register against without
-  /// growing it; frontends without map data ignore it. Throws core::Error kInput naming the
-  /// map and the section when what the frontend needs is missing or malformed.
-  virtual void LoadMap(const core::LocalizationMap& map) { (void)map; }
+  /// growing it; true when this frontend localizes on it (frontends without map data ignore it
+  /// and return false). Throws core::Error kInput naming the map and the section when what the
+  /// frontend needs is missing or malformed.
+  virtual bool LoadMap(const core::LocalizationMap& map) {
+    (void)map;
+    return false;
+  }
   /// A motion model: `from` propagated to `stamp` (IMU); nullopt when not a motion model.
   virtual std::optional<core::NavState> Propagate(const core::NavState& from,
                                                   core::Timestamp stamp) const {

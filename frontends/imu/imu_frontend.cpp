@@ -1,5 +1,6 @@
 #include "frontends/imu/imu_frontend.hpp"
 
+#include <algorithm>
 #include <limits>
 
 #include "frontends/imu/static_initializer.hpp"
@@ -29,7 +30,18 @@ void ImuFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
     return;
   }
   init_samples_.push_back(*sample);
-  if (!initial_) TryInitialize(ctx);
+  if (!initial_) {
+    TryInitialize(ctx);
+  } else if (init_samples_.size() > 1 &&
+             sample->stamp_ns - init_samples_.front().stamp_ns > core::FromSeconds(4.0)) {
+    // Initialized, the first keyframe still to come (a map search): only the newest samples
+    // can reach its IMU interval.
+    const core::Timestamp keep = sample->stamp_ns - core::FromSeconds(2.0);
+    init_samples_.erase(
+        init_samples_.begin(),
+        std::find_if(init_samples_.begin(), init_samples_.end(),
+                     [keep](const core::ImuSample& s) { return s.stamp_ns >= keep; }));
+  }
 }
 
 void ImuFrontend::TryInitialize(EstimatorContext& ctx) {

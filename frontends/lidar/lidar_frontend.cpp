@@ -267,11 +267,9 @@ void LidarFrontend::Register(const std::shared_ptr<const core::LidarScan>& scan_
       ToBody(ProjectWellConstrained(H, r.registration.degeneracy, options_), T_body_lidar_);
   if (r.status == ScanStatus::kFirst) f.information.setZero();
   frames_[scan.stamp_ns] = f;
+  if (localizer_ && !first_keyframe_) CarryStart(scan.stamp_ns);
   if (localizer_ && !start_) {
-    for (auto& p : r.points) p = T_body_lidar_ * p;
-    TryStart(scan.stamp_ns, r.points, ctx);
-    if (start_) scan_points_[scan.stamp_ns] = std::move(r.points);
-    if (start_) propose = true;  // the first keyframe is at the scan found in the map
+    propose = FindStart(scan.stamp_ns, std::move(r.points), ctx);
   } else if (options_.loop_closure.enabled || options_.map_scans || localizer_) {
     // The odometry's copy of the points, moved here and placed in the body frame.
     for (auto& p : r.points) p = T_body_lidar_ * p;
@@ -367,6 +365,7 @@ void LidarFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::Ti
   } else if (frames_.count(stamp) > 0) {
     OnKeyframeScan(std::nullopt, stamp, ctx);
   }
+  first_keyframe_ = true;
   if (loop_pending_ && loop_pending_age_ >= options_.loop_closure.deliver_after_keyframes)
     DeliverPending(ctx);
 }

@@ -82,8 +82,9 @@ struct LidarFrontendOptions {
   bool map_from_optimized = false;             ///< Re-place the local map with the window's poses.
   bool map_scans = true;                       ///< Keep each keyframe's scan for the saved map.
   double map_scan_voxel_m = 0.5;               ///< Those scans downsampled at this voxel edge, m.
-  LoopClosureOptions loop_closure;             ///< Registration against earlier passes.
-  MapLocalizerOptions localization;            ///< Registration against a saved map.
+  int map_max_points = 20000000;     ///< Beyond, later keyframes' scans are not kept (12 B each).
+  LoopClosureOptions loop_closure;   ///< Registration against earlier passes.
+  MapLocalizerOptions localization;  ///< Registration against a saved map.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("point_sigma_m", point_sigma_m,
@@ -133,6 +134,11 @@ struct LidarFrontendOptions {
                        "(the section a later run in estimator.mode localize registers against)"));
     v.Field("map_scan_voxel_m", map_scan_voxel_m,
             core::Spec("m", "the saved map's scans are downsampled at this voxel edge").Min(0.01));
+    v.Field("map_max_points", map_max_points,
+            core::Spec("",
+                       "points the saved map's scans hold at most (12 bytes each in memory); "
+                       "later keyframes' scans are not kept, with a warning")
+                .Min(0));
     v.Section("loop_closure", loop_closure,
               "keyframes registered against the earlier keyframes of the same place");
     v.Section("localization", localization,
@@ -163,8 +169,9 @@ class LidarFrontend final : public Frontend {
   std::optional<StartPose> MapStartPose() const override;
   /// "lidar_keyframe_scans": each keyframe's deskewed scan (body frame), map_scan_voxel_m.
   std::map<std::string, std::string> MapSections() const override;
-  /// Builds the fixed map from the map's "lidar_keyframe_scans" (kInput when it has none).
-  void LoadMap(const core::LocalizationMap& map) override;
+  /// Builds the fixed map from the map's "lidar_keyframe_scans" (kInput when it has none or it
+  /// is malformed; kConfig for inconsistent lidar_frontend.localization options).
+  bool LoadMap(const core::LocalizationMap& map) override;
   /// With map_from_optimized: re-places the map's keyframes in the window's time span with
   /// the optimized poses (relative to the window's oldest registered keyframe).
   void OnOptimized(const std::vector<core::NavState>& window, EstimatorContext& ctx) override;
@@ -207,13 +214,24 @@ class LidarFrontend final : public Frontend {
   // loaded one, or stored for loop closure (lidar_frontend_map.cpp).
   void OnKeyframeScan(std::optional<core::Timestamp> previous, core::Timestamp stamp,
                       EstimatorContext& ctx);
-  // Localization-only mode: finds the first scan in the map (a given pose, a GNSS position, or
-  // the global search).
+  // Localization-only mode, until a scan is found in the map; true: propose this scan.
+  bool FindStart(core::Timestamp stamp, std::vector<Eigen::Vector3d> points_body,
+                 EstimatorContext& ctx);
+  // Found, the estimator not started yet (the IMU initializing): moves the start to the newest
+  // scan with the odometry, so the first keyframe starts where the body is.
+  void CarryStart(core::Timestamp stamp);
+  // Finds the first scan in the map (a given pose, a GNSS position, or the global search).
   void TryStart(core::Timestamp stamp, const std::vector<Eigen::Vector3d>& points_body,
                 EstimatorContext& ctx);
   // Registers a keyframe's scan against the map and hands its pose to the graph.
   void LocalizeKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
                         const std::vector<Eigen::Vector3d>& points_body, EstimatorContext& ctx);
+  // Where keyframe `stamp` should be in the map: the previous keyframe's estimate (or a
+  // relocalization awaiting confirmation) moved by the odometry, else the prediction.
+  std::optional<core::SE3> MapGuess(std::optional<core::Timestamp> previous, core::Timestamp stamp,
+                                    EstimatorContext& ctx) const;
+  // Poor fits, lost, relocalized: the track's state after one keyframe's fit.
+  void JudgeFit(core::Timestamp stamp, const MapFit& fit, bool searched, EstimatorContext& ctx);
   void NoteFit(const MapFit& fit);
   void ConsumeFix(const core::GnssFix& fix);
   // Counts, logs and hands out one attempt's result.
@@ -256,10 +274,15 @@ class LidarFrontend final : public Frontend {
     core::Timestamp stamp_ns = 0;
     MapFit fit;
   };
+  std::optional<core::SE3> start_carried_;  // the start moved to the newest scan
   std::optional<Start> start_;
   std::optional<core::Timestamp> last_search_;  // stamp of the last start or global search
+  int start_failures_ = 0;                      // start searches that found nothing
+  bool first_keyframe_ = false;                 // the estimator has started
   int poor_fits_ = 0;                           // in a row
   bool lost_ = false;
+  std::optional<Start> relocalized_;  // a global search's fit, handed once the next one agrees
+  std::size_t map_scan_points_ = 0;   // points kept in map_scans_
   std::optional<core::LocalizationMap> map_geo_;  // the map's georeference (no keyframes)
   std::optional<Eigen::Vector3d> fix_world_;      // the newest GNSS fix in the map's world
   bool was_degenerate_ = false;                   // in a degenerate stretch (as logged)

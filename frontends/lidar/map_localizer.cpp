@@ -7,6 +7,7 @@
 #include <map>
 
 #include "core/byte_codec.hpp"
+#include "core/time.hpp"
 #include "core/units.hpp"
 #include "frontends/lidar/degeneracy.hpp"
 #include "frontends/lidar/voxel_downsample.hpp"
@@ -23,7 +24,7 @@ void MapLocalizerOptions::Visit(core::ConfigVisitor& v) {
                      "voxel sizes of the search for the pose (start, lost track), coarse "
                      "first; hypotheses are scored after the first"));
   v.Field("max_points_per_voxel", max_points_per_voxel,
-          core::Spec("", "map points per voxel at most").Range(1, 1000));
+          core::Spec("", "map points per voxel at most").Range(1, 255));
   v.Field("max_iterations", max_iterations,
           core::Spec("", "ICP steps per stage at most").Range(1, 500));
   v.Field("fit_radius_m", fit_radius_m,
@@ -231,6 +232,22 @@ std::size_t MapLocalizer::NumPoints() const {
   return stages_.empty() ? 0 : stages_.front()->map.NumPoints();
 }
 
+void CheckLocalizerOptions(const MapLocalizerOptions& options) {
+  for (const auto& [key, sizes] : {std::pair<const char*, const std::vector<double>*>{
+                                       "track_voxel_sizes_m", &options.track_voxel_sizes_m},
+                                   {"search_voxel_sizes_m", &options.search_voxel_sizes_m}}) {
+    bool ok = !sizes->empty();
+    for (std::size_t i = 0; ok && i < sizes->size(); ++i)
+      ok = (*sizes)[i] > 0.0 && std::isfinite((*sizes)[i]) &&
+           (i == 0 || (*sizes)[i] < (*sizes)[i - 1]);
+    if (ok) continue;
+    core::ErrorLocation at;
+    at.key = std::string("lidar_frontend.localization.") + key;
+    throw core::Error(core::ErrorKind::kConfig, at,
+                      "needs at least one positive voxel size, coarse first (decreasing)");
+  }
+}
+
 std::optional<core::SE3> InitialPoseOf(const MapLocalizerOptions& options) {
   const std::vector<double>& v = options.initial_pose;
   if (v.empty()) return std::nullopt;
@@ -275,8 +292,13 @@ std::vector<std::pair<core::Timestamp, std::vector<Eigen::Vector3f>>> DecodeKeyf
       r.Fail("a keyframe declares " + std::to_string(count) + " points in " +
              std::to_string(r.left()) + " bytes");
     points.resize(count);
-    for (Eigen::Vector3f& p : points)
+    for (Eigen::Vector3f& p : points) {
       for (int i = 0; i < 3; ++i) p[i] = r.Get<float>("a point");
+      // Bounded too: a voxel index must fit its integer (1e7 m is far beyond any map).
+      if (!p.allFinite() || p.cwiseAbs().maxCoeff() > 1e7f)
+        r.Fail("the keyframe at t=" + core::FormatSeconds(stamp) + " s has a point that is not " +
+               "finite or not within 1e7 m");
+    }
   }
   if (!r.done()) r.Fail("bytes after the last keyframe");
   return out;

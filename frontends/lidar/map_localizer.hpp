@@ -9,9 +9,9 @@
 /// figure (the inlier ratio and the sigma of the Hessian's weakest direction).
 /// Search: where the prediction is unknown or wrong (the start, a lost track): every guess
 /// (a given pose, a GNSS position, or each map keyframe `search_spacing_m` apart) under yaw
-/// hypotheses about the world's z axis every yaw_step_deg, each scored after the coarsest
-/// stage on a subsample; the best `refine_best` are tracked through every stage and the best
-/// fit wins.
+/// hypotheses about the world's z axis every yaw_step_deg, each registered through the two
+/// coarsest stages on a subsample and scored there; the best `refine_best` are tracked through
+/// every stage and the best fit wins.
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -105,6 +105,10 @@ class MapLocalizer {
   std::vector<std::unique_ptr<Stage>> stages_;  // one per distinct voxel size
 };
 
+/// Throws core::Error kConfig naming the key (lidar_frontend.localization.*) for stage lists
+/// that are empty, not positive or not coarse first.
+void CheckLocalizerOptions(const MapLocalizerOptions& options);
+
 /// The body pose of MapLocalizerOptions::initial_pose; nullopt when it is empty.
 std::optional<core::SE3> InitialPoseOf(const MapLocalizerOptions& options);
 
@@ -112,7 +116,8 @@ std::optional<core::SE3> InitialPoseOf(const MapLocalizerOptions& options);
 /// 3 float32 (body frame, m).
 std::string EncodeKeyframeScans(
     const std::vector<std::pair<core::Timestamp, std::vector<Eigen::Vector3f>>>& scans);
-/// Decodes it; throws core::Error kInput naming `map_name` and the section.
+/// Decodes it; throws core::Error kInput naming `map_name` and the section (also for a point
+/// that is not finite).
 std::vector<std::pair<core::Timestamp, std::vector<Eigen::Vector3f>>> DecodeKeyframeScans(
     const std::string& payload, const std::string& map_name);
 

@@ -146,8 +146,9 @@ Replay Localize(long long noise_seed, bool loss, bool start_from_gnss) {
       r.lost_after_return = true;
   }
   system.Finish();
-  for (const auto& record : log->records())
+  for (const auto& record : log->records()) {
     if (record.message.find("found in the map") != std::string::npos) r.start = record.message;
+  }
   r.online_rmse_m =
       std::sqrt(sum2 / static_cast<double>(std::max<std::size_t>(1, r.online_error_m.size())));
   double final2 = 0.0;
