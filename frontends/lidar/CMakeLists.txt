@@ -3,6 +3,7 @@ fieldslam_add_library(frontends_lidar SOURCES
   degeneracy.cpp
   deskew.cpp
   lidar_frontend.cpp
+  lidar_frontend_loop.cpp
   lidar_frontend_map.cpp
   lidar_module.cpp
   lidar_odometry.cpp
