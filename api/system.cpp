@@ -139,15 +139,14 @@ struct System::Impl {
 
   MapQuality Quality() const {
     MapQuality q;
-    const core::ModuleCounters counters = estimator->Diagnostics();
-    const auto lidar = counters.find("lidar");
-    if (lidar == counters.end()) return q;
-    q.inlier_ratio = lidar->second.ValueOr("map_inlier_ratio", 0.0);
-    q.weakest_sigma = lidar->second.ValueOr("map_weakest_sigma", 0.0);
+    // The one frontend that localizes (Estimator::LoadMap checked there is one).
+    const core::Counters lidar = estimator->FrontendCounters("lidar");
+    q.inlier_ratio = lidar.ValueOr("map_inlier_ratio", 0.0);
+    q.weakest_sigma = lidar.ValueOr("map_weakest_sigma", 0.0);
     if (q.weakest_sigma >= 1e9) q.weakest_sigma = std::numeric_limits<double>::infinity();
-    q.good = lidar->second.ValueOr("map_fit_good", 0.0) > 0.0;
-    q.lost = lidar->second.ValueOr("map_lost", 0.0) > 0.0;
-    q.map_points = lidar->second.ValueOr("map_points", 0.0);
+    q.good = lidar.ValueOr("map_fit_good", 0.0) > 0.0;
+    q.lost = lidar.ValueOr("map_lost", 0.0) > 0.0;
+    q.map_points = lidar.ValueOr("map_points", 0.0);
     return q;
   }
 

@@ -93,6 +93,8 @@ class Estimator {
   }
   /// Counters of the frontends and the backend, by module.
   core::ModuleCounters Diagnostics() const;
+  /// One frontend's counters (Frontend::Diagnostics); empty for a name that does not run.
+  core::Counters FrontendCounters(const std::string& name) const;
   /// Brings the online global graph up to date: waits for the solve in progress (if any),
   /// publishes its revisions now instead of at the next keyframe, and solves once more when a
   /// trigger came meanwhile (tests, benchmarks, an embedding program that wants the corrected

@@ -40,6 +40,12 @@ std::map<std::string, std::string> Estimator::MapSections() const {
   return out;
 }
 
+core::Counters Estimator::FrontendCounters(const std::string& name) const {
+  for (const auto& f : frontends_)
+    if (f->name() == name) return f->Diagnostics();
+  return {};
+}
+
 std::optional<frontends::StartPose> Estimator::StartPoseOfFrontends() const {
   if (!map_loaded_) return std::nullopt;
   for (const auto& f : frontends_)
