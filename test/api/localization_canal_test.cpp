@@ -4,6 +4,7 @@
 // localize), the LiDAR cut for 5 s midway. Per replay seed: the APE in the map's frame, the
 // map's size, and how soon after the LiDAR returns the online state is back on the map.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -74,7 +75,8 @@ const Map& SavedMap() {
     for (const auto& m : Stream(flight, config)) mapping.Push(m);
     mapping.Finish();
     Map out;
-    out.path = ::testing::TempDir() + "/localize_canal.fsmap";
+    // Per process: ctest runs this file's cases side by side, each with its own map.
+    out.path = ::testing::TempDir() + "/localize_canal_" + std::to_string(::getpid()) + ".fsmap";
     mapping.SaveMap(out.path);
     eval::EvalOptions o;
     o.alignment.mode = eval::AlignmentMode::kSE3;
@@ -156,7 +158,8 @@ Replay Localize(long long noise_seed, bool loss, bool start_from_gnss) {
   for (const auto& p : trajectory)
     final2 += (in_truth(p.T_world_body.translation) - TruthAt(gt, p.stamp_ns)).squaredNorm();
   r.ape_m = trajectory.empty() ? 1e9 : std::sqrt(final2 / static_cast<double>(trajectory.size()));
-  const std::string after = ::testing::TempDir() + "/localize_canal_after.fsmap";
+  const std::string after =
+      ::testing::TempDir() + "/localize_canal_after_" + std::to_string(::getpid()) + ".fsmap";
   system.SaveMap(after);
   r.map_unchanged = io::ReadFileBytes(after) == io::ReadFileBytes(map.path);
   return r;

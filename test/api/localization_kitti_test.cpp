@@ -3,6 +3,7 @@
 // on the saved map from a start 2 m and 10 deg off: every frame within 5 cm / 0.2 deg of the
 // mapping run's pose, and the map file unchanged.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -46,7 +47,7 @@ TEST(LocalizeKitti, ReverseScansOnTheSavedMapFromAStartTwoMetresAndTenDegreesOff
   FIELDSLAM_REQUIRE_SHARED_DATA("kitti_scans/000000.bin");
   const auto scans = Scans();
   ASSERT_EQ(scans.size(), 6u);
-  const std::string dir = ::testing::TempDir() + "/localize_kitti";
+  const std::string dir = ::testing::TempDir() + "/localize_kitti_" + std::to_string(::getpid());
   std::filesystem::create_directories(dir);
   const std::string map = dir + "/map.fsmap";
 

@@ -4,6 +4,7 @@
 #include "api/system.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <filesystem>
@@ -156,7 +157,8 @@ TEST(System, WritesTheMappersLayersFedEitherWay) {
     EXPECT_THROW(system.WriteLayers(::testing::TempDir()), core::Error);  // before Finish
     system.Finish();
     if (mapper.joinable()) mapper.join();
-    const std::string dir = ::testing::TempDir() + "/api_layers_" + std::to_string(served);
+    const std::string dir = ::testing::TempDir() + "/api_layers_" + std::to_string(::getpid()) +
+                            "_" + std::to_string(served);
     std::filesystem::create_directories(dir);
     const std::vector<api::LayerFiles> layers = system.WriteLayers(dir);
     ASSERT_EQ(layers.size(), 1u);
