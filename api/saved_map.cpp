@@ -1,6 +1,9 @@
 #include "api/saved_map.hpp"
 
+#include <filesystem>
+
 #include "core/error.hpp"
+#include "io/file_bytes.hpp"
 
 namespace fieldslam::api {
 
@@ -13,6 +16,15 @@ io::SavedMap SavedMapOf(const backends::Estimator& e) {
     map.georeference = io::MapGeoreference{*e.geo_origin(), e.geo_alignment()->T_geo_world};
   map.other_sections = e.MapSections();
   return map;
+}
+
+std::vector<io::MapLayerFile> LayerFilesOf(const std::vector<mappers::LayerOutput>& written) {
+  std::vector<io::MapLayerFile> out;
+  for (const mappers::LayerOutput& o : written)
+    for (const std::string& path : o.files)
+      out.push_back({o.mapper, std::filesystem::path(path).filename().string(),
+                     io::ReadFileBytes(path)});
+  return out;
 }
 
 std::optional<io::SavedMap> LoadMapToLocalize(backends::Estimator& estimator,

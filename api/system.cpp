@@ -1,6 +1,8 @@
 #include "api/system.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <limits>
@@ -110,6 +112,7 @@ struct System::Impl {
   std::unique_ptr<backends::Estimator> estimator;
   std::optional<io::SavedMap> localizing_on;     // estimator.mode localize: the loaded map
   std::unique_ptr<mappers::MapperHost> mappers;  // mapping.mappers (after the estimator)
+  std::vector<io::MapLayerFile> final_layers;     // of WriteLayers after Finish (SaveMap's)
   bool serving = false;            // ServeMappers runs: Push leaves the mappers to it (under mutex)
   std::condition_variable served;  // ServeMappers returned
   mutable std::mutex mutex;
@@ -139,8 +142,10 @@ struct System::Impl {
 
   MapQuality Quality() const {
     MapQuality q;
-    // The one frontend that localizes (Estimator::LoadMap checked there is one).
-    const core::Counters lidar = estimator->FrontendCounters("lidar");
+    // The frontend that localizes (Estimator::LoadMap checked there is one): the LiDAR's
+    // when both do.
+    core::Counters lidar = estimator->FrontendCounters("lidar");
+    if (lidar.ValueOr("map_keyframes", 0.0) <= 0.0) lidar = estimator->FrontendCounters("visual");
     q.inlier_ratio = lidar.ValueOr("map_inlier_ratio", 0.0);
     q.weakest_sigma = lidar.ValueOr("map_weakest_sigma", 0.0);
     if (q.weakest_sigma >= 1e9) q.weakest_sigma = std::numeric_limits<double>::infinity();
@@ -257,20 +262,40 @@ void System::ServeMappers() {
 
 std::vector<LayerFiles> System::WriteLayers(const std::string& dir) {
   std::unique_lock<std::mutex> lock(impl_->mutex);
-  if (!impl_->finished) Reject("WriteLayers before Finish: the layers need the final poses");
   std::vector<LayerFiles> out;
   if (!impl_->mappers) return out;
-  impl_->served.wait(lock, [this] { return !impl_->serving; });
+  const bool final = impl_->finished;
+  if (final) impl_->served.wait(lock, [this] { return !impl_->serving; });
   mappers::LayerContext ctx;
   ctx.out_dir = dir;
   ctx.geo_origin = impl_->estimator->geo_origin();
   if (const auto a = impl_->estimator->geo_alignment()) ctx.T_geo_world = a->T_geo_world;
   if (!impl_->estimator->geo_alignment()) ctx.geo_origin.reset();
-  for (const mappers::LayerOutput& o : impl_->mappers->WriteLayers(ctx)) {
+  // A snapshot while ServeMappers feeds them needs only the host's own lock: Push goes on.
+  if (!final && impl_->serving) lock.unlock();
+  const std::vector<mappers::LayerOutput> written = impl_->mappers->WriteLayers(ctx);
+  for (const mappers::LayerOutput& o : written) {
     LayerFiles f{o.mapper, o.files, {}};
     for (const mappers::LayerFigure& figure : o.figures) f.figures[figure.key] = figure.value;
     out.push_back(std::move(f));
   }
+  if (final) impl_->final_layers = LayerFilesOf(written);
+  return out;
+}
+
+std::uint64_t System::WaitForLayers(std::uint64_t seen, double timeout_s) const {
+  if (!impl_->mappers) return 0;
+  const auto timeout = std::chrono::milliseconds(
+      static_cast<std::int64_t>(std::max(0.0, std::min(timeout_s, 1e6)) * 1e3));
+  return impl_->mappers->WaitForRevision(seen, timeout);
+}
+
+std::vector<MapLayer> System::MapLayers() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  const std::vector<io::MapLayerFile>& files =
+      impl_->localizing_on ? impl_->localizing_on->layers : impl_->final_layers;
+  std::vector<MapLayer> out;
+  for (const io::MapLayerFile& f : files) out.push_back({f.mapper, f.name, f.bytes});
   return out;
 }
 
@@ -278,7 +303,12 @@ void System::SaveMap(const std::string& path) const {
   io::SavedMap map;
   {
     std::lock_guard<std::mutex> lock(impl_->mutex);
-    map = impl_->localizing_on ? *impl_->localizing_on : SavedMapOf(*impl_->estimator);
+    if (impl_->localizing_on) {
+      map = *impl_->localizing_on;
+    } else {
+      map = SavedMapOf(*impl_->estimator);
+      map.layers = impl_->final_layers;
+    }
   }
   io::WriteMap(path, map);
 }

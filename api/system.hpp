@@ -43,13 +43,16 @@ const char* ToString(TrackingStatus status);
 /// Localization-only mode (estimator.mode: localize): how the newest keyframe's registration
 /// against the saved map went.
 struct MapQuality {
-  double inlier_ratio = 0.0;  ///< Fraction of the scan within the fit radius of the map, 1.
+  /// Fraction of the scan within the fit radius of the map (LiDAR), or of the descriptor
+  /// matches that are PnP inliers (stereo), 1.
+  double inlier_ratio = 0.0;
   /// 1 sigma of the registration's weakest direction (infinite: a direction the map does not
   /// constrain, such as a featureless canal's axis), m.
   double weakest_sigma = 0.0;
   bool good = false;        ///< The newest fit passed (else no map pose went to the graph for it).
   bool lost = false;        ///< Poor fits in a row: the whole map is being searched.
-  double map_points = 0.0;  ///< Points of the loaded map (fixed: the map is not grown).
+  /// Points (LiDAR) or stereo features (visual) of the loaded map (fixed: it is not grown).
+  double map_points = 0.0;
 };
 
 /// The newest state: what a controller reads.
@@ -71,6 +74,13 @@ struct LayerFiles {
   std::string mapper;                     ///< Mapper name ("point_map", "water").
   std::vector<std::string> files;         ///< Paths written.
   std::map<std::string, double> figures;  ///< The layer's figures by key ("mean_width_m").
+};
+
+/// One file of a saved map's layers (System::MapLayers), byte for byte.
+struct MapLayer {
+  std::string mapper;  ///< The mapper that wrote it ("water").
+  std::string name;    ///< Its file name ("water_path.csv").
+  std::string bytes;   ///< Its content.
 };
 
 /// How to build a System.
@@ -133,7 +143,8 @@ class System {
   /// rejected; a second Finish does nothing.
   void Finish();
   /// Writes the map (io/map_file.hpp: every keyframe's pose as last published on the PoseBus,
-  /// its covariance, the georeference, the LiDAR's keyframe scans) to `path` atomically; after
+  /// its covariance, the georeference, the LiDAR's keyframe scans and the stereo keyframes'
+  /// features, and the layers WriteLayers wrote after Finish) to `path` atomically; after
   /// Finish the final batch's poses. While localizing, the loaded map as it was read. Throws
   /// kIo.
   void SaveMap(const std::string& path) const;
@@ -142,10 +153,21 @@ class System {
   /// (their work then adds to Push's latency). Returns at once when no mapper runs or after
   /// Finish.
   void ServeMappers();
-  /// After Finish: places every mapper's layers with the final poses and writes their files
-  /// into the folder `dir` (it must exist; waits for ServeMappers to return). Throws
-  /// kInvalidArgument before Finish, kIo when a file cannot be written. Empty when no mapper runs.
+  /// Places every mapper's layers with the newest poses and writes their files into the
+  /// folder `dir` (it must exist). After Finish, the final layers (it waits for ServeMappers to
+  /// return), which SaveMap then includes; before, a snapshot of the layers so far while the
+  /// mappers go on (it waits for the feeding round under way; Push waits for it only when the
+  /// mappers are fed on the pushing thread). Throws kIo when a file cannot be written. Empty
+  /// when no mapper runs.
   std::vector<LayerFiles> WriteLayers(const std::string& dir);
+  /// The live layers: blocks until the mappers took keyframe data or pose revisions after
+  /// revision `seen` (a loop closure, a GNSS correction re-places what they hold), Finish, or
+  /// `timeout_s`; returns the newest revision (0 before any, and always 0 without mappers).
+  /// Then WriteLayers gives the layers of that revision or a newer one. Any thread.
+  std::uint64_t WaitForLayers(std::uint64_t seen, double timeout_s) const;
+  /// While localizing, the loaded map's layers (those of its mapping run); else the files of
+  /// the last WriteLayers after Finish (what SaveMap includes).
+  std::vector<MapLayer> MapLayers() const;
   /// One pose per frame a frontend reported, on the optimized keyframes (final after Finish).
   core::Trajectory Trajectory() const;
   /// Measurements pushed and accepted.

@@ -7,6 +7,7 @@ add_executable(fieldslam
   dataset_command.cpp
   demo_command.cpp
   eval_command.cpp
+  map_command.cpp
   run_command.cpp
   run_job.cpp
   run_layers.cpp

@@ -23,6 +23,8 @@ void AddDatasetCommand(CLI::App& app, Console& console);
 void AddEvalCommand(CLI::App& app, Console& console);
 /// `fieldslam demo`: the main job on an embedded default, no download needed.
 void AddDemoCommand(CLI::App& app, Console& console);
+/// `fieldslam map`: a saved map's contents, its mappers' layers written out.
+void AddMapCommand(CLI::App& app, Console& console);
 /// `fieldslam run`: the estimator over a dataset, trajectories and reports into a folder.
 void AddRunCommand(CLI::App& app, Console& console);
 /// `fieldslam simulate`: write a synthetic dataset with ground truth (sim/).

@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   fieldslam::apps::AddEvalCommand(app, console);
   fieldslam::apps::AddDatasetCommand(app, console);
   fieldslam::apps::AddConfigCommand(app, console);
+  fieldslam::apps::AddMapCommand(app, console);
   fieldslam::apps::AddRunCommand(app, console);
   fieldslam::apps::AddSimulateCommand(app, console);
 

@@ -261,11 +261,13 @@ RunResult RunEstimator(const RunJob& job, Console& console) {
 
     Estimate(job, r, estimator, host.get(), result.layers, log, console);
 
+    // The layers first: a mapping run's map.fsmap carries them.
+    if (host) WriteRunLayers(*host, out.string(), r, result, *log);
+    if (host && !estimator.localizing()) r.map.layers = api::LayerFilesOf(result.layers.outputs);
     if (!r.trajectory.empty()) {
       const auto paths = WriteTrajectories(out, r, *log);
       written.insert(written.end(), paths.begin(), paths.end());
     }
-    if (host) WriteRunLayers(*host, out.string(), r, result, *log);
     WriteEvaluation(job, out, r, result, *log);
     const std::string diagnostics = (out / "diagnostics.json").string();
     core::WriteFileAtomically(diagnostics, DiagnosticsJson(r, log->warnings()));

@@ -2,6 +2,9 @@
 
 #include <zlib.h>
 
+#include <algorithm>
+#include <tuple>
+
 #include "core/atomic_file.hpp"
 #include "core/byte_codec.hpp"
 #include "core/error.hpp"
@@ -66,6 +69,44 @@ MapGeoreference DecodeGeoreference(const std::string& payload, const std::string
   return g;
 }
 
+std::string LayersPayload(std::vector<MapLayerFile> layers) {
+  std::sort(layers.begin(), layers.end(), [](const MapLayerFile& a, const MapLayerFile& b) {
+    return std::tie(a.mapper, a.name) < std::tie(b.mapper, b.name);
+  });
+  core::ByteWriter p;
+  p.Put(static_cast<std::uint32_t>(layers.size()));
+  for (const MapLayerFile& f : layers) {
+    p.Put(static_cast<std::uint32_t>(f.mapper.size()));
+    p.Append(f.mapper);
+    p.Put(static_cast<std::uint32_t>(f.name.size()));
+    p.Append(f.name);
+    p.Put(static_cast<std::uint64_t>(f.bytes.size()));
+    p.Append(f.bytes);
+  }
+  return p.Take();
+}
+
+std::vector<MapLayerFile> DecodeLayers(const std::string& payload, const std::string& file) {
+  Reader r(payload, file + " section 'mapper_layers'");
+  const auto n = r.Get<std::uint32_t>("the file count");
+  // Each file takes at least 16 bytes: an untrusted count cannot reserve more than that.
+  if (n > r.left() / 16)
+    r.Fail("declares " + std::to_string(n) + " files in " + std::to_string(r.left()) + " bytes");
+  std::vector<MapLayerFile> out(n);
+  for (MapLayerFile& f : out) {
+    f.mapper = r.Take(r.Get<std::uint32_t>("a mapper's name"), "a mapper's name");
+    f.name = r.Take(r.Get<std::uint32_t>("a file's name"), "a file's name");
+    f.bytes = r.Take(r.Get<std::uint64_t>("a file's bytes"), "a file's bytes");
+    // A name is written into a folder by whoever extracts the layers: never a path.
+    if (f.mapper.empty() || f.name.empty() || f.name == "." || f.name == ".." ||
+        f.name.find_first_of(std::string("/\\\0", 3)) != std::string::npos)
+      r.Fail("a layer file of mapper '" + f.mapper + "' is named '" + f.name +
+             "': not a plain file name");
+  }
+  if (!r.done()) r.Fail("bytes after the last file");
+  return out;
+}
+
 }  // namespace
 
 std::string EncodeMap(const SavedMap& map) {
@@ -79,6 +120,7 @@ std::string EncodeMap(const SavedMap& map) {
     p.PutPose(map.georeference->T_geo_world);
     sections["georeference"] = p.Take();
   }
+  if (!map.layers.empty()) sections["mapper_layers"] = LayersPayload(map.layers);
   core::ByteWriter out;
   out.Append(std::string(kMagic, sizeof(kMagic)));
   out.Put(kMapFormatVersion);
@@ -118,6 +160,8 @@ SavedMap DecodeMap(const std::string& bytes, const std::string& name) {
       have_keyframes = true;
     } else if (section == "georeference") {
       map.georeference = DecodeGeoreference(payload, name);
+    } else if (section == "mapper_layers") {
+      map.layers = DecodeLayers(payload, name);
     } else {
       map.other_sections[section] = payload;
     }

@@ -9,13 +9,16 @@
 /// all little-endian. Sections this version knows: "keyframes" (u64 count; per keyframe i64
 /// id, i64 stamp ns, 3 doubles t, 4 doubles q (x y z w) of T_world_body, 36 doubles of its
 /// marginal covariance [dt, dphi], row-major) and "georeference" (3 doubles latitude deg,
-/// longitude deg, altitude m of the ENU origin, then 7 doubles t q of T_geo_world). The other
-/// sections are the frontends' (Frontend::MapSections, e.g. "lidar_keyframe_scans"), kept here
+/// longitude deg, altitude m of the ENU origin, then 7 doubles t q of T_geo_world) and
+/// "mapper_layers" (the mappers' layer files as the mapping run wrote them: u32 count; per file
+/// u32 + the mapper's name, u32 + the file's name, u64 + its bytes). The other sections are the
+/// frontends' (Frontend::MapSections, e.g. "lidar_keyframe_scans"), kept here
 /// as opaque bytes, so a map read and written again is the same file.
 ///
 /// Reading refuses, with a core::Error kInput naming the file and the section: a file that is
 /// not a map, a version newer than kMapFormatVersion, a truncated section, a checksum mismatch,
-/// a known section whose payload does not have its size.
+/// a known section whose payload does not have its size, a layer file name that is empty or
+/// holds a folder.
 
 #include <cstdint>
 #include <map>
@@ -47,10 +50,19 @@ struct MapGeoreference {
   core::SE3 T_geo_world;  ///< The world frame in that ENU frame.
 };
 
+/// One file of a mapper's layers, byte for byte.
+struct MapLayerFile {
+  std::string mapper;  ///< The mapper that wrote it ("water").
+  std::string name;    ///< Its file name ("water_path.geojson"), no folder.
+  std::string bytes;   ///< Its content.
+};
+
 /// A map in memory.
 struct SavedMap {
   std::vector<MapKeyframe> keyframes;
   std::optional<MapGeoreference> georeference;
+  /// The mappers' layers at the end of the mapping run (by mapper, then file name).
+  std::vector<MapLayerFile> layers;
   /// Sections this version does not interpret, by name, byte for byte.
   std::map<std::string, std::string> other_sections;
 };

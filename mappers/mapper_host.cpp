@@ -51,6 +51,7 @@ void MapperHost::Accept(core::KeyframeData data) {
 }
 
 bool MapperHost::FeedOnce() {
+  std::lock_guard<std::mutex> feeding(feed_mutex_);
   const std::vector<core::KeyframePose> poses = subscription_->Poll();
   if (!poses.empty())
     for (auto& m : mappers_) m->UpdatePoses(poses);
@@ -76,7 +77,15 @@ bool MapperHost::FeedOnce() {
     counts_.Set("max_lag_ms", std::max(counts_.ValueOr("max_lag_ms", 0.0), lag_ms));
   }
   for (auto& m : mappers_) m->Process();
-  return !poses.empty() || !items.empty();
+  const bool changed = !poses.empty() || !items.empty();
+  if (changed) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++revision_;
+    }
+    changed_.notify_all();
+  }
+  return changed;
 }
 
 void MapperHost::Serve() {
@@ -101,10 +110,24 @@ void MapperHost::Close() {
   }
   ready_.notify_all();
   space_.notify_all();
+  changed_.notify_all();
+}
+
+std::uint64_t MapperHost::revision() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return revision_;
+}
+
+std::uint64_t MapperHost::WaitForRevision(std::uint64_t seen,
+                                          std::chrono::milliseconds timeout) const {
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait_for(lock, timeout, [&] { return revision_ > seen || closed_; });
+  return revision_;
 }
 
 std::vector<LayerOutput> MapperHost::WriteLayers(const LayerContext& ctx) {
   FeedOnce();
+  std::lock_guard<std::mutex> feeding(feed_mutex_);
   std::vector<LayerOutput> out;
   for (auto& m : mappers_) out.push_back(m->WriteLayers(ctx));
   return out;

@@ -66,8 +66,15 @@ class MapperHost final : public core::KeyframeDataSink {
   void Drain();
   /// No more data will come: Serve returns once the rest is fed, and Accept stops waiting.
   void Close();
-  /// Places and writes every mapper's layers (after Serve returned, or after Drain).
+  /// Places and writes every mapper's layers with the newest poses: after Serve returned (the
+  /// final layers), or while it runs (a snapshot; it waits for the feeding round under way).
   std::vector<LayerOutput> WriteLayers(const LayerContext& ctx);
+  /// Counts the feeding rounds that gave the mappers new data or pose revisions (the layers
+  /// changed); starts at 0.
+  std::uint64_t revision() const;
+  /// Blocks until revision() exceeds `seen`, Close() was called, or `timeout` passed; returns
+  /// revision().
+  std::uint64_t WaitForRevision(std::uint64_t seen, std::chrono::milliseconds timeout) const;
   /// Counters: "mapping" (queued, dropped, max_queue_depth, max_lag_ms) and one per mapper.
   core::ModuleCounters Diagnostics() const;
   /// The mappers (for tests and embedding programs), in config order.
@@ -86,7 +93,10 @@ class MapperHost final : public core::KeyframeDataSink {
   std::vector<std::unique_ptr<Mapper>> mappers_;
   std::shared_ptr<core::PoseSubscription> subscription_;
   core::LoggerPtr logger_;
+  std::mutex feed_mutex_;  // one thread at a time calls the mappers (feeding or writing)
   mutable std::mutex mutex_;
+  mutable std::condition_variable changed_;  // revision_ grew, or closed
+  std::uint64_t revision_ = 0;               // guarded by mutex_
   std::condition_variable ready_;
   std::condition_variable space_;  // the queue was emptied (when_full: wait)
   std::deque<Item> queue_;

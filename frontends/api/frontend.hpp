@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/counters.hpp"
+#include "core/error.hpp"
 #include "core/geodesy.hpp"
 #include "core/graph_constraints.hpp"
 #include "core/keyframe_data.hpp"
@@ -21,6 +22,7 @@
 #include "core/map_data.hpp"
 #include "core/measurements.hpp"
 #include "core/state.hpp"
+#include "core/units.hpp"
 
 namespace fieldslam::frontends {
 
@@ -43,6 +45,22 @@ struct StartPose {
   double position_sigma_m = 1.0;    ///< 1 sigma of its position, m.
   double rotation_sigma_rad = 0.1;  ///< 1 sigma of its rotation, rad.
 };
+
+/// A start pose given in a config, [x y z (m) roll pitch yaw (deg)] (R = Rz Ry Rx); nullopt
+/// when empty. Throws core::Error kConfig naming `key` for any other length.
+inline std::optional<core::SE3> GivenStartPose(const std::vector<double>& v, const std::string& key) {
+  if (v.empty()) return std::nullopt;
+  if (v.size() != 6) {
+    core::ErrorLocation at;
+    at.key = key;
+    throw core::Error(core::ErrorKind::kConfig, at,
+                      "needs 6 numbers [x y z roll pitch yaw], not " + std::to_string(v.size()));
+  }
+  const Eigen::Quaterniond q = Eigen::AngleAxisd(core::DegToRad(v[5]), Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(core::DegToRad(v[4]), Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(core::DegToRad(v[3]), Eigen::Vector3d::UnitX());
+  return core::SE3(q, Eigen::Vector3d(v[0], v[1], v[2]));
+}
 
 /// What a frontend may ask of and tell the estimator while it works.
 class EstimatorContext {

@@ -9,6 +9,7 @@
 #include "core/byte_codec.hpp"
 #include "core/time.hpp"
 #include "core/units.hpp"
+#include "frontends/api/frontend.hpp"
 #include "frontends/lidar/degeneracy.hpp"
 #include "frontends/lidar/voxel_downsample.hpp"
 
@@ -249,18 +250,7 @@ void CheckLocalizerOptions(const MapLocalizerOptions& options) {
 }
 
 std::optional<core::SE3> InitialPoseOf(const MapLocalizerOptions& options) {
-  const std::vector<double>& v = options.initial_pose;
-  if (v.empty()) return std::nullopt;
-  if (v.size() != 6) {
-    core::ErrorLocation at;
-    at.key = "lidar_frontend.localization.initial_pose";
-    throw core::Error(core::ErrorKind::kConfig, at,
-                      "needs 6 numbers [x y z roll pitch yaw], not " + std::to_string(v.size()));
-  }
-  const Eigen::Quaterniond q = Eigen::AngleAxisd(core::DegToRad(v[5]), Eigen::Vector3d::UnitZ()) *
-                               Eigen::AngleAxisd(core::DegToRad(v[4]), Eigen::Vector3d::UnitY()) *
-                               Eigen::AngleAxisd(core::DegToRad(v[3]), Eigen::Vector3d::UnitX());
-  return core::SE3(q, Eigen::Vector3d(v[0], v[1], v[2]));
+  return GivenStartPose(options.initial_pose, "lidar_frontend.localization.initial_pose");
 }
 
 std::string EncodeKeyframeScans(

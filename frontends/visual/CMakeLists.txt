@@ -2,6 +2,7 @@
 # local landmark map with PnP-RANSAC and a stereo refinement; loop closure by place recognition
 # (frontends/loop's bag of words and consistency guard).
 fieldslam_add_library(frontends_visual SOURCES
+  keyframe_features.cpp
   landmark_map.cpp
   orb_extractor.cpp
   pose_refiner.cpp
@@ -9,6 +10,8 @@ fieldslam_add_library(frontends_visual SOURCES
   stereo_odometry.cpp
   stereo_rectifier.cpp
   visual_frontend.cpp
+  visual_frontend_map.cpp
+  visual_map_localizer.cpp
   visual_loop_closure.cpp
   visual_module.cpp
   visual_options.cpp)

@@ -14,8 +14,8 @@ VisualFrontend::VisualFrontend(const core::StereoCalibration& calibration,
       options_(options),
       T_body_camera_(T_body_camera),
       loop_guard_(options.loop_closure.guard) {
+  if (options_.loop_closure.enabled || options_.map_features) odometry_.KeepStereoFeatures(true);
   if (options_.loop_closure.enabled) {
-    odometry_.KeepStereoFeatures(true);
     loop_.emplace(options_.loop_closure, odometry_.camera(),
                   T_body_camera_ * odometry_.T_left_rectified(), odometry.tracking,
                   options_.information_scale);
@@ -23,6 +23,10 @@ VisualFrontend::VisualFrontend(const core::StereoCalibration& calibration,
 }
 
 void VisualFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
+  if (const auto* fix = std::get_if<core::GnssFix>(&m)) {
+    ConsumeFix(*fix);
+    return;
+  }
   const auto* frame_ptr = std::get_if<std::shared_ptr<const core::StereoFrame>>(&m);
   if (frame_ptr == nullptr || *frame_ptr == nullptr) return;
   const core::StereoFrame& frame = **frame_ptr;
@@ -52,23 +56,30 @@ void VisualFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) 
   }
   if (options_.coupling == "tight" && r.status != TrackingStatus::kLost)
     f.observations = r.observations;
-  if (loop_) f.features = std::move(r.features);
+  if (loop_ || options_.map_features || localizer_) f.features = std::move(r.features);
   last_stamp_ = frame.stamp_ns;
   frames_[frame.stamp_ns] = std::move(f);
+  if (localizer_) FindStart(frame.stamp_ns, ctx);
   ctx.ReportFramePose(frame.stamp_ns, T_body_camera_ * r.T_world_camera * T_body_camera_.Inverse());
   if (r.status == TrackingStatus::kOk) ctx.ProposeKeyframe(frame.stamp_ns);
 }
 
 void VisualFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
                                 EstimatorContext& ctx) {
-  if (loop_) CloseLoop(stamp, ctx);
+  OnKeyframeMap(previous, stamp, ctx);
+  // Localizing on a saved map, nothing is added to a map: no loop closure either.
+  if (loop_ && !localizer_) CloseLoop(stamp, ctx);
   if (options_.coupling == "tight") {
     SendObservations(stamp, ctx);
     frames_.erase(frames_.begin(), frames_.lower_bound(stamp));
     return;
   }
-  if (!previous) return;
-  const auto a = frames_.find(*previous);
+  if (previous) RelativePose(*previous, stamp, ctx);
+}
+
+void VisualFrontend::RelativePose(core::Timestamp previous, core::Timestamp stamp,
+                                  EstimatorContext& ctx) {
+  const auto a = frames_.find(previous);
   const auto b = frames_.find(stamp);
   if (a == frames_.end() || b == frames_.end()) return;  // keyframe not at a stereo frame
   // Compose the frame motions of (a, b] and their covariances on the right.
@@ -89,7 +100,7 @@ void VisualFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::T
     return;
   }
   core::RelativePoseConstraint c;
-  c.from_ns = *previous;
+  c.from_ns = previous;
   c.to_ns = stamp;
   c.T_from_to = T_body_camera_ * T_ab * T_body_camera_.Inverse();
   c.source = "visual";

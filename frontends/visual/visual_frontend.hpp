@@ -31,6 +31,7 @@
 /// place-recognition closures do.
 
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,7 +41,9 @@
 #include "frontends/api/frontend_registry.hpp"
 #include "frontends/loop/loop_guard.hpp"
 #include "frontends/visual/stereo_odometry.hpp"
+#include "frontends/visual/keyframe_features.hpp"
 #include "frontends/visual/visual_loop_closure.hpp"
+#include "frontends/visual/visual_map_localizer.hpp"
 
 namespace fieldslam::frontends::visual {
 
@@ -54,6 +57,9 @@ struct VisualFrontendOptions {
   double min_anchor_disparity_px = 1.0;  ///< Stereo disparity a landmark's anchor needs, px.
   int max_new_landmarks_per_keyframe = 150;  ///< New anchors per keyframe (tight), at most.
   VisualLoopClosureOptions loop_closure;     ///< Place recognition and verification.
+  bool map_features = true;              ///< Keep the keyframes' features for a saved map.
+  int map_max_features = 2000000;        ///< Beyond, later keyframes' features are not kept.
+  VisualLocalizationOptions localization;  ///< Registration against a saved map.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("information_scale", information_scale,
@@ -79,6 +85,17 @@ struct VisualFrontendOptions {
     v.Section("loop_closure", loop_closure,
               "loop closure by place recognition: bag of words, PnP verification, "
               "consistency guard");
+    v.Field("map_features", map_features,
+            core::Spec("",
+                       "keep each keyframe's stereo features (ORB descriptors and points) for "
+                       "a saved map, so that a later run can localize on it"));
+    v.Field("map_max_features", map_max_features,
+            core::Spec("",
+                       "features kept for the saved map at most (60 bytes each); later "
+                       "keyframes' are not kept")
+                .Min(0));
+    v.Section("localization", localization,
+              "registration of keyframes against a saved map (estimator.mode: localize)");
   }
 };
 
@@ -95,6 +112,13 @@ class VisualFrontend final : public Frontend {
   void OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
                   EstimatorContext& ctx) override;
   core::Counters Diagnostics() const override { return counts_; }
+  bool ReadyToStart() const override { return !localizer_ || start_.has_value(); }
+  std::optional<StartPose> MapStartPose() const override;
+  /// "visual_keyframe_features": each keyframe's stereo features (keyframe_features.hpp).
+  std::map<std::string, std::string> MapSections() const override;
+  /// Builds the map's registration from its "visual_keyframe_features" (kInput when it has none
+  /// or it is malformed; kConfig for a malformed visual_frontend.localization.initial_pose).
+  bool LoadMap(const core::LocalizationMap& map) override;
   /// The odometry (its map, camera and options).
   const StereoOdometry& odometry() const { return odometry_; }
 
@@ -111,8 +135,26 @@ class VisualFrontend final : public Frontend {
     Eigen::Vector2d bearing = Eigen::Vector2d::Zero();
     double inverse_depth = 0.0;
   };
+  struct Start {
+    core::Timestamp stamp_ns = 0;
+    VisualMapFit fit;
+  };
   void SendObservations(core::Timestamp stamp, EstimatorContext& ctx);
   void CloseLoop(core::Timestamp stamp, EstimatorContext& ctx);
+  void RelativePose(core::Timestamp previous, core::Timestamp stamp, EstimatorContext& ctx);
+  // The saved map (visual_frontend_map.cpp): the keyframe's features kept for it, or (while
+  // localizing) the keyframe registered against it.
+  void OnKeyframeMap(std::optional<core::Timestamp> previous, core::Timestamp stamp,
+                     EstimatorContext& ctx);
+  void ConsumeFix(const core::GnssFix& fix);
+  // Before the first keyframe: looks for the frame in the map; carries a found start along.
+  void FindStart(core::Timestamp stamp, EstimatorContext& ctx);
+  void TryStart(core::Timestamp stamp, const StereoFeatures& features, EstimatorContext& ctx);
+  std::optional<core::SE3> MapGuess(std::optional<core::Timestamp> previous,
+                                    core::Timestamp stamp, EstimatorContext& ctx) const;
+  void JudgeFit(core::Timestamp stamp, const VisualMapFit& fit, bool searched,
+                EstimatorContext& ctx);
+  void NoteFit(const VisualMapFit& fit);
 
   StereoOdometry odometry_;
   VisualFrontendOptions options_;
@@ -124,6 +166,19 @@ class VisualFrontend final : public Frontend {
   std::optional<VisualLoopCloser> loop_;  // when loop_closure.enabled
   loop::LoopGuard loop_guard_;
   core::Counters counts_;
+  // The saved map's features (mapping) and the localization's state (estimator.mode: localize).
+  std::vector<KeyframeFeatures> map_features_;
+  std::size_t map_feature_count_ = 0;
+  std::unique_ptr<VisualMapLocalizer> localizer_;
+  std::optional<core::LocalizationMap> map_geo_;  // the map's georeference alone
+  std::optional<Eigen::Vector3d> fix_world_;      // the newest fix in the map's world
+  std::optional<Start> start_;
+  std::optional<core::SE3> start_carried_;  // the start moved to the newest frame
+  std::optional<core::Timestamp> last_search_;
+  std::optional<Start> relocalized_;  // a search's fit awaiting the next keyframe's
+  int start_failures_ = 0;
+  int poor_fits_ = 0;
+  bool lost_ = false;
 };
 
 /// The visual frontend as a module: name, config sections, factory (registered in

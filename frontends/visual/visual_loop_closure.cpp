@@ -1,25 +1,16 @@
 #include "frontends/visual/visual_loop_closure.hpp"
 
 #include <Eigen/LU>
-#include <cstring>
 #include <limits>
 #include <sstream>
 #include <utility>
 #include <vector>
 
-#include "frontends/visual/landmark_map.hpp"
-#include "frontends/visual/orb_extractor.hpp"
+#include "frontends/visual/keyframe_features.hpp"
 #include "frontends/visual/pose_refiner.hpp"
 
 namespace fieldslam::frontends::visual {
 namespace {
-
-std::vector<loop::BinaryDescriptor> ToBinary(const StereoFeatures& f) {
-  std::vector<loop::BinaryDescriptor> out(f.size());
-  for (std::size_t i = 0; i < f.size(); ++i)
-    std::memcpy(out[i].data(), f.descriptors[i].data(), out[i].size());
-  return out;
-}
 
 TrackingOptions VerificationOptions(TrackingOptions tracking,
                                     const VisualLoopClosureOptions& options) {
@@ -43,7 +34,7 @@ VisualLoopCloser::VisualLoopCloser(const VisualLoopClosureOptions& options,
 VisualLoopAttempt VisualLoopCloser::AddKeyframe(core::Timestamp stamp, StereoFeatures features,
                                                 const PoseOf& pose_of) {
   const std::int64_t id = next_id_++;
-  const std::vector<loop::BinaryDescriptor> descriptors = ToBinary(features);
+  const std::vector<loop::BinaryDescriptor> descriptors = BinaryDescriptorsOf(features);
   places_.Add(id, descriptors);
   const loop::VisualPlaceQuery query = places_.Query(descriptors, id);
   VisualLoopAttempt attempt;
@@ -77,35 +68,8 @@ bool VisualLoopCloser::Verify(const StereoFeatures& query, const Stored& candida
                               core::Timestamp stamp, const PoseOf& pose_of,
                               VisualLoopAttempt* attempt) const {
   const StereoFeatures& old = candidate.features;
-  // Brute-force Hamming matching with the ratio test: a place seen again from elsewhere has
-  // no usable projection prior (the estimate may have drifted by any amount).
-  std::vector<PoseObservation> observations;
-  observations.reserve(query.size());
-  for (std::size_t i = 0; i < query.size(); ++i) {
-    int best = std::numeric_limits<int>::max(), second = best;
-    std::size_t best_j = 0;
-    for (std::size_t j = 0; j < old.size(); ++j) {
-      const int d = Hamming(query.descriptors[i], old.descriptors[j]);
-      if (d < best) {
-        second = best;
-        best = d;
-        best_j = j;
-      } else if (d < second) {
-        second = d;
-      }
-    }
-    if (best > options_.max_hamming || !(best < options_.ratio * second)) continue;
-    PoseObservation o;
-    const Eigen::Vector3d p = old.points[best_j].cast<double>();
-    o.p_world = p;
-    o.covariance = TriangulationCovariance(camera_, p, old.pixels[best_j].x() - old.u_right[best_j],
-                                           old.sigma_px[best_j]);
-    o.pixel = query.pixels[i].cast<double>();
-    o.u_right = query.u_right[i];
-    o.has_right = true;
-    o.sigma_px = query.sigma_px[i];
-    observations.push_back(o);
-  }
+  const std::vector<PoseObservation> observations =
+      MatchToStored(query, old, camera_, options_.max_hamming, options_.ratio);
   attempt->matches = static_cast<int>(observations.size());
   attempt->inliers = 0;
   std::ostringstream why;

@@ -1,7 +1,9 @@
 // Localization-only mode on real data (docs/LOCALIZATION.md): KITTI 00 frames 0-5 mapped with
 // configs/lidar_only.yaml through api::System, then the same scans localized in reverse order
 // on the saved map from a start 2 m and 10 deg off: every frame within 5 cm / 0.2 deg of the
-// mapping run's pose, and the map file unchanged.
+// mapping run's pose, and the map file unchanged. The same for stereo: KITTI 06 frames 0-50
+// with configs/kitti_stereo.yaml, the frames localized in reverse on the map's keyframe
+// features.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -17,22 +19,24 @@
 namespace fieldslam {
 namespace {
 
-std::string Config() {
-  return std::string(FIELDSLAM_TEST_SOURCE_DIR) + "/../configs/lidar_only.yaml";
+std::string Config(const std::string& name) {
+  return std::string(FIELDSLAM_TEST_SOURCE_DIR) + "/../configs/" + name;
 }
 
-std::vector<std::shared_ptr<const core::LidarScan>> Scans() {
-  api::Recording recording(test::SharedDataPath("kitti_scans"), Config());
-  std::vector<std::shared_ptr<const core::LidarScan>> out;
+template <class T>
+std::vector<std::shared_ptr<const T>> Read(const std::string& dataset, const std::string& config) {
+  api::Recording recording(test::SharedDataPath(dataset), config);
+  std::vector<std::shared_ptr<const T>> out;
   while (auto m = recording.Next())
-    if (const auto* s = std::get_if<std::shared_ptr<const core::LidarScan>>(&*m)) out.push_back(*s);
+    if (const auto* s = std::get_if<std::shared_ptr<const T>>(&*m)) out.push_back(*s);
   return out;
 }
 
-api::SystemOptions Options(std::vector<std::string> overrides) {
+api::SystemOptions Options(const std::string& dataset, const std::string& config,
+                           std::vector<std::string> overrides) {
   api::SystemOptions o;
-  o.config = Config();
-  o.calibration = api::Recording(test::SharedDataPath("kitti_scans"), Config()).calibration();
+  o.config = config;
+  o.calibration = api::Recording(test::SharedDataPath(dataset), config).calibration();
   o.overrides = std::move(overrides);
   return o;
 }
@@ -43,42 +47,49 @@ std::string Fixed(double v) {
   return b;
 }
 
-TEST(LocalizeKitti, ReverseScansOnTheSavedMapFromAStartTwoMetresAndTenDegreesOff) {
-  FIELDSLAM_REQUIRE_SHARED_DATA("kitti_scans/000000.bin");
-  const auto scans = Scans();
-  ASSERT_EQ(scans.size(), 6u);
-  const std::string dir = ::testing::TempDir() + "/localize_kitti_" + std::to_string(::getpid());
+// `key`=[x y z roll pitch yaw]: `pose` moved 2 m sideways-forward and turned 10 deg about z.
+std::string StartOff(const std::string& key, const core::SE3& pose) {
+  const Eigen::Vector3d offset(1.2, 1.6, 0.0);  // 2 m
+  const Eigen::Vector3d p = pose.translation + offset;
+  const Eigen::Vector3d rpy = pose.rotation.toRotationMatrix().eulerAngles(2, 1, 0);
+  const double yaw = core::RadToDeg(rpy[0]) + 10.0, pitch = core::RadToDeg(rpy[1]),
+               roll = core::RadToDeg(rpy[2]);
+  return key + "=[" + Fixed(p.x()) + "," + Fixed(p.y()) + "," + Fixed(p.z()) + "," + Fixed(roll) +
+         "," + Fixed(pitch) + "," + Fixed(yaw) + "]";
+}
+
+// Maps `data` with `config`, localizes it in reverse order on the saved map from 2 m / 10 deg
+// off the last mapped pose (`start_key`), and checks every pose against the mapping run's.
+template <class T>
+void MapThenLocalizeInReverse(const std::string& dataset, const std::string& config,
+                              const std::string& start_key, const char* what) {
+  const auto data = Read<T>(dataset, config);
+  ASSERT_GE(data.size(), 2u);
+  const std::string dir = ::testing::TempDir() + "/localize_" + std::to_string(::getpid()) + "_" +
+                          std::filesystem::path(config).stem().string();
   std::filesystem::create_directories(dir);
   const std::string map = dir + "/map.fsmap";
 
-  api::System mapping(Options({}));
-  for (const auto& s : scans) mapping.Push(s);
+  api::System mapping(Options(dataset, config, {}));
+  for (const auto& s : data) mapping.Push(s);
   mapping.Finish();
   mapping.SaveMap(map);
   const core::Trajectory mapped = mapping.Trajectory();
-  ASSERT_EQ(mapped.size(), 6u);
+  ASSERT_EQ(mapped.size(), data.size());
   const std::string map_bytes = io::ReadFileBytes(map);
 
-  // Start at frame 5's pose moved 2 m sideways-forward and turned 10 deg about z.
-  const core::SE3& last = mapped.back().T_world_body;
-  const Eigen::Vector3d offset(1.2, 1.6, 0.0);  // 2 m
-  const Eigen::Vector3d p = last.translation + offset;
-  const Eigen::Vector3d rpy = last.rotation.toRotationMatrix().eulerAngles(2, 1, 0);
-  const double yaw = core::RadToDeg(rpy[0]) + 10.0, pitch = core::RadToDeg(rpy[1]),
-               roll = core::RadToDeg(rpy[2]);
-  const std::string start = "lidar_frontend.localization.initial_pose=[" + Fixed(p.x()) + "," +
-                            Fixed(p.y()) + "," + Fixed(p.z()) + "," + Fixed(roll) + "," +
-                            Fixed(pitch) + "," + Fixed(yaw) + "]";
-  api::System localizing(Options({"estimator.mode=localize", "estimator.map=" + map, start}));
-  // The scans in reverse order, stamped forward at the recording's rate.
-  for (std::size_t k = 0; k < scans.size(); ++k) {
-    auto scan = std::make_shared<core::LidarScan>(*scans[scans.size() - 1 - k]);
-    scan->stamp_ns = scans[k]->stamp_ns;
-    localizing.Push(std::shared_ptr<const core::LidarScan>(scan));
+  api::System localizing(Options(dataset, config,
+                                 {"estimator.mode=localize", "estimator.map=" + map,
+                                  StartOff(start_key, mapped.back().T_world_body)}));
+  // The data in reverse order, stamped forward at the recording's rate.
+  for (std::size_t k = 0; k < data.size(); ++k) {
+    auto m = std::make_shared<T>(*data[data.size() - 1 - k]);
+    m->stamp_ns = data[k]->stamp_ns;
+    localizing.Push(std::shared_ptr<const T>(m));
   }
   localizing.Finish();
   const core::Trajectory localized = localizing.Trajectory();
-  ASSERT_EQ(localized.size(), 6u);
+  ASSERT_EQ(localized.size(), data.size());
   double worst_cm = 0.0, worst_deg = 0.0;
   for (std::size_t k = 0; k < localized.size(); ++k) {
     const core::SE3& truth = mapped[mapped.size() - 1 - k].T_world_body;
@@ -86,12 +97,30 @@ TEST(LocalizeKitti, ReverseScansOnTheSavedMapFromAStartTwoMetresAndTenDegreesOff
     worst_cm = std::max(worst_cm, 100.0 * e.translation.norm());
     worst_deg = std::max(worst_deg, core::RadToDeg(Eigen::AngleAxisd(e.rotation).angle()));
   }
-  std::printf("KITTI 00 0-5 localized in reverse from 2 m / 10 deg off: worst %.2f cm, %.3f deg\n",
+  std::printf("%s localized in reverse from 2 m / 10 deg off: worst %.2f cm, %.3f deg\n", what,
               worst_cm, worst_deg);
   EXPECT_LT(worst_cm, 5.0);
   EXPECT_LT(worst_deg, 0.2);
+  const auto quality = localizing.Latest().localization;
+  ASSERT_TRUE(quality.has_value());
+  EXPECT_TRUE(quality->good);
+  EXPECT_GT(quality->inlier_ratio, 0.5);
   localizing.SaveMap(dir + "/after.fsmap");
   EXPECT_EQ(io::ReadFileBytes(dir + "/after.fsmap"), map_bytes) << "the map grew";
+}
+
+TEST(LocalizeKitti, ReverseScansOnTheSavedMapFromAStartTwoMetresAndTenDegreesOff) {
+  FIELDSLAM_REQUIRE_SHARED_DATA("kitti_scans/000000.bin");
+  MapThenLocalizeInReverse<core::LidarScan>("kitti_scans", Config("lidar_only.yaml"),
+                                            "lidar_frontend.localization.initial_pose",
+                                            "KITTI 00 0-5 (LiDAR)");
+}
+
+TEST(LocalizeKitti, ReverseStereoFramesOnTheSavedMapFromAStartTwoMetresAndTenDegreesOff) {
+  FIELDSLAM_REQUIRE_SHARED_DATA("kitti06_stereo/sequences/06/image_0/000000.png");
+  MapThenLocalizeInReverse<core::StereoFrame>("kitti06_stereo", Config("kitti_stereo.yaml"),
+                                              "visual_frontend.localization.initial_pose",
+                                              "KITTI 06 0-50 (stereo)");
 }
 
 }  // namespace

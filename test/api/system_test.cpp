@@ -143,30 +143,62 @@ TEST(System, RejectsOutOfOrderAndDuplicateStampsWithAReason) {
 }
 
 // The layers of mapping.mappers, fed on the pushing thread or by ServeMappers on another:
-// the same files byte for byte.
-TEST(System, WritesTheMappersLayersFedEitherWay) {
+// live snapshots while the data comes (growing, at increasing revisions), then the same final
+// files byte for byte either way, carried by the saved map.
+TEST(System, WritesTheMappersLayersLiveAndFinalFedEitherWay) {
   const auto stream = Stream();
   std::map<std::string, std::string> bytes[2];
   for (int served = 0; served < 2; ++served) {
     api::SystemOptions o = Options();
     o.overrides = {"mapping.mappers=[point_map]"};
     api::System system(o);
-    std::thread mapper;
-    if (served == 1) mapper = std::thread([&system] { system.ServeMappers(); });
-    for (const auto& m : stream) system.Push(m);
-    EXPECT_THROW(system.WriteLayers(::testing::TempDir()), core::Error);  // before Finish
-    system.Finish();
-    if (mapper.joinable()) mapper.join();
     const std::string dir = ::testing::TempDir() + "/api_layers_" + std::to_string(::getpid()) +
                             "_" + std::to_string(served);
-    std::filesystem::create_directories(dir);
+    std::filesystem::create_directories(dir + "/live");
+    EXPECT_EQ(system.WaitForLayers(0, 0.0), 0u);  // nothing yet
+    EXPECT_TRUE(system.MapLayers().empty());
+    std::thread mapper;
+    if (served == 1) mapper = std::thread([&system] { system.ServeMappers(); });
+    // A subscriber: a snapshot at each new revision, on a thread of its own.
+    std::vector<std::pair<std::uint64_t, double>> snapshots;  // revision, points
+    std::atomic<bool> done{false};
+    std::thread watcher([&] {
+      std::uint64_t seen = 0;
+      while (!done) {
+        const std::uint64_t revision = system.WaitForLayers(seen, 0.05);
+        if (revision == seen) continue;
+        seen = revision;
+        const auto live = system.WriteLayers(dir + "/live");
+        snapshots.emplace_back(revision, live.at(0).figures.at("points"));
+      }
+    });
+    for (const auto& m : stream) system.Push(m);
+    system.Finish();
+    done = true;
+    watcher.join();
+    if (mapper.joinable()) mapper.join();
+    // Points can merge when revisions re-place them: only the revisions are monotonic.
+    ASSERT_GE(snapshots.size(), 2u);
+    EXPECT_GT(snapshots.front().second, 0.0);
+    for (std::size_t k = 1; k < snapshots.size(); ++k)
+      EXPECT_GT(snapshots[k].first, snapshots[k - 1].first);
     const std::vector<api::LayerFiles> layers = system.WriteLayers(dir);
     ASSERT_EQ(layers.size(), 1u);
     EXPECT_EQ(layers[0].mapper, "point_map");
     ASSERT_FALSE(layers[0].files.empty());
+    EXPECT_GT(layers[0].figures.at("points"), snapshots.front().second);
     for (const std::string& f : layers[0].files)
       bytes[served][f.substr(dir.size())] = io::ReadFileBytes(f);
     EXPECT_FALSE(layers[0].figures.empty());
+    // The saved map carries the final layers byte for byte.
+    system.SaveMap(dir + "/map.fsmap");
+    const io::SavedMap map = io::ReadMap(dir + "/map.fsmap");
+    ASSERT_EQ(map.layers.size(), layers[0].files.size());
+    for (const io::MapLayerFile& f : map.layers) {
+      EXPECT_EQ(f.mapper, "point_map");
+      EXPECT_EQ(f.bytes, bytes[served].at("/" + f.name)) << f.name;
+    }
+    EXPECT_EQ(system.MapLayers().size(), map.layers.size());
   }
   EXPECT_EQ(bytes[0], bytes[1]);
   EXPECT_GT(bytes[0].begin()->second.size(), 10000u);

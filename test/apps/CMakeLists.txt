@@ -159,15 +159,21 @@ if(EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans)
                      --set lidar_frontend.loop_closure.enabled=true --set backend.window_size=3
                      --out ${CMAKE_CURRENT_BINARY_DIR}/run_loop_delivery)
 endif()
-# Localization-only mode through `fieldslam run`: a map of the KITTI scans, then the same scans
-# localized on it; a localize run without a map is a config error naming the key, one with a
+# Localization-only mode through `fieldslam run`: a map of the KITTI scans (and of KITTI 06's
+# stereo frames), then the same data localized on it; a localize run without a map is a config error naming the key, one with a
 # map file that is not there names the file.
 if(EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans)
   add_test(NAME apps.run_localize_on_a_saved_map
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/localize_run.sh $<TARGET_FILE:fieldslam>
                    ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans ${PROJECT_SOURCE_DIR}/configs/lidar_only.yaml
-                   ${CMAKE_CURRENT_BINARY_DIR}/run_localize)
+                   ${CMAKE_CURRENT_BINARY_DIR}/run_localize 6)
   set_tests_properties(apps.run_localize_on_a_saved_map PROPERTIES TIMEOUT 300 LABELS realdata)
+  # The mappers' layers in the saved map, and `fieldslam map` writing them back out.
+  add_test(NAME apps.map_carries_the_layers
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/map_layers.sh $<TARGET_FILE:fieldslam>
+                   ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans ${PROJECT_SOURCE_DIR}/configs/lidar_only.yaml
+                   ${CMAKE_CURRENT_BINARY_DIR}/map_layers)
+  set_tests_properties(apps.map_carries_the_layers PROPERTIES TIMEOUT 300 LABELS realdata)
   fieldslam_realdata_cli_test(run_localize_without_map 3 "estimator.map.*name the saved map"
                      $<TARGET_FILE:fieldslam> run --config ${PROJECT_SOURCE_DIR}/configs/lidar_only.yaml
                      --dataset ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans --set estimator.mode=localize
@@ -177,6 +183,13 @@ if(EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans)
                      --dataset ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans --set estimator.mode=localize
                      --set estimator.map=/nonexistent/map.fsmap
                      --out ${CMAKE_CURRENT_BINARY_DIR}/run_localize_missing_map)
+endif()
+if(EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/kitti06_stereo)
+  add_test(NAME apps.run_localize_stereo_on_a_saved_map
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/localize_run.sh $<TARGET_FILE:fieldslam>
+                   ${FIELDSLAM_SHARED_DATA_DIR}/kitti06_stereo ${PROJECT_SOURCE_DIR}/configs/kitti_stereo.yaml
+                   ${CMAKE_CURRENT_BINARY_DIR}/run_localize_stereo 51)
+  set_tests_properties(apps.run_localize_stereo_on_a_saved_map PROPERTIES TIMEOUT 300 LABELS realdata)
 endif()
 fieldslam_cli_test(run_no_dataset_option 2 "--dataset is required"
                    $<TARGET_FILE:fieldslam> run --config ${PROJECT_SOURCE_DIR}/configs/sim_imu_gnss.yaml

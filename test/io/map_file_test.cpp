@@ -43,8 +43,16 @@ std::string ErrorOf(const std::string& bytes) {
   return "";
 }
 
+// With the mappers' layers (a section sorted after "keyframes").
+io::SavedMap WithLayers() {
+  io::SavedMap map = Example();
+  map.layers = {{"water", "water_path.csv", "s_m,x_m\n0,1\n"},
+                {"point_map", "point_map.ply", std::string("ply\0\xff", 5)}};
+  return map;
+}
+
 TEST(MapFile, RoundTripsBitExactAndWritesTheSameBytesAgain) {
-  const io::SavedMap map = Example();
+  const io::SavedMap map = WithLayers();
   const std::string bytes = io::EncodeMap(map);
   const io::SavedMap read = io::DecodeMap(bytes, "m.fsmap");
   ASSERT_EQ(read.keyframes.size(), map.keyframes.size());
@@ -60,6 +68,10 @@ TEST(MapFile, RoundTripsBitExactAndWritesTheSameBytesAgain) {
   ASSERT_TRUE(read.georeference);
   EXPECT_EQ(read.georeference->origin.longitude_deg, -121.5);
   EXPECT_EQ(read.other_sections.at("future_section"), map.other_sections.at("future_section"));
+  ASSERT_EQ(read.layers.size(), 2u);  // by mapper, then name
+  EXPECT_EQ(read.layers[0].mapper, "point_map");
+  EXPECT_EQ(read.layers[0].bytes, map.layers[1].bytes);
+  EXPECT_EQ(read.layers[1].name, "water_path.csv");
   EXPECT_EQ(io::EncodeMap(read), bytes);
   // Through a file, written atomically.
   const std::string path =
@@ -67,6 +79,16 @@ TEST(MapFile, RoundTripsBitExactAndWritesTheSameBytesAgain) {
   io::WriteMap(path, read);
   EXPECT_EQ(io::ReadFileBytes(path), bytes);
   std::filesystem::remove(path);
+}
+
+TEST(MapFile, ALayerFileNamedWithAFolderIsRefused) {
+  for (const std::string name : {"../escape.csv", "a/b.csv", "", ".."}) {
+    io::SavedMap map = WithLayers();
+    map.layers[0].name = name;
+    const std::string e = ErrorOf(io::EncodeMap(map));
+    EXPECT_NE(e.find("section 'mapper_layers'"), std::string::npos) << e;
+    EXPECT_NE(e.find("not a plain file name"), std::string::npos) << e;
+  }
 }
 
 TEST(MapFile, RefusesWhatIsNotAMapOrIsNewer) {

@@ -1,5 +1,6 @@
 fieldslam_add_test(frontends_visual_test
   SOURCES
+    keyframe_features_test.cpp
     real_data_test.cpp
     stereo_matcher_test.cpp
     stereo_odometry_test.cpp

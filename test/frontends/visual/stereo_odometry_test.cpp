@@ -21,19 +21,6 @@
 namespace fieldslam::frontends::visual {
 namespace {
 
-core::StereoCalibration SmallRig() {
-  core::StereoCalibration c;
-  c.left.fx = c.left.fy = 300.0;
-  c.left.cx = 160.0;
-  c.left.cy = 120.0;
-  c.left.width = 320;
-  c.left.height = 240;
-  c.right = c.left;
-  c.rectified = true;
-  c.T_left_right.translation = Eigen::Vector3d(0.1, 0.0, 0.0);
-  return c;
-}
-
 core::ImageU8 Filled(int w, int h, std::uint8_t value) {
   return {w, h, std::vector<std::uint8_t>(static_cast<std::size_t>(w * h), value)};
 }
@@ -48,7 +35,7 @@ core::ImageU8 Noise(int w, int h, unsigned seed) {
 
 TEST(StereoOdometry, SkipsUnusableFramesWithAReason) {
   auto logger = std::make_shared<core::MemoryLogger>();
-  StereoOdometry odometry(SmallRig(), {}, logger);
+  StereoOdometry odometry(test::SmallRig(), {}, logger);
   core::StereoFrame frame;
   frame.stamp_ns = 100;
   frame.index = 3;
@@ -81,7 +68,7 @@ TEST(StereoOdometry, LeavesOpenCvThreadsToTheApplication) {
   cv::setNumThreads(3);
   VisualOdometryOptions options;
   options.opencv_threads = 1;
-  StereoOdometry odometry(SmallRig(), options);
+  StereoOdometry odometry(test::SmallRig(), options);
   core::StereoFrame frame;
   frame.left = frame.right = Filled(320, 240, 0);
   odometry.Track(frame);

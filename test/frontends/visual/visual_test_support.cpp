@@ -21,6 +21,19 @@ void Collect(io::MeasurementSource& source, StereoSequence* out) {
 
 }  // namespace
 
+core::StereoCalibration SmallRig() {
+  core::StereoCalibration c;
+  c.left.fx = c.left.fy = 300.0;
+  c.left.cx = 160.0;
+  c.left.cy = 120.0;
+  c.left.width = 320;
+  c.left.height = 240;
+  c.right = c.left;
+  c.rectified = true;
+  c.T_left_right.translation = Eigen::Vector3d(0.1, 0.0, 0.0);
+  return c;
+}
+
 StereoSequence LoadKitti(const std::string& path, const std::string& sequence) {
   StereoSequence out;
   const io::KittiLayout layout = io::FindKittiLayout(path, sequence);

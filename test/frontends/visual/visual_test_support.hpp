@@ -18,6 +18,9 @@ struct StereoSequence {
   std::vector<core::StereoFrame> frames;
 };
 
+/// A rectified 320x240 rig with a 0.1 m baseline (f = 300 px).
+core::StereoCalibration SmallRig();
+
 /// KITTI sequence `sequence` below `path` (io::OpenKitti, stereo only).
 StereoSequence LoadKitti(const std::string& path, const std::string& sequence);
 /// EuRoC mav0 below `path` (io::OpenEuroc, stereo only).
