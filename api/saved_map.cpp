@@ -22,8 +22,8 @@ std::vector<io::MapLayerFile> LayerFilesOf(const std::vector<mappers::LayerOutpu
   std::vector<io::MapLayerFile> out;
   for (const mappers::LayerOutput& o : written)
     for (const std::string& path : o.files)
-      out.push_back({o.mapper, std::filesystem::path(path).filename().string(),
-                     io::ReadFileBytes(path)});
+      out.push_back(
+          {o.mapper, std::filesystem::path(path).filename().string(), io::ReadFileBytes(path)});
   return out;
 }
 

@@ -112,7 +112,7 @@ struct System::Impl {
   std::unique_ptr<backends::Estimator> estimator;
   std::optional<io::SavedMap> localizing_on;     // estimator.mode localize: the loaded map
   std::unique_ptr<mappers::MapperHost> mappers;  // mapping.mappers (after the estimator)
-  std::vector<io::MapLayerFile> final_layers;     // of WriteLayers after Finish (SaveMap's)
+  std::vector<io::MapLayerFile> final_layers;    // of WriteLayers after Finish (SaveMap's)
   bool serving = false;            // ServeMappers runs: Push leaves the mappers to it (under mutex)
   std::condition_variable served;  // ServeMappers returned
   mutable std::mutex mutex;

@@ -49,8 +49,8 @@ struct MapQuality {
   /// 1 sigma of the registration's weakest direction (infinite: a direction the map does not
   /// constrain, such as a featureless canal's axis), m.
   double weakest_sigma = 0.0;
-  bool good = false;        ///< The newest fit passed (else no map pose went to the graph for it).
-  bool lost = false;        ///< Poor fits in a row: the whole map is being searched.
+  bool good = false;  ///< The newest fit passed (else no map pose went to the graph for it).
+  bool lost = false;  ///< Poor fits in a row: the whole map is being searched.
   /// Points (LiDAR) or stereo features (visual) of the loaded map (fixed: it is not grown).
   double map_points = 0.0;
 };

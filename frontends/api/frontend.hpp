@@ -48,7 +48,8 @@ struct StartPose {
 
 /// A start pose given in a config, [x y z (m) roll pitch yaw (deg)] (R = Rz Ry Rx); nullopt
 /// when empty. Throws core::Error kConfig naming `key` for any other length.
-inline std::optional<core::SE3> GivenStartPose(const std::vector<double>& v, const std::string& key) {
+inline std::optional<core::SE3> GivenStartPose(const std::vector<double>& v,
+                                               const std::string& key) {
   if (v.empty()) return std::nullopt;
   if (v.size() != 6) {
     core::ErrorLocation at;

@@ -67,8 +67,9 @@ LidarFrontend::~LidarFrontend() {
 }
 
 void LidarFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
-  if (const auto* fix = std::get_if<core::GnssFix>(&m); fix != nullptr && localizer_ && !start_)
-    ConsumeFix(*fix);
+  if (const auto* fix = std::get_if<core::GnssFix>(&m);
+      fix != nullptr && localizer_ && !track_.start())
+    track_.ConsumeFix(*fix);
   const auto* scan_ptr = std::get_if<std::shared_ptr<const core::LidarScan>>(&m);
   // A held scan goes once a measurement past its sweep's end arrived (the IMU samples up to
   // there are in: the estimator feeds every frontend in stamp order) or the next scan came.
@@ -233,7 +234,7 @@ void LidarFrontend::Register(const std::shared_ptr<const core::LidarScan>& scan_
   if (r.status == ScanStatus::kFirst) f.information.setZero();
   frames_[scan.stamp_ns] = f;
   if (localizer_ && !first_keyframe_) CarryStart(scan.stamp_ns);
-  if (localizer_ && !start_) {
+  if (localizer_ && !track_.start()) {
     propose = FindStart(scan.stamp_ns, std::move(r.points), ctx);
   } else if (options_.loop_closure.enabled || options_.map_scans || localizer_) {
     // The odometry's copy of the points, moved here and placed in the body frame.

@@ -55,6 +55,7 @@
 #include "core/se3.hpp"
 #include "frontends/api/frontend.hpp"
 #include "frontends/api/frontend_registry.hpp"
+#include "frontends/api/map_track.hpp"
 #include "frontends/lidar/lidar_odometry.hpp"
 #include "frontends/lidar/loop_closure.hpp"
 #include "frontends/lidar/map_localizer.hpp"
@@ -165,7 +166,7 @@ class LidarFrontend final : public Frontend {
   void Finish(EstimatorContext& ctx) override;
   void AfterBatch(EstimatorContext& ctx) override;
   /// Localization-only mode: false until the first scan was found in the map.
-  bool ReadyToStart() const override { return !localizer_ || start_.has_value(); }
+  bool ReadyToStart() const override { return !localizer_ || track_.start().has_value(); }
   std::optional<StartPose> MapStartPose() const override;
   /// "lidar_keyframe_scans": each keyframe's deskewed scan (body frame), map_scan_voxel_m.
   std::map<std::string, std::string> MapSections() const override;
@@ -226,14 +227,10 @@ class LidarFrontend final : public Frontend {
   // Registers a keyframe's scan against the map and hands its pose to the graph.
   void LocalizeKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
                         const std::vector<Eigen::Vector3d>& points_body, EstimatorContext& ctx);
-  // Where keyframe `stamp` should be in the map: the previous keyframe's estimate (or a
-  // relocalization awaiting confirmation) moved by the odometry, else the prediction.
+  // Where keyframe `stamp` should be in the map (MapTrack::Guess with the odometry's motion).
   std::optional<core::SE3> MapGuess(std::optional<core::Timestamp> previous, core::Timestamp stamp,
                                     EstimatorContext& ctx) const;
-  // Poor fits, lost, relocalized: the track's state after one keyframe's fit.
-  void JudgeFit(core::Timestamp stamp, const MapFit& fit, bool searched, EstimatorContext& ctx);
   void NoteFit(const MapFit& fit);
-  void ConsumeFix(const core::GnssFix& fix);
   // Counts, logs and hands out one attempt's result.
   void Deliver(const LoopAttempt& attempt, EstimatorContext& ctx);
   // Waits for the background attempt and hands out its result.
@@ -270,25 +267,13 @@ class LidarFrontend final : public Frontend {
   // localization's state (estimator.mode: localize).
   std::vector<std::pair<core::Timestamp, std::vector<Eigen::Vector3f>>> map_scans_;
   std::unique_ptr<MapLocalizer> localizer_;
-  struct Start {
-    core::Timestamp stamp_ns = 0;
-    MapFit fit;
-  };
-  std::optional<core::SE3> start_carried_;  // the start moved to the newest scan
-  std::optional<Start> start_;
-  std::optional<core::Timestamp> last_search_;  // stamp of the last start or global search
-  int start_failures_ = 0;                      // start searches that found nothing
-  bool first_keyframe_ = false;                 // the estimator has started
-  int poor_fits_ = 0;                           // in a row
-  bool lost_ = false;
-  std::optional<Start> relocalized_;  // a global search's fit, handed once the next one agrees
-  std::size_t map_scan_points_ = 0;   // points kept in map_scans_
-  std::optional<core::LocalizationMap> map_geo_;  // the map's georeference (no keyframes)
-  std::optional<Eigen::Vector3d> fix_world_;      // the newest GNSS fix in the map's world
-  bool was_degenerate_ = false;                   // in a degenerate stretch (as logged)
-  int well_constrained_streak_ = 0;               // well-constrained scans in a row
-  int stretch_scans_ = 0;                         // scans since the degenerate stretch began
-  int stretch_degenerate_ = 0;                    // of which degenerate
+  MapTrack<MapFit> track_{"lidar", "scan"};
+  bool first_keyframe_ = false;      // the estimator has started
+  std::size_t map_scan_points_ = 0;  // points kept in map_scans_
+  bool was_degenerate_ = false;      // in a degenerate stretch (as logged)
+  int well_constrained_streak_ = 0;  // well-constrained scans in a row
+  int stretch_scans_ = 0;            // scans since the degenerate stretch began
+  int stretch_degenerate_ = 0;       // of which degenerate
 };
 
 /// The lidar frontend as a module: name, config sections, factory (registered in

@@ -66,27 +66,6 @@ std::map<std::string, std::string> LidarFrontend::MapSections() const {
   return {{kScansSection, EncodeKeyframeScans(map_scans_)}};
 }
 
-namespace {
-
-[[noreturn]] void MapError(const core::LocalizationMap& map, const std::string& message) {
-  core::ErrorLocation at;
-  at.file = map.name;
-  throw core::Error(core::ErrorKind::kInput, at, message);
-}
-
-// The keyframes' poses must be rigid transforms.
-void CheckPoses(const core::LocalizationMap& map) {
-  for (const core::MapKeyframePose& k : map.keyframes) {
-    const Eigen::Quaterniond& q = k.T_world_body.rotation;
-    if (!k.T_world_body.translation.allFinite() || !q.coeffs().allFinite() ||
-        std::abs(q.norm() - 1.0) > 1e-6)
-      MapError(map, "section 'keyframes': the keyframe at t=" + core::FormatSeconds(k.stamp_ns) +
-                        " s has no valid pose");
-  }
-}
-
-}  // namespace
-
 bool LidarFrontend::LoadMap(const core::LocalizationMap& map) {
   CheckLocalizerOptions(options_.localization);
   (void)InitialPoseOf(options_.localization);  // a malformed start is a config error now
@@ -95,7 +74,7 @@ bool LidarFrontend::LoadMap(const core::LocalizationMap& map) {
     MapError(map, std::string("no '") + kScansSection +
                       "' section: the map was saved without LiDAR scans (lidar_frontend."
                       "map_scans) and the LiDAR cannot localize on it");
-  CheckPoses(map);
+  CheckMapPoses(map);
   const auto scans = DecodeKeyframeScans(section->second, map.name);
   // The scans by stamp, placed with the keyframes' saved poses.
   std::map<core::Timestamp, const std::vector<Eigen::Vector3f>*> by_stamp;
@@ -113,31 +92,13 @@ bool LidarFrontend::LoadMap(const core::LocalizationMap& map) {
                       "': no scan belongs to a keyframe of the map");
   localizer_ = std::make_unique<MapLocalizer>(placed, clouds, options_.localization);
   odometry_.set_keep_points(true);
-  if (map.geo_origin && map.T_geo_world) {
-    map_geo_ = core::LocalizationMap{};
-    map_geo_->geo_origin = map.geo_origin;
-    map_geo_->T_geo_world = map.T_geo_world;
-  }
+  track_.SetGeoreference(map);
   counts_.Set("map_keyframes", static_cast<double>(localizer_->NumKeyframes()));
   counts_.Set("map_points", static_cast<double>(localizer_->NumPoints()));
   return true;
 }
 
-std::optional<StartPose> LidarFrontend::MapStartPose() const {
-  if (!start_) return std::nullopt;
-  // The map pose handed at the first keyframe holds it; this only starts the window there.
-  return StartPose{start_carried_.value_or(start_->fit.T_world_body), 1.0, core::DegToRad(5.0)};
-}
-
-void LidarFrontend::ConsumeFix(const core::GnssFix& fix) {
-  if (!map_geo_ || fix.status == core::GnssFix::Status::kNoFix) return;
-  Eigen::Vector3d p_geo = fix.local_position_m;
-  if (!fix.local)
-    p_geo = core::LocalEnuFrame(*map_geo_->geo_origin)
-                .ToEnu({fix.latitude_deg, fix.longitude_deg, fix.altitude_m});
-  const Eigen::Vector3d p_world = map_geo_->T_geo_world->Inverse() * p_geo;
-  if (p_world.allFinite()) fix_world_ = p_world;
-}
+std::optional<StartPose> LidarFrontend::MapStartPose() const { return track_.StartPoseOf(); }
 
 bool LidarFrontend::FindStart(core::Timestamp stamp, std::vector<Eigen::Vector3d> points_body,
                               EstimatorContext& ctx) {
@@ -145,59 +106,36 @@ bool LidarFrontend::FindStart(core::Timestamp stamp, std::vector<Eigen::Vector3d
   TryStart(stamp, points_body, ctx);
   // While searching, only the newest scan's frame is kept (nothing earlier will be asked for).
   frames_.erase(frames_.begin(), frames_.lower_bound(stamp));
-  if (!start_) return false;
-  start_carried_ = start_->fit.T_world_body;
+  if (!track_.start()) return false;
   scan_points_[stamp] = std::move(points_body);
   return true;
 }
 
 void LidarFrontend::CarryStart(core::Timestamp stamp) {
-  if (!start_ || stamp == start_->stamp_ns) return;
-  const auto a = frames_.find(start_->stamp_ns);
+  const auto& start = track_.start();
+  if (!start || stamp == start->stamp_ns) return;
+  const auto a = frames_.find(start->stamp_ns);
   const auto b = frames_.find(stamp);
   if (a != frames_.end() && b != frames_.end())
-    start_carried_ =
-        start_->fit.T_world_body * a->second.T_odom_body.Inverse() * b->second.T_odom_body;
+    track_.CarryStart(start->fit.T_world_body * a->second.T_odom_body.Inverse() *
+                      b->second.T_odom_body);
 }
 
 void LidarFrontend::TryStart(core::Timestamp stamp, const std::vector<Eigen::Vector3d>& points_body,
                              EstimatorContext& ctx) {
   const MapLocalizerOptions& o = options_.localization;
-  // One search per second of data (a global search takes a while).
-  if (last_search_ && stamp - *last_search_ < core::FromSeconds(1.0)) return;
-  last_search_ = stamp;
-  // A given pose or a fix that does not fit the map gives way to the global search.
-  constexpr int kGuessedAttempts = 5;
+  if (!track_.SearchDue(stamp)) return;
+  const auto where = track_.StartGuessOf(
+      InitialPoseOf(o), "lidar_frontend.localization.initial_pose",
+      [this](const Eigen::Vector3d& p) { return localizer_->NearestKeyframe(p); },
+      "the global search over the map's keyframes");
   std::vector<core::SE3> guesses;
-  std::string from = "the global search over the map's keyframes";
-  const std::optional<core::SE3> given = InitialPoseOf(o);
-  if (given && start_failures_ < kGuessedAttempts) {
-    guesses = Around(*given, o.initial_search_radius_m);
-    from = "the given pose (lidar_frontend.localization.initial_pose)";
-  } else if (fix_world_ && start_failures_ < kGuessedAttempts) {
-    // The fix's horizontal position; the height of the map's nearest keyframe (a fix's height
-    // is its worst coordinate).
-    core::SE3 g = localizer_->NearestKeyframe(*fix_world_);
-    g.translation.head<2>() = fix_world_->head<2>();
-    guesses = Around(g, o.initial_search_radius_m);
-    from = "the GNSS fix";
-  }
+  if (where.guess) guesses = Around(*where.guess, o.initial_search_radius_m);
   const MapFit fit = localizer_->Search(points_body, guesses);
-  counts_.Add("map_start_attempts");
-  if (!fit.good) {
-    ++start_failures_;
-    counts_.Add("map_start_failures");
-    if (start_failures_ == 1 || start_failures_ == kGuessedAttempts)
-      ctx.log().Warn("lidar: scan at t=" + core::FormatSeconds(stamp) +
-                     " s not found in the map from " + from + " (" + Describe(fit) + ")" +
-                     (start_failures_ == 1 ? "; trying again on the next scans"
-                                           : "; from now on by the global search"));
-    return;
-  }
-  start_ = Start{stamp, fit};
-  NoteFit(fit);
-  ctx.log().Info("lidar: found in the map at t=" + core::FormatSeconds(stamp) + " s from " + from +
-                 " (" + std::to_string(fit.hypotheses) + " hypotheses; " + Describe(fit) + ")");
+  if (track_.NoteStart(stamp, fit, where.from,
+                       std::to_string(fit.hypotheses) + " hypotheses; " + Describe(fit), ctx,
+                       counts_))
+    NoteFit(fit);
 }
 
 void LidarFrontend::NoteFit(const MapFit& fit) {
@@ -205,7 +143,7 @@ void LidarFrontend::NoteFit(const MapFit& fit) {
   // Finite for diagnostics.json: 1e9 stands for a direction the map does not constrain.
   counts_.Set("map_weakest_sigma", std::min(fit.weakest_sigma, 1e9));
   counts_.Set("map_fit_good", fit.good ? 1.0 : 0.0);
-  counts_.Set("map_lost", lost_ ? 1.0 : 0.0);
+  counts_.Set("map_lost", track_.lost() ? 1.0 : 0.0);
   counts_.Set("map_points", static_cast<double>(localizer_->NumPoints()));
 }
 
@@ -214,87 +152,35 @@ std::optional<core::SE3> LidarFrontend::MapGuess(std::optional<core::Timestamp> 
                                                  EstimatorContext& ctx) const {
   const auto a = previous ? frames_.find(*previous) : frames_.end();
   const auto b = frames_.find(stamp);
-  if (a != frames_.end() && b != frames_.end()) {
-    const core::SE3 motion = a->second.T_odom_body.Inverse() * b->second.T_odom_body;
-    if (relocalized_ && relocalized_->stamp_ns == *previous)
-      return relocalized_->fit.T_world_body * motion;
-    if (const auto s = ctx.PredictState(*previous)) return s->T_world_body * motion;
-  }
-  if (const auto s = ctx.PredictState(stamp)) return s->T_world_body;
-  return std::nullopt;
+  std::optional<core::SE3> motion;
+  if (a != frames_.end() && b != frames_.end())
+    motion = a->second.T_odom_body.Inverse() * b->second.T_odom_body;
+  return track_.Guess(previous, stamp, motion, ctx);
 }
 
 void LidarFrontend::LocalizeKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
                                      const std::vector<Eigen::Vector3d>& points_body,
                                      EstimatorContext& ctx) {
-  MapFit fit;
+  const auto track = [&](const core::SE3& guess) {
+    MapFit fit = localizer_->Track(points_body, guess);
+    if (fit.good || track_.lost()) return fit;
+    // Yaw hypotheses around the prediction (a drifted IMU after a gap, a fast turn); only the
+    // global search may move the estimate farther than max_correction_m.
+    counts_.Add("map_local_searches");
+    MapFit near = localizer_->Search(points_body, {guess});
+    if ((near.T_world_body.translation - guess.translation).norm() >
+        options_.localization.max_correction_m)
+      near.good = false;
+    return near.good || near.inlier_ratio > fit.inlier_ratio ? near : fit;
+  };
   bool searched = false;
-  if (!previous && start_ && start_->stamp_ns == stamp) {
-    fit = start_->fit;
-  } else {
-    const std::optional<core::SE3> guess = MapGuess(previous, stamp, ctx);
-    if (!guess) return;
-    if (lost_ && !relocalized_ &&
-        (!last_search_ || stamp - *last_search_ >= core::FromSeconds(1.0))) {
-      last_search_ = stamp;
-      counts_.Add("map_global_searches");
-      fit = localizer_->Search(points_body, {});
-      searched = true;
-    } else {
-      fit = localizer_->Track(points_body, *guess);
-      if (!fit.good && !lost_) {
-        // Yaw hypotheses around the prediction (a drifted IMU after a gap, a fast turn); only
-        // the global search may move the estimate farther than max_correction_m.
-        counts_.Add("map_local_searches");
-        MapFit near = localizer_->Search(points_body, {*guess});
-        if ((near.T_world_body.translation - guess->translation).norm() >
-            options_.localization.max_correction_m)
-          near.good = false;
-        if (near.good || near.inlier_ratio > fit.inlier_ratio) fit = near;
-      }
-    }
-  }
-  JudgeFit(stamp, fit, searched, ctx);
-}
-
-void LidarFrontend::JudgeFit(core::Timestamp stamp, const MapFit& fit, bool searched,
-                             EstimatorContext& ctx) {
-  counts_.Add("map_registrations");
-  const bool confirming = relocalized_.has_value();
-  relocalized_.reset();
-  if (fit.good && searched) {
-    // A global search's answer in a repetitive scene can be a look-alike: it goes to the graph
-    // only once the next keyframe, tracked from it by the odometry, fits too.
-    relocalized_ = Start{stamp, fit};
-    NoteFit(fit);
-    return;
-  }
-  if (!fit.good) {
-    counts_.Add("map_poor_fits");
-    if (++poor_fits_ >= options_.localization.lost_after_poor_fits && !lost_) {
-      lost_ = true;
-      counts_.Add("map_tracks_lost");
-      ctx.log().Warn("lidar: lost in the map at t=" + core::FormatSeconds(stamp) + " s after " +
-                     std::to_string(poor_fits_) + " poor fits (" + Describe(fit) +
-                     "); searching the whole map");
-    }
-    NoteFit(fit);
-    return;
-  }
-  if (lost_ && confirming) {
-    counts_.Add("map_relocalized");
-    ctx.log().Info("lidar: relocalized in the map at t=" + core::FormatSeconds(stamp) + " s (" +
-                   Describe(fit) + ")");
-  }
-  lost_ = false;
-  poor_fits_ = 0;
-  NoteFit(fit);
-  core::MapPoseConstraint c;
-  c.stamp_ns = stamp;
-  c.T_world_body = fit.T_world_body;
-  c.information = fit.information;
-  c.source = name();
-  if (!c.information.isZero(0.0)) ctx.Add(c);
+  const std::optional<MapFit> fit = track_.FitKeyframe(
+      previous, stamp, MapGuess(previous, stamp, ctx), counts_, track,
+      [&] { return localizer_->Search(points_body, {}); }, &searched);
+  if (!fit) return;
+  track_.Judge(stamp, *fit, searched, options_.localization.lost_after_poor_fits, Describe(*fit),
+               name(), ctx, counts_);
+  NoteFit(*fit);
 }
 
 }  // namespace fieldslam::frontends::lidar

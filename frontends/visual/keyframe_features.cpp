@@ -59,14 +59,27 @@ std::vector<KeyframeFeatures> DecodeKeyframeFeatures(const std::string& payload,
       f.u_right[i] = r.Get<float>("a right column");
       f.sigma_px[i] = r.Get<float>("a pixel sigma");
       if (!f.points[i].allFinite() || f.points[i].cwiseAbs().maxCoeff() > 1e7f ||
-          !f.pixels[i].allFinite() || !std::isfinite(f.u_right[i]) ||
-          !(f.sigma_px[i] > 0.0f) || !std::isfinite(f.sigma_px[i]))
+          !f.pixels[i].allFinite() || !std::isfinite(f.u_right[i]) || !(f.sigma_px[i] > 0.0f) ||
+          !std::isfinite(f.sigma_px[i]))
         r.Fail("the keyframe at t=" + core::FormatSeconds(stamp) + " s has a feature whose " +
                "point, pixel or sigma is not finite (or a point not within 1e7 m)");
     }
   }
   if (!r.done()) r.Fail("bytes after the last keyframe");
   return out;
+}
+
+void VisitMatchFields(core::ConfigVisitor& v, int& max_hamming, double& ratio,
+                      double& max_reprojection_px, int& ransac_iterations) {
+  v.Field("max_hamming", max_hamming,
+          core::Spec("bits", "largest descriptor distance of a feature match").Range(1, 256));
+  v.Field("ratio", ratio,
+          core::Spec("", "a match's best distance must be below ratio * the second best")
+              .Range(0.1, 1.0));
+  v.Field("max_reprojection_px", max_reprojection_px,
+          core::Spec("px", "PnP-RANSAC inlier reprojection error").Range(0.1, 50.0));
+  v.Field("ransac_iterations", ransac_iterations,
+          core::Spec("", "PnP-RANSAC iterations").Range(1, 100000));
 }
 
 std::vector<loop::BinaryDescriptor> BinaryDescriptorsOf(const StereoFeatures& features) {

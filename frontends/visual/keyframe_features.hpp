@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/config.hpp"
 #include "core/time.hpp"
 #include "frontends/loop/binary_vocabulary.hpp"
 #include "frontends/visual/pose_refiner.hpp"
@@ -30,6 +31,11 @@ std::string EncodeKeyframeFeatures(const std::vector<KeyframeFeatures>& keyframe
 /// finite.
 std::vector<KeyframeFeatures> DecodeKeyframeFeatures(const std::string& payload,
                                                      const std::string& map_name);
+
+/// The matching and PnP fields loop closure and map localization share (the same keys in
+/// both sections): max_hamming, ratio, max_reprojection_px, ransac_iterations.
+void VisitMatchFields(core::ConfigVisitor& v, int& max_hamming, double& ratio,
+                      double& max_reprojection_px, int& ransac_iterations);
 
 /// The features' ORB descriptors as the bag of words takes them.
 std::vector<loop::BinaryDescriptor> BinaryDescriptorsOf(const StereoFeatures& features);

@@ -24,7 +24,7 @@ VisualFrontend::VisualFrontend(const core::StereoCalibration& calibration,
 
 void VisualFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
   if (const auto* fix = std::get_if<core::GnssFix>(&m)) {
-    ConsumeFix(*fix);
+    if (localizer_ && !track_.start()) track_.ConsumeFix(*fix);
     return;
   }
   const auto* frame_ptr = std::get_if<std::shared_ptr<const core::StereoFrame>>(&m);

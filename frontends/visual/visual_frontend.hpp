@@ -39,9 +39,10 @@
 #include "core/se3.hpp"
 #include "frontends/api/frontend.hpp"
 #include "frontends/api/frontend_registry.hpp"
+#include "frontends/api/map_track.hpp"
 #include "frontends/loop/loop_guard.hpp"
-#include "frontends/visual/stereo_odometry.hpp"
 #include "frontends/visual/keyframe_features.hpp"
+#include "frontends/visual/stereo_odometry.hpp"
 #include "frontends/visual/visual_loop_closure.hpp"
 #include "frontends/visual/visual_map_localizer.hpp"
 
@@ -57,9 +58,9 @@ struct VisualFrontendOptions {
   double min_anchor_disparity_px = 1.0;  ///< Stereo disparity a landmark's anchor needs, px.
   int max_new_landmarks_per_keyframe = 150;  ///< New anchors per keyframe (tight), at most.
   VisualLoopClosureOptions loop_closure;     ///< Place recognition and verification.
-  bool map_features = true;              ///< Keep the keyframes' features for a saved map.
-  int map_max_features = 2000000;        ///< Beyond, later keyframes' features are not kept.
-  VisualLocalizationOptions localization;  ///< Registration against a saved map.
+  bool map_features = true;                  ///< Keep the keyframes' features for a saved map.
+  int map_max_features = 2000000;            ///< Beyond, later keyframes' features are not kept.
+  VisualLocalizationOptions localization;    ///< Registration against a saved map.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("information_scale", information_scale,
@@ -112,7 +113,7 @@ class VisualFrontend final : public Frontend {
   void OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
                   EstimatorContext& ctx) override;
   core::Counters Diagnostics() const override { return counts_; }
-  bool ReadyToStart() const override { return !localizer_ || start_.has_value(); }
+  bool ReadyToStart() const override { return !localizer_ || track_.start().has_value(); }
   std::optional<StartPose> MapStartPose() const override;
   /// "visual_keyframe_features": each keyframe's stereo features (keyframe_features.hpp).
   std::map<std::string, std::string> MapSections() const override;
@@ -135,10 +136,6 @@ class VisualFrontend final : public Frontend {
     Eigen::Vector2d bearing = Eigen::Vector2d::Zero();
     double inverse_depth = 0.0;
   };
-  struct Start {
-    core::Timestamp stamp_ns = 0;
-    VisualMapFit fit;
-  };
   void SendObservations(core::Timestamp stamp, EstimatorContext& ctx);
   void CloseLoop(core::Timestamp stamp, EstimatorContext& ctx);
   void RelativePose(core::Timestamp previous, core::Timestamp stamp, EstimatorContext& ctx);
@@ -146,14 +143,11 @@ class VisualFrontend final : public Frontend {
   // localizing) the keyframe registered against it.
   void OnKeyframeMap(std::optional<core::Timestamp> previous, core::Timestamp stamp,
                      EstimatorContext& ctx);
-  void ConsumeFix(const core::GnssFix& fix);
   // Before the first keyframe: looks for the frame in the map; carries a found start along.
   void FindStart(core::Timestamp stamp, EstimatorContext& ctx);
   void TryStart(core::Timestamp stamp, const StereoFeatures& features, EstimatorContext& ctx);
-  std::optional<core::SE3> MapGuess(std::optional<core::Timestamp> previous,
-                                    core::Timestamp stamp, EstimatorContext& ctx) const;
-  void JudgeFit(core::Timestamp stamp, const VisualMapFit& fit, bool searched,
-                EstimatorContext& ctx);
+  std::optional<core::SE3> MapGuess(std::optional<core::Timestamp> previous, core::Timestamp stamp,
+                                    EstimatorContext& ctx) const;
   void NoteFit(const VisualMapFit& fit);
 
   StereoOdometry odometry_;
@@ -170,15 +164,7 @@ class VisualFrontend final : public Frontend {
   std::vector<KeyframeFeatures> map_features_;
   std::size_t map_feature_count_ = 0;
   std::unique_ptr<VisualMapLocalizer> localizer_;
-  std::optional<core::LocalizationMap> map_geo_;  // the map's georeference alone
-  std::optional<Eigen::Vector3d> fix_world_;      // the newest fix in the map's world
-  std::optional<Start> start_;
-  std::optional<core::SE3> start_carried_;  // the start moved to the newest frame
-  std::optional<core::Timestamp> last_search_;
-  std::optional<Start> relocalized_;  // a search's fit awaiting the next keyframe's
-  int start_failures_ = 0;
-  int poor_fits_ = 0;
-  bool lost_ = false;
+  MapTrack<VisualMapFit> track_{"visual", "frame"};
 };
 
 /// The visual frontend as a module: name, config sections, factory (registered in

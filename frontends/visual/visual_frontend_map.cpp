@@ -2,7 +2,6 @@
 // and the registration against a loaded one (estimator.mode: localize; docs/LOCALIZATION.md).
 #include <sstream>
 
-#include "core/geodesy.hpp"
 #include "core/units.hpp"
 #include "frontends/visual/visual_frontend.hpp"
 
@@ -15,16 +14,10 @@ constexpr const char* kFeaturesSection = "visual_keyframe_features";
 std::string Describe(const VisualMapFit& fit) {
   std::ostringstream s;
   s.precision(3);
-  s << fit.inliers << " inliers of " << fit.matches << " matches with the map keyframe at t="
-    << core::FormatSeconds(fit.map_keyframe) << " s, weakest direction sigma "
-    << fit.weakest_sigma;
+  s << fit.inliers << " inliers of " << fit.matches
+    << " matches with the map keyframe at t=" << core::FormatSeconds(fit.map_keyframe)
+    << " s, weakest direction sigma " << fit.weakest_sigma;
   return s.str();
-}
-
-[[noreturn]] void MapError(const core::LocalizationMap& map, const std::string& message) {
-  core::ErrorLocation at;
-  at.file = map.name;
-  throw core::Error(core::ErrorKind::kInput, at, message);
 }
 
 }  // namespace
@@ -41,29 +34,21 @@ void VisualFrontend::OnKeyframeMap(std::optional<core::Timestamp> previous, core
     map_feature_count_ += features.size();
     map_features_.emplace_back(stamp, features);
     if (map_feature_count_ >= static_cast<std::size_t>(options_.map_max_features))
-      ctx.log().Warn("visual: the saved map's features reached visual_frontend.map_max_features "
-                     "at t=" +
-                     core::FormatSeconds(stamp) + " s; later keyframes' features are not kept");
+      ctx.log().Warn(
+          "visual: the saved map's features reached visual_frontend.map_max_features "
+          "at t=" +
+          core::FormatSeconds(stamp) + " s; later keyframes' features are not kept");
     return;
   }
-  VisualMapFit fit;
   bool searched = false;
-  if (!previous && start_ && start_->stamp_ns == stamp) {
-    fit = start_->fit;
-  } else {
-    const std::optional<core::SE3> guess = MapGuess(previous, stamp, ctx);
-    if (!guess) return;
-    if (lost_ && !relocalized_ &&
-        (!last_search_ || stamp - *last_search_ >= core::FromSeconds(1.0))) {
-      last_search_ = stamp;
-      counts_.Add("map_global_searches");
-      fit = localizer_->Search(features, {});
-      searched = true;
-    } else {
-      fit = localizer_->Track(features, *guess);
-    }
-  }
-  JudgeFit(stamp, fit, searched, ctx);
+  const std::optional<VisualMapFit> fit = track_.FitKeyframe(
+      previous, stamp, MapGuess(previous, stamp, ctx), counts_,
+      [&](const core::SE3& guess) { return localizer_->Track(features, guess); },
+      [&] { return localizer_->Search(features, {}); }, &searched);
+  if (!fit) return;
+  track_.Judge(stamp, *fit, searched, options_.localization.lost_after_poor_fits, Describe(*fit),
+               name(), ctx, counts_);
+  NoteFit(*fit);
 }
 
 std::map<std::string, std::string> VisualFrontend::MapSections() const {
@@ -78,6 +63,7 @@ bool VisualFrontend::LoadMap(const core::LocalizationMap& map) {
     MapError(map, std::string("no '") + kFeaturesSection +
                       "' section: the map was saved without stereo features (visual_frontend."
                       "map_features) and the visual frontend cannot localize on it");
+  CheckMapPoses(map);
   std::map<core::Timestamp, StereoFeatures> by_stamp;
   for (auto& [stamp, f] : DecodeKeyframeFeatures(section->second, map.name))
     by_stamp[stamp] = std::move(f);
@@ -86,11 +72,6 @@ bool VisualFrontend::LoadMap(const core::LocalizationMap& map) {
   for (const core::MapKeyframePose& k : map.keyframes) {
     const auto it = by_stamp.find(k.stamp_ns);
     if (it == by_stamp.end()) continue;
-    const Eigen::Quaterniond& q = k.T_world_body.rotation;
-    if (!k.T_world_body.translation.allFinite() || !q.coeffs().allFinite() ||
-        std::abs(q.norm() - 1.0) > 1e-6)
-      MapError(map, "section 'keyframes': the keyframe at t=" + core::FormatSeconds(k.stamp_ns) +
-                        " s has no valid pose");
     poses.push_back(k);
     features.push_back(std::move(it->second));
   }
@@ -102,41 +83,23 @@ bool VisualFrontend::LoadMap(const core::LocalizationMap& map) {
       T_body_camera_ * odometry_.T_left_rectified(), odometry_.options().tracking,
       options_.information_scale);
   odometry_.KeepStereoFeatures(true);
-  if (map.geo_origin && map.T_geo_world) {
-    map_geo_ = core::LocalizationMap{};
-    map_geo_->geo_origin = map.geo_origin;
-    map_geo_->T_geo_world = map.T_geo_world;
-  }
+  track_.SetGeoreference(map);
   counts_.Set("map_keyframes", static_cast<double>(localizer_->NumKeyframes()));
   counts_.Set("map_points", static_cast<double>(localizer_->NumFeatures()));
   return true;
 }
 
-std::optional<StartPose> VisualFrontend::MapStartPose() const {
-  if (!start_) return std::nullopt;
-  // The map pose handed at the first keyframe holds it; this only starts the window there.
-  return StartPose{start_carried_.value_or(start_->fit.T_world_body), 1.0, core::DegToRad(5.0)};
-}
-
-void VisualFrontend::ConsumeFix(const core::GnssFix& fix) {
-  if (!map_geo_ || fix.status == core::GnssFix::Status::kNoFix) return;
-  Eigen::Vector3d p_geo = fix.local_position_m;
-  if (!fix.local)
-    p_geo = core::LocalEnuFrame(*map_geo_->geo_origin)
-                .ToEnu({fix.latitude_deg, fix.longitude_deg, fix.altitude_m});
-  const Eigen::Vector3d p_world = map_geo_->T_geo_world->Inverse() * p_geo;
-  if (p_world.allFinite()) fix_world_ = p_world;
-}
+std::optional<StartPose> VisualFrontend::MapStartPose() const { return track_.StartPoseOf(); }
 
 void VisualFrontend::FindStart(core::Timestamp stamp, EstimatorContext& ctx) {
   const auto frame = frames_.find(stamp);
-  if (start_) {
+  if (const auto& start = track_.start()) {
     // Carried along by the odometry until the estimator's first keyframe takes it.
-    const auto a = frames_.find(start_->stamp_ns);
-    if (a != frames_.end() && stamp != start_->stamp_ns)
-      start_carried_ = start_->fit.T_world_body * T_body_camera_ *
-                       (a->second.T_world_camera.Inverse() * frame->second.T_world_camera) *
-                       T_body_camera_.Inverse();
+    const auto a = frames_.find(start->stamp_ns);
+    if (a != frames_.end() && stamp != start->stamp_ns)
+      track_.CarryStart(start->fit.T_world_body * T_body_camera_ *
+                        (a->second.T_world_camera.Inverse() * frame->second.T_world_camera) *
+                        T_body_camera_.Inverse());
     return;
   }
   if (frame->second.features.size() > 0) TryStart(stamp, frame->second.features, ctx);
@@ -146,41 +109,15 @@ void VisualFrontend::FindStart(core::Timestamp stamp, EstimatorContext& ctx) {
 
 void VisualFrontend::TryStart(core::Timestamp stamp, const StereoFeatures& features,
                               EstimatorContext& ctx) {
-  const VisualLocalizationOptions& o = options_.localization;
-  // One search per second of data.
-  if (last_search_ && stamp - *last_search_ < core::FromSeconds(1.0)) return;
-  last_search_ = stamp;
-  // A given pose or a fix that does not fit the map gives way to the bag-of-words search.
-  constexpr int kGuessedAttempts = 5;
+  if (!track_.SearchDue(stamp)) return;
+  const auto where = track_.StartGuessOf(
+      InitialPoseOf(options_.localization), "visual_frontend.localization.initial_pose",
+      [this](const Eigen::Vector3d& p) { return localizer_->NearestKeyframe(p); },
+      "the bag-of-words search over the map's keyframes");
   std::vector<core::SE3> guesses;
-  std::string from = "the bag-of-words search over the map's keyframes";
-  const std::optional<core::SE3> given = InitialPoseOf(o);
-  if (given && start_failures_ < kGuessedAttempts) {
-    guesses = {*given};
-    from = "the given pose (visual_frontend.localization.initial_pose)";
-  } else if (fix_world_ && start_failures_ < kGuessedAttempts) {
-    core::SE3 g = localizer_->NearestKeyframe(*fix_world_);
-    g.translation.head<2>() = fix_world_->head<2>();
-    guesses = {g};
-    from = "the GNSS fix";
-  }
+  if (where.guess) guesses.push_back(*where.guess);
   const VisualMapFit fit = localizer_->Search(features, guesses);
-  counts_.Add("map_start_attempts");
-  if (!fit.good) {
-    ++start_failures_;
-    counts_.Add("map_start_failures");
-    if (start_failures_ == 1 || start_failures_ == kGuessedAttempts)
-      ctx.log().Warn("visual: frame at t=" + core::FormatSeconds(stamp) +
-                     " s not found in the map from " + from + " (" + Describe(fit) + ")" +
-                     (start_failures_ == 1 ? "; trying again on the next frames"
-                                           : "; from now on by the bag-of-words search"));
-    return;
-  }
-  start_ = Start{stamp, fit};
-  start_carried_ = fit.T_world_body;
-  NoteFit(fit);
-  ctx.log().Info("visual: found in the map at t=" + core::FormatSeconds(stamp) + " s from " +
-                 from + " (" + Describe(fit) + ")");
+  if (track_.NoteStart(stamp, fit, where.from, Describe(fit), ctx, counts_)) NoteFit(fit);
 }
 
 void VisualFrontend::NoteFit(const VisualMapFit& fit) {
@@ -188,7 +125,7 @@ void VisualFrontend::NoteFit(const VisualMapFit& fit) {
   // Finite for diagnostics.json: 1e9 stands for a direction the map does not constrain.
   counts_.Set("map_weakest_sigma", std::min(fit.weakest_sigma, 1e9));
   counts_.Set("map_fit_good", fit.good ? 1.0 : 0.0);
-  counts_.Set("map_lost", lost_ ? 1.0 : 0.0);
+  counts_.Set("map_lost", track_.lost() ? 1.0 : 0.0);
 }
 
 std::optional<core::SE3> VisualFrontend::MapGuess(std::optional<core::Timestamp> previous,
@@ -196,56 +133,11 @@ std::optional<core::SE3> VisualFrontend::MapGuess(std::optional<core::Timestamp>
                                                   EstimatorContext& ctx) const {
   const auto a = previous ? frames_.find(*previous) : frames_.end();
   const auto b = frames_.find(stamp);
-  if (a != frames_.end() && b != frames_.end()) {
-    const core::SE3 motion = T_body_camera_ *
-                             (a->second.T_world_camera.Inverse() * b->second.T_world_camera) *
-                             T_body_camera_.Inverse();
-    if (relocalized_ && relocalized_->stamp_ns == *previous)
-      return relocalized_->fit.T_world_body * motion;
-    if (const auto s = ctx.PredictState(*previous)) return s->T_world_body * motion;
-  }
-  if (const auto s = ctx.PredictState(stamp)) return s->T_world_body;
-  return std::nullopt;
-}
-
-void VisualFrontend::JudgeFit(core::Timestamp stamp, const VisualMapFit& fit, bool searched,
-                              EstimatorContext& ctx) {
-  counts_.Add("map_registrations");
-  const bool confirming = relocalized_.has_value();
-  relocalized_.reset();
-  if (fit.good && searched) {
-    // A search's answer in a repetitive scene can be a look-alike: it goes to the graph only
-    // once the next keyframe, tracked from it by the odometry, fits too.
-    relocalized_ = Start{stamp, fit};
-    NoteFit(fit);
-    return;
-  }
-  if (!fit.good) {
-    counts_.Add("map_poor_fits");
-    if (++poor_fits_ >= options_.localization.lost_after_poor_fits && !lost_) {
-      lost_ = true;
-      counts_.Add("map_tracks_lost");
-      ctx.log().Warn("visual: lost in the map at t=" + core::FormatSeconds(stamp) + " s after " +
-                     std::to_string(poor_fits_) + " poor fits (" + Describe(fit) +
-                     "); searching the whole map");
-    }
-    NoteFit(fit);
-    return;
-  }
-  if (lost_ && confirming) {
-    counts_.Add("map_relocalized");
-    ctx.log().Info("visual: relocalized in the map at t=" + core::FormatSeconds(stamp) + " s (" +
-                   Describe(fit) + ")");
-  }
-  lost_ = false;
-  poor_fits_ = 0;
-  NoteFit(fit);
-  core::MapPoseConstraint c;
-  c.stamp_ns = stamp;
-  c.T_world_body = fit.T_world_body;
-  c.information = fit.information;
-  c.source = name();
-  ctx.Add(c);
+  std::optional<core::SE3> motion;
+  if (a != frames_.end() && b != frames_.end())
+    motion = T_body_camera_ * (a->second.T_world_camera.Inverse() * b->second.T_world_camera) *
+             T_body_camera_.Inverse();
+  return track_.Guess(previous, stamp, motion, ctx);
 }
 
 }  // namespace fieldslam::frontends::visual

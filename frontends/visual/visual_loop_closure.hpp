@@ -36,6 +36,7 @@
 #include "core/time.hpp"
 #include "frontends/loop/loop_guard.hpp"
 #include "frontends/loop/visual_place_database.hpp"
+#include "frontends/visual/keyframe_features.hpp"
 #include "frontends/visual/stereo_rectifier.hpp"
 #include "frontends/visual/visual_options.hpp"
 #include "frontends/visual/visual_types.hpp"
@@ -66,15 +67,7 @@ struct VisualLoopClosureOptions {
     v.Field(
         "max_verified_candidates", max_verified_candidates,
         core::Spec("", "place candidates verified per keyframe at most, best first").Range(1, 100));
-    v.Field("max_hamming", max_hamming,
-            core::Spec("bits", "largest descriptor distance of a feature match").Range(1, 256));
-    v.Field("ratio", ratio,
-            core::Spec("", "a match's best distance must be below ratio * the second best")
-                .Range(0.1, 1.0));
-    v.Field("max_reprojection_px", max_reprojection_px,
-            core::Spec("px", "PnP-RANSAC inlier reprojection error").Range(0.1, 50.0));
-    v.Field("ransac_iterations", ransac_iterations,
-            core::Spec("", "PnP-RANSAC iterations").Range(1, 100000));
+    VisitMatchFields(v, max_hamming, ratio, max_reprojection_px, ransac_iterations);
     v.Field("min_inliers", min_inliers,
             core::Spec("", "inliers a closure needs after the stereo refinement").Range(6, 100000));
     v.Field("max_stored_features", max_stored_features,

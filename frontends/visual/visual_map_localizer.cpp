@@ -14,8 +14,9 @@ namespace fieldslam::frontends::visual {
 
 void VisualLocalizationOptions::Visit(core::ConfigVisitor& v) {
   v.Field("candidates", candidates,
-          core::Spec("", "map keyframes verified per keyframe at most, nearest (or best "
-                         "bag-of-words score) first")
+          core::Spec("",
+                     "map keyframes verified per keyframe at most, nearest (or best "
+                     "bag-of-words score) first")
               .Range(1, 100));
   v.Field("search_radius_m", search_radius_m,
           core::Spec("m", "map keyframes farther from the predicted pose are not candidates")
@@ -23,15 +24,7 @@ void VisualLocalizationOptions::Visit(core::ConfigVisitor& v) {
   v.Field("max_view_angle_deg", max_view_angle_deg,
           core::Spec("deg", "nor those whose optical axis is turned more from the prediction's")
               .Range(1.0, 180.0));
-  v.Field("max_hamming", max_hamming,
-          core::Spec("bits", "largest descriptor distance of a feature match").Range(1, 256));
-  v.Field("ratio", ratio,
-          core::Spec("", "a match's best distance must be below ratio * the second best")
-              .Range(0.1, 1.0));
-  v.Field("max_reprojection_px", max_reprojection_px,
-          core::Spec("px", "PnP-RANSAC inlier reprojection error").Range(0.1, 50.0));
-  v.Field("ransac_iterations", ransac_iterations,
-          core::Spec("", "PnP-RANSAC iterations").Range(1, 100000));
+  VisitMatchFields(v, max_hamming, ratio, max_reprojection_px, ransac_iterations);
   v.Field("min_inliers", min_inliers,
           core::Spec("", "inliers a fit to a map keyframe needs after the stereo refinement")
               .Range(6, 100000));
@@ -47,8 +40,9 @@ void VisualLocalizationOptions::Visit(core::ConfigVisitor& v) {
                      "empty: from a GNSS fix (the map's georeference) or the bag-of-words "
                      "search over the map's keyframes"));
   v.Field("initial_search_radius_m", initial_search_radius_m,
-          core::Spec("m", "map keyframes this much farther from a given start or GNSS fix are "
-                          "candidates too")
+          core::Spec("m",
+                     "map keyframes this much farther from a given start or GNSS fix are "
+                     "candidates too")
               .Min(0.0));
   v.Section("vocabulary", vocabulary,
             "the bag of binary words of the search, trained on the map's descriptors at load");

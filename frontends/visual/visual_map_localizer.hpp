@@ -52,11 +52,11 @@ struct VisualLocalizationOptions {
 
 /// One registration against the map.
 struct VisualMapFit {
-  core::SE3 T_world_body;             ///< The registered pose.
-  core::Timestamp map_keyframe = 0;   ///< The map keyframe it registered against.
-  int matches = 0;                    ///< Descriptor matches with that keyframe.
-  int inliers = 0;                    ///< Inliers after the refinement.
-  double inlier_ratio = 0.0;          ///< inliers / matches, 1.
+  core::SE3 T_world_body;            ///< The registered pose.
+  core::Timestamp map_keyframe = 0;  ///< The map keyframe it registered against.
+  int matches = 0;                   ///< Descriptor matches with that keyframe.
+  int inliers = 0;                   ///< Inliers after the refinement.
+  double inlier_ratio = 0.0;         ///< inliers / matches, 1.
   /// 1-sigma of the information's weakest direction (m and rad mixed), infinity when a
   /// direction carries nothing.
   double weakest_sigma = std::numeric_limits<double>::infinity();
