@@ -12,14 +12,29 @@ add_executable(fieldslam
   run_job.cpp
   run_layers.cpp
   run_outputs.cpp
-  simulate_command.cpp)
-target_include_directories(fieldslam PRIVATE ${PROJECT_SOURCE_DIR})
+  simulate_command.cpp
+  sweep_command.cpp
+  sweep_html.cpp
+  sweep_plan.cpp
+  sweep_provenance.cpp
+  sweep_results.cpp
+  sweep_runs.cpp
+  sweep_tables.cpp)
+# The version and git commit the runs and sweeps record (apps/build_info.hpp, at every build).
+add_custom_target(fieldslam_build_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/apps/build_info.hpp
+          -P ${PROJECT_SOURCE_DIR}/cmake/BuildInfo.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/apps/build_info.hpp)
+add_dependencies(fieldslam fieldslam_build_info)
+target_include_directories(fieldslam PRIVATE ${PROJECT_SOURCE_DIR}
+                                             ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(fieldslam PRIVATE fieldslam::core fieldslam::io fieldslam::eval fieldslam::eval_cli
                                         fieldslam::factors fieldslam::frontends
                                         fieldslam::backends fieldslam::mappers fieldslam::api
                                         fieldslam::sim
                                         CLI11::CLI11 nlohmann_json::nlohmann_json
-                                        Threads::Threads)
+                                        OpenSSL::Crypto Threads::Threads)
 fieldslam_set_warnings(fieldslam)
 
 # Example of embedding the library in another program (README, "Embedding").

@@ -27,6 +27,8 @@ void AddDemoCommand(CLI::App& app, Console& console);
 void AddMapCommand(CLI::App& app, Console& console);
 /// `fieldslam run`: the estimator over a dataset, trajectories and reports into a folder.
 void AddRunCommand(CLI::App& app, Console& console);
+/// `fieldslam sweep`: a plan's variants over its datasets, one results table.
+void AddSweepCommand(CLI::App& app, Console& console);
 /// `fieldslam simulate`: write a synthetic dataset with ground truth (sim/).
 void AddSimulateCommand(CLI::App& app, Console& console);
 

@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   fieldslam::apps::AddMapCommand(app, console);
   fieldslam::apps::AddRunCommand(app, console);
   fieldslam::apps::AddSimulateCommand(app, console);
+  fieldslam::apps::AddSweepCommand(app, console);
 
   try {
     app.parse(argc, argv);

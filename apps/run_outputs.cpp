@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "apps/build_info.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "eval/metrics.hpp"
@@ -216,6 +217,7 @@ std::string TimingJson(const RunRecord& r) {
   j["realtime_factor"] = r.wall_s > 0.0 ? stream_s / r.wall_s : 0.0;
   j["measurements_per_s_hz"] = r.wall_s > 0.0 ? static_cast<double>(total) / r.wall_s : 0.0;
   j["peak_rss_mib"] = PeakRssMiB();
+  j["build"] = {{"version", kFieldslamVersion}, {"git_commit", kFieldslamGitCommit}};
   j["notes"] =
       "modules: ms per call by module and measurement kind ('dataset' = reading, 'backend' = "
       "window solve, marginalization and final batch); realtime_factor = stream_duration_s / "

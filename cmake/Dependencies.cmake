@@ -6,6 +6,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d cali
 find_package(TBB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of a sweep's inputs (apps)
 find_package(Threads REQUIRED)
 
 # Debian 12 ships GeographicLib's CMake module here rather than a config file.

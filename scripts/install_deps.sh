@@ -10,7 +10,8 @@ PACKAGES=(
   libgeographiclib-dev libyaml-cpp-dev
   libcli11-dev nlohmann-json3-dev libtbb-dev libnanoflann-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  liblzf-dev zlib1g-dev clang-format
+  liblzf-dev zlib1g-dev libssl-dev clang-format
+  parallel
 )
 
 missing=()

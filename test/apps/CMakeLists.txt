@@ -202,3 +202,27 @@ fieldslam_add_test(apps_water_layer SOURCES water_layer_test.cpp
 target_compile_definitions(apps_water_layer PRIVATE FIELDSLAM_BIN="$<TARGET_FILE:fieldslam>"
                                                     FIELDSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(apps_water_layer fieldslam)
+
+# Sweeps (docs/EXPERIMENTS.md): a plan's mistakes are refused before any run, naming its line;
+# the 2 x 2 example plan over two simulated forests and the KITTI 00 scans, locally, killed and
+# resumed, through GNU parallel and a Slurm array's lines.
+set(SWEEP_PLANS ${CMAKE_CURRENT_SOURCE_DIR}/sweep_plans)
+fieldslam_cli_test(sweep_plan_unknown_key 3 "bad_key.yaml:8: 'lidar.source_voxel': unknown key.*did you mean 'source_voxel_m'"
+                   $<TARGET_FILE:fieldslam> sweep --plan ${SWEEP_PLANS}/bad_key.yaml
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/sweep_bad_key)
+fieldslam_cli_test(sweep_plan_wrong_type 3 "bad_type.yaml:8: 'backend.window_size': expected an integer, got 'ten'"
+                   $<TARGET_FILE:fieldslam> sweep --plan ${SWEEP_PLANS}/bad_type.yaml
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/sweep_bad_type)
+fieldslam_cli_test(sweep_plan_unknown_dataset 3 "unknown_dataset.yaml:7: dataset 'missing': .*no_such_dataset: dataset folder does not exist"
+                   $<TARGET_FILE:fieldslam> sweep --plan ${SWEEP_PLANS}/unknown_dataset.yaml
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/sweep_unknown_dataset)
+fieldslam_cli_test(sweep_collect_not_a_sweep 5 "sweep.json.*not a sweep folder"
+                   $<TARGET_FILE:fieldslam> sweep collect ${CMAKE_CURRENT_SOURCE_DIR})
+if(EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans AND EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/kitti_gt)
+  add_test(NAME apps.sweep_local_resumed_parallel_slurm
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep_run.sh $<TARGET_FILE:fieldslam>
+                   ${PROJECT_SOURCE_DIR}/configs/sweeps/lidar_voxel_window.yaml
+                   ${CMAKE_CURRENT_BINARY_DIR}/sweep_run)
+  set_tests_properties(apps.sweep_local_resumed_parallel_slurm PROPERTIES TIMEOUT 600
+                       LABELS realdata RUN_SERIAL TRUE)
+endif()
