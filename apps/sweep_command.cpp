@@ -23,8 +23,9 @@ struct SweepArgs {
   bool resume = false;
 };
 
-// --resume continues the same sweep only: the folder's manifest must list the same runs.
-void CheckSameSweep(const sweep::SweepSetup& s, const std::string& program) {
+// --resume continues the same sweep only: the folder's manifest must list the same runs (their
+// arguments: the program's path may differ, a job list's or a moved build's).
+void CheckSameSweep(const sweep::SweepSetup& s) {
   const fs::path manifest = fs::path(s.out) / "sweep.json";
   core::ErrorLocation at;
   at.file = manifest.string();
@@ -32,15 +33,16 @@ void CheckSameSweep(const sweep::SweepSetup& s, const std::string& program) {
     throw core::Error(core::ErrorKind::kNotFound, at,
                       "--resume: no sweep was started in this folder (no sweep.json)");
   const auto old = nlohmann::json::parse(io::ReadFileBytes(manifest.string()), nullptr, false);
-  std::vector<std::string> before, now;
+  nlohmann::json before = nlohmann::json::array(), now = nlohmann::json::array();
   if (old.is_object() && old.contains("runs") && old["runs"].is_array())
-    for (const auto& r : old["runs"]) before.push_back(r.value("command", std::string()));
-  for (const sweep::SweepRun& r : s.runs) now.push_back(sweep::RunCommand(s, r, program, ""));
+    for (const auto& r : old["runs"])
+      before.push_back(r.is_object() && r.contains("arguments") ? r["arguments"] : nullptr);
+  for (const sweep::SweepRun& r : s.runs) now.push_back(sweep::RunArguments(s, r, ""));
   if (before != now)
     throw core::Error(core::ErrorKind::kConfig, at,
                       "--resume: the sweep in this folder was started with other runs (" +
                           std::to_string(before.size()) + " then, " + std::to_string(now.size()) +
-                          " now, or other commands); resume it with the plan it was started "
+                          " now, or other arguments); resume it with the plan it was started "
                           "with, or use a new --out");
 }
 
@@ -70,16 +72,28 @@ void Tables(const std::string& dir, Console& console) {
 void RunSweep(const SweepArgs& a, Console& console) {
   const sweep::Plan plan = sweep::ReadPlan(a.plan);  // every check before any run
   const sweep::SweepSetup setup = sweep::Expand(plan, a.out);
-  const std::string self = fs::read_symlink("/proc/self/exe").string();
-  if (a.resume) CheckSameSweep(setup, self);
+  const std::string self = sweep::SelfProgram();
+  if (a.resume) {
+    CheckSameSweep(setup);
+  } else if (fs::exists(fs::path(setup.out) / "sweep.json")) {
+    // Its runs would stand beside the new ones' until replaced: never mix two sweeps.
+    core::ErrorLocation at;
+    at.file = (fs::path(setup.out) / "sweep.json").string();
+    throw core::Error(core::ErrorKind::kConfig, at,
+                      "the folder already holds a sweep: continue it with --resume, or give "
+                      "another --out");
+  }
   fs::create_directories(setup.out);
   sweep::WriteManifest(setup, a.emit.empty() ? self : a.program);
-  console.Out("sweep " + a.plan + ": " + std::to_string(plan.variants.size()) + " variants x " +
-              std::to_string(plan.datasets.size()) +
-              " datasets = " + std::to_string(setup.runs.size()) + " runs" +
-              (setup.simulations.empty()
-                   ? ""
-                   : ", " + std::to_string(setup.simulations.size()) + " simulated datasets"));
+  console.Out(
+      "sweep " + a.plan + ": " + std::to_string(setup.runs.size()) + " runs (" +
+      std::to_string(plan.variants.size()) + " variants over " +
+      std::to_string(plan.datasets.size()) + " datasets" +
+      (plan.repeats > 1 ? ", the simulated ones " + std::to_string(plan.repeats) + " times" : "") +
+      ")" +
+      (setup.simulations.empty()
+           ? ""
+           : ", " + std::to_string(setup.simulations.size()) + " simulated datasets"));
   if (!a.emit.empty()) {
     const std::string root =
         fs::absolute(a.root.empty() ? "." : a.root).lexically_normal().string();
@@ -95,7 +109,9 @@ void RunSweep(const SweepArgs& a, Console& console) {
                   ", then fieldslam sweep collect " + setup.out);
     return;
   }
-  const int jobs = a.jobs > 0 ? a.jobs : std::max(1u, std::thread::hardware_concurrency());
+  // By default as many runs as their threads fill the cores.
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int jobs = a.jobs > 0 ? a.jobs : std::max(1, cores / std::max(1, plan.threads));
   const sweep::ExecutionSummary e = sweep::Execute(
       setup, self, jobs, a.resume, [&console](const std::string& line) { console.Out(line); });
   console.Out(std::to_string(e.ran) + " runs made, " + std::to_string(e.skipped) +
@@ -111,7 +127,7 @@ void AddSweepCommand(CLI::App& app, Console& console) {
       "sweep",
       "Run a plan's config variants over its datasets (in parallel on the local cores, or as "
       "GNU parallel / Slurm job lists) and write one results table (CSV, Markdown, HTML). "
-      "Example: fieldslam sweep --plan configs/sweeps/example.yaml --out /tmp/sweep");
+      "Example: fieldslam sweep --plan configs/sweeps/lidar_voxel_window.yaml --out /tmp/sweep");
   auto a = std::make_shared<SweepArgs>();
   cmd->add_option(
       "--plan", a->plan,

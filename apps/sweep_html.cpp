@@ -17,6 +17,23 @@ constexpr double kW = 560, kH = 300, kLeft = 70, kRight = 20, kTop = 20, kBottom
 const char* const kColors[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd",
                                "#ff7f0e", "#8c564b", "#e377c2", "#17becf"};
 
+std::string Esc(const std::string& t) {
+  std::string out;
+  for (char c : t) {
+    if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '&')
+      out += "&amp;";
+    else if (c == '"')
+      out += "&quot;";
+    else
+      out += c;
+  }
+  return out;
+}
+
 std::string Short(double v) {
   char b[32];
   std::snprintf(b, sizeof(b), "%.3g", v);
@@ -41,7 +58,7 @@ Axis AxisOf(std::vector<double> v) {
 
 std::string Frame(const std::string& title, const Axis& y, const std::string& y_label,
                   const std::string& x_label) {
-  std::string s = "<figure><figcaption>" + title + "</figcaption><svg width=\"" + Short(kW) +
+  std::string s = "<figure><figcaption>" + Esc(title) + "</figcaption><svg width=\"" + Short(kW) +
                   "\" height=\"" + Short(kH) + "\" viewBox=\"0 0 " + Short(kW) + " " + Short(kH) +
                   "\" xmlns=\"http://www.w3.org/2000/svg\" font-size=\"11\">";
   s += "<rect x=\"" + Short(kLeft) + "\" y=\"" + Short(kTop) + "\" width=\"" +
@@ -55,9 +72,9 @@ std::string Frame(const std::string& title, const Axis& y, const std::string& y_
          Short(py + 4) + "\" text-anchor=\"end\">" + Short(v) + "</text>";
   }
   s += "<text x=\"14\" y=\"" + Short((kTop + kH - kBottom) / 2) + "\" transform=\"rotate(-90 14 " +
-       Short((kTop + kH - kBottom) / 2) + ")\" text-anchor=\"middle\">" + y_label + "</text>";
+       Short((kTop + kH - kBottom) / 2) + ")\" text-anchor=\"middle\">" + Esc(y_label) + "</text>";
   s += "<text x=\"" + Short((kLeft + kW - kRight) / 2) + "\" y=\"" + Short(kH - 8) +
-       "\" text-anchor=\"middle\">" + x_label + "</text>";
+       "\" text-anchor=\"middle\">" + Esc(x_label) + "</text>";
   return s;
 }
 
@@ -84,7 +101,7 @@ std::string KeyPlot(const std::vector<RunRow>& rows, std::size_t key, const std:
   };
   for (std::size_t i = 0; i < values.size(); ++i)
     s += "<text x=\"" + Short(px(i)) + "\" y=\"" + Short(kH - kBottom + 16) +
-         "\" text-anchor=\"middle\">" + values[i] + "</text>";
+         "\" text-anchor=\"middle\">" + Esc(values[i]) + "</text>";
   for (std::size_t d = 0; d < datasets.size(); ++d) {
     const std::string color = kColors[d % 8];
     std::map<std::size_t, std::vector<double>> at;
@@ -115,9 +132,13 @@ std::string KeyPlot(const std::vector<RunRow>& rows, std::size_t key, const std:
 
 // Per variant: mean ms per frame against mean APE; the variants no other beats on both.
 std::string ParetoPlot(const std::vector<RunRow>& rows) {
+  // Only variants whose every run succeeded: a mean over fewer datasets is not comparable.
+  std::set<std::size_t> incomplete;
+  for (const RunRow& r : rows)
+    if (r.status != "ok" || !r.ape_rmse_m || !r.ms_per_frame) incomplete.insert(r.variant);
   std::map<std::size_t, std::pair<std::vector<double>, std::vector<double>>> by;
   for (const RunRow& r : rows)
-    if (r.status == "ok" && r.ape_rmse_m && r.ms_per_frame) {
+    if (!incomplete.count(r.variant)) {
       by[r.variant].first.push_back(*r.ms_per_frame);
       by[r.variant].second.push_back(*r.ape_rmse_m);
     }
@@ -141,7 +162,8 @@ std::string ParetoPlot(const std::vector<RunRow>& rows) {
   }
   const Axis x = AxisOf(xs), y = AxisOf(ys);
   std::string s = Frame(
-      "Accuracy against time per variant (mean over its runs); red: the Pareto "
+      "Accuracy against time per variant (mean over its runs; variants with a failed run left "
+      "out); red: the Pareto "
       "front",
       y, "APE RMSE (m)", "ms per frame");
   for (int k = 0; k <= 4; ++k) {

@@ -4,6 +4,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <functional>
 #include <set>
@@ -33,15 +34,28 @@ std::string Scalar(const std::string& plan, const YAML::Node& n, const std::stri
   return n.Scalar();
 }
 
-// A value as YAML text for --set (flow style keeps lists on one line).
+// A value as YAML text for --set, read as YAML again there: flow style keeps lists on one
+// line, and a quoted scalar stays quoted ("null", "#1", "" are strings).
 std::string ValueText(const YAML::Node& n) {
-  if (n.IsScalar()) return n.Scalar();
+  if (n.IsScalar() && n.Tag() != "!") return n.Scalar();
   YAML::Emitter e;
+  if (n.IsScalar()) e << YAML::DoubleQuoted;
   e << YAML::Flow << n;
   return e.c_str();
 }
 
+// One line per run in the job lists: no value or path may hold a line break.
+void OneLine(const std::string& plan, const YAML::Node& at, const std::string& text) {
+  if (text.find_first_of("\n\r") != std::string::npos)
+    Fail(plan, at, "a value or path with a line break cannot go into a command line");
+}
+
 std::string PathFrom(const std::string& plan, const std::string& path) {
+  if (path.find_first_of("\n\r") != std::string::npos) {
+    core::ErrorLocation at;
+    at.file = plan;
+    throw core::Error(core::ErrorKind::kConfig, at, "a path with a line break: '" + path + "'");
+  }
   const fs::path p(path);
   return (p.is_absolute() ? p : fs::path(plan).parent_path() / p).lexically_normal().string();
 }
@@ -94,19 +108,33 @@ void ReadDatasets(Plan& p, const YAML::Node& list) {
     ds.line = d.Mark().line + 1;
     if (!d["name"]) Fail(p.file, d, "a dataset needs a name");
     ds.name = Scalar(p.file, d["name"], "name");
-    if (ds.name.empty() || ds.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRS"
-                                                     "TUVWXYZ0123456789_.-") != std::string::npos)
-      Fail(p.file, d["name"], "dataset name '" + ds.name + "': letters, digits, _ . - only");
+    if (ds.name.empty() || ds.name[0] == '.' ||
+        ds.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRS"
+                                  "TUVWXYZ0123456789_.-") != std::string::npos)
+      Fail(p.file, d["name"],
+           "dataset name '" + ds.name + "': letters, digits, _ . - only, not starting with .");
     if (!names.insert(ds.name).second)
       Fail(p.file, d["name"], "dataset name '" + ds.name + "' given twice");
     if (static_cast<bool>(d["path"]) == static_cast<bool>(d["simulate"]))
       Fail(p.file, d, "dataset '" + ds.name + "': give either path or simulate");
     ds.set = Strings(p.file, d["set"], "set");
     ds.simulate_set = Strings(p.file, d["simulate_set"], "simulate_set");
+    for (const std::string& o : ds.simulate_set)
+      if (o.rfind("sim.", 0) != 0)
+        Fail(p.file, d["simulate_set"],
+             "simulate_set: '" + o + "' is not a sim.* key (fieldslam simulate reads only sim)");
+    if (p.repeats > 1)
+      for (const std::string& o : ds.simulate_set)
+        if (o.rfind("sim.seed=", 0) == 0)
+          Fail(p.file, d["simulate_set"],
+               "simulate_set sets sim.seed, which repeats > 1 sets to 1..repeats");
     if (d["path"]) {
       ds.path = PathFrom(p.file, Scalar(p.file, d["path"], "path"));
       try {
-        io::DetectDatasetFormat(ds.path);
+        std::vector<core::ConfigOverride> o;
+        for (const std::string& x : ds.set) o.push_back(core::ParseOverride(x));
+        io::DetectDatasetFormat(
+            ds.path, core::LoadConfigSection<io::DatasetOptions>(p.base_config, "dataset", o));
       } catch (const core::Error& e) {
         Fail(p.file, d["path"], "dataset '" + ds.name + "': " + e.what());
       }
@@ -140,8 +168,13 @@ void ReadGrid(Plan& p, const YAML::Node& grid) {
     const std::string key = kv.first.Scalar();
     if (!kv.second.IsSequence() || kv.second.size() == 0)
       Fail(p.file, kv.second, "grid key '" + key + "': a non-empty list of values");
+    if (std::find(p.varied_keys.begin(), p.varied_keys.end(), key) != p.varied_keys.end())
+      Fail(p.file, kv.first, "grid key '" + key + "' given twice");
     std::vector<YAML::Node> values(kv.second.begin(), kv.second.end());
-    for (const YAML::Node& v : values) CheckOverrides(p, {key + "=" + ValueText(v)}, v);
+    for (const YAML::Node& v : values) {
+      OneLine(p.file, v, ValueText(v));
+      CheckOverrides(p, {key + "=" + ValueText(v)}, v);
+    }
     p.varied_keys.push_back(key);
     axes.emplace_back(key, values);
   }
@@ -166,6 +199,7 @@ void ReadVariants(Plan& p, const YAML::Node& list) {
     std::vector<std::string> overrides;
     for (const auto& kv : item) {
       const std::string key = kv.first.Scalar();
+      OneLine(p.file, kv.second, ValueText(kv.second));
       v.values.emplace_back(key, ValueText(kv.second));
       overrides.push_back(key + "=" + ValueText(kv.second));
       if (std::find(p.varied_keys.begin(), p.varied_keys.end(), key) == p.varied_keys.end())

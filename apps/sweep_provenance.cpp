@@ -26,7 +26,9 @@ nlohmann::json MachineJson() {
   for (std::string line; std::getline(cpu, line);) {
     if (line.rfind("model name", 0) != 0) continue;
     const auto colon = line.find(':');
-    if (colon != std::string::npos) model = line.substr(line.find_first_not_of(" \t", colon + 1));
+    const auto start =
+        colon == std::string::npos ? colon : line.find_first_not_of(" \t", colon + 1);
+    if (start != std::string::npos) model = line.substr(start);
     break;
   }
   return {{"cores", std::thread::hardware_concurrency()}, {"model", model}};
@@ -66,7 +68,9 @@ nlohmann::json InputProvenance(const SweepSetup& s) {
     if (!d.simulate.empty()) files.insert(d.simulate);
     if (!d.ground_truth.empty()) files.insert(d.ground_truth);
     if (d.path.empty()) continue;
-    for (const auto& e : fs::recursive_directory_iterator(d.path))
+    for (const auto& e : fs::recursive_directory_iterator(
+             d.path, fs::directory_options::follow_directory_symlink |
+                         fs::directory_options::skip_permission_denied))
       if (e.is_regular_file()) files.insert(fs::absolute(e.path()).lexically_normal().string());
   }
   nlohmann::json out = nlohmann::json::object();

@@ -92,6 +92,40 @@ void ReadTiming(const json& t, RunRow& row) {
   }
 }
 
+// The rows of the manifest's runs (json exceptions propagate to Collect).
+std::vector<RunRow> Rows(const fs::path& root, const json& manifest) {
+  std::vector<RunRow> rows;
+  for (const json& r : manifest["runs"]) {
+    RunRow row;
+    row.id = r.value("id", std::string());
+    row.variant = r.value("variant", std::size_t{0});
+    row.dataset = r.value("dataset", std::string());
+    row.seed = r.value("seed", 0);
+    if (r.contains("values") && r["values"].is_object())
+      for (const std::string& key : manifest.value("varied_keys", std::vector<std::string>{}))
+        row.values.emplace_back(key, r["values"].value(key, std::string()));
+    // Only a plain name: collect reads nothing outside the sweep folder.
+    const bool plain =
+        !row.id.empty() && row.id[0] != '.' && row.id.find_first_of("/\\") == std::string::npos;
+    const fs::path run = root / "runs" / (plain ? row.id : std::string("invalid"));
+    std::ifstream status(run / "exit_status");
+    if (plain && status >> row.exit_status) {
+      row.status = row.exit_status == 0 ? "ok" : "failed";
+      if (row.exit_status != 0) row.error = ErrorLine(run / "stdout.txt");
+      try {
+        if (const auto report = ReadJson(run / "report.json")) ReadReport(*report, row);
+        if (const auto timing = ReadJson(run / "timing.json")) ReadTiming(*timing, row);
+      } catch (const json::exception&) {
+        row.error = "its report.json or timing.json is malformed";
+      }
+      if (fs::is_regular_file(run / "config.yaml"))
+        row.config_sha256 = Sha256OfFile((run / "config.yaml").string());
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
 }  // namespace
 
 std::string Number(double v) {
@@ -115,26 +149,11 @@ std::vector<RunRow> Collect(const std::string& dir, json* manifest_out) {
   if (!manifest || !manifest->contains("runs") || !(*manifest)["runs"].is_array())
     throw core::Error(core::ErrorKind::kInput, at, "not a sweep manifest (no runs)");
   std::vector<RunRow> rows;
-  for (const json& r : (*manifest)["runs"]) {
-    RunRow row;
-    row.id = r.value("id", std::string());
-    row.variant = r.value("variant", std::size_t{0});
-    row.dataset = r.value("dataset", std::string());
-    row.seed = r.value("seed", 0);
-    if (r.contains("values") && r["values"].is_object())
-      for (const std::string& key : (*manifest).value("varied_keys", std::vector<std::string>{}))
-        row.values.emplace_back(key, r["values"].value(key, std::string()));
-    const fs::path run = root / "runs" / row.id;
-    std::ifstream status(run / "exit_status");
-    if (!row.id.empty() && status >> row.exit_status) {
-      row.status = row.exit_status == 0 ? "ok" : "failed";
-      if (row.exit_status != 0) row.error = ErrorLine(run / "stdout.txt");
-      if (const auto report = ReadJson(run / "report.json")) ReadReport(*report, row);
-      if (const auto timing = ReadJson(run / "timing.json")) ReadTiming(*timing, row);
-      if (fs::is_regular_file(run / "config.yaml"))
-        row.config_sha256 = Sha256OfFile((run / "config.yaml").string());
-    }
-    rows.push_back(row);
+  try {
+    rows = Rows(root, *manifest);
+  } catch (const json::exception& e) {
+    throw core::Error(core::ErrorKind::kInput, at,
+                      std::string("a malformed sweep manifest: ") + e.what());
   }
   if (manifest_out) *manifest_out = *manifest;
   return rows;

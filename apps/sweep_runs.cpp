@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <csignal>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -25,6 +27,13 @@ namespace fs = std::filesystem;
 std::string Relative(const std::string& path, const std::string& root) {
   if (root.empty()) return path;
   return fs::path(path).lexically_proximate(root).string();
+}
+
+// A string as a double-quoted YAML scalar (a path with '#', ': ' or spaces stays one string).
+std::string YamlQuoted(const std::string& text) {
+  std::string q = "\"";
+  for (char c : text) q += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+  return q + "\"";
 }
 
 std::string Padded(std::size_t i, std::size_t count) {
@@ -90,7 +99,8 @@ std::vector<std::string> RunArguments(const SweepSetup& s, const SweepRun& run,
                                 Relative((fs::path(s.out) / "runs" / run.id).string(), root)};
   for (const PlanDataset& d : s.plan.datasets)
     if (d.name == run.dataset && !d.ground_truth.empty())
-      a.insert(a.end(), {"--set", "dataset.ground_truth=" + Relative(d.ground_truth, root)});
+      a.insert(a.end(),
+               {"--set", "dataset.ground_truth=" + YamlQuoted(Relative(d.ground_truth, root))});
   for (const std::string& o : run.overrides) a.insert(a.end(), {"--set", o});
   return a;
 }
@@ -102,6 +112,8 @@ std::vector<std::string> SimulateArguments(const SweepSimulation& sim, const std
   return a;
 }
 
+std::string SelfProgram() { return fs::read_symlink("/proc/self/exe").string(); }
+
 bool IsComplete(const SweepSetup& s, const SweepRun& run) {
   return fs::is_regular_file(fs::path(s.out) / "runs" / run.id / "exit_status");
 }
@@ -109,6 +121,22 @@ bool IsComplete(const SweepSetup& s, const SweepRun& run) {
 namespace {
 
 constexpr const char* kSimulationComplete = ".sweep_complete";
+
+// What made a simulated dataset: its arguments and the sim config's SHA-256, kept in its
+// .sweep_complete; a dataset made otherwise is made again.
+std::string SimulationStamp(const SweepSimulation& sim) {
+  std::string stamp = Sha256OfFile(sim.config) + "\n";
+  for (const std::string& a : SimulateArguments(sim, "")) stamp += a + "\n";
+  return stamp;
+}
+
+bool SimulationDone(const SweepSimulation& sim) {
+  const fs::path marker = fs::path(sim.dir) / kSimulationComplete;
+  if (!fs::is_regular_file(marker)) return false;
+  std::ifstream in(marker);
+  const std::string stamp((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return stamp == SimulationStamp(sim);
+}
 
 // One child process: `program args`, its console into `console`.
 pid_t Spawn(const std::string& program, const std::vector<std::string>& args,
@@ -118,6 +146,8 @@ pid_t Spawn(const std::string& program, const std::vector<std::string>& args,
   std::vector<char*> argv;
   for (std::string& a : all) argv.push_back(a.data());
   argv.push_back(nullptr);
+  // The running binary itself, whatever happens to its path during the sweep (a rebuild).
+  const std::string exec_path = program == SelfProgram() ? "/proc/self/exe" : program;
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) IoError(console, "cannot start a process");
@@ -130,7 +160,7 @@ pid_t Spawn(const std::string& program, const std::vector<std::string>& args,
     dup2(fd, STDOUT_FILENO);
     dup2(fd, STDERR_FILENO);
     close(fd);
-    execv(program.c_str(), argv.data());
+    execv(exec_path.c_str(), argv.data());
     _exit(127);
   }
   return pid;
@@ -181,7 +211,7 @@ ExecutionSummary Execute(const SweepSetup& s, const std::string& program, int jo
   // The simulated datasets first (a complete one is kept: the same config gives the same bytes).
   std::vector<std::size_t> sims;
   for (std::size_t i = 0; i < s.simulations.size(); ++i)
-    if (!fs::exists(fs::path(s.simulations[i].dir) / kSimulationComplete)) sims.push_back(i);
+    if (!SimulationDone(s.simulations[i])) sims.push_back(i);
   std::map<std::string, bool> simulation_failed;
   RunPool(
       sims.size(), jobs,
@@ -194,7 +224,8 @@ ExecutionSummary Execute(const SweepSetup& s, const std::string& program, int jo
       [&](std::size_t k, int code) {
         const SweepSimulation& sim = s.simulations[sims[k]];
         if (code == 0) {
-          core::WriteFileAtomically((fs::path(sim.dir) / kSimulationComplete).string(), "");
+          core::WriteFileAtomically((fs::path(sim.dir) / kSimulationComplete).string(),
+                                    SimulationStamp(sim));
           ++summary.simulated;
           return;
         }
@@ -227,9 +258,11 @@ ExecutionSummary Execute(const SweepSetup& s, const std::string& program, int jo
         fs::remove_all(dir);  // nothing of an earlier, interrupted attempt stays
         fs::create_directories(dir);
         if (simulation_failed.count(run.dataset_dir)) {
+          // No exit_status: the run stays to be made, by --resume once the dataset is.
           core::WriteFileAtomically((dir / "stdout.txt").string(),
                                     "error: the simulation of " + run.dataset_dir + " failed\n");
-          record(run, 125);
+          ++summary.failed;
+          progress("run " + run.id + " not made: its dataset's simulation failed");
           return -1;
         }
         return Spawn(program, RunArguments(s, run, ""), (dir / "stdout.txt").string());
@@ -268,14 +301,15 @@ std::vector<std::string> EmitJobs(const SweepSetup& s, const std::string& kind,
   std::string prepare, jobs;
   for (const SweepSimulation& sim : s.simulations) {
     const std::string dir = Quote(Relative(sim.dir, root));
-    prepare += "mkdir -p " + Quote(Relative(fs::path(sim.dir).parent_path().string(), root)) +
-               " && " + Line(program, SimulateArguments(sim, root)) + " > " + dir +
-               ".log 2>&1 && touch " + dir + "/" + kSimulationComplete + "\n";
+    prepare += "rm -rf " + dir + " && mkdir -p " +
+               Quote(Relative(fs::path(sim.dir).parent_path().string(), root)) + " && " +
+               Line(program, SimulateArguments(sim, root)) + " > " + dir + ".log 2>&1 && touch " +
+               dir + "/" + kSimulationComplete + "\n";
   }
   for (const SweepRun& run : s.runs) {
     const std::string dir = Quote(Relative((out / "runs" / run.id).string(), root));
-    jobs += "mkdir -p " + dir + " && " + RunCommand(s, run, program, root) + " > " + dir +
-            "/stdout.txt 2>&1; echo $? > " + dir + "/exit_status.tmp && mv " + dir +
+    jobs += "rm -rf " + dir + " && mkdir -p " + dir + " && " + RunCommand(s, run, program, root) +
+            " > " + dir + "/stdout.txt 2>&1; echo $? > " + dir + "/exit_status.tmp && mv " + dir +
             "/exit_status.tmp " + dir + "/exit_status\n";
   }
   std::vector<std::string> written;
@@ -331,6 +365,7 @@ void WriteManifest(const SweepSetup& s, const std::string& program) {
                     {"dataset", r.dataset},
                     {"seed", r.seed},
                     {"dataset_dir", r.dataset_dir},
+                    {"arguments", RunArguments(s, r, "")},
                     {"command", RunCommand(s, r, program, "")}});
   }
   nlohmann::json j;

@@ -58,6 +58,9 @@ std::string RunCommand(const SweepSetup& s, const SweepRun& run, const std::stri
 /// `fieldslam simulate` arguments of `sim`.
 std::vector<std::string> SimulateArguments(const SweepSimulation& sim, const std::string& root);
 
+/// This fieldslam's path (/proc/self/exe resolved): what a local sweep runs.
+std::string SelfProgram();
+
 /// Writes sweep.json (atomically): the runs, their command lines, the inputs' provenance.
 void WriteManifest(const SweepSetup& s, const std::string& program);
 

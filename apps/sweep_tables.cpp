@@ -174,7 +174,17 @@ std::string Csv(const std::vector<RunRow>& rows, const std::vector<Column>& cols
   return out;
 }
 
+std::string ProvenanceText(const json& m, bool markdown);
+
 std::string Provenance(const json& m, bool markdown) {
+  try {
+    return ProvenanceText(m, markdown);
+  } catch (const json::exception&) {
+    return "(the manifest's provenance is malformed)";
+  }
+}
+
+std::string ProvenanceText(const json& m, bool markdown) {
   std::ostringstream s;
   const json machine = m.value("machine", json::object());
   const json build = m.value("fieldslam", json::object());

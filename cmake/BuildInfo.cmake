@@ -1,12 +1,12 @@
 # Writes OUT (apps/build_info.hpp in the build tree): fieldslam's version and the git commit of
-# SOURCE_DIR, "+dirty" with uncommitted changes, "unknown" outside a git checkout. Run at every
+# SOURCE_DIR, "+dirty" with uncommitted changes or untracked files, "unknown" outside a git checkout. Run at every
 # build (a target), and rewritten only when the content changes (no needless relinks).
 execute_process(COMMAND git -C "${SOURCE_DIR}" rev-parse HEAD OUTPUT_VARIABLE commit
                 RESULT_VARIABLE rc OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 if(NOT rc EQUAL 0 OR commit STREQUAL "")
   set(commit "unknown")
 else()
-  execute_process(COMMAND git -C "${SOURCE_DIR}" status --porcelain --untracked-files=no
+  execute_process(COMMAND git -C "${SOURCE_DIR}" status --porcelain
                   OUTPUT_VARIABLE changes OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
   if(NOT changes STREQUAL "")
     set(commit "${commit}+dirty")

@@ -7,6 +7,7 @@
 /// repetitive scene is not handed to the graph). The fits are the frontend's own (`Fit` has
 /// T_world_body, information and good); its registration and its messages' details stay there.
 
+#include <algorithm>
 #include <optional>
 #include <string>
 #include <vector>
@@ -26,6 +27,14 @@ namespace fieldslam::frontends {
   core::ErrorLocation at;
   at.file = map.name;
   throw core::Error(core::ErrorKind::kInput, at, message);
+}
+
+/// The map's section `name`; MapError "no 'name' section: <why>" when it has none.
+inline const std::string& MapSectionOf(const core::LocalizationMap& map, const std::string& name,
+                                       const std::string& why) {
+  const auto section = map.sections.find(name);
+  if (section == map.sections.end()) MapError(map, "no '" + name + "' section: " + why);
+  return section->second;
 }
 
 /// The keyframes' poses must be rigid transforms (MapError otherwise).
@@ -197,6 +206,15 @@ class MapTrack {
     if (!c.information.isZero(0.0)) ctx.Add(c);
   }
   bool lost() const { return lost_; }
+  /// The newest fit's figures (`Fit` has inlier_ratio and weakest_sigma) and the track's state
+  /// in `counts`, for diagnostics.json and api::MapQuality.
+  void NoteFit(const Fit& fit, core::Counters& counts) const {
+    counts.Set("map_inlier_ratio", fit.inlier_ratio);
+    // Finite for diagnostics.json: 1e9 stands for a direction the map does not constrain.
+    counts.Set("map_weakest_sigma", std::min(fit.weakest_sigma, 1e9));
+    counts.Set("map_fit_good", fit.good ? 1.0 : 0.0);
+    counts.Set("map_lost", lost_ ? 1.0 : 0.0);
+  }
 
  private:
   static constexpr int kGuessedAttempts = 5;

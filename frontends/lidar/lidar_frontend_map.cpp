@@ -69,13 +69,12 @@ std::map<std::string, std::string> LidarFrontend::MapSections() const {
 bool LidarFrontend::LoadMap(const core::LocalizationMap& map) {
   CheckLocalizerOptions(options_.localization);
   (void)InitialPoseOf(options_.localization);  // a malformed start is a config error now
-  const auto section = map.sections.find(kScansSection);
-  if (section == map.sections.end())
-    MapError(map, std::string("no '") + kScansSection +
-                      "' section: the map was saved without LiDAR scans (lidar_frontend."
-                      "map_scans) and the LiDAR cannot localize on it");
+  const std::string& section = MapSectionOf(
+      map, kScansSection,
+      "the map was saved without LiDAR scans (lidar_frontend.map_scans) and the LiDAR cannot "
+      "localize on it");
   CheckMapPoses(map);
-  const auto scans = DecodeKeyframeScans(section->second, map.name);
+  const auto scans = DecodeKeyframeScans(section, map.name);
   // The scans by stamp, placed with the keyframes' saved poses.
   std::map<core::Timestamp, const std::vector<Eigen::Vector3f>*> by_stamp;
   for (const auto& [stamp, points] : scans) by_stamp[stamp] = &points;
@@ -139,11 +138,7 @@ void LidarFrontend::TryStart(core::Timestamp stamp, const std::vector<Eigen::Vec
 }
 
 void LidarFrontend::NoteFit(const MapFit& fit) {
-  counts_.Set("map_inlier_ratio", fit.inlier_ratio);
-  // Finite for diagnostics.json: 1e9 stands for a direction the map does not constrain.
-  counts_.Set("map_weakest_sigma", std::min(fit.weakest_sigma, 1e9));
-  counts_.Set("map_fit_good", fit.good ? 1.0 : 0.0);
-  counts_.Set("map_lost", track_.lost() ? 1.0 : 0.0);
+  track_.NoteFit(fit, counts_);
   counts_.Set("map_points", static_cast<double>(localizer_->NumPoints()));
 }
 

@@ -58,15 +58,13 @@ std::map<std::string, std::string> VisualFrontend::MapSections() const {
 
 bool VisualFrontend::LoadMap(const core::LocalizationMap& map) {
   (void)InitialPoseOf(options_.localization);  // a malformed start is a config error now
-  const auto section = map.sections.find(kFeaturesSection);
-  if (section == map.sections.end())
-    MapError(map, std::string("no '") + kFeaturesSection +
-                      "' section: the map was saved without stereo features (visual_frontend."
-                      "map_features) and the visual frontend cannot localize on it");
+  const std::string& section = MapSectionOf(
+      map, kFeaturesSection,
+      "the map was saved without stereo features (visual_frontend.map_features) and the visual "
+      "frontend cannot localize on it");
   CheckMapPoses(map);
   std::map<core::Timestamp, StereoFeatures> by_stamp;
-  for (auto& [stamp, f] : DecodeKeyframeFeatures(section->second, map.name))
-    by_stamp[stamp] = std::move(f);
+  for (auto& [stamp, f] : DecodeKeyframeFeatures(section, map.name)) by_stamp[stamp] = std::move(f);
   std::vector<core::MapKeyframePose> poses;
   std::vector<StereoFeatures> features;
   for (const core::MapKeyframePose& k : map.keyframes) {
@@ -120,13 +118,7 @@ void VisualFrontend::TryStart(core::Timestamp stamp, const StereoFeatures& featu
   if (track_.NoteStart(stamp, fit, where.from, Describe(fit), ctx, counts_)) NoteFit(fit);
 }
 
-void VisualFrontend::NoteFit(const VisualMapFit& fit) {
-  counts_.Set("map_inlier_ratio", fit.inlier_ratio);
-  // Finite for diagnostics.json: 1e9 stands for a direction the map does not constrain.
-  counts_.Set("map_weakest_sigma", std::min(fit.weakest_sigma, 1e9));
-  counts_.Set("map_fit_good", fit.good ? 1.0 : 0.0);
-  counts_.Set("map_lost", track_.lost() ? 1.0 : 0.0);
-}
+void VisualFrontend::NoteFit(const VisualMapFit& fit) { track_.NoteFit(fit, counts_); }
 
 std::optional<core::SE3> VisualFrontend::MapGuess(std::optional<core::Timestamp> previous,
                                                   core::Timestamp stamp,

@@ -49,6 +49,9 @@ html = open(d + "/results.html").read()
 assert "<svg" in html and "Pareto" in html and "<script" not in html
 print("local sweep: 12 rows, metrics equal to the runs' reports")
 PY
+# A second sweep into the same folder is refused (two sweeps never mix).
+if "$bin" sweep --plan "$plan" --out "$out/local" > "$out/again.txt" 2>&1; then exit 1; fi
+grep -q "already holds a sweep" "$out/again.txt"
 # The same run by hand gives the same APE.
 cmd=$(python3 -c "
 import json, sys
