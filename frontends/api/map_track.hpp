@@ -136,6 +136,18 @@ class MapTrack {
     return StartPose{start_carried_.value_or(start_->fit.T_world_body), 1.0, core::DegToRad(5.0)};
   }
 
+  /// Guess with the motion `motion_of(frame at previous, frame at stamp)` between two of the
+  /// frontend's `frames` (a map by stamp), when both are there.
+  template <class Frames, class MotionOf>
+  std::optional<core::SE3> GuessFrom(const Frames& frames, std::optional<core::Timestamp> previous,
+                                     core::Timestamp stamp, const MotionOf& motion_of,
+                                     EstimatorContext& ctx) const {
+    const auto a = previous ? frames.find(*previous) : frames.end();
+    const auto b = frames.find(stamp);
+    std::optional<core::SE3> motion;
+    if (a != frames.end() && b != frames.end()) motion = motion_of(a->second, b->second);
+    return Guess(previous, stamp, motion, ctx);
+  }
   /// The keyframe's predicted pose: `motion` (the odometry from `previous`) applied to a
   /// held relocalization at `previous` or the estimate there, else the estimate at `stamp`.
   std::optional<core::SE3> Guess(std::optional<core::Timestamp> previous, core::Timestamp stamp,
@@ -169,7 +181,8 @@ class MapTrack {
 
   /// Judges a keyframe's fit (`searched`: from the whole-map search): a good one goes to the
   /// graph as a core::MapPoseConstraint from `source` (a search's only once confirmed); poor
-  /// ones in a row make the track lost. `what` describes the fit.
+  /// ones in a row make the track lost; the fit's figures go to `counts` (NoteFit). `what`
+  /// describes the fit.
   void Judge(core::Timestamp stamp, const Fit& fit, bool searched, int lost_after_poor_fits,
              const std::string& what, const std::string& source, EstimatorContext& ctx,
              core::Counters& counts) {
@@ -178,6 +191,7 @@ class MapTrack {
     relocalized_.reset();
     if (fit.good && searched) {
       relocalized_ = Found{stamp, fit};
+      NoteFit(fit, counts);
       return;
     }
     if (!fit.good) {
@@ -189,6 +203,7 @@ class MapTrack {
                        std::to_string(poor_fits_) + " poor fits (" + what +
                        "); searching the whole map");
       }
+      NoteFit(fit, counts);
       return;
     }
     if (lost_ && confirming) {
@@ -198,6 +213,7 @@ class MapTrack {
     }
     lost_ = false;
     poor_fits_ = 0;
+    NoteFit(fit, counts);
     core::MapPoseConstraint c;
     c.stamp_ns = stamp;
     c.T_world_body = fit.T_world_body;

@@ -145,12 +145,9 @@ void LidarFrontend::NoteFit(const MapFit& fit) {
 std::optional<core::SE3> LidarFrontend::MapGuess(std::optional<core::Timestamp> previous,
                                                  core::Timestamp stamp,
                                                  EstimatorContext& ctx) const {
-  const auto a = previous ? frames_.find(*previous) : frames_.end();
-  const auto b = frames_.find(stamp);
-  std::optional<core::SE3> motion;
-  if (a != frames_.end() && b != frames_.end())
-    motion = a->second.T_odom_body.Inverse() * b->second.T_odom_body;
-  return track_.Guess(previous, stamp, motion, ctx);
+  return track_.GuessFrom(
+      frames_, previous, stamp,
+      [](const Frame& a, const Frame& b) { return a.T_odom_body.Inverse() * b.T_odom_body; }, ctx);
 }
 
 void LidarFrontend::LocalizeKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
@@ -175,7 +172,7 @@ void LidarFrontend::LocalizeKeyframe(std::optional<core::Timestamp> previous, co
   if (!fit) return;
   track_.Judge(stamp, *fit, searched, options_.localization.lost_after_poor_fits, Describe(*fit),
                name(), ctx, counts_);
-  NoteFit(*fit);
+  counts_.Set("map_points", static_cast<double>(localizer_->NumPoints()));
 }
 
 }  // namespace fieldslam::frontends::lidar

@@ -48,7 +48,6 @@ void VisualFrontend::OnKeyframeMap(std::optional<core::Timestamp> previous, core
   if (!fit) return;
   track_.Judge(stamp, *fit, searched, options_.localization.lost_after_poor_fits, Describe(*fit),
                name(), ctx, counts_);
-  NoteFit(*fit);
 }
 
 std::map<std::string, std::string> VisualFrontend::MapSections() const {
@@ -123,13 +122,13 @@ void VisualFrontend::NoteFit(const VisualMapFit& fit) { track_.NoteFit(fit, coun
 std::optional<core::SE3> VisualFrontend::MapGuess(std::optional<core::Timestamp> previous,
                                                   core::Timestamp stamp,
                                                   EstimatorContext& ctx) const {
-  const auto a = previous ? frames_.find(*previous) : frames_.end();
-  const auto b = frames_.find(stamp);
-  std::optional<core::SE3> motion;
-  if (a != frames_.end() && b != frames_.end())
-    motion = T_body_camera_ * (a->second.T_world_camera.Inverse() * b->second.T_world_camera) *
-             T_body_camera_.Inverse();
-  return track_.Guess(previous, stamp, motion, ctx);
+  return track_.GuessFrom(
+      frames_, previous, stamp,
+      [this](const Frame& a, const Frame& b) {
+        return T_body_camera_ * (a.T_world_camera.Inverse() * b.T_world_camera) *
+               T_body_camera_.Inverse();
+      },
+      ctx);
 }
 
 }  // namespace fieldslam::frontends::visual
