@@ -3,7 +3,8 @@
 // on the saved map from a start 2 m and 10 deg off: every frame within 5 cm / 0.2 deg of the
 // mapping run's pose, and the map file unchanged. The same for stereo: KITTI 06 frames 0-50
 // with configs/kitti_stereo.yaml, the frames localized in reverse on the map's keyframe
-// features.
+// features; and held out: the even frames mapped, the odd ones (other images, 1.2 m from the
+// nearest mapped one) localized on that map, against KITTI's ground truth.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -14,6 +15,7 @@
 #include "api/system.hpp"
 #include "core/units.hpp"
 #include "io/file_bytes.hpp"
+#include "io/trajectory_io.hpp"
 #include "test/support/data.hpp"
 
 namespace fieldslam {
@@ -121,6 +123,65 @@ TEST(LocalizeKitti, ReverseStereoFramesOnTheSavedMapFromAStartTwoMetresAndTenDeg
   MapThenLocalizeInReverse<core::StereoFrame>("kitti06_stereo", Config("kitti_stereo.yaml"),
                                               "visual_frontend.localization.initial_pose",
                                               "KITTI 06 0-50 (stereo)");
+}
+
+TEST(LocalizeKitti, HeldOutStereoFramesOnAMapOfTheOthers) {
+  FIELDSLAM_REQUIRE_SHARED_DATA("kitti06_stereo/sequences/06/image_0/000000.png");
+  const std::string config = Config("kitti_stereo.yaml");
+  const auto frames = Read<core::StereoFrame>("kitti06_stereo", config);
+  ASSERT_EQ(frames.size(), 51u);
+  const auto truth = io::ReadKitti(test::SharedDataPath("kitti06_stereo/poses/06.txt")).poses;
+  ASSERT_EQ(truth.size(), 51u);
+  const std::string dir = ::testing::TempDir() + "/localize_heldout_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  api::System mapping(Options("kitti06_stereo", config, {}));
+  for (std::size_t k = 0; k < frames.size(); k += 2) mapping.Push(frames[k]);
+  mapping.Finish();
+  mapping.SaveMap(dir + "/even.fsmap");
+  const core::Trajectory mapped = mapping.Trajectory();
+  ASSERT_EQ(mapped.size(), 26u);
+  // KITTI's body is cam0: the ground truth's frame is frame 0's camera, which the mapping run
+  // placed at mapped[0]; both runs' poses are compared there.
+  const auto gt = [&](std::size_t k) {
+    Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
+    M.topRows<3>() = truth[k];
+    return core::SE3::FromMatrix(M);
+  };
+  const core::SE3 T_gt_map = gt(0) * mapped[0].T_world_body.Inverse();
+  const auto error = [&](std::size_t k, const core::SE3& T) {
+    return ((T_gt_map * T).translation - gt(k).translation).norm();
+  };
+  double mapped_worst = 0.0;
+  for (std::size_t i = 0; i < mapped.size(); ++i)
+    mapped_worst = std::max(mapped_worst, error(2 * i, mapped[i].T_world_body));
+
+  api::System localizing(
+      Options("kitti06_stereo", config,
+              {"estimator.mode=localize", "estimator.map=" + dir + "/even.fsmap"}));
+  for (std::size_t k = 1; k < frames.size(); k += 2) localizing.Push(frames[k]);
+  localizing.Finish();
+  const core::Trajectory localized = localizing.Trajectory();
+  ASSERT_EQ(localized.size(), 25u);
+  // Against the map: where the ground truth's motion from the previous (mapped) frame puts
+  // the frame in the map, which is the map's own drift removed.
+  double worst = 0.0, worst_to_map = 0.0, sum_to_map = 0.0;
+  for (std::size_t i = 0; i < localized.size(); ++i) {
+    const std::size_t k = 2 * i + 1;
+    worst = std::max(worst, error(k, localized[i].T_world_body));
+    const core::SE3 expected = mapped[i].T_world_body * (gt(k - 1).Inverse() * gt(k));
+    const double e = (localized[i].T_world_body.translation - expected.translation).norm();
+    worst_to_map = std::max(worst_to_map, e);
+    sum_to_map += e;
+  }
+  std::printf(
+      "KITTI 06 odd frames on the even frames' map: worst %.3f m from the ground truth "
+      "(the map's own frames: worst %.3f m); against the map (its previous frame moved "
+      "by the true motion): mean %.3f m, worst %.3f m\n",
+      worst, mapped_worst, sum_to_map / 25.0, worst_to_map);
+  EXPECT_LT(worst, mapped_worst + 0.05);  // no worse than the map itself
+  EXPECT_LT(worst_to_map, 0.10);
+  ASSERT_TRUE(localizing.Latest().localization.has_value());
+  EXPECT_TRUE(localizing.Latest().localization->good);
 }
 
 }  // namespace
