@@ -6,6 +6,7 @@
 
 #include "apps/commands.hpp"
 #include "apps/sweep_plan.hpp"
+#include "apps/sweep_provenance.hpp"
 #include "apps/sweep_results.hpp"
 #include "apps/sweep_runs.hpp"
 #include "core/error.hpp"
@@ -25,7 +26,7 @@ struct SweepArgs {
 
 // --resume continues the same sweep only: the folder's manifest must list the same runs (their
 // arguments: the program's path may differ, a job list's or a moved build's).
-void CheckSameSweep(const sweep::SweepSetup& s) {
+void CheckSameSweep(const sweep::SweepSetup& s, const nlohmann::json& inputs) {
   const fs::path manifest = fs::path(s.out) / "sweep.json";
   core::ErrorLocation at;
   at.file = manifest.string();
@@ -44,6 +45,17 @@ void CheckSameSweep(const sweep::SweepSetup& s) {
                           std::to_string(before.size()) + " then, " + std::to_string(now.size()) +
                           " now, or other arguments); resume it with the plan it was started "
                           "with, or use a new --out");
+  // The kept runs read the inputs as they were: a changed file would mix two experiments.
+  if (old.contains("inputs") && old["inputs"].is_object() && old["inputs"] != inputs) {
+    std::string changed;
+    for (const auto& [file, info] : inputs.items())
+      if (!old["inputs"].contains(file) || old["inputs"][file] != info) changed = file;
+    for (const auto& [file, info] : old["inputs"].items())
+      if (!inputs.contains(file)) changed = file;
+    throw core::Error(core::ErrorKind::kConfig, at,
+                      "--resume: an input changed since the sweep started (" + changed +
+                          "); start it again in a new --out");
+  }
 }
 
 void Tables(const std::string& dir, Console& console) {
@@ -73,8 +85,9 @@ void RunSweep(const SweepArgs& a, Console& console) {
   const sweep::Plan plan = sweep::ReadPlan(a.plan);  // every check before any run
   const sweep::SweepSetup setup = sweep::Expand(plan, a.out);
   const std::string self = sweep::SelfProgram();
+  const nlohmann::json inputs = sweep::InputProvenance(setup);
   if (a.resume) {
-    CheckSameSweep(setup);
+    CheckSameSweep(setup, inputs);
   } else if (fs::exists(fs::path(setup.out) / "sweep.json")) {
     // Its runs would stand beside the new ones' until replaced: never mix two sweeps.
     core::ErrorLocation at;
@@ -84,7 +97,7 @@ void RunSweep(const SweepArgs& a, Console& console) {
                       "another --out");
   }
   fs::create_directories(setup.out);
-  sweep::WriteManifest(setup, a.emit.empty() ? self : a.program);
+  sweep::WriteManifest(setup, a.emit.empty() ? self : a.program, inputs);
   console.Out(
       "sweep " + a.plan + ": " + std::to_string(setup.runs.size()) + " runs (" +
       std::to_string(plan.variants.size()) + " variants over " +

@@ -354,7 +354,7 @@ std::vector<std::string> EmitJobs(const SweepSetup& s, const std::string& kind,
   return written;
 }
 
-void WriteManifest(const SweepSetup& s, const std::string& program) {
+void WriteManifest(const SweepSetup& s, const std::string& program, const nlohmann::json& inputs) {
   nlohmann::json runs = nlohmann::json::array();
   for (const SweepRun& r : s.runs) {
     nlohmann::json values = nlohmann::json::object();
@@ -375,7 +375,7 @@ void WriteManifest(const SweepSetup& s, const std::string& program) {
   j["repeats"] = s.plan.repeats;
   j["threads_per_run"] = s.plan.threads;
   j["runs"] = runs;
-  j["inputs"] = InputProvenance(s);
+  j["inputs"] = inputs;
   j["machine"] = MachineJson();
   j["fieldslam"] = BuildJson();
   core::WriteFileAtomically((fs::path(s.out) / "sweep.json").string(), j.dump(2) + "\n");

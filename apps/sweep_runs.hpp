@@ -14,6 +14,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -62,7 +63,8 @@ std::vector<std::string> SimulateArguments(const SweepSimulation& sim, const std
 std::string SelfProgram();
 
 /// Writes sweep.json (atomically): the runs, their command lines, the inputs' provenance.
-void WriteManifest(const SweepSetup& s, const std::string& program);
+/// `inputs`: InputProvenance(s).
+void WriteManifest(const SweepSetup& s, const std::string& program, const nlohmann::json& inputs);
 
 /// True when runs/ID holds a complete result (its exit_status).
 bool IsComplete(const SweepSetup& s, const SweepRun& run);

@@ -7,7 +7,8 @@
 #     the complete ones are kept as they were, and the table equals the first;
 #  3. --emit-jobs parallel run by GNU parallel, then `sweep collect`: the same metrics;
 #  4. --emit-jobs slurm: the array covers every line, and each task runs; the same metrics;
-#  5. a run that fails is recorded with its error, and the other runs go on.
+#  5. a run that fails is recorded with its error, and the other runs go on;
+#  6. --resume refuses a sweep whose inputs changed since it started.
 set -euo pipefail
 bin="$(realpath "$1")"; plan="$(realpath "$2")"; out="$3"
 rm -rf "$out"; mkdir -p "$out"; out="$(realpath "$out")"
@@ -122,3 +123,19 @@ assert "stereo calibration" in bad["error"], bad["error"]
 assert good["status"] == "ok" and good["ms_per_frame"], good
 print("a failed run recorded with its error:", bad["error"])
 PY
+
+# 6. --resume refuses inputs that changed since the sweep started.
+mkdir -p "$out/edited"
+cp "$(dirname "$plan")/../lidar_only.yaml" "$out/edited/base.yaml"
+cat > "$out/edited/plan.yaml" <<YAML
+base_config: base.yaml
+datasets:
+  - {name: kitti00, path: $(realpath "$(dirname "$plan")/../../../shared/data/kitti_scans")}
+variants:
+  - {backend.window_size: 5}
+YAML
+"$bin" sweep --plan "$out/edited/plan.yaml" --out "$out/edited/sweep" --jobs 1 > /dev/null
+echo "# edited" >> "$out/edited/base.yaml"
+if "$bin" sweep --plan "$out/edited/plan.yaml" --out "$out/edited/sweep" --resume > "$out/edited.txt" 2>&1; then exit 1; fi
+grep -q "an input changed since the sweep started (.*base.yaml)" "$out/edited.txt"
+echo "--resume refuses a base config edited since the start"
