@@ -6,6 +6,7 @@
 #include <set>
 
 #include "apps/sweep_results.hpp"
+#include "core/strings.hpp"
 
 namespace fieldslam::apps::sweep {
 
@@ -16,23 +17,6 @@ using nlohmann::json;
 constexpr double kW = 560, kH = 300, kLeft = 70, kRight = 20, kTop = 20, kBottom = 50;
 const char* const kColors[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd",
                                "#ff7f0e", "#8c564b", "#e377c2", "#17becf"};
-
-std::string Esc(const std::string& t) {
-  std::string out;
-  for (char c : t) {
-    if (c == '<')
-      out += "&lt;";
-    else if (c == '>')
-      out += "&gt;";
-    else if (c == '&')
-      out += "&amp;";
-    else if (c == '"')
-      out += "&quot;";
-    else
-      out += c;
-  }
-  return out;
-}
 
 std::string Short(double v) {
   char b[32];
@@ -58,9 +42,9 @@ Axis AxisOf(std::vector<double> v) {
 
 std::string Frame(const std::string& title, const Axis& y, const std::string& y_label,
                   const std::string& x_label) {
-  std::string s = "<figure><figcaption>" + Esc(title) + "</figcaption><svg width=\"" + Short(kW) +
-                  "\" height=\"" + Short(kH) + "\" viewBox=\"0 0 " + Short(kW) + " " + Short(kH) +
-                  "\" xmlns=\"http://www.w3.org/2000/svg\" font-size=\"11\">";
+  std::string s = "<figure><figcaption>" + core::HtmlEscape(title) + "</figcaption><svg width=\"" +
+                  Short(kW) + "\" height=\"" + Short(kH) + "\" viewBox=\"0 0 " + Short(kW) + " " +
+                  Short(kH) + "\" xmlns=\"http://www.w3.org/2000/svg\" font-size=\"11\">";
   s += "<rect x=\"" + Short(kLeft) + "\" y=\"" + Short(kTop) + "\" width=\"" +
        Short(kW - kLeft - kRight) + "\" height=\"" + Short(kH - kTop - kBottom) +
        "\" fill=\"none\" stroke=\"#888\"/>";
@@ -72,9 +56,10 @@ std::string Frame(const std::string& title, const Axis& y, const std::string& y_
          Short(py + 4) + "\" text-anchor=\"end\">" + Short(v) + "</text>";
   }
   s += "<text x=\"14\" y=\"" + Short((kTop + kH - kBottom) / 2) + "\" transform=\"rotate(-90 14 " +
-       Short((kTop + kH - kBottom) / 2) + ")\" text-anchor=\"middle\">" + Esc(y_label) + "</text>";
+       Short((kTop + kH - kBottom) / 2) + ")\" text-anchor=\"middle\">" +
+       core::HtmlEscape(y_label) + "</text>";
   s += "<text x=\"" + Short((kLeft + kW - kRight) / 2) + "\" y=\"" + Short(kH - 8) +
-       "\" text-anchor=\"middle\">" + Esc(x_label) + "</text>";
+       "\" text-anchor=\"middle\">" + core::HtmlEscape(x_label) + "</text>";
   return s;
 }
 
@@ -101,7 +86,7 @@ std::string KeyPlot(const std::vector<RunRow>& rows, std::size_t key, const std:
   };
   for (std::size_t i = 0; i < values.size(); ++i)
     s += "<text x=\"" + Short(px(i)) + "\" y=\"" + Short(kH - kBottom + 16) +
-         "\" text-anchor=\"middle\">" + Esc(values[i]) + "</text>";
+         "\" text-anchor=\"middle\">" + core::HtmlEscape(values[i]) + "</text>";
   for (std::size_t d = 0; d < datasets.size(); ++d) {
     const std::string color = kColors[d % 8];
     std::map<std::size_t, std::vector<double>> at;

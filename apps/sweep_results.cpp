@@ -128,15 +128,6 @@ std::vector<RunRow> Rows(const fs::path& root, const json& manifest) {
 
 }  // namespace
 
-std::string Number(double v) {
-  char b[40];
-  for (int precision = 6; precision <= 17; ++precision) {
-    std::snprintf(b, sizeof(b), "%.*g", precision, v);
-    if (std::strtod(b, nullptr) == v) break;
-  }
-  return b;
-}
-
 std::vector<RunRow> Collect(const std::string& dir, json* manifest_out) {
   const fs::path root(dir);
   const fs::path manifest_path = root / "sweep.json";

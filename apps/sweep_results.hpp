@@ -44,7 +44,4 @@ std::vector<RunRow> Collect(const std::string& dir, nlohmann::json* manifest = n
 std::vector<std::string> WriteTables(const std::string& dir, const std::vector<RunRow>& rows,
                                      const nlohmann::json& manifest);
 
-/// A figure as the tables print it: shortest text that reads back to the same double.
-std::string Number(double v);
-
 }  // namespace fieldslam::apps::sweep

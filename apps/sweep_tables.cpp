@@ -11,6 +11,7 @@
 
 #include "apps/sweep_results.hpp"
 #include "core/atomic_file.hpp"
+#include "core/strings.hpp"
 
 namespace fieldslam::apps::sweep {
 
@@ -24,7 +25,7 @@ struct Column {
   std::function<std::string(const RunRow&)> cell;
 };
 
-std::string Opt(const std::optional<double>& v) { return v ? Number(*v) : ""; }
+std::string Opt(const std::optional<double>& v) { return v ? core::FormatDouble(*v) : ""; }
 
 std::vector<std::string> LayerKeys(const std::vector<RunRow>& rows) {
   std::set<std::string> keys;
@@ -54,7 +55,7 @@ std::vector<Column> Columns(const std::vector<RunRow>& rows, const json& manifes
   for (const std::string& k : LayerKeys(rows))
     c.push_back({k, [k](const RunRow& r) {
                    const auto it = r.layers.find(k);
-                   return it == r.layers.end() ? std::string() : Number(it->second);
+                   return it == r.layers.end() ? std::string() : core::FormatDouble(it->second);
                  }});
   c.push_back({"ms_per_frame", [](const RunRow& r) { return Opt(r.ms_per_frame); }});
   c.push_back({"wall_s", [](const RunRow& r) { return Opt(r.wall_s); }});
@@ -74,22 +75,13 @@ std::string CsvCell(const std::string& s) {
   return q + "\"";
 }
 
+// Markdown table cells, or HTML text; a line break would end a table row.
 std::string Escape(const std::string& s, bool markdown) {
+  std::string one_line = s;
+  std::replace(one_line.begin(), one_line.end(), '\n', ' ');
+  if (!markdown) return core::HtmlEscape(one_line);
   std::string out;
-  for (char ch : s) {
-    if (markdown && ch == '|')
-      out += "\\|";
-    else if (!markdown && ch == '<')
-      out += "&lt;";
-    else if (!markdown && ch == '>')
-      out += "&gt;";
-    else if (!markdown && ch == '&')
-      out += "&amp;";
-    else if (ch == '\n')
-      out += ' ';
-    else
-      out += ch;
-  }
+  for (char ch : one_line) out += ch == '|' ? std::string("\\|") : std::string(1, ch);
   return out;
 }
 

@@ -28,6 +28,8 @@ std::size_t EditDistance(std::string_view a, std::string_view b);
 std::string ClosestMatch(std::string_view word, const std::vector<std::string>& candidates);
 /// Shortest decimal text that reads back to exactly `v` ("0.1", "1e-06", "nan", "inf").
 std::string FormatDouble(double v);
+/// `s` safe inside HTML text and attribute values (& < > " escaped).
+std::string HtmlEscape(std::string_view s);
 /// `v` with `digits` decimals ("%.*f").
 std::string FormatFixed(double v, int digits);
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/strings.hpp"
 #include "eval/report.hpp"
 
 namespace fieldslam::eval {
@@ -13,28 +14,7 @@ constexpr const char* kColors[] = {"#d62728", "#1f77b4", "#2ca02c", "#ff7f0e",
                                    "#9467bd", "#8c564b", "#e377c2", "#17becf"};
 constexpr std::size_t kMaxPoints = 2000;  // per polyline; longer series are strided
 
-std::string Escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        o += "&amp;";
-        break;
-      case '<':
-        o += "&lt;";
-        break;
-      case '>':
-        o += "&gt;";
-        break;
-      case '"':
-        o += "&quot;";
-        break;
-      default:
-        o += c;
-    }
-  }
-  return o;
-}
+std::string Escape(const std::string& s) { return core::HtmlEscape(s); }
 
 std::string Num(double v, int prec = 2) {
   char b[48];

@@ -44,6 +44,11 @@ TEST(Strings, FormatDoubleRoundTrips) {
   EXPECT_EQ(FormatDouble(std::nan("")), "nan");
 }
 
+TEST(Strings, HtmlEscapeLeavesNoMarkup) {
+  EXPECT_EQ(core::HtmlEscape("a<b & \"c\">d"), "a&lt;b &amp; &quot;c&quot;&gt;d");
+  EXPECT_EQ(core::HtmlEscape("plain 0.5 m"), "plain 0.5 m");
+}
+
 TEST(Time, SecondsConversions) {
   EXPECT_EQ(FromSeconds(1.25), 1'250'000'000LL);
   // Text stamps go through the exact decimal parser, not through double.
