@@ -69,14 +69,14 @@ Material MaterialOf(std::uint8_t cls) {
   }
 }
 
-}  // namespace
+/// The factors of a hit's shading: value = haze * albedo * texture * light + (1 - haze) * sky.
+struct Shading {
+  double texture;  // procedural texture modulation around 1
+  double light;    // Lambert + ambient
+  double haze;     // distance attenuation 0..1
+};
 
-double SkyGrey(const Eigen::Vector3d& dir) {
-  return std::clamp(185.0 + 55.0 * dir.z(), 0.0, 255.0);
-}
-
-double ShadeHit(const Hit& hit, const Eigen::Vector3d& dir) {
-  const Material m = MaterialOf(hit.cls);
+Shading ShadingOf(const Hit& hit, const Material& m) {
   const Eigen::Vector3d& n = hit.normal;
   const Eigen::Vector3d& p = hit.point;
   double a = p.x(), b = p.y();
@@ -94,11 +94,85 @@ double ShadeHit(const Hit& hit, const Eigen::Vector3d& dir) {
                      0.3 * (2.0 * Noise2(a * f * 3.1, b * f * 3.1, seed + 1) - 1.0) +
                      0.2 * (2.0 * Noise2(a * f * 9.7, b * f * 9.7, seed + 2) - 1.0);
   static const Eigen::Vector3d kSun = Eigen::Vector3d(0.3, 0.2, 0.9).normalized();
-  const double light = 0.45 + 0.75 * std::max(0.0, n.dot(kSun));
-  double g = m.albedo * (1.0 + m.contrast * 1.6 * tex) * light;
-  const double haze = std::exp(-hit.t / 250.0);
-  g = haze * g + (1.0 - haze) * SkyGrey(dir);
+  return {1.0 + m.contrast * 1.6 * tex, 0.45 + 0.75 * std::max(0.0, n.dot(kSun)),
+          std::exp(-hit.t / 250.0)};
+}
+
+double GreyOf(const Shading& s, const Material& m, const Eigen::Vector3d& dir) {
+  double g = m.albedo * s.texture * s.light;
+  g = s.haze * g + (1.0 - s.haze) * SkyGrey(dir);
   return std::clamp(g, 0.0, 255.0);
+}
+
+/// Triangular noise in (-amp, amp) with std amp / sqrt(6), from two hashes of pixel `pix`.
+inline double PixelNoise(std::int64_t pix, std::int64_t stream, std::uint64_t seed, double amp) {
+  return amp * (Lattice2(pix, stream, seed) + Lattice2(pix, stream + 1, seed) - 1.0);
+}
+
+inline std::uint8_t ToByte(double x) {
+  return static_cast<std::uint8_t>(std::clamp(std::lround(x), 0L, 255L));
+}
+
+}  // namespace
+
+double SkyGrey(const Eigen::Vector3d& dir) {
+  return std::clamp(185.0 + 55.0 * dir.z(), 0.0, 255.0);
+}
+
+Eigen::Vector3d SkyRgb(const Eigen::Vector3d& dir) {
+  const double z = std::clamp(dir.z(), 0.0, 1.0);  // below the horizon: the horizon's haze
+  return Eigen::Vector3d(190.0 - 60.0 * z, 208.0 - 25.0 * z, 232.0 + 10.0 * z)
+      .cwiseMax(0.0)
+      .cwiseMin(255.0);
+}
+
+Eigen::Vector3d ColorAlbedo(std::uint8_t cls) {
+  switch (cls) {
+    case kClassGround:  // soil and litter, brown-grey
+      return {132, 116, 100};
+    case kClassWater:  // dark blue-grey
+      return {44, 56, 70};
+    case kClassBank:  // earth with sparse grass, brown-green
+      return {112, 106, 82};
+    case kClassBush:  // green
+      return {62, 98, 48};
+    case kClassFloating:  // pale plastic and foam
+      return {205, 200, 190};
+    case kClassTrunk:  // bark, dark brown-grey
+      return {94, 80, 68};
+    case kClassCrown:  // dark green needles and leaves
+      return {50, 76, 46};
+    case kClassFuel:  // low vegetation, lighter yellow-green
+      return {118, 130, 60};
+    case kClassCrop:  // green
+      return {95, 165, 70};
+    case kClassWeed:  // lighter, yellower green
+      return {130, 185, 75};
+    case kClassCanalBed:  // dry silt, light brown
+      return {152, 130, 104};
+    default:
+      return {128, 128, 128};
+  }
+}
+
+double ShadeHit(const Hit& hit, const Eigen::Vector3d& dir) {
+  const Material m = MaterialOf(hit.cls);
+  return GreyOf(ShadingOf(hit, m), m, dir);
+}
+
+std::size_t CorruptLabels(double fraction, std::uint64_t seed, core::ImageU8* labels) {
+  if (!(fraction > 0.0)) return 0;
+  std::size_t changed = 0;
+  for (std::size_t i = 0; i < labels->pixels.size(); ++i) {
+    const auto pix = static_cast<std::int64_t>(i);
+    if (Lattice2(pix, 1, seed) >= fraction) continue;
+    // One of the kNumClasses - 1 other ids, uniformly.
+    auto other = static_cast<int>(Lattice2(pix, 2, seed) * (kNumClasses - 1));
+    if (other >= labels->pixels[i]) ++other;
+    labels->pixels[i] = static_cast<std::uint8_t>(other);
+    ++changed;
+  }
+  return changed;
 }
 
 CameraModel::CameraModel(const CameraOptions& options) : o_(options) {}
@@ -117,15 +191,22 @@ Eigen::Vector3d CameraModel::Ray(double u, double v) const {
 }
 
 void CameraModel::Render(const World& world, const core::SE3& T_world_cam, std::uint64_t noise_seed,
-                         core::ImageU8* gray, core::ImageU8* labels) const {
+                         core::ImageU8* gray, core::ImageU8* labels, core::ColorImage* color,
+                         std::uint64_t color_noise_seed) const {
   const int w = o_.width, h = o_.height;
+  const std::size_t num_pixels = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
   gray->width = w;
   gray->height = h;
-  gray->pixels.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0);
+  gray->pixels.assign(num_pixels, 0);
   if (labels) {
     labels->width = w;
     labels->height = h;
-    labels->pixels.assign(gray->pixels.size(), 0);
+    labels->pixels.assign(num_pixels, 0);
+  }
+  if (color) {
+    color->width = w;
+    color->height = h;
+    color->rgb.assign(3 * num_pixels, 0);
   }
   const Eigen::Matrix3d R = T_world_cam.rotation.toRotationMatrix();
   const Eigen::Vector3d o = T_world_cam.translation;
@@ -135,18 +216,32 @@ void CameraModel::Render(const World& world, const core::SE3& T_world_cam, std::
       const Eigen::Vector3d d = R * Ray(u, v);
       Hit hit;
       double g;
+      Eigen::Vector3d rgb;
       std::uint8_t cls = kClassNone;
       if (world.Raycast(o, d, 400.0, &hit)) {
-        g = ShadeHit(hit, d);
+        const Material m = MaterialOf(hit.cls);
+        const Shading s = ShadingOf(hit, m);
+        g = GreyOf(s, m, d);
+        if (color) {
+          rgb =
+              s.haze * (ColorAlbedo(hit.cls) * (s.texture * s.light)) + (1.0 - s.haze) * SkyRgb(d);
+        }
         cls = hit.cls;
       } else {
         g = SkyGrey(d);
+        if (color) rgb = SkyRgb(d);
       }
       const std::int64_t pix = static_cast<std::int64_t>(v) * w + u;
-      g += amp * (Lattice2(pix, 1, noise_seed) + Lattice2(pix, 2, noise_seed) - 1.0);
+      g += PixelNoise(pix, 1, noise_seed, amp);
       const auto i = static_cast<std::size_t>(pix);
-      gray->pixels[i] = static_cast<std::uint8_t>(std::clamp(std::lround(g), 0L, 255L));
+      gray->pixels[i] = ToByte(g);
       if (labels) labels->pixels[i] = cls;
+      if (color) {
+        for (int c = 0; c < 3; ++c) {
+          color->rgb[3 * i + static_cast<std::size_t>(c)] = ToByte(
+              std::clamp(rgb[c], 0.0, 255.0) + PixelNoise(pix, 1 + 2 * c, color_noise_seed, amp));
+        }
+      }
     }
   });
 }

@@ -6,6 +6,8 @@
 /// value-noise textures (three octaves, 2.5 to 25 cycles per metre) chosen by class and by the
 /// dominant axis of the normal, so ORB finds corners everywhere except on water and sky.
 /// Shading: Lambert with a fixed sun plus ambient, distance haze, per-pixel noise.
+/// Colour (optional, same ray cast): a per-class RGB albedo (ColorAlbedo) times the same texture
+/// modulation and shading, hazed towards SkyRgb, plus per-channel noise from its own seed.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -27,10 +29,12 @@ class CameraModel {
   std::optional<Eigen::Vector2d> Project(const Eigen::Vector3d& p_cam) const;
   /// Unit ray in the camera frame through pixel (u, v).
   Eigen::Vector3d Ray(double u, double v) const;
-  /// Renders grey (and optionally label) images from pose T_world_cam; `noise_seed` seeds the
-  /// pixel noise (a hash per pixel, so rows can render in any order).
+  /// Renders grey (and optionally label and colour) images from pose T_world_cam; `noise_seed`
+  /// seeds the grey pixel noise, `color_noise_seed` the colour's (a hash per pixel, so rows can
+  /// render in any order). Grey and labels do not depend on whether colour is rendered.
   void Render(const World& world, const core::SE3& T_world_cam, std::uint64_t noise_seed,
-              core::ImageU8* gray, core::ImageU8* labels) const;
+              core::ImageU8* gray, core::ImageU8* labels, core::ColorImage* color = nullptr,
+              std::uint64_t color_noise_seed = 0) const;
 
  private:
   CameraOptions o_;
@@ -40,5 +44,14 @@ class CameraModel {
 double ShadeHit(const Hit& hit, const Eigen::Vector3d& dir);
 /// Grey value of the sky along `dir`.
 double SkyGrey(const Eigen::Vector3d& dir);
+/// RGB colour 0..255 of the sky along `dir` (pale at the horizon, bluer towards the zenith).
+Eigen::Vector3d SkyRgb(const Eigen::Vector3d& dir);
+/// RGB albedo 0..255 of a class (the colour of a fully lit, untextured surface).
+Eigen::Vector3d ColorAlbedo(std::uint8_t cls);
+
+/// Replaces a fraction 0..1 of the labels, chosen per pixel by a hash of `seed`, with a uniformly
+/// drawn other class id in 0 .. kNumClasses - 1 (a segmentation network's errors); returns the
+/// number of pixels changed.
+std::size_t CorruptLabels(double fraction, std::uint64_t seed, core::ImageU8* labels);
 
 }  // namespace fieldslam::sim

@@ -1,4 +1,5 @@
-// RunCamera: stereo frames rendered in parallel batches, PNGs encoded by OpenCV, indexes in order.
+// RunCamera: stereo frames (with label and colour images of cam0) rendered in parallel batches,
+// PNGs encoded by OpenCV, indexes in order.
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -21,6 +22,28 @@ namespace {
 void WritePng(const std::string& path, const core::ImageU8& image, int compression) {
   const cv::Mat mat(image.height, image.width, CV_8UC1,
                     const_cast<std::uint8_t*>(image.pixels.data()));
+  std::vector<unsigned char> bytes;
+  if (!cv::imencode(".png", mat, bytes, {cv::IMWRITE_PNG_COMPRESSION, compression})) {
+    core::ErrorLocation loc;
+    loc.file = path;
+    throw core::Error(core::ErrorKind::kIo, loc, "PNG encoding failed");
+  }
+  core::AtomicFileWriter w(path, true);
+  w.stream().write(reinterpret_cast<const char*>(bytes.data()),
+                   static_cast<std::streamsize>(bytes.size()));
+  w.Commit();
+}
+
+/// Writes an RGB image as an 8-bit 3-channel PNG (converted to OpenCV's BGR order, so viewers
+/// show the right colours).
+void WriteColorPng(const std::string& path, const core::ColorImage& image, int compression) {
+  std::vector<std::uint8_t> bgr(image.rgb.size());
+  for (std::size_t i = 0; i + 2 < bgr.size(); i += 3) {
+    bgr[i] = image.rgb[i + 2];
+    bgr[i + 1] = image.rgb[i + 1];
+    bgr[i + 2] = image.rgb[i];
+  }
+  const cv::Mat mat(image.height, image.width, CV_8UC3, bgr.data());
   std::vector<unsigned char> bytes;
   if (!cv::imencode(".png", mat, bytes, {cv::IMWRITE_PNG_COMPRESSION, compression})) {
     core::ErrorLocation loc;
@@ -63,15 +86,21 @@ void RunCamera(const std::string& dir, const SimOptions& options, const Scene& s
       const core::Timestamp stamp = SampleStamp(options.start_time_ns, k, o.rate_hz);
       const core::SE3 T_world_body = trajectory.Pose(static_cast<double>(k) / o.rate_hz);
       const std::string name = std::to_string(stamp) + ".png";
+      const auto frame = static_cast<std::uint64_t>(k);
       core::ImageU8 gray, labels;
+      core::ColorImage color;
       model.Render(*scene.world, T_world_body * T_body_cam0,
-                   StreamSeed(NoiseSeed(options), 500, static_cast<std::uint64_t>(k)), &gray,
-                   o.write_labels ? &labels : nullptr);
+                   StreamSeed(NoiseSeed(options), 500, frame), &gray,
+                   o.write_labels ? &labels : nullptr, o.write_color ? &color : nullptr,
+                   StreamSeed(NoiseSeed(options), 502, frame));
       WritePng(mav + "cam0/data/" + name, gray, o.png_compression);
-      if (o.write_labels) WritePng(mav + "label0/data/" + name, labels, o.png_compression);
+      if (o.write_labels) {
+        CorruptLabels(o.label_noise_fraction, StreamSeed(NoiseSeed(options), 503, frame), &labels);
+        WritePng(mav + "label0/data/" + name, labels, o.png_compression);
+      }
+      if (o.write_color) WriteColorPng(mav + "color0/data/" + name, color, o.png_compression);
       model.Render(*scene.world, T_world_body * T_body_cam1,
-                   StreamSeed(NoiseSeed(options), 501, static_cast<std::uint64_t>(k)), &gray,
-                   nullptr);
+                   StreamSeed(NoiseSeed(options), 501, frame), &gray, nullptr);
       WritePng(mav + "cam1/data/" + name, gray, o.png_compression);
       index[static_cast<std::size_t>(k)] = {stamp, name};
     });
@@ -88,6 +117,13 @@ void RunCamera(const std::string& dir, const SimOptions& options, const Scene& s
         mav + "label0/sensor.yaml",
         CameraYaml(o, T_body_cam0, "class labels of cam0 (ids in ground_truth/classes.csv)") +
             "label_image: true\n");
+  }
+  if (o.write_color) {
+    WriteFileIndex(mav + "color0/data.csv", index);
+    core::WriteFileAtomically(
+        mav + "color0/sensor.yaml",
+        CameraYaml(o, T_body_cam0, "colour images of cam0 (same pose and pixels, RGB PNG)") +
+            "color_image: true\n");
   }
   summary->camera_frames = index.size();
 }

@@ -190,6 +190,13 @@ void CameraOptions::Visit(core::ConfigVisitor& v) {
   v.Field("baseline_m", baseline_m, Spec("m", "stereo baseline (cam1 at +x of cam0)").Range(0, 5));
   v.Field("pixel_noise", pixel_noise, Spec("grey", "image noise std").Range(0, 50));
   v.Field("write_labels", write_labels, Spec("", "write label0 class images"));
+  v.Field("write_color", write_color,
+          Spec("", "also write mav0/color0: RGB PNGs of cam0 (same stamps, pose and pixels)"));
+  v.Field("label_noise_fraction", label_noise_fraction,
+          Spec("",
+               "fraction of label0 pixels replaced by a random other class id (segmentation "
+               "errors; the noiseless truth is ground_truth/lidar_labels)")
+              .Range(0, 1));
   v.Field("png_compression", png_compression, Spec("", "PNG compression level").Range(0, 9));
   v.Field("T_body_sensor", T_body_sensor,
           Spec("m,deg", "cam0 in the body frame [x y z roll pitch yaw]; camera z forward"));

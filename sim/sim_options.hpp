@@ -145,7 +145,7 @@ struct LidarOptions {
   void Visit(core::ConfigVisitor& v);
 };
 
-/// Stereo camera with class-label images.
+/// Stereo camera with class-label images (and optionally colour images of cam0).
 struct CameraOptions {
   bool enabled = true;       ///< Write cam0, cam1, label0.
   double rate_hz = 10.0;     ///< Frame rate, Hz.
@@ -158,7 +158,10 @@ struct CameraOptions {
   double baseline_m = 0.25;  ///< Stereo baseline, m.
   double pixel_noise = 2.0;  ///< Image noise std, grey levels.
   bool write_labels = true;  ///< Write label0 images.
-  int png_compression = 1;   ///< PNG compression level 0..9.
+  bool write_color = false;  ///< Also write color0: RGB images of cam0 (same pose and pixels).
+  /// Fraction 0..1 of label0 pixels replaced by a random other class (segmentation errors).
+  double label_noise_fraction = 0.0;
+  int png_compression = 1;  ///< PNG compression level 0..9.
   /// cam0 in the body frame (x y z roll pitch yaw; camera z forward, x right, y down).
   std::vector<double> T_body_sensor = {0.15, 0.125, -0.05, -110.0, 0.0, -90.0};
   void Visit(core::ConfigVisitor& v);
