@@ -40,7 +40,7 @@ struct KindStats {
   core::Timestamp first_ns = 0;
   core::Timestamp last_ns = 0;
   std::size_t points = 0;     // LiDAR points in all scans
-  int width = 0, height = 0;  // first stereo frame's left image
+  int width = 0, height = 0;  // first stereo frame's left image, first label/colour image
 
   double DurationS() const { return core::ToSeconds(last_ns - first_ns); }
   double RateHz() const {
@@ -170,7 +170,12 @@ void RunInfo(const InfoArgs& args, Console& console) {
   const auto start = std::chrono::steady_clock::now();
   const io::DatasetInfo info = io::InspectDataset(args.dataset, options);
   auto logger = std::make_shared<CountingLogger>(console.logger());
-  auto source = io::OpenDataset(args.dataset, options, logger);
+  // Label and colour images are off by default only so that runs stay as they were; the
+  // inspection reads every such stream the dataset has.
+  io::DatasetOptions read = options;
+  read.labels = options.labels || info.has_labels;
+  read.color = options.color || info.has_color;
+  auto source = io::OpenDataset(args.dataset, read, logger);
 
   std::map<std::string, KindStats> stats;
   std::uint64_t total = 0;
@@ -189,6 +194,16 @@ void RunInfo(const InfoArgs& args, Console& console) {
           s.width = (*frame)->left.width;
           s.height = (*frame)->left.height;
         }
+      } else if (const auto* labels = std::get_if<std::shared_ptr<const core::LabelImage>>(&*m)) {
+        if (s.count == 1) {
+          s.width = (*labels)->labels.width;
+          s.height = (*labels)->labels.height;
+        }
+      } else if (const auto* color = std::get_if<std::shared_ptr<const core::ColorImage>>(&*m)) {
+        if (s.count == 1) {
+          s.width = (*color)->width;
+          s.height = (*color)->height;
+        }
       }
       progress.Update(++total);
     }
@@ -202,7 +217,9 @@ void RunInfo(const InfoArgs& args, Console& console) {
   for (const auto& [kind, present] : std::map<std::string, bool>{{"imu", info.has_imu},
                                                                  {"lidar", info.has_lidar},
                                                                  {"stereo", info.has_stereo},
-                                                                 {"gnss", info.has_gnss}}) {
+                                                                 {"gnss", info.has_gnss},
+                                                                 {"label", info.has_labels},
+                                                                 {"color", info.has_color}}) {
     if (present) sensors += (sensors.empty() ? "" : ", ") + kind;
   }
   console.Out("  sensors: " + (sensors.empty() ? std::string("none") : sensors) +
@@ -218,7 +235,7 @@ void RunInfo(const InfoArgs& args, Console& console) {
     if (kind == "lidar") {
       line += ", " + std::to_string(s.count ? s.points / s.count : 0) + " points/scan";
     }
-    if (kind == "stereo" && s.width > 0) {
+    if ((kind == "stereo" || kind == "label" || kind == "color") && s.width > 0) {
       line += ", " + std::to_string(s.width) + "x" + std::to_string(s.height) + " px";
     }
     console.Out(line);
@@ -232,10 +249,8 @@ void RunInfo(const InfoArgs& args, Console& console) {
   j["dataset"] = args.dataset;
   j["path"] = info.path;
   j["format"] = info.format;
-  j["sensors"] = {{"imu", info.has_imu},
-                  {"lidar", info.has_lidar},
-                  {"stereo", info.has_stereo},
-                  {"gnss", info.has_gnss}};
+  j["sensors"] = {{"imu", info.has_imu},   {"lidar", info.has_lidar},  {"stereo", info.has_stereo},
+                  {"gnss", info.has_gnss}, {"label", info.has_labels}, {"color", info.has_color}};
   j["has_times"] = info.has_times;
   j["ground_truth"] = {{"path", info.ground_truth_path}, {"format", info.ground_truth_format}};
   j["file_counts"] = info.counts;
@@ -247,7 +262,7 @@ void RunInfo(const InfoArgs& args, Console& console) {
                      {"duration_s", s.DurationS()},
                      {"rate_hz", s.RateHz()}};
     if (kind == "lidar") streams[kind]["points"] = s.points;
-    if (kind == "stereo") {
+    if (kind == "stereo" || kind == "label" || kind == "color") {
       streams[kind]["width_px"] = s.width;
       streams[kind]["height_px"] = s.height;
     }

@@ -8,6 +8,7 @@
 #include "io/asl_csv.hpp"
 #include "io/line_reader.hpp"
 #include "io/point_cloud_io.hpp"
+#include "io/semantic_image_io.hpp"
 #include "io/stamp_checker.hpp"
 
 namespace fieldslam::io {
@@ -127,6 +128,54 @@ class LidarStream : public CsvStream<ScanRow> {
   std::string data_dir_;
 };
 
+// One image per data.csv row (label or colour images): `Image` is the measurement type and
+// `read` decodes one file into it (throwing core::Error naming the file).
+template <class Image, Image (*read)(const std::string&, core::Timestamp)>
+class ImageStream : public CsvStream<ScanRow> {
+ public:
+  ImageStream(const std::string& csv, std::string data_dir, bool decode, const char* kind,
+              core::LoggerPtr logger)
+      : CsvStream(csv, std::move(logger)),
+        data_dir_(std::move(data_dir)),
+        decode_(decode),
+        kind_(kind) {}
+
+  std::optional<core::Measurement> Take() override {
+    const auto row = TakeRow();
+    if (!row) return std::nullopt;
+    const std::string path = (std::filesystem::path(data_dir_) / row->file).string();
+    if (!decode_) {
+      auto image = std::make_shared<Image>();
+      image->stamp_ns = row->stamp_ns;
+      image->path = path;
+      return core::Measurement(std::shared_ptr<const Image>(std::move(image)));
+    }
+    try {
+      return core::Measurement(std::make_shared<const Image>(read(path, row->stamp_ns)));
+    } catch (const core::Error& e) {
+      logger_->Warn(std::string(e.what()) + "; " + kind_ + " at " + std::to_string(row->stamp_ns) +
+                    " ns skipped");
+      return std::nullopt;
+    }
+  }
+
+ protected:
+  bool Parse(const std::vector<std::string_view>& cells, ScanRow& row) override {
+    row.file = std::string(cells[1]);
+    return true;
+  }
+  std::size_t columns() const override { return 2; }
+  const char* what() const override { return "timestamp [ns], filename"; }
+
+ private:
+  std::string data_dir_;
+  bool decode_;
+  const char* kind_;
+};
+
+using LabelStream = ImageStream<core::LabelImage, &ReadLabelImage>;
+using ColorStream = ImageStream<core::ColorImage, &ReadColorImage>;
+
 class GnssStream : public CsvStream<core::GnssFix> {
  public:
   using CsvStream::CsvStream;
@@ -175,6 +224,20 @@ std::unique_ptr<StampedStream> OpenAslLidarStream(const std::string& csv_path,
 std::unique_ptr<StampedStream> OpenAslGnssStream(const std::string& csv_path,
                                                  core::LoggerPtr logger) {
   return std::make_unique<GnssStream>(csv_path, logger ? std::move(logger) : core::NullLogger());
+}
+
+std::unique_ptr<StampedStream> OpenAslLabelStream(const std::string& csv_path,
+                                                  const std::string& data_dir, bool decode_images,
+                                                  core::LoggerPtr logger) {
+  return std::make_unique<LabelStream>(csv_path, data_dir, decode_images, "label image",
+                                       logger ? std::move(logger) : core::NullLogger());
+}
+
+std::unique_ptr<StampedStream> OpenAslColorStream(const std::string& csv_path,
+                                                  const std::string& data_dir, bool decode_images,
+                                                  core::LoggerPtr logger) {
+  return std::make_unique<ColorStream>(csv_path, data_dir, decode_images, "colour image",
+                                       logger ? std::move(logger) : core::NullLogger());
 }
 
 }  // namespace fieldslam::io

@@ -23,6 +23,8 @@ EurocSensorNames NamesOf(const DatasetOptions& options) {
   names.right_camera = options.euroc.right_camera;
   names.lidar = options.euroc.lidar;
   names.gnss = options.euroc.gnss;
+  names.labels = options.euroc.labels;
+  names.color = options.euroc.color;
   return names;
 }
 
@@ -123,9 +125,13 @@ DatasetInfo InspectDataset(const std::string& path, const DatasetOptions& option
     info.has_stereo = !layout.left_csv.empty() && !layout.right_csv.empty();
     info.has_lidar = !layout.lidar_csv.empty();
     info.has_gnss = !layout.gnss_csv.empty();
+    info.has_labels = !layout.labels_csv.empty();
+    info.has_color = !layout.color_csv.empty();
     if (info.has_imu) info.counts["imu"] = CountDataLines(layout.imu_csv);
     if (info.has_lidar) info.counts["lidar"] = CountDataLines(layout.lidar_csv);
     if (info.has_gnss) info.counts["gnss"] = CountDataLines(layout.gnss_csv);
+    if (info.has_labels) info.counts["label"] = CountDataLines(layout.labels_csv);
+    if (info.has_color) info.counts["color"] = CountDataLines(layout.color_csv);
     if (info.has_stereo) {
       info.counts["stereo"] =
           std::min(CountDataLines(layout.left_csv), CountDataLines(layout.right_csv));
@@ -144,6 +150,10 @@ std::unique_ptr<MeasurementSource> OpenDataset(const std::string& path,
                                                core::LoggerPtr logger) {
   if (!logger) logger = core::NullLogger();
   const std::string format = DetectDatasetFormat(path, options);
+  if (format != "euroc" && (options.labels || options.color)) {
+    logger->Warn(path + ": " + format +
+                 " datasets have no label or colour images; dataset.labels/color ignored");
+  }
   if (format == "scans") {
     ScanFolderSourceOptions scans;
     scans.extension = options.scans.extension;
@@ -175,11 +185,14 @@ std::unique_ptr<MeasurementSource> OpenDataset(const std::string& path,
   euroc.stereo = options.stereo;
   euroc.lidar = options.lidar;
   euroc.gnss = options.gnss;
+  euroc.labels = options.labels;
+  euroc.color = options.color;
   euroc.decode_images = options.decode_images;
   euroc.stereo_sync_tolerance_ns = options.euroc.stereo_sync_tolerance_ns;
   euroc.start_s = options.start_s;
   euroc.duration_s = options.duration_s;
-  // A dataset without one of the selected sensors just yields the others.
+  // A dataset without one of the selected sensors just yields the others (label and colour
+  // images excepted: asked for, they must be there).
   const EurocLayout layout = FindEurocLayout(path, euroc.names);
   euroc.imu = euroc.imu && !layout.imu_csv.empty();
   euroc.stereo = euroc.stereo && !layout.left_csv.empty() && !layout.right_csv.empty();

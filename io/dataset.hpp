@@ -9,7 +9,12 @@
 ///     file:line (io/stamp_checker.hpp);
 ///   - NaN/inf IMU rows are skipped with a warning naming file:line; NaN/inf LiDAR points are
 ///     dropped with one warning per scan giving the count;
-///   - an unreadable or corrupt image skips its stereo frame with a warning naming the file;
+///   - an unreadable or corrupt image skips its stereo frame with a warning naming the file; a
+///     missing, corrupt or wrong-format label or colour image skips that frame with a warning
+///     naming the file and stamp;
+///   - label and colour images (EuRoC/ASL label0/, color0/) are read only when asked for
+///     (`labels`, `color`); asked for and absent, they throw kNotFound; KITTI and scan folders
+///     have none (a warning, the run goes on);
 ///   - rows with missing columns, non-numbers, truncated scans and malformed calibration throw
 ///     core::Error kInput naming file and line or byte offset; missing folders and files throw
 ///     kNotFound naming the path;
@@ -55,6 +60,8 @@ struct DatasetOptions {
     std::string right_camera = "cam1";       ///< Right camera folder inside mav0.
     std::string lidar = "lidar0";            ///< LiDAR folder inside mav0 (simulator).
     std::string gnss = "gnss0";              ///< GNSS folder inside mav0 (simulator).
+    std::string labels = "label0";           ///< Class-label image folder inside mav0.
+    std::string color = "color0";            ///< Colour image folder inside mav0.
     long long stereo_sync_tolerance_ns = 0;  ///< Max stamp difference of a stereo pair, ns.
     /// Describes the fields to the config machinery (core/config.hpp).
     void Visit(core::ConfigVisitor& v) {
@@ -64,6 +71,14 @@ struct DatasetOptions {
       v.Field("lidar", lidar,
               core::Spec("", "LiDAR folder inside mav0 (data.csv + data/ scans; simulator)"));
       v.Field("gnss", gnss, core::Spec("", "GNSS folder inside mav0 (data.csv; simulator)"));
+      v.Field("labels", labels,
+              core::Spec("",
+                         "class-label image folder inside mav0 (data.csv + data/ 8-bit "
+                         "class-id PNGs; read when dataset.labels is true)"));
+      v.Field("color", color,
+              core::Spec("",
+                         "colour image folder inside mav0 (data.csv + data/ 8-bit colour PNGs; "
+                         "read when dataset.color is true)"));
       v.Field("stereo_sync_tolerance_ns", stereo_sync_tolerance_ns,
               core::Spec("ns",
                          "largest |t_left - t_right| paired into one stereo frame "
@@ -96,6 +111,8 @@ struct DatasetOptions {
   bool stereo = true;           ///< Yield stereo frames when the dataset has them.
   bool imu = true;              ///< Yield IMU samples when the dataset has them.
   bool gnss = true;             ///< Yield GNSS fixes when the dataset has them.
+  bool labels = false;          ///< Yield class-label images (EuRoC/ASL <labels>/ must exist).
+  bool color = false;           ///< Yield colour images (EuRoC/ASL <color>/ must exist).
   bool decode_images = true;    ///< Decode image pixels (false: frames carry file paths only).
   double start_s = 0.0;         ///< Skip this long after the first stamp, s.
   double duration_s = 0.0;      ///< Stop this long after start_s, s (0: to the end).
@@ -118,6 +135,14 @@ struct DatasetOptions {
     v.Field("stereo", stereo, core::Spec("", "read stereo image pairs"));
     v.Field("imu", imu, core::Spec("", "read IMU samples (EuRoC imu0/)"));
     v.Field("gnss", gnss, core::Spec("", "read GNSS fixes (mav0/gnss0/ of simulated datasets)"));
+    v.Field("labels", labels,
+            core::Spec("",
+                       "read class-label images (mav0/label0/, one class-id PNG per camera "
+                       "frame, as a segmentation network writes them) for the semantic mapper"));
+    v.Field("color", color,
+            core::Spec("",
+                       "read colour images (mav0/color0/) for the semantic mapper's classical "
+                       "labeler"));
     v.Field("decode_images", decode_images,
             core::Spec("",
                        "decode image pixels; false yields frames with file paths only "
@@ -146,10 +171,13 @@ struct DatasetInfo {
   bool has_stereo = false;                 ///< The dataset has stereo pairs.
   bool has_imu = false;                    ///< The dataset has IMU samples.
   bool has_gnss = false;                   ///< The dataset has GNSS fixes.
+  bool has_labels = false;                 ///< The dataset has class-label images.
+  bool has_color = false;                  ///< The dataset has colour images.
   bool has_times = true;                   ///< Stamps come from the data (false: KITTI index).
   std::string ground_truth_path;           ///< Ground-truth file, empty when none.
   std::string ground_truth_format;         ///< "kitti", "euroc" or empty (io/trajectory_io.hpp).
-  /// Items per sensor kind ("imu", "lidar", "stereo") in the files, before any skipping.
+  /// Items per sensor kind ("imu", "lidar", "stereo", "gnss", "label", "color") in the files,
+  /// before any skipping.
   std::map<std::string, std::size_t> counts;
 };
 

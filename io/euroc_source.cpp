@@ -348,6 +348,12 @@ EurocLayout FindEurocLayout(const std::string& path, const EurocSensorNames& nam
   l.gnss_csv = FileIfExists(mav0 / names.gnss / "data.csv");
   l.lidar_yaml = FileIfExists(mav0 / names.lidar / "sensor.yaml");
   l.gnss_yaml = FileIfExists(mav0 / names.gnss / "sensor.yaml");
+  l.labels_csv = FileIfExists(mav0 / names.labels / "data.csv");
+  l.labels_data_dir = (mav0 / names.labels / "data").string();
+  l.labels_yaml = FileIfExists(mav0 / names.labels / "sensor.yaml");
+  l.color_csv = FileIfExists(mav0 / names.color / "data.csv");
+  l.color_data_dir = (mav0 / names.color / "data").string();
+  l.color_yaml = FileIfExists(mav0 / names.color / "sensor.yaml");
   return l;
 }
 
@@ -401,6 +407,16 @@ core::SensorRigCalibration ReadEurocCalibration(const EurocLayout& layout,
   if (!layout.right_yaml.empty()) {
     right = GuardYaml(layout.right_yaml, [&] { return ReadCameraYaml(layout.right_yaml); });
   }
+  if (left) rig.cameras[names.left_camera] = left->intrinsics;
+  if (right) rig.cameras[names.right_camera] = right->intrinsics;
+  // The label and colour cameras (the simulator's label0/color0 share cam0's model and pose).
+  for (const auto& [yaml, name] :
+       {std::pair{layout.labels_yaml, names.labels}, std::pair{layout.color_yaml, names.color}}) {
+    if (yaml.empty()) continue;
+    const CameraYaml cam = GuardYaml(yaml, [&, yaml = yaml] { return ReadCameraYaml(yaml); });
+    rig.cameras[name] = cam.intrinsics;
+    if (cam.T_body_camera) rig.T_body_sensor[name] = *cam.T_body_camera;
+  }
   if (left) {
     rig.camera_rate_hz = left->rate_hz;
     if (left->T_body_camera) rig.T_body_sensor[names.left_camera] = *left->T_body_camera;
@@ -451,6 +467,26 @@ std::unique_ptr<MeasurementSource> OpenEuroc(const std::string& path,
       }
     }
     streams.push_back(std::make_unique<EurocStereoStream>(layout, options, logger));
+  }
+  // Label and colour images are mapper inputs a config asks for: a missing folder is an error.
+  auto require = [&](const std::string& csv, const std::string& name, const char* what) {
+    if (csv.empty()) {
+      core::ThrowNotFound((fs::path(layout.mav0_dir) / name / "data.csv").string(), what);
+    }
+  };
+  if (options.labels) {
+    require(layout.labels_csv, options.names.labels,
+            "label image data.csv missing (set dataset.labels: false to run without class-label "
+            "images)");
+    streams.push_back(OpenAslLabelStream(layout.labels_csv, layout.labels_data_dir,
+                                         options.decode_images, logger));
+  }
+  if (options.color) {
+    require(layout.color_csv, options.names.color,
+            "colour image data.csv missing (set dataset.color: false to run without colour "
+            "images)");
+    streams.push_back(
+        OpenAslColorStream(layout.color_csv, layout.color_data_dir, options.decode_images, logger));
   }
   if (options.lidar && !layout.lidar_csv.empty()) {
     streams.push_back(OpenAslLidarStream(layout.lidar_csv, layout.lidar_data_dir, logger));

@@ -2,7 +2,8 @@
 /// EuRoC / ASL datasets: a `mav0` folder with imu0/data.csv (ns, gyro xyz rad/s, accel xyz
 /// m/s^2), cam0/ and cam1/ data.csv (ns, file name) + data/ images, each sensor's sensor.yaml,
 /// and state_groundtruth_estimate0/data.csv (located, not read); the simulator's lidar0/ and
-/// gnss0/ when present (io/asl_streams.hpp).
+/// gnss0/ when present, and its label0/ (class-label images) and color0/ (colour images) when
+/// asked for (io/asl_streams.hpp).
 ///
 /// Rows: lines starting with '#' are headers, blank lines are ignored; a row with fewer columns
 /// than expected or a non-number throws kInput naming file:line and the expected count. Stamp
@@ -38,6 +39,12 @@ struct EurocLayout {
   std::string gnss_csv;          ///< <gnss>/data.csv (simulator datasets).
   std::string lidar_yaml;        ///< <lidar>/sensor.yaml (T_BS), when present.
   std::string gnss_yaml;         ///< <gnss>/sensor.yaml (T_BS translation = lever arm).
+  std::string labels_csv;        ///< <labels>/data.csv (class-label images).
+  std::string labels_data_dir;   ///< <labels>/data.
+  std::string labels_yaml;       ///< <labels>/sensor.yaml (camera fields, label_image: true).
+  std::string color_csv;         ///< <color>/data.csv (colour images).
+  std::string color_data_dir;    ///< <color>/data.
+  std::string color_yaml;        ///< <color>/sensor.yaml (camera fields, color_image: true).
 };
 
 /// Folder names of the sensors inside mav0.
@@ -47,6 +54,8 @@ struct EurocSensorNames {
   std::string right_camera = "cam1";  ///< Right camera folder.
   std::string lidar = "lidar0";       ///< LiDAR folder (io/asl_streams.hpp).
   std::string gnss = "gnss0";         ///< GNSS folder (io/asl_streams.hpp).
+  std::string labels = "label0";      ///< Class-label image folder (io/asl_streams.hpp).
+  std::string color = "color0";       ///< Colour image folder (io/asl_streams.hpp).
 };
 
 /// True when `path` is a mav0 folder or holds one.
@@ -57,8 +66,9 @@ bool LooksLikeEuroc(const std::string& path);
 EurocLayout FindEurocLayout(const std::string& path, const EurocSensorNames& names = {});
 
 /// Calibration from the sensor.yaml files present: stereo rig (T_left_right from the two
-/// T_BS), IMU noise, T_body_sensor with body = the IMU frame (EuRoC's B). Throws kInput naming
-/// file:line for malformed YAML or a field of the wrong shape.
+/// T_BS), IMU noise, T_body_sensor with body = the IMU frame (EuRoC's B), and `cameras` (the
+/// intrinsics of cam0, cam1 and of the label and colour cameras, by folder name). Throws kInput
+/// naming file:line for malformed YAML or a field of the wrong shape.
 core::SensorRigCalibration ReadEurocCalibration(const EurocLayout& layout,
                                                 const EurocSensorNames& names = {});
 
@@ -69,6 +79,8 @@ struct EurocSourceOptions {
   bool stereo = true;                      ///< Yield StereoFrames.
   bool lidar = true;                       ///< Yield LidarScans when <lidar>/ exists.
   bool gnss = true;                        ///< Yield GnssFixes when <gnss>/ exists.
+  bool labels = false;                     ///< Yield LabelImages (<labels>/ must exist).
+  bool color = false;                      ///< Yield ColorImages (<color>/ must exist).
   bool decode_images = true;               ///< Load pixels (false: paths only).
   long long stereo_sync_tolerance_ns = 0;  ///< Max |t_cam0 - t_cam1| of a pair, ns.
   double start_s = 0.0;                    ///< Window start after the first stamp, s.
@@ -79,8 +91,9 @@ struct EurocSourceOptions {
 std::unique_ptr<StampedStream> OpenEurocImuStream(const std::string& csv_path,
                                                   core::LoggerPtr logger);
 
-/// Opens an EuRoC dataset as one time-ordered stream (at equal stamps: IMU, stereo, LiDAR,
-/// GNSS).
+/// Opens an EuRoC dataset as one time-ordered stream (at equal stamps: IMU, stereo, label,
+/// colour, LiDAR, GNSS). Throws kNotFound naming the data.csv when a selected IMU, camera,
+/// label or colour sensor has none.
 std::unique_ptr<MeasurementSource> OpenEuroc(const std::string& path,
                                              const EurocSourceOptions& options,
                                              core::LoggerPtr logger = core::NullLogger());
