@@ -8,6 +8,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of a sweep's inputs (apps)
 find_package(Threads REQUIRED)
+# GeoTIFF exports of raster layers (io/raster_io.cpp); Debian's libgdal-dev ships GDALConfig.cmake.
+find_package(GDAL CONFIG REQUIRED)
 
 # Debian 12 ships GeographicLib's CMake module here rather than a config file.
 list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)

@@ -5,7 +5,8 @@ file(GLOB FIELDSLAM_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c
 find_package(liblzf CONFIG REQUIRED)
 # CRC-32 of the map file's sections (map_file.cpp) from Debian's zlib1g-dev.
 find_package(ZLIB REQUIRED)
+# GeoTIFF (raster_io.cpp) through GDAL, found in cmake/Dependencies.cmake (mappers use it too).
 fieldslam_add_library(io SOURCES ${FIELDSLAM_IO_SOURCES})
 target_link_libraries(fieldslam_io PUBLIC fieldslam::core
-                                   PRIVATE opencv_core opencv_imgcodecs liblzf::liblzf ZLIB::ZLIB
-                                           yaml-cpp::yaml-cpp)
+                                   PRIVATE opencv_core opencv_imgproc opencv_imgcodecs liblzf::liblzf
+                                           ZLIB::ZLIB GDAL::GDAL yaml-cpp::yaml-cpp)

@@ -21,3 +21,7 @@ foreach(src ${FIELDSLAM_IO_TESTS})
   endif()
   fieldslam_add_test(io_${name} SOURCES ${src} LIBS fieldslam::io LABEL unit ${groups})
 endforeach()
+# The raster test reads its GeoTIFFs and PNGs back through GDAL and OpenCV itself.
+target_link_libraries(io_raster_io_test PRIVATE GDAL::GDAL opencv_core opencv_imgcodecs)
+# The label/colour image test writes its PNGs with OpenCV itself.
+target_link_libraries(io_semantic_image_io_test PRIVATE opencv_core opencv_imgcodecs)
