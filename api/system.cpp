@@ -98,6 +98,7 @@ std::unique_ptr<mappers::MapperHost> MakeMapperHost(const SystemOptions& o,
   mappers::MapperSetup setup;
   setup.load_section = core::FileSectionLoader(o.config, overrides, registry.Sections());
   setup.logger = o.logger;
+  setup.calibration = o.calibration;
   auto host = std::make_unique<mappers::MapperHost>(
       mapping, registry.CreateAll(mapping.mappers, setup), estimator.pose_bus(), o.logger);
   estimator.SetKeyframeDataSink(host.get());
@@ -209,7 +210,14 @@ void System::Push(const core::Measurement& m) {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   impl_->Check(m);
   const core::Timestamp stamp = core::StampOf(m);
-  impl_->estimator->Feed(m);
+  // Label and colour images are the mappers' (mappers/semantic), not the estimator's.
+  const bool image = std::holds_alternative<std::shared_ptr<const core::LabelImage>>(m) ||
+                     std::holds_alternative<std::shared_ptr<const core::ColorImage>>(m);
+  if (image) {
+    if (impl_->mappers) impl_->mappers->AcceptImage(m);
+  } else {
+    impl_->estimator->Feed(m);
+  }
   if (impl_->mappers && !impl_->serving) impl_->mappers->Drain();
   impl_->newest_of_stream[core::KindOf(m)] = stamp;
   impl_->newest = impl_->newest ? std::max(*impl_->newest, stamp) : stamp;

@@ -124,7 +124,13 @@ void Estimate(const RunJob& job, RunRecord& r, backends::Estimator& estimator,
         lidar.push_back(stamp);
       }
       const auto t1 = Clock::now();
-      estimator.Feed(*m);
+      // Label and colour images are the mappers' (mappers/semantic), not the estimator's.
+      if (std::holds_alternative<std::shared_ptr<const core::LabelImage>>(*m) ||
+          std::holds_alternative<std::shared_ptr<const core::ColorImage>>(*m)) {
+        if (host) host->AcceptImage(*m);
+      } else {
+        estimator.Feed(*m);
+      }
       r.feed_s += SecondsSince(t1);
       progress.Update(++n);
     }
@@ -158,6 +164,7 @@ std::unique_ptr<mappers::MapperHost> MakeMapperHost(const mappers::MappingOption
   mappers::MapperSetup ms;
   ms.load_section = setup.load_section;
   ms.logger = setup.logger;
+  ms.calibration = setup.calibration;
   auto host = std::make_unique<mappers::MapperHost>(
       options, registry.CreateAll(options.mappers, ms), estimator.pose_bus(), setup.logger);
   estimator.SetKeyframeDataSink(host.get());
@@ -190,6 +197,12 @@ void WriteEvaluation(const RunJob& job, const std::filesystem::path& out, const 
   if (const auto& score = result.layers.water_score) {
     const std::string path = (out / "water_score.json").string();
     core::WriteFileAtomically(path, WaterScoreJson(*score));
+    result.written.push_back(path);
+  }
+  result.layers.semantic_score = ScoreSemantic(result.layers, out.string(), r, &*report, log);
+  if (const auto& score = result.layers.semantic_score) {
+    const std::string path = (out / "semantic_score.json").string();
+    core::WriteFileAtomically(path, SemanticScoreJson(*score));
     result.written.push_back(path);
   }
   report->sections = LayerSections(result.layers, out.string());

@@ -12,6 +12,7 @@
 
 #include "core/error.hpp"
 #include "core/strings.hpp"
+#include "io/csv_table.hpp"
 
 namespace fieldslam::apps {
 namespace {
@@ -118,6 +119,71 @@ std::optional<eval::WaterLayerScore> ScoreWater(const RunLayers& layers, const s
   }
 }
 
+std::optional<SemanticScores> ScoreSemantic(const RunLayers& layers, const std::string& out,
+                                            const RunRecord& r, const eval::Report* report,
+                                            core::Logger& log) {
+  const mappers::LayerOutput* layer = Find(layers, "semantic");
+  const std::filesystem::path dir(out);
+  const std::filesystem::path truth = std::filesystem::path(r.dataset_path) / "ground_truth";
+  if (layer == nullptr || !std::filesystem::exists(truth / "lidar_labels") ||
+      !std::filesystem::exists(dir / "semantic_voxels.ply") || r.trajectory.empty())
+    return std::nullopt;
+  try {
+    double voxel_m = 0.0;
+    for (const auto& f : layer->figures)
+      if (f.key == "voxel_m") voxel_m = f.value;
+    const io::CsvTable classes = io::ReadCsvTable((dir / "semantic_classes.csv").string());
+    std::vector<std::string> names;
+    const std::size_t name_col = classes.ColumnIndex("name").value_or(1);
+    for (const auto& row : classes.rows) names.push_back(row[name_col]);
+    const std::string ply = (dir / "semantic_voxels.ply").string();
+    SemanticScores scores;
+    scores.labeling =
+        eval::ScoreSemanticMap(ply, r.dataset_path, io::FromTrajectory(r.trajectory, "run"),
+                               eval::Alignment{}, voxel_m, names);
+    const std::filesystem::path gt = std::filesystem::path(r.dataset_path) / "groundtruth.tum";
+    if (report != nullptr && !report->estimates.empty() && std::filesystem::exists(gt))
+      scores.world =
+          eval::ScoreSemanticMap(ply, r.dataset_path, io::ReadTum(gt.string()),
+                                 report->estimates.front().ape.alignment, voxel_m, names);
+    return scores;
+  } catch (const core::Error& e) {
+    log.Warn(std::string("semantic map not scored: ") + e.what());
+    return std::nullopt;
+  }
+}
+
+namespace {
+
+nlohmann::json ScoreJson(const eval::SemanticScore& s) {
+  nlohmann::json classes = nlohmann::json::object();
+  for (const auto& c : s.classes) {
+    if (c.map_voxels + c.truth_voxels == 0) continue;
+    classes[c.name] = {{"id", c.id},
+                       {"iou", c.iou},
+                       {"map_voxels", c.map_voxels},
+                       {"truth_voxels", c.truth_voxels},
+                       {"true_positive", c.true_positive}};
+  }
+  return {{"voxels", s.voxels},     {"scored", s.scored},     {"correct", s.correct},
+          {"accuracy", s.accuracy}, {"mean_iou", s.mean_iou}, {"truth_points", s.truth_points},
+          {"classes", classes}};
+}
+
+}  // namespace
+
+std::string SemanticScoreJson(const SemanticScores& s) {
+  nlohmann::json j = ScoreJson(s.labeling);
+  j["placement"] = "the truth returns placed with the run's trajectory (labeling alone)";
+  if (s.world) {
+    j["world"] = ScoreJson(*s.world);
+    j["world"]["placement"] =
+        "the truth returns placed with the true trajectory, the map by the APE alignment "
+        "(labeling and localization error)";
+  }
+  return j.dump(2) + "\n";
+}
+
 std::string WaterScoreJson(const eval::WaterLayerScore& s) {
   const nlohmann::json j = {{"samples", s.samples},
                             {"wet_scored", s.wet_scored},
@@ -148,6 +214,7 @@ std::vector<eval::ReportSection> LayerSections(const RunLayers& layers, const st
     eval::ReportSection s;
     s.title = "Layer: " + o.mapper;
     for (const auto& f : o.figures) s.rows.push_back({f.label, FigureText(f)});
+    for (const auto& row : o.rows) s.rows.push_back(row);
     for (const auto& f : o.files) s.files.push_back(std::filesystem::path(f).filename().string());
     if (o.mapper == "water") {
       if (layers.water_score)
@@ -155,6 +222,24 @@ std::vector<eval::ReportSection> LayerSections(const RunLayers& layers, const st
       const std::filesystem::path dir(out);
       s.svgs.push_back(ReadText((dir / "water_profile.svg").string()));
       s.svgs.push_back(ReadText((dir / "water_topview.svg").string()));
+    }
+    if (o.mapper == "semantic" && layers.semantic_score) {
+      const SemanticScores& scores = *layers.semantic_score;
+      const auto with_world = [&](const char* what, auto get) {
+        std::string text = get(scores.labeling);
+        if (scores.world) text += " (true trajectory: " + get(*scores.world) + ")";
+        s.rows.push_back({what, text});
+      };
+      with_world("voxel label accuracy vs the simulator's labels",
+                 [](const eval::SemanticScore& x) {
+                   return Fixed(100.0 * x.accuracy, 2) + " % of " + std::to_string(x.scored);
+                 });
+      for (std::size_t k = 0; k < scores.labeling.classes.size(); ++k) {
+        const auto& c = scores.labeling.classes[k];
+        if (c.map_voxels + c.truth_voxels == 0) continue;
+        with_world(("IoU " + c.name).c_str(),
+                   [k](const eval::SemanticScore& x) { return Fixed(x.classes[k].iou, 3); });
+      }
     }
     sections.push_back(std::move(s));
   }
@@ -167,6 +252,19 @@ void PrintLayers(const RunLayers& layers, Console& console) {
     for (const auto& f : o.figures) line += " " + f.label + " " + FigureText(f) + ",";
     line.pop_back();
     console.Out(line);
+  }
+  if (layers.semantic_score) {
+    const auto line = [&](const char* what, const eval::SemanticScore& s) {
+      std::string text = std::string("  semantic vs the simulator's labels (") + what +
+                         "): voxel accuracy " + Fixed(100.0 * s.accuracy, 2) + " % (" +
+                         std::to_string(s.scored) + " voxels), IoU";
+      for (const auto& c : s.classes)
+        if (c.map_voxels + c.truth_voxels > 0) text += " " + c.name + " " + Fixed(c.iou, 3);
+      console.Out(text);
+    };
+    line("placed with the run's trajectory", layers.semantic_score->labeling);
+    if (layers.semantic_score->world)
+      line("placed with the true trajectory", *layers.semantic_score->world);
   }
   if (const auto& s = layers.water_score) {
     console.Out("  water vs ground truth: width error " + Fixed(s->mean_abs_width_error_m, 3) +

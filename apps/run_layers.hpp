@@ -12,6 +12,7 @@
 #include "apps/console.hpp"
 #include "apps/run_outputs.hpp"
 #include "eval/report.hpp"
+#include "eval/semantic_metrics.hpp"
 #include "eval/water_metrics.hpp"
 #include "mappers/mapper_host.hpp"
 #include "mappers/mapper_registry.hpp"
@@ -36,10 +37,17 @@ class MapperThread {
   std::exception_ptr error_;
 };
 
+/// The semantic layer's scores against the dataset's labels (ground_truth/lidar_labels).
+struct SemanticScores {
+  eval::SemanticScore labeling;  ///< Truth placed with the run's trajectory: the labels alone.
+  std::optional<eval::SemanticScore> world;  ///< With the true trajectory and APE alignment.
+};
+
 /// The layers of a run and their score against ground truth.
 struct RunLayers {
   std::vector<mappers::LayerOutput> outputs;         ///< What each mapper wrote.
   std::optional<eval::WaterLayerScore> water_score;  ///< With the simulator's water layers.
+  std::optional<SemanticScores> semantic_score;      ///< With the simulator's point labels.
   double wait_s = 0.0;                               ///< Waiting for the mappers after the data, s.
   double write_s = 0.0;                              ///< Placing and writing the layers, s.
 };
@@ -53,6 +61,16 @@ std::vector<mappers::LayerOutput> WriteLayers(mappers::MapperHost& host, const s
 std::optional<eval::WaterLayerScore> ScoreWater(const RunLayers& layers, const std::string& out,
                                                 const std::string& dataset,
                                                 const eval::Report* report, core::Logger& log);
+
+/// With the dataset's ground_truth/lidar_labels and a semantic layer: its scores against them
+/// (eval/semantic_metrics.hpp); a warning and nullopt when it cannot be scored.
+std::optional<SemanticScores> ScoreSemantic(const RunLayers& layers, const std::string& out,
+                                            const RunRecord& r, const eval::Report* report,
+                                            core::Logger& log);
+
+/// semantic_score.json's content: accuracy, mean IoU and every class's IoU of the labeling
+/// score, and the same under "world" (with the localization error).
+std::string SemanticScoreJson(const SemanticScores& s);
 
 /// water_score.json's content: every field of the score, by name.
 std::string WaterScoreJson(const eval::WaterLayerScore& s);

@@ -86,6 +86,8 @@ struct SensorRigCalibration {
   double camera_rate_hz = 0.0;              ///< Nominal camera frame rate, Hz (0 unknown).
   /// Extrinsics by sensor name ("cam0", "cam1", "imu0", "velodyne"): T_body_sensor.
   std::map<std::string, SE3> T_body_sensor;
+  /// Intrinsics by camera name ("cam0", "label0", "color0"), when the dataset gives them.
+  std::map<std::string, CameraIntrinsics> cameras;
   std::string body_frame;  ///< What the body frame is ("cam0" for KITTI, "imu0" for EuRoC).
 
   /// T_body_sensor of a named sensor, or nullopt when it is not calibrated.

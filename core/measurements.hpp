@@ -95,6 +95,18 @@ struct LabelImage {
   std::string path;        ///< Source file (for messages).
 };
 
+/// A colour image from a camera (RGB, 8 bits per channel), row-major, for mappers that label
+/// pixels themselves (mappers/semantic's classical labeler).
+struct ColorImage {
+  Timestamp stamp_ns = 0;         ///< Exposure time, ns.
+  int width = 0;                  ///< Columns, pixels.
+  int height = 0;                 ///< Rows, pixels.
+  std::vector<std::uint8_t> rgb;  ///< width * height * 3 values: R, G, B per pixel, row by row.
+  std::string path;               ///< Source file (for messages).
+
+  bool empty() const { return width <= 0 || height <= 0 || rgb.empty(); }
+};
+
 /// One range reading of a 1D ultrasonic sensor.
 struct SonarRange {
   Timestamp stamp_ns = 0;     ///< Reading time, ns.
@@ -109,12 +121,14 @@ struct SonarRange {
 /// Measurement is cheap.
 using Measurement =
     std::variant<ImuSample, std::shared_ptr<const LidarScan>, std::shared_ptr<const StereoFrame>,
-                 GnssFix, std::shared_ptr<const LabelImage>, SonarRange, OdometryPose>;
+                 GnssFix, std::shared_ptr<const LabelImage>, SonarRange, OdometryPose,
+                 std::shared_ptr<const ColorImage>>;
 
 /// The stamp of any measurement, ns.
 Timestamp StampOf(const Measurement& m);
 
-/// Name of the measurement's type ("imu", "lidar", "stereo", "gnss", "label", "sonar", "odometry").
+/// Name of the measurement's type ("imu", "lidar", "stereo", "gnss", "label", "sonar", "odometry",
+/// "color").
 const char* KindOf(const Measurement& m);
 
 inline Timestamp StampOf(const Measurement& m) {
@@ -126,13 +140,14 @@ inline Timestamp StampOf(const Measurement& m) {
     Timestamp operator()(const std::shared_ptr<const LabelImage>& s) const { return s->stamp_ns; }
     Timestamp operator()(const SonarRange& s) const { return s.stamp_ns; }
     Timestamp operator()(const OdometryPose& s) const { return s.stamp_ns; }
+    Timestamp operator()(const std::shared_ptr<const ColorImage>& s) const { return s->stamp_ns; }
   };
   return std::visit(Visitor{}, m);
 }
 
 inline const char* KindOf(const Measurement& m) {
-  static constexpr const char* kNames[] = {"imu",   "lidar", "stereo",  "gnss",
-                                           "label", "sonar", "odometry"};
+  static constexpr const char* kNames[] = {"imu",   "lidar", "stereo",   "gnss",
+                                           "label", "sonar", "odometry", "color"};
   return kNames[m.index()];
 }
 

@@ -16,4 +16,15 @@ void WriteLabeledPly(const std::string& path, const std::vector<Eigen::Vector3d>
                      const std::vector<std::uint8_t>& classes,
                      const std::vector<std::array<std::uint8_t, 3>>& colors);
 
+/// A classified point cloud as read back.
+struct LabeledCloud {
+  std::vector<Eigen::Vector3d> points;              ///< Positions, m.
+  std::vector<std::uint8_t> classes;                ///< Class id per point.
+  std::vector<std::array<std::uint8_t, 3>> colors;  ///< RGB per point.
+};
+
+/// Reads a PLY written by WriteLabeledPly (that layout only). Throws kNotFound / kIo, and
+/// kInput naming the file for another layout or a body shorter or longer than the header says.
+LabeledCloud ReadLabeledPly(const std::string& path);
+
 }  // namespace fieldslam::io

@@ -19,6 +19,7 @@
 #include "core/geodesy.hpp"
 #include "core/keyframe_data.hpp"
 #include "core/logger.hpp"
+#include "core/measurements.hpp"
 #include "core/pose_bus.hpp"
 #include "core/se3.hpp"
 
@@ -45,6 +46,8 @@ struct LayerOutput {
   std::string mapper;                ///< Mapper name.
   std::vector<std::string> files;    ///< Paths written.
   std::vector<LayerFigure> figures;  ///< The layer's figures.
+  /// Further rows of the layer's report section (label, text), e.g. a table per class.
+  std::vector<std::pair<std::string, std::string>> rows;
 };
 
 /// A named mapper.
@@ -55,6 +58,11 @@ class Mapper {
   virtual std::string name() const = 0;
   /// Takes one keyframe's data; bad data (no points, NaN points) is warned about and skipped.
   virtual void AddKeyframeData(const core::KeyframeData& data) = 0;
+  /// True when the mapper takes camera images (AddImage); the host passes none otherwise.
+  virtual bool WantsImages() const { return false; }
+  /// Takes one camera image (a LabelImage or ColorImage measurement), in the order pushed;
+  /// the keyframe data of the image's time may come before or after it.
+  virtual void AddImage(const core::Measurement& image) { (void)image; }
   /// Takes the newest revisions of keyframe poses (any order, any subset).
   virtual void UpdatePoses(const std::vector<core::KeyframePose>& poses) = 0;
   /// Does the work that can be done now (called after each round of data and poses).

@@ -9,45 +9,58 @@ MapperHost::MapperHost(const MappingOptions& options, std::vector<std::unique_pt
     : options_(options),
       mappers_(std::move(mappers)),
       subscription_(bus.Subscribe()),
-      logger_(std::move(logger)) {}
+      logger_(std::move(logger)) {
+  for (const auto& m : mappers_) wants_images_ = wants_images_ || m->WantsImages();
+}
+
+bool MapperHost::Queue(Item item) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (closed_) return true;
+  counts_.Add(item.image ? "images_queued" : "queued");
+  const auto full = [this] {
+    return queue_.size() >= static_cast<std::size_t>(options_.queue_size);
+  };
+  if (full() && options_.when_full == "wait") {
+    const auto t0 = Clock::now();
+    space_.wait(lock, [&] { return !full() || closed_; });
+    counts_.Add("waited_ms", std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    if (closed_) return true;  // the mappers stopped (an error, or the run ended)
+  }
+  if (full()) {
+    counts_.Add(item.image ? "images_dropped" : "dropped");
+    const bool first = !warned_drop_;
+    warned_drop_ = true;
+    return !first;
+  }
+  queue_.push_back(std::move(item));
+  counts_.Set("max_queue_depth", std::max(counts_.ValueOr("max_queue_depth", 0.0),
+                                          static_cast<double>(queue_.size())));
+  lock.unlock();
+  ready_.notify_one();
+  return true;
+}
 
 void MapperHost::Accept(core::KeyframeData data) {
-  bool warn = false;
-  {
-    std::unique_lock<std::mutex> lock(mutex_);
-    if (closed_) return;
-    counts_.Add("queued");
-    const auto full = [this] {
-      return queue_.size() >= static_cast<std::size_t>(options_.queue_size);
-    };
-    if (full() && options_.when_full == "wait") {
-      const auto t0 = Clock::now();
-      space_.wait(lock, [&] { return !full() || closed_; });
-      counts_.Add("waited_ms",
-                  std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-      if (closed_) return;  // the mappers stopped (an error, or the run ended)
-    }
-    if (full()) {
-      counts_.Add("dropped");
-      warn = !warned_drop_;
-      warned_drop_ = true;
-    } else {
-      queue_.push_back({std::move(data), Clock::now()});
-      counts_.Set("max_queue_depth", std::max(counts_.ValueOr("max_queue_depth", 0.0),
-                                              static_cast<double>(queue_.size())));
-    }
-  }
+  const std::int64_t id = data.keyframe_id;
+  const core::Timestamp stamp = data.stamp_ns;
   // Logged outside the lock: the logger has locks of its own.
-  if (warn) {
-    logger_->Warn("mappers: keyframe " + std::to_string(data.keyframe_id) +
-                  " at t=" + core::FormatSeconds(data.stamp_ns) +
+  if (!Queue({std::move(data), Clock::now(), std::nullopt}))
+    logger_->Warn("mappers: keyframe " + std::to_string(id) +
+                  " at t=" + core::FormatSeconds(stamp) +
                   " s dropped: " + std::to_string(options_.queue_size) +
-                  " keyframes already wait (mapping.queue_size); the mappers lag behind "
+                  " items already wait (mapping.queue_size); the mappers lag behind "
                   "(further drops counted in diagnostics.json; mapping.when_full: wait keeps "
                   "every keyframe)");
-    return;
-  }
-  ready_.notify_one();
+}
+
+void MapperHost::AcceptImage(const core::Measurement& image) {
+  if (!wants_images_) return;
+  if (!Queue({core::KeyframeData{}, Clock::now(), image}))
+    logger_->Warn(std::string("mappers: ") + core::KindOf(image) +
+                  " image at t=" + core::FormatSeconds(core::StampOf(image)) +
+                  " s dropped: " + std::to_string(options_.queue_size) +
+                  " items already wait (mapping.queue_size; further drops counted in "
+                  "diagnostics.json)");
 }
 
 bool MapperHost::FeedOnce() {
@@ -63,8 +76,15 @@ bool MapperHost::FeedOnce() {
   space_.notify_all();
   const auto now = Clock::now();
   double lag_ms = 0.0;
+  std::size_t keyframes = 0;
   for (Item& item : items) {
     lag_ms = std::max(lag_ms, std::chrono::duration<double, std::milli>(now - item.queued).count());
+    if (item.image) {
+      for (auto& m : mappers_)
+        if (m->WantsImages()) m->AddImage(*item.image);
+      continue;
+    }
+    ++keyframes;
     // Deskewed into the body frame once, here, for every mapper.
     if (!item.data.points_body && item.data.scan)
       item.data.points_body =
@@ -73,7 +93,7 @@ bool MapperHost::FeedOnce() {
   }
   if (!items.empty()) {
     std::lock_guard<std::mutex> lock(mutex_);
-    counts_.Add("fed", static_cast<double>(items.size()));
+    counts_.Add("fed", static_cast<double>(keyframes));
     counts_.Set("max_lag_ms", std::max(counts_.ValueOr("max_lag_ms", 0.0), lag_ms));
   }
   for (auto& m : mappers_) m->Process();

@@ -15,6 +15,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,10 +32,11 @@ struct MappingOptions {
   std::string when_full = "wait";    ///< A full queue makes the estimator wait, or drops new data.
 
   void Visit(core::ConfigVisitor& v) {
-    v.Field("mappers", mappers,
-            core::Spec("",
-                       "mappers to run on the optimized keyframes (point_map, water); each "
-                       "reads its own section"));
+    v.Field(
+        "mappers", mappers,
+        core::Spec("",
+                   "mappers to run on the optimized keyframes (point_map, water, semantic); each "
+                   "reads its own section"));
     v.Field("queue_size", queue_size,
             core::Spec("keyframes",
                        "keyframe data waiting for the mappers at most (then when_full "
@@ -60,6 +62,12 @@ class MapperHost final : public core::KeyframeDataSink {
   /// Queues one keyframe's data (estimator thread; returns at once, unless the queue is full
   /// and when_full is "wait").
   void Accept(core::KeyframeData data) override;
+  /// Queues one camera image (a LabelImage or ColorImage measurement) for the mappers that
+  /// take images, behind the keyframe data queued before it (the pushing thread; returns at
+  /// once when no mapper takes images; waits or drops like Accept when the queue is full).
+  void AcceptImage(const core::Measurement& image);
+  /// True when a mapper takes camera images.
+  bool wants_images() const { return wants_images_; }
   /// Feeds the mappers until Close() was called and the queue is empty.
   void Serve();
   /// Feeds what is waiting now and returns (for single-threaded use and tests).
@@ -85,7 +93,10 @@ class MapperHost final : public core::KeyframeDataSink {
   struct Item {
     core::KeyframeData data;
     Clock::time_point queued;
+    std::optional<core::Measurement> image;  // an image instead of keyframe data
   };
+  // Queues an item (Accept, AcceptImage); false when it was dropped for the first time.
+  bool Queue(Item item);
   // One round: poses first (data may refer to them), then data, then the mappers' own work.
   bool FeedOnce();
 
@@ -93,6 +104,7 @@ class MapperHost final : public core::KeyframeDataSink {
   std::vector<std::unique_ptr<Mapper>> mappers_;
   std::shared_ptr<core::PoseSubscription> subscription_;
   core::LoggerPtr logger_;
+  bool wants_images_ = false;
   std::mutex feed_mutex_;  // one thread at a time calls the mappers (feeding or writing)
   mutable std::mutex mutex_;
   mutable std::condition_variable changed_;  // revision_ grew, or closed

@@ -1,6 +1,7 @@
 #include "mappers/mapper_registry.hpp"
 
 #include "mappers/point_map/point_map_mapper.hpp"
+#include "mappers/semantic/semantic_mapper.hpp"
 #include "mappers/water/water_mapper.hpp"
 
 namespace fieldslam::mappers {
@@ -9,6 +10,7 @@ MapperRegistry DefaultMapperRegistry() {
   MapperRegistry r;
   r.Register(point_map::Module());
   r.Register(water::Module());
+  r.Register(semantic::Module());
   return r;
 }
 

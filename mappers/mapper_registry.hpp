@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/calibration.hpp"
 #include "core/config.hpp"
 #include "core/logger.hpp"
 #include "core/module_registry.hpp"
@@ -21,6 +22,7 @@ struct MapperSetup {
   /// Fills an Options struct from the config section of that name (defaults when absent).
   core::SectionLoadFn load_section = [](const std::string&, const core::VisitFn&) {};
   core::LoggerPtr logger = core::NullLogger();  ///< The run's logger.
+  core::SensorRigCalibration calibration;       ///< The dataset's sensors (cameras, extrinsics).
 };
 
 /// Builds a mapper.
@@ -46,7 +48,7 @@ class MapperRegistry : public core::ModuleRegistry<MapperModule> {
   }
 };
 
-/// The built-in mappers: point_map, water.
+/// The built-in mappers: point_map, water, semantic.
 MapperRegistry DefaultMapperRegistry();
 
 }  // namespace fieldslam::mappers

@@ -242,7 +242,8 @@ TEST(MapperRegistry, AnUnknownMapperIsAConfigErrorNamingTheKnownOnes) {
     const std::string what = e.what();
     EXPECT_NE(what.find("run.yaml"), std::string::npos) << what;
     EXPECT_NE(what.find("mapping.mappers"), std::string::npos) << what;
-    EXPECT_NE(what.find("unknown mapper 'lakes' (known: point_map, water)"), std::string::npos)
+    EXPECT_NE(what.find("unknown mapper 'lakes' (known: point_map, water, semantic)"),
+              std::string::npos)
         << what;
   }
 }
