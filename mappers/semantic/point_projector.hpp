@@ -25,8 +25,8 @@ struct ProjectedPoint {
 struct ProjectionLimits {
   double min_range_m = 0.5;
   double max_range_m = 30.0;
-  int cell_px = 4;
-  double margin_m = 0.3;
+  int cell_px = 8;
+  double margin_m = 0.1;
   double margin_rel = 0.03;
 };
 

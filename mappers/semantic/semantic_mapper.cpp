@@ -159,32 +159,29 @@ void SemanticMapper::LabelPending(const Pending& p, const core::Measurement* ima
   const std::string what = "semantic: keyframe " + std::to_string(p.data.keyframe_id) +
                            " (t=" + core::FormatSeconds(p.data.stamp_ns) + " s)";
   if (image == nullptr) {
-    counts_.Add("keyframes_without_image");
     Warn("keyframes_without_image",
          what + " has no " + image_kind_ + " image within " +
              core::FormatDouble(options_.max_image_offset_s) +
              " s; not labeled (a missing frame; with none at all: dataset." +
-             (image_kind_ == "label" ? "labels" : "color") +
-             ": true reads them; further ones counted in diagnostics.json)");
+             (image_kind_ == "label" ? "labels" : "color") + ": true reads them)");
     return;
   }
   LabeledPoints out;
   const LabelOutcome r = labeler_->Label(p.data, p.points, *image, UpRotation(p.data), &out);
   if (!r.problem.empty()) {
-    counts_.Add("frames_rejected");
     Warn("frames_rejected", "semantic: " + r.problem + "; keyframe " +
-                                std::to_string(p.data.keyframe_id) +
-                                " not labeled (further ones counted in diagnostics.json)");
+                                std::to_string(p.data.keyframe_id) + " not labeled");
     return;
   }
   if (r.ids_outside > 0) {
     counts_.Add("frames_with_unknown_ids");
-    Warn("unknown_ids", "semantic: label frame at t=" + core::FormatSeconds(core::StampOf(*image)) +
-                            " s has " + std::to_string(r.ids_outside) +
-                            " labeled points with class ids outside the class table (" +
-                            std::to_string(table_.size()) +
-                            " classes); those points are not labeled (further frames counted in "
-                            "diagnostics.json)");
+    const auto* labels = std::get_if<std::shared_ptr<const core::LabelImage>>(image);
+    Warn("unknown_ids",
+         "semantic: label frame " + (labels ? (*labels)->path + " " : std::string()) +
+             "(t=" + core::FormatSeconds(core::StampOf(*image)) + " s) has " +
+             std::to_string(r.ids_outside) +
+             " labeled points with class ids outside the class table (" +
+             std::to_string(table_.size()) + " classes); those points are not labeled");
   }
   counts_.Add("points_visible", static_cast<double>(r.visible));
   counts_.Add("points_labeled", static_cast<double>(r.labeled));

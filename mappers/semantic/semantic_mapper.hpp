@@ -27,8 +27,8 @@ namespace fieldslam::mappers::semantic {
 /// The semantic mapper.
 class SemanticMapper final : public AnchoredMapper {
  public:
-  /// Throws core::Error kConfig for bad options, a class table that cannot be read, or a
-  /// camera without extrinsics or intrinsics in `calibration`.
+  /// Throws core::Error kConfig for bad options or a camera without extrinsics or intrinsics
+  /// in `calibration`; kNotFound / kInput (naming file:line) for a bad class table.
   SemanticMapper(const SemanticOptions& options, const core::SensorRigCalibration& calibration,
                  core::LoggerPtr logger);
   std::string name() const override { return "semantic"; }

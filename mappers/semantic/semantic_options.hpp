@@ -67,8 +67,8 @@ struct SemanticOptions {
   double min_range_m = 0.5;              ///< Points closer to the camera are not labeled, m.
   double max_range_m = 30.0;             ///< Points farther from the camera are not labeled, m.
   double max_image_offset_s = 0.05;      ///< An image is paired with a scan this close in time, s.
-  int occlusion_cell_px = 4;             ///< Depth-test cell of the projected points, pixels.
-  double occlusion_margin_m = 0.3;       ///< Behind the cell's nearest point by more: occluded, m.
+  int occlusion_cell_px = 8;             ///< Depth-test cell of the projected points, pixels.
+  double occlusion_margin_m = 0.1;       ///< Behind the nearest point around by more: hidden, m.
   double occlusion_margin_rel = 0.03;    ///< ... plus this fraction of the depth.
   int image_buffer = 32;                 ///< Images waiting for their scan at most.
   std::vector<std::string> fuel_classes = {"fuel"};  ///< Classes counted as fuel.

@@ -226,3 +226,12 @@ if(EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans AND EXISTS ${FIELDSLAM_SHARED
   set_tests_properties(apps.sweep_local_resumed_parallel_slurm PROPERTIES TIMEOUT 600
                        LABELS realdata RUN_SERIAL TRUE)
 endif()
+
+# The semantic map end to end on simulated forests (`fieldslam simulate` + `fieldslam run
+# --config configs/forest_semantic.yaml`): three seeds with label images, one with corrupted
+# labels (Bayesian against highest-confidence fusion) and colour images (the classical labeler).
+fieldslam_add_test(apps_semantic_map SOURCES semantic_map_test.cpp
+                   LIBS nlohmann_json::nlohmann_json TIMEOUT 600 LABEL scenario)
+target_compile_definitions(apps_semantic_map PRIVATE FIELDSLAM_BIN="$<TARGET_FILE:fieldslam>"
+                                                     FIELDSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(apps_semantic_map fieldslam)
