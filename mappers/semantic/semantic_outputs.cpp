@@ -20,13 +20,15 @@ std::int64_t ColumnKey(double x, double y, double cell) {
   return (ix << 32) ^ (iy & 0xffffffff);
 }
 
-// Fuel voxels per m^2 on a north-up grid over the map's extent (x east, y north of `frame`).
-io::GridRaster FuelDensity(const std::vector<Eigen::Vector3d>& fuel, double cell) {
+// Fuel voxels per m^2 on a north-up grid over the map's extent (x east, y north); cells
+// without any mapped voxel are nodata (not seen), not zero.
+io::GridRaster FuelDensity(const std::vector<Eigen::Vector3d>& all,
+                           const std::vector<Eigen::Vector3d>& fuel, double cell) {
   io::GridRaster r;
   r.cell_m = cell;
   if (fuel.empty()) return r;
   double min_x = fuel.front().x(), max_x = min_x, min_y = fuel.front().y(), max_y = min_y;
-  for (const auto& p : fuel) {
+  for (const auto& p : all) {
     min_x = std::min(min_x, p.x());
     max_x = std::max(max_x, p.x());
     min_y = std::min(min_y, p.y());
@@ -36,14 +38,18 @@ io::GridRaster FuelDensity(const std::vector<Eigen::Vector3d>& fuel, double cell
   r.max_y = std::ceil(max_y / cell) * cell + cell;
   r.cols = static_cast<int>(std::ceil((max_x - r.min_x) / cell)) + 1;
   r.rows = static_cast<int>(std::ceil((r.max_y - min_y) / cell)) + 1;
-  r.values.assign(static_cast<std::size_t>(r.cols) * r.rows, 0.0f);
-  const float per = static_cast<float>(1.0 / (cell * cell));
-  for (const auto& p : fuel) {
+  r.values.assign(static_cast<std::size_t>(r.cols) * r.rows, r.nodata);
+  const auto cell_of = [&](const Eigen::Vector3d& p) -> float* {
     const int c = static_cast<int>((p.x() - r.min_x) / cell);
     const int row = static_cast<int>((r.max_y - p.y()) / cell);
-    if (c < 0 || row < 0 || c >= r.cols || row >= r.rows) continue;
-    r.values[static_cast<std::size_t>(row) * r.cols + c] += per;
-  }
+    if (c < 0 || row < 0 || c >= r.cols || row >= r.rows) return nullptr;
+    return &r.values[static_cast<std::size_t>(row) * r.cols + c];
+  };
+  for (const auto& p : all)
+    if (float* v = cell_of(p)) *v = 0.0f;
+  const float per = static_cast<float>(1.0 / (cell * cell));
+  for (const auto& p : fuel)
+    if (float* v = cell_of(p)) *v += per;
   return r;
 }
 
@@ -114,7 +120,7 @@ LayerOutput WriteSemanticOutputs(const LayerContext& ctx, const SemanticOptions&
   core::WriteFileAtomically(classes_csv, csv);
   out.files.push_back(classes_csv);
 
-  const io::GridRaster density = FuelDensity(fuel, options.density_cell_m);
+  const io::GridRaster density = FuelDensity(centers, fuel, options.density_cell_m);
   if (density.cols > 0) {
     io::HeatmapStyle style;
     style.title = "fuel density (" + core::FormatFixed(options.density_cell_m, 2) + " m cells)";
