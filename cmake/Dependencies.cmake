@@ -26,3 +26,10 @@ if(NOT TARGET yaml-cpp::yaml-cpp)
   add_library(yaml-cpp::yaml-cpp INTERFACE IMPORTED)
   set_target_properties(yaml-cpp::yaml-cpp PROPERTIES INTERFACE_LINK_LIBRARIES yaml-cpp)
 endif()
+
+# OctoMap: only the bench comparing a semantic OcTree with mappers/semantic's voxel hash links it
+# (bench/mappers/bench_semantic_octomap.cpp); no library does. Debian's liboctomap-dev ships
+# octomap-config.cmake; without it that one bench is skipped.
+if(FIELDSLAM_BUILD_BENCH)
+  find_package(octomap CONFIG QUIET)
+endif()

@@ -11,6 +11,7 @@ PACKAGES=(
   libcli11-dev nlohmann-json3-dev libtbb-dev libnanoflann-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   liblzf-dev zlib1g-dev libssl-dev clang-format
+  liboctomap-dev
   parallel
 )
 
