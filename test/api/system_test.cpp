@@ -28,8 +28,19 @@ const std::string& Flight() {
   return dir;
 }
 
+// A short forest flight with label images, for the semantic mapper fed through Push.
+const std::string& ForestFlight() {
+  static const std::string dir =
+      test::GenerateFlight("sim_forest.yaml", "api_forest_labels", [](sim::SimOptions& o) {
+        o.duration_s = 4.0;
+        o.trajectory.still_start_s = 1.0;
+      });
+  return dir;
+}
+
 TEST(FlightCache, GeneratesTheFlightsOfThisFile) {
   EXPECT_TRUE(std::filesystem::exists(Flight() + "/groundtruth.tum"));
+  EXPECT_TRUE(std::filesystem::exists(ForestFlight() + "/mav0/label0/data.csv"));
 }
 
 api::SystemOptions Options() {
@@ -202,6 +213,33 @@ TEST(System, WritesTheMappersLayersLiveAndFinalFedEitherWay) {
   }
   EXPECT_EQ(bytes[0], bytes[1]);
   EXPECT_GT(bytes[0].begin()->second.size(), 10000u);
+}
+
+// Label images pushed like any measurement reach the semantic mapper, not the estimator.
+TEST(System, LabelImagesPushedReachTheSemanticMapper) {
+  const std::string config = test::Configs() + "forest_semantic.yaml";
+  api::Recording recording(ForestFlight(), config);
+  api::SystemOptions o;
+  o.config = config;
+  o.calibration = recording.calibration();
+  api::System system(o);
+  std::size_t labels = 0;
+  while (auto m = recording.Next()) {
+    labels += std::holds_alternative<std::shared_ptr<const core::LabelImage>>(*m) ? 1 : 0;
+    system.Push(*m);
+  }
+  system.Finish();
+  EXPECT_GE(labels, 30u);
+  const std::string dir = ::testing::TempDir() + "/api_semantic_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  const std::vector<api::LayerFiles> layers = system.WriteLayers(dir);
+  ASSERT_EQ(layers.size(), 2u);
+  EXPECT_EQ(layers[1].mapper, "semantic");
+  EXPECT_GT(layers[1].figures.at("keyframes"), 10.0);
+  EXPECT_GT(layers[1].figures.at("voxels"), 10000.0);
+  EXPECT_GT(layers[1].figures.at("fuel_voxels"), 0.0);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/semantic_voxels.ply"));
+  std::filesystem::remove_all(dir);
 }
 
 TEST(System, ABadConfigIsAConfigError) {

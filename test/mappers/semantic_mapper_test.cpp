@@ -19,6 +19,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "io/labeled_cloud_io.hpp"
 #include "test/support/files.hpp"
 
 namespace fieldslam::mappers::semantic {
@@ -401,6 +402,34 @@ TEST(SemanticMapper, WriteLayersWritesTheThreeFilesWithTheVoxelCountsPerClass) {
   EXPECT_EQ(keyframes, 2.0);
   EXPECT_NE(csv.find("8,fuel,2640,0.600,2.6400"), std::string::npos) << csv;
   EXPECT_EQ(Warnings(*f.log), 0u);
+}
+
+TEST(SemanticMapper, AGeoreferencedRunWritesTheGeoTiffAndTheVoxelsInTheGeoFrame) {
+  const TempDir plain("semantic_plain"), geo("semantic_geo");
+  Fixture f;
+  f.mapper.AddImage(Image(0));
+  f.mapper.AddKeyframeData(Keyframe(0));
+  f.mapper.UpdatePoses({Pose(0, core::SE3(), 0)});
+  LayerContext ctx;
+  ctx.out_dir = plain.path();
+  f.mapper.WriteLayers(ctx);
+  EXPECT_FALSE(std::filesystem::exists(plain.File("semantic_fuel_density.tif")));
+  ctx.out_dir = geo.path();
+  ctx.geo_origin = core::Geodetic{47.0, 8.0, 450.0};
+  ctx.T_geo_world = core::SE3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(100.0, -50.0, 2.0));
+  const LayerOutput out = f.mapper.WriteLayers(ctx);
+  const std::string tif = test::Slurp(geo.File("semantic_fuel_density.tif"));
+  ASSERT_GT(tif.size(), 8u);
+  EXPECT_EQ(tif.substr(0, 4), std::string("II*\0", 4));  // a little-endian TIFF
+  EXPECT_NE(std::find(out.files.begin(), out.files.end(), geo.File("semantic_fuel_density.tif")),
+            out.files.end());
+  const io::LabeledCloud a = io::ReadLabeledPly(plain.File("semantic_voxels.ply"));
+  const io::LabeledCloud b = io::ReadLabeledPly(geo.File("semantic_voxels.ply"));
+  ASSERT_EQ(a.points.size(), b.points.size());
+  ASSERT_FALSE(a.points.empty());
+  for (std::size_t i = 0; i < a.points.size(); ++i)
+    EXPECT_LT((b.points[i] - (a.points[i] + Eigen::Vector3d(100.0, -50.0, 2.0))).norm(), 1e-3);
+  EXPECT_EQ(a.classes, b.classes);
 }
 
 }  // namespace
