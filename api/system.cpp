@@ -134,8 +134,12 @@ struct System::Impl {
       Reject(std::string(kind) + " at t=" + core::FormatSeconds(stamp) +
              " s rejected: " + (stamp == it->second ? "the same stamp as" : "older than") +
              " the previous " + kind + " at t=" + core::FormatSeconds(it->second) + " s");
+    // Images go to the mappers, which pair them with keyframes by stamp: a segmentation
+    // network's label image may come late (only its own stream's order is checked).
+    const bool image = std::holds_alternative<std::shared_ptr<const core::LabelImage>>(m) ||
+                       std::holds_alternative<std::shared_ptr<const core::ColorImage>>(m);
     const core::Timestamp slack = core::FromSeconds(estimator_options.max_stamp_regression_s);
-    if (newest && stamp < *newest - slack)
+    if (!image && newest && stamp < *newest - slack)
       Reject(std::string(kind) + " at t=" + core::FormatSeconds(stamp) +
              " s rejected: older than the newest measurement at t=" + core::FormatSeconds(*newest) +
              " s by more than estimator.max_stamp_regression_s");
@@ -211,16 +215,16 @@ void System::Push(const core::Measurement& m) {
   impl_->Check(m);
   const core::Timestamp stamp = core::StampOf(m);
   // Label and colour images are the mappers' (mappers/semantic), not the estimator's.
-  const bool image = std::holds_alternative<std::shared_ptr<const core::LabelImage>>(m) ||
-                     std::holds_alternative<std::shared_ptr<const core::ColorImage>>(m);
-  if (image) {
+  if (std::holds_alternative<std::shared_ptr<const core::LabelImage>>(m) ||
+      std::holds_alternative<std::shared_ptr<const core::ColorImage>>(m)) {
     if (impl_->mappers) impl_->mappers->AcceptImage(m);
   } else {
     impl_->estimator->Feed(m);
   }
   if (impl_->mappers && !impl_->serving) impl_->mappers->Drain();
   impl_->newest_of_stream[core::KindOf(m)] = stamp;
-  impl_->newest = impl_->newest ? std::max(*impl_->newest, stamp) : stamp;
+  if (std::string(core::KindOf(m)) != "label" && std::string(core::KindOf(m)) != "color")
+    impl_->newest = impl_->newest ? std::max(*impl_->newest, stamp) : stamp;
   if (std::holds_alternative<core::ImuSample>(m)) impl_->newest_imu = stamp;
   impl_->accepted += 1;
 }

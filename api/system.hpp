@@ -134,7 +134,8 @@ class System {
   /// any stream by more than estimator.max_stamp_regression_s: otherwise it is rejected with a
   /// core::Error (kInvalidArgument) that names both stamps, and the state does not change.
   /// Also kInvalidArgument after Finish. Label and colour images (LabelImage, ColorImage) go
-  /// to the mappers that take them (the semantic mapper), not to the estimator.
+  /// to the mappers that take them (the semantic mapper), not to the estimator; they may come
+  /// later than other streams (only their own stream's order is checked).
   void Push(const core::Measurement& m);
   /// The newest state with its covariance and status.
   LatestState Latest() const;

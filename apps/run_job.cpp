@@ -92,6 +92,29 @@ void RemoveStaleOutputs(const std::filesystem::path& out, const std::vector<std:
   }
 }
 
+/// One measurement to the estimator, or to the mappers: label and colour images are theirs
+/// (mappers/semantic), not the estimator's.
+void Dispatch(const core::Measurement& m, backends::Estimator& estimator,
+              mappers::MapperHost* host) {
+  if (std::holds_alternative<std::shared_ptr<const core::LabelImage>>(m) ||
+      std::holds_alternative<std::shared_ptr<const core::ColorImage>>(m)) {
+    if (host) host->AcceptImage(m);
+    return;
+  }
+  estimator.Feed(m);
+}
+
+/// Says so when the dataset's label or colour images reach no mapper.
+void WarnUnusedImages(const RunRecord& r, const mappers::MapperHost* host, core::Logger& log) {
+  std::size_t images = 0;
+  for (const char* kind : {"label", "color"})
+    if (const auto it = r.measurements.find(kind); it != r.measurements.end()) images += it->second;
+  if (images > 0 && (host == nullptr || !host->wants_images()))
+    log.Warn(std::to_string(images) +
+             " label/colour images read but no mapper takes them (mapping.mappers: semantic); "
+             "dataset.labels / dataset.color: false skips reading them");
+}
+
 /// Streams the dataset through the estimator, timing the reading and the estimating.
 void Estimate(const RunJob& job, RunRecord& r, backends::Estimator& estimator,
               mappers::MapperHost* host, RunLayers& layers, const core::LoggerPtr& log,
@@ -124,18 +147,13 @@ void Estimate(const RunJob& job, RunRecord& r, backends::Estimator& estimator,
         lidar.push_back(stamp);
       }
       const auto t1 = Clock::now();
-      // Label and colour images are the mappers' (mappers/semantic), not the estimator's.
-      if (std::holds_alternative<std::shared_ptr<const core::LabelImage>>(*m) ||
-          std::holds_alternative<std::shared_ptr<const core::ColorImage>>(*m)) {
-        if (host) host->AcceptImage(*m);
-      } else {
-        estimator.Feed(*m);
-      }
+      Dispatch(*m, estimator, host);
       r.feed_s += SecondsSince(t1);
       progress.Update(++n);
     }
     progress.Finish();
   }
+  WarnUnusedImages(r, host, *log);
   const auto t2 = Clock::now();
   estimator.Finish();
   r.finish_s = SecondsSince(t2);

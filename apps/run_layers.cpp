@@ -137,15 +137,24 @@ std::optional<SemanticScores> ScoreSemantic(const RunLayers& layers, const std::
     const std::size_t name_col = classes.ColumnIndex("name").value_or(1);
     for (const auto& row : classes.rows) names.push_back(row[name_col]);
     const std::string ply = (dir / "semantic_voxels.ply").string();
+    // A georeferenced run wrote the voxels in the geo-frame (WriteLayers): back to the world.
+    eval::Alignment to_world;
+    if (r.geo_alignment && r.geo_origin) {
+      const core::SE3 T_world_geo = r.geo_alignment->T_geo_world.Inverse();
+      to_world.rotation = T_world_geo.rotation.toRotationMatrix();
+      to_world.translation = T_world_geo.translation;
+    }
     SemanticScores scores;
-    scores.labeling =
-        eval::ScoreSemanticMap(ply, r.dataset_path, io::FromTrajectory(r.trajectory, "run"),
-                               eval::Alignment{}, voxel_m, names);
+    scores.labeling = eval::ScoreSemanticMap(
+        ply, r.dataset_path, io::FromTrajectory(r.trajectory, "run"), to_world, voxel_m, names);
     const std::filesystem::path gt = std::filesystem::path(r.dataset_path) / "groundtruth.tum";
-    if (report != nullptr && !report->estimates.empty() && std::filesystem::exists(gt))
-      scores.world =
-          eval::ScoreSemanticMap(ply, r.dataset_path, io::ReadTum(gt.string()),
-                                 report->estimates.front().ape.alignment, voxel_m, names);
+    if (report != nullptr && !report->estimates.empty() && std::filesystem::exists(gt)) {
+      eval::Alignment to_ref = report->estimates.front().ape.alignment;  // world -> reference
+      to_ref.translation += to_ref.scale * (to_ref.rotation * to_world.translation);
+      to_ref.rotation = to_ref.rotation * to_world.rotation;
+      scores.world = eval::ScoreSemanticMap(ply, r.dataset_path, io::ReadTum(gt.string()), to_ref,
+                                            voxel_m, names);
+    }
     return scores;
   } catch (const core::Error& e) {
     log.Warn(std::string("semantic map not scored: ") + e.what());

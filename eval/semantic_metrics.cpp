@@ -19,8 +19,8 @@ namespace fieldslam::eval {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr int kMaxClasses = 32;
-using Counts = std::array<std::uint32_t, kMaxClasses>;
+constexpr int kMaxClasses = 16;
+using Counts = std::array<std::uint16_t, kMaxClasses>;  // saturating: 32 bytes a truth voxel
 
 std::uint64_t Key(const Eigen::Vector3d& p, double inv) {
   const auto axis = [inv](double v) {
@@ -58,7 +58,8 @@ class TruePoses {
 
 std::unordered_map<std::uint64_t, Counts> TruthVoxels(const std::string& dataset,
                                                       const io::TrajectoryTable& placement,
-                                                      double voxel_m, std::size_t* points) {
+                                                      double voxel_m, std::size_t* points,
+                                                      const core::LoggerPtr& logger) {
   const fs::path root(dataset);
   const fs::path mav0 = fs::exists(root / "mav0") ? root / "mav0" : root;
   const fs::path top = fs::exists(root / "mav0") ? root : root.parent_path();
@@ -71,13 +72,13 @@ std::unordered_map<std::uint64_t, Counts> TruthVoxels(const std::string& dataset
   if (!T_body_lidar)
     core::ThrowNotFound((mav0 / "lidar0" / "sensor.yaml").string(), "no LiDAR extrinsics (T_BS)");
   auto scans = io::OpenAslLidarStream((mav0 / "lidar0" / "data.csv").string(),
-                                      (mav0 / "lidar0" / "data").string(), nullptr);
+                                      (mav0 / "lidar0" / "data").string(), logger);
   std::unordered_map<std::uint64_t, Counts> grid;
   const double inv = 1.0 / voxel_m;
   *points = 0;
   while (scans->PeekStamp()) {
     const auto m = scans->Take();
-    if (!m) continue;  // an unreadable scan (the stream warned)
+    if (!m) continue;  // an unreadable scan (the stream warned through `logger`)
     const auto& scan = *std::get<std::shared_ptr<const core::LidarScan>>(*m);
     const fs::path label_file = labels / (std::to_string(scan.stamp_ns) + ".label");
     const std::string bytes = io::ReadFileBytes(label_file.string());
@@ -104,7 +105,7 @@ std::unordered_map<std::uint64_t, Counts> TruthVoxels(const std::string& dataset
       if (label >= kMaxClasses) continue;
       Counts& c = grid.try_emplace(Key(T_world_lidar * p.position.cast<double>(), inv), Counts{})
                       .first->second;
-      ++c[label];
+      if (c[label] < 0xffff) ++c[label];
       ++*points;
     }
   }
@@ -115,10 +116,11 @@ std::unordered_map<std::uint64_t, Counts> TruthVoxels(const std::string& dataset
 
 SemanticScore ScoreSemanticMap(const std::string& voxels_ply, const std::string& dataset_dir,
                                const io::TrajectoryTable& placement, const Alignment& alignment,
-                               double voxel_m, const std::vector<std::string>& class_names) {
+                               double voxel_m, const std::vector<std::string>& class_names,
+                               const core::LoggerPtr& logger) {
   const io::LabeledCloud map = io::ReadLabeledPly(voxels_ply);
   SemanticScore score;
-  const auto grid = TruthVoxels(dataset_dir, placement, voxel_m, &score.truth_points);
+  const auto grid = TruthVoxels(dataset_dir, placement, voxel_m, &score.truth_points, logger);
   const int n = std::min<int>(kMaxClasses, static_cast<int>(class_names.size()));
   std::vector<std::size_t> tp(n, 0), in_map(n, 0), in_truth(n, 0);
   const double inv = 1.0 / voxel_m;
@@ -126,10 +128,10 @@ SemanticScore ScoreSemanticMap(const std::string& voxels_ply, const std::string&
   for (std::size_t k = 0; k < map.points.size(); ++k) {
     const Eigen::Vector3d p =
         alignment.scale * (alignment.rotation * map.points[k]) + alignment.translation;
-    Counts sum{};
+    std::array<std::uint32_t, kMaxClasses> sum{};
     bool found = false;
     if (const auto it = grid.find(Key(p, inv)); it != grid.end()) {
-      sum = it->second;
+      std::copy(it->second.begin(), it->second.end(), sum.begin());
       found = true;
     } else {
       for (int dz = -1; dz <= 1; ++dz)

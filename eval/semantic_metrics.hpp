@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "core/logger.hpp"
 #include "eval/alignment.hpp"
 #include "io/trajectory_io.hpp"
 
@@ -48,10 +49,11 @@ struct SemanticScore {
 /// Scores `voxels_ply` (world frame of the run) against the truth of `dataset_dir` (a
 /// simulator dataset) placed with `placement` (T_world_body over time: the run's trajectory or
 /// the true one); `alignment` maps the map into placement's frame. `class_names[id]` names the
-/// classes. Throws core::Error kNotFound / kInput naming the file when the dataset lacks the
-/// labels or the scans.
+/// classes (16 at most are scored). Throws core::Error kNotFound / kInput naming the file when
+/// the dataset lacks the labels or the scans; an unreadable scan is skipped with a warning.
 SemanticScore ScoreSemanticMap(const std::string& voxels_ply, const std::string& dataset_dir,
                                const io::TrajectoryTable& placement, const Alignment& alignment,
-                               double voxel_m, const std::vector<std::string>& class_names);
+                               double voxel_m, const std::vector<std::string>& class_names,
+                               const core::LoggerPtr& logger = core::NullLogger());
 
 }  // namespace fieldslam::eval

@@ -63,7 +63,8 @@ LabeledCloud ReadLabeledPly(const std::string& path) {
   const long long n = std::atoll(header.c_str() + at + 15);
   constexpr std::size_t kRecord = 3 * sizeof(float) + 4;
   const std::size_t body = bytes.size() - header_end - end.size();
-  if (n < 0 || body != static_cast<std::size_t>(n) * kRecord)
+  if (n < 0 || static_cast<unsigned long long>(n) > body / kRecord ||
+      body != static_cast<std::size_t>(n) * kRecord)
     core::ThrowInput(path, std::nullopt,
                      "header declares " + std::to_string(n) + " vertices (" +
                          std::to_string(static_cast<std::size_t>(std::max(0LL, n)) * kRecord) +

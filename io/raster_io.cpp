@@ -463,12 +463,14 @@ void WriteHeatmapPng(const std::string& path, const GridRaster& raster, const He
   }
 
   // North arrow: "N" over an upward arrow, centred on the colour bar.
-  const int arrow_x = column_x + bar_w / 2;
-  const cv::Size n_size = text.Measure("N");
-  text.Draw(img, "N", cv::Point(arrow_x - n_size.width / 2, map_y + text_h), kBlack);
-  const int arrow_top = map_y + text_h + u / 2;
-  cv::arrowedLine(img, cv::Point(arrow_x, arrow_top + arrow_len), cv::Point(arrow_x, arrow_top),
-                  kBlack, std::max(2, Round(2.0 * s)), cv::LINE_AA, 0, 0.25);
+  if (style.north_arrow) {
+    const int arrow_x = column_x + bar_w / 2;
+    const cv::Size n_size = text.Measure("N");
+    text.Draw(img, "N", cv::Point(arrow_x - n_size.width / 2, map_y + text_h), kBlack);
+    const int arrow_top = map_y + text_h + u / 2;
+    cv::arrowedLine(img, cv::Point(arrow_x, arrow_top + arrow_len), cv::Point(arrow_x, arrow_top),
+                    kBlack, std::max(2, Round(2.0 * s)), cv::LINE_AA, 0, 0.25);
+  }
 
   // Colour bar: top = hi, bottom = lo.
   if (!unit.empty()) text.Draw(img, unit, cv::Point(column_x, map_y + north_space + text_h));

@@ -51,6 +51,7 @@ struct HeatmapStyle {
   std::optional<double> min;  ///< Value at the bottom of the colour bar; default the data min.
   std::optional<double> max;  ///< Value at the top of the colour bar; default the data max.
   int pixels_per_cell = 0;    ///< Map pixels per cell; 0: auto (map >= ~600 px wide).
+  bool north_arrow = true;    ///< Draw "N" and an arrow (false when y is not north).
 };
 
 /// Writes a PNG heat map of `raster`: the cells in the viridis colour map (values outside

@@ -28,8 +28,9 @@ bool MapperHost::Queue(Item item) {
   }
   if (full()) {
     counts_.Add(item.image ? "images_dropped" : "dropped");
-    const bool first = !warned_drop_;
-    warned_drop_ = true;
+    bool& warned = item.image ? warned_image_drop_ : warned_drop_;
+    const bool first = !warned;
+    warned = true;
     return !first;
   }
   queue_.push_back(std::move(item));

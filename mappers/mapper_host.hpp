@@ -38,9 +38,10 @@ struct MappingOptions {
                    "mappers to run on the optimized keyframes (point_map, water, semantic); each "
                    "reads its own section"));
     v.Field("queue_size", queue_size,
-            core::Spec("keyframes",
-                       "keyframe data waiting for the mappers at most (then when_full "
-                       "decides)")
+            core::Spec(
+                "keyframes",
+                "keyframe data (and camera images) waiting for the mappers at most (then when_full "
+                "decides)")
                 .Min(1));
     v.Field("when_full", when_full,
             core::Spec("",
@@ -64,7 +65,8 @@ class MapperHost final : public core::KeyframeDataSink {
   void Accept(core::KeyframeData data) override;
   /// Queues one camera image (a LabelImage or ColorImage measurement) for the mappers that
   /// take images, behind the keyframe data queued before it (the pushing thread; returns at
-  /// once when no mapper takes images; waits or drops like Accept when the queue is full).
+  /// once when no mapper takes images; waits or drops like Accept when the queue is full:
+  /// images and keyframes share mapping.queue_size).
   void AcceptImage(const core::Measurement& image);
   /// True when a mapper takes camera images.
   bool wants_images() const { return wants_images_; }
@@ -113,8 +115,9 @@ class MapperHost final : public core::KeyframeDataSink {
   std::condition_variable space_;  // the queue was emptied (when_full: wait)
   std::deque<Item> queue_;
   bool closed_ = false;
-  bool warned_drop_ = false;
-  core::Counters counts_;  // guarded by mutex_
+  bool warned_drop_ = false;        // a keyframe was dropped
+  bool warned_image_drop_ = false;  // an image was dropped
+  core::Counters counts_;           // guarded by mutex_
 };
 
 }  // namespace fieldslam::mappers

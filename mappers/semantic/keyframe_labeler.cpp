@@ -11,14 +11,30 @@ struct ImageSize {
   bool empty = true;
 };
 
+// An image whose pixel buffer does not match its size counts as empty (a pushed image can be
+// malformed; reading past its pixels must not happen).
 ImageSize SizeOf(const core::Measurement& m) {
   ImageSize s;
   if (const auto* l = std::get_if<std::shared_ptr<const core::LabelImage>>(&m)) {
-    s = {(*l)->labels.width, (*l)->labels.height, (*l)->path, (*l)->labels.empty()};
+    const core::ImageU8& im = (*l)->labels;
+    s = {im.width, im.height, (*l)->path,
+         im.empty() || im.pixels.size() != static_cast<std::size_t>(im.width) * im.height};
   } else if (const auto* c = std::get_if<std::shared_ptr<const core::ColorImage>>(&m)) {
-    s = {(*c)->width, (*c)->height, (*c)->path, (*c)->empty()};
+    const core::ColorImage& im = **c;
+    s = {im.width, im.height, im.path,
+         im.empty() || im.rgb.size() != static_cast<std::size_t>(im.width) * im.height * 3};
   }
   return s;
+}
+
+// The LiDAR pose at sweep fraction s relative to the stamp's: the knots interpolated inside the
+// sweep, the first or last segment's motion extrapolated outside it (an image before the sweep
+// starts or after it ends).
+core::SE3 SweepPose(const std::vector<core::SE3>& knots, double s) {
+  const int n = static_cast<int>(knots.size()) - 1;
+  if (s < 0.0) return core::Interpolate(knots[0], knots[1], s * n);
+  if (s > 1.0) return core::Interpolate(knots[n - 1], knots[n], s * n - (n - 1));
+  return core::InterpolateKnots(knots, s);
 }
 
 }  // namespace
@@ -43,7 +59,7 @@ LabelOutcome KeyframeLabeler::Label(const core::KeyframeData& data,
   const std::string frame =
       "frame " + size.path + " (t=" + core::FormatSeconds(core::StampOf(image)) + " s)";
   if (size.empty) {
-    outcome.problem = frame + " has no pixels";
+    outcome.problem = frame + " has no pixels (or fewer than its size says)";
     return outcome;
   }
   if (size.width != intrinsics_.width || size.height != intrinsics_.height) {
@@ -58,8 +74,8 @@ LabelOutcome KeyframeLabeler::Label(const core::KeyframeData& data,
   core::SE3 T_camera_body = T_camera_body_;
   const double dt = 1e-9 * static_cast<double>(core::StampOf(image) - data.stamp_ns);
   if (dt != 0.0 && data.sweep_knots.size() >= 2 && data.sweep_duration_s > 0.0) {
-    const double s = (dt - data.sweep_start_s) / data.sweep_duration_s;
-    const core::SE3 T_lidarstamp_lidarimage = core::InterpolateKnots(data.sweep_knots, s);
+    const core::SE3 T_lidarstamp_lidarimage =
+        SweepPose(data.sweep_knots, (dt - data.sweep_start_s) / data.sweep_duration_s);
     const core::SE3 T_bodyimage_bodystamp =
         data.T_body_lidar * T_lidarstamp_lidarimage.Inverse() * data.T_body_lidar.Inverse();
     T_camera_body = T_camera_body_ * T_bodyimage_bodystamp;

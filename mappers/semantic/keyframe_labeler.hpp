@@ -48,8 +48,7 @@ class KeyframeLabeler {
   core::SE3 T_camera_body_;
   PointProjector projector_;
   std::unique_ptr<LabelSource> source_;
-  std::vector<Eigen::Vector3f> at_image_;  // reused per keyframe
-  std::vector<PointLabel> labels_;
+  std::vector<PointLabel> labels_;  // reused per keyframe
 };
 
 }  // namespace fieldslam::mappers::semantic

@@ -49,11 +49,17 @@ int Required(const ClassTable& table, const char* name) {
   return *id;
 }
 
-std::int64_t CellKey(float x, float y, float inv) {
-  const auto ix = static_cast<std::int64_t>(std::floor(x * inv));
-  const auto iy = static_cast<std::int64_t>(std::floor(y * inv));
-  return (ix << 32) ^ (iy & 0xffffffff);
+std::uint64_t CellKey(std::int64_t ix, std::int64_t iy) {
+  return (static_cast<std::uint64_t>(ix) << 32) ^ static_cast<std::uint32_t>(iy);
 }
+
+std::uint64_t CellKey(float x, float y, float inv) {
+  return CellKey(static_cast<std::int64_t>(std::floor(x * inv)),
+                 static_cast<std::int64_t>(std::floor(y * inv)));
+}
+
+// Stems are looked for up to this height above the ground (crowns start higher), m.
+constexpr float kStemMaxHeightM = 6.0f;
 
 class ClassicalLabeler final : public LabelSource {
  public:
@@ -126,7 +132,7 @@ class ClassicalLabeler final : public LabelSource {
       float ground = std::numeric_limits<float>::infinity();
       for (std::int64_t dy = -1; dy <= 1; ++dy)
         for (std::int64_t dx = -1; dx <= 1; ++dx) {
-          const auto it = lowest_.find(((ix + dx) << 32) ^ ((iy + dy) & 0xffffffff));
+          const auto it = lowest_.find(CellKey(ix + dx, iy + dy));
           if (it == lowest_.end()) continue;
           ground = std::min(ground, it->second + (dx == 0 && dy == 0 ? 0.0f : rise));
         }
@@ -139,7 +145,7 @@ class ClassicalLabeler final : public LabelSource {
     const float inv = static_cast<float>(1.0 / o_.trunk_cell_m);
     stem_.clear();
     for (std::size_t i = 0; i < up_.size(); ++i) {
-      if (height_[i] < o_.ground_max_height_m || height_[i] > 6.0f) continue;
+      if (height_[i] < o_.ground_max_height_m || height_[i] > kStemMaxHeightM) continue;
       Span& s = stem_[CellKey(up_[i].x(), up_[i].y(), inv)];
       s.min = std::min(s.min, up_[i].z());
       s.max = std::max(s.max, up_[i].z());
@@ -151,8 +157,8 @@ class ClassicalLabeler final : public LabelSource {
   int ground_, fuel_, crown_, trunk_;
   std::vector<Eigen::Vector3f> up_;
   std::vector<float> height_;
-  std::unordered_map<std::int64_t, float> lowest_;
-  std::unordered_map<std::int64_t, Span> stem_;
+  std::unordered_map<std::uint64_t, float> lowest_;
+  std::unordered_map<std::uint64_t, Span> stem_;
 };
 
 }  // namespace

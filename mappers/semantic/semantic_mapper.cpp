@@ -116,15 +116,7 @@ void SemanticMapper::Pair(bool final) {
   const core::Timestamp offset = core::FromSeconds(options_.max_image_offset_s);
   while (!pending_.empty()) {
     const Pending& p = pending_.front();
-    const core::Measurement* best = nullptr;
-    core::Timestamp best_dt = offset + 1;
-    for (const auto& image : images_) {
-      const core::Timestamp dt = std::llabs(core::StampOf(image) - p.data.stamp_ns);
-      if (dt < best_dt) {
-        best_dt = dt;
-        best = &image;
-      }
-    }
+    const core::Measurement* best = NearestImage(p.data.stamp_ns);
     const bool newer_came =
         !images_.empty() && core::StampOf(images_.back()) >= p.data.stamp_ns + offset;
     // Without images the keyframes would wait for ever: past a buffer's worth they go unlabeled.
@@ -189,27 +181,60 @@ void SemanticMapper::LabelPending(const Pending& p, const core::Measurement* ima
   counts_.Set("keyframes_labeled", static_cast<double>(labeled_.size()));
 }
 
-std::vector<SemanticVoxel> SemanticMapper::WorldVoxels(std::size_t* placed) {
+const core::Measurement* SemanticMapper::NearestImage(core::Timestamp stamp) const {
+  const core::Timestamp offset = core::FromSeconds(options_.max_image_offset_s);
+  const core::Measurement* best = nullptr;
+  core::Timestamp best_dt = offset + 1;
+  for (const auto& image : images_) {
+    const core::Timestamp dt = std::llabs(core::StampOf(image) - stamp);
+    if (dt < best_dt) {
+      best_dt = dt;
+      best = &image;
+    }
+  }
+  return best;
+}
+
+std::map<std::int64_t, LabeledPoints> SemanticMapper::LabelWaiting() {
+  std::map<std::int64_t, LabeledPoints> out;
+  for (const Pending& p : pending_) {
+    const core::Measurement* image = NearestImage(p.data.stamp_ns);
+    if (image == nullptr) continue;
+    LabeledPoints labeled;
+    if (labeler_->Label(p.data, p.points, *image, UpRotation(p.data), &labeled).problem.empty())
+      out[p.data.keyframe_id] = std::move(labeled);
+  }
+  return out;
+}
+
+std::vector<SemanticVoxel> SemanticMapper::WorldVoxels(
+    std::size_t* placed, const std::map<std::int64_t, LabeledPoints>* waiting) {
   map_.Clear();
   std::size_t n = 0;
-  for (const auto& [id, kf] : labeled_) {
-    const core::KeyframePose* pose = PoseOf(id);
-    if (pose == nullptr) continue;
-    const Eigen::Matrix3f R = pose->T_world_body.rotation.toRotationMatrix().cast<float>();
-    const Eigen::Vector3f t = pose->T_world_body.translation.cast<float>();
-    for (std::size_t i = 0; i < kf.points.size(); ++i)
-      map_.Insert(R * kf.points[i] + t, kf.labels[i], kf.confidences[i]);
-    ++n;
+  const std::map<std::int64_t, LabeledPoints>* sets[] = {&labeled_, waiting};
+  for (const auto* set : sets) {
+    if (set == nullptr) continue;
+    for (const auto& [id, kf] : *set) {
+      const core::KeyframePose* pose = PoseOf(id);
+      if (pose == nullptr) continue;
+      const Eigen::Matrix3f R = pose->T_world_body.rotation.toRotationMatrix().cast<float>();
+      const Eigen::Vector3f t = pose->T_world_body.translation.cast<float>();
+      for (std::size_t i = 0; i < kf.points.size(); ++i)
+        map_.Insert(R * kf.points[i] + t, kf.labels[i], kf.confidences[i]);
+      ++n;
+    }
   }
   if (placed) *placed = n;
   return map_.Voxels();
 }
 
 LayerOutput SemanticMapper::WriteLayers(const LayerContext& ctx) {
-  Flush();
+  // The keyframes still waiting for a nearer image are labeled with the nearest one there is,
+  // for this write only: a snapshot while the data goes on must not change the final layers.
+  const std::map<std::int64_t, LabeledPoints> waiting = LabelWaiting();
   std::size_t placed = 0;
-  const std::vector<SemanticVoxel> voxels = WorldVoxels(&placed);
-  WarnUnplaced(labeled_.size() - placed);
+  const std::vector<SemanticVoxel> voxels = WorldVoxels(&placed, &waiting);
+  WarnUnplaced(labeled_.size() + waiting.size() - placed);
   counts_.Set("voxels", static_cast<double>(voxels.size()));
   counts_.Set("map_bytes", static_cast<double>(map_.MemoryBytes()));
   if (images_seen_ == 0)

@@ -37,10 +37,14 @@ class SemanticMapper final : public AnchoredMapper {
   void AddKeyframeData(const core::KeyframeData& data) override;
   LayerOutput WriteLayers(const LayerContext& ctx) override;
 
-  /// Pairs the keyframes still waiting with the images there are (the end of the data).
+  /// Pairs the keyframes still waiting with the images there are, for good (the end of the
+  /// data; WriteLayers labels them for its own write only).
   void Flush();
-  /// The voxels placed with the newest poses (world frame); `placed` counts the keyframes.
-  std::vector<SemanticVoxel> WorldVoxels(std::size_t* placed = nullptr);
+  /// The voxels placed with the newest poses (world frame), with the keyframes labeled for
+  /// good and `waiting` ones; `placed` counts the keyframes.
+  std::vector<SemanticVoxel> WorldVoxels(
+      std::size_t* placed = nullptr,
+      const std::map<std::int64_t, LabeledPoints>* waiting = nullptr);
   /// Keyframes with labeled points.
   std::size_t labeled_keyframes() const { return labeled_.size(); }
   const ClassTable& classes() const { return table_; }
@@ -53,6 +57,8 @@ class SemanticMapper final : public AnchoredMapper {
     std::vector<Eigen::Vector3f> points;
   };
   void Pair(bool final);
+  const core::Measurement* NearestImage(core::Timestamp stamp) const;
+  std::map<std::int64_t, LabeledPoints> LabelWaiting();
   void LabelPending(const Pending& p, const core::Measurement* image);
   Eigen::Matrix3f UpRotation(const core::KeyframeData& data);
 

@@ -145,7 +145,7 @@ fieldslam_cli_test(run_unknown_frontend 3 "estimator.frontends.*unknown frontend
                    --set estimator.frontends=[foo]
                    --dataset /nonexistent/sim_flight --out ${CMAKE_CURRENT_BINARY_DIR}/run_missing)
 # An unknown mapper is a config error naming the known ones, before the dataset is opened.
-fieldslam_cli_test(run_unknown_mapper 3 "mapping.mappers.*unknown mapper 'lakes' \\(known: point_map, water\\)"
+fieldslam_cli_test(run_unknown_mapper 3 "mapping.mappers.*unknown mapper 'lakes' \\(known: point_map, semantic, water\\)"
                    $<TARGET_FILE:fieldslam> run --config ${PROJECT_SOURCE_DIR}/configs/canal_water.yaml
                    --set mapping.mappers=[point_map,lakes]
                    --dataset /nonexistent/sim_flight --out ${CMAKE_CURRENT_BINARY_DIR}/run_missing)

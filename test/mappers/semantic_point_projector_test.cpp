@@ -204,3 +204,50 @@ TEST(SemanticKeyframeLabeler, APlaneGetsTheLabelOfItsHalfAndNonePixelsLabelNothi
 
 }  // namespace
 }  // namespace fieldslam::mappers::semantic
+
+namespace fieldslam::mappers::semantic {
+namespace {
+
+// The sweep's motion moves the points to the image's time, extrapolated for an image before
+// or after the sweep: the LiDAR moves 1 m along x during the 0.1 s sweep (camera = body =
+// LiDAR frame, z forward), so a point 5 m ahead seen 50 ms before the stamp sits 0.5 m to the
+// right (u = 37), and 50 ms after the sweep 1.5 m to the left (u = 17).
+TEST(SemanticKeyframeLabeler, TheSweepMotionIsExtrapolatedToAnImageOutsideTheSweep) {
+  const ClassTable table = ClassTable::Default();
+  KeyframeLabeler labeler(Pinhole(), core::SE3(), Limits(), MakeImageLabelSource(table, 0.8));
+  core::KeyframeData data;
+  data.keyframe_id = 0;
+  data.stamp_ns = 1'000'000'000;
+  data.sweep_knots = {core::SE3(),
+                      core::SE3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.5, 0, 0)),
+                      core::SE3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(1.0, 0, 0))};
+  data.sweep_start_s = 0.0;
+  data.sweep_duration_s = 0.1;
+  const std::vector<Eigen::Vector3f> points = {Eigen::Vector3f(0.0f, 0.0f, 5.0f)};
+  const auto image_at = [](core::Timestamp stamp) {
+    auto image = std::make_shared<core::LabelImage>();
+    image->stamp_ns = stamp;
+    image->labels.width = 64;
+    image->labels.height = 48;
+    image->labels.pixels.resize(64 * 48);
+    for (int v = 0; v < 48; ++v)
+      for (int u = 0; u < 64; ++u)
+        image->labels.pixels[static_cast<std::size_t>(v) * 64 + u] =
+            static_cast<std::uint8_t>(u < 20 ? 6 : (u < 35 ? kGround : kFuel));
+    return core::Measurement(std::shared_ptr<const core::LabelImage>(std::move(image)));
+  };
+  LabeledPoints out;
+  const auto label_at = [&](core::Timestamp stamp) {
+    const LabelOutcome r =
+        labeler.Label(data, points, image_at(stamp), Eigen::Matrix3f::Identity(), &out);
+    EXPECT_TRUE(r.problem.empty()) << r.problem;
+    return out.labels.empty() ? -1 : static_cast<int>(out.labels[0]);
+  };
+  EXPECT_EQ(label_at(data.stamp_ns), kGround);               // u = 32: no motion at the stamp
+  EXPECT_EQ(label_at(data.stamp_ns - 50'000'000), kFuel);    // before the sweep: u = 37
+  EXPECT_EQ(label_at(data.stamp_ns + 150'000'000), 6);       // after it: u = 17
+  EXPECT_EQ(label_at(data.stamp_ns + 50'000'000), kGround);  // inside it: u = 27
+}
+
+}  // namespace
+}  // namespace fieldslam::mappers::semantic
