@@ -80,15 +80,35 @@ struct ScanRow {
   std::string file;
 };
 
-class LidarStream : public CsvStream<ScanRow> {
+// Rows `timestamp, filename` naming files in data_dir (scans, images).
+class FileRowStream : public CsvStream<ScanRow> {
  public:
-  LidarStream(const std::string& csv, std::string data_dir, core::LoggerPtr logger)
+  FileRowStream(const std::string& csv, std::string data_dir, core::LoggerPtr logger)
       : CsvStream(csv, std::move(logger)), data_dir_(std::move(data_dir)) {}
+
+ protected:
+  bool Parse(const std::vector<std::string_view>& cells, ScanRow& row) override {
+    row.file = std::string(cells[1]);
+    return true;
+  }
+  std::size_t columns() const override { return 2; }
+  const char* what() const override { return "timestamp [ns], filename"; }
+  std::string PathOf(const ScanRow& row) const {
+    return (std::filesystem::path(data_dir_) / row.file).string();
+  }
+
+ private:
+  std::string data_dir_;
+};
+
+class LidarStream : public FileRowStream {
+ public:
+  using FileRowStream::FileRowStream;
 
   std::optional<core::Measurement> Take() override {
     const auto row = TakeRow();
     if (!row) return std::nullopt;
-    const std::string path = (std::filesystem::path(data_dir_) / row->file).string();
+    const std::string path = PathOf(*row);
     try {
       PointCloudReadOptions options;
       options.logger = logger_;
@@ -115,35 +135,21 @@ class LidarStream : public CsvStream<ScanRow> {
       return std::nullopt;
     }
   }
-
- protected:
-  bool Parse(const std::vector<std::string_view>& cells, ScanRow& row) override {
-    row.file = std::string(cells[1]);
-    return true;
-  }
-  std::size_t columns() const override { return 2; }
-  const char* what() const override { return "timestamp [ns], filename"; }
-
- private:
-  std::string data_dir_;
 };
 
 // One image per data.csv row (label or colour images): `Image` is the measurement type and
 // `read` decodes one file into it (throwing core::Error naming the file).
 template <class Image, Image (*read)(const std::string&, core::Timestamp)>
-class ImageStream : public CsvStream<ScanRow> {
+class ImageStream : public FileRowStream {
  public:
   ImageStream(const std::string& csv, std::string data_dir, bool decode, const char* kind,
               core::LoggerPtr logger)
-      : CsvStream(csv, std::move(logger)),
-        data_dir_(std::move(data_dir)),
-        decode_(decode),
-        kind_(kind) {}
+      : FileRowStream(csv, std::move(data_dir), std::move(logger)), decode_(decode), kind_(kind) {}
 
   std::optional<core::Measurement> Take() override {
     const auto row = TakeRow();
     if (!row) return std::nullopt;
-    const std::string path = (std::filesystem::path(data_dir_) / row->file).string();
+    const std::string path = PathOf(*row);
     if (!decode_) {
       auto image = std::make_shared<Image>();
       image->stamp_ns = row->stamp_ns;
@@ -159,16 +165,7 @@ class ImageStream : public CsvStream<ScanRow> {
     }
   }
 
- protected:
-  bool Parse(const std::vector<std::string_view>& cells, ScanRow& row) override {
-    row.file = std::string(cells[1]);
-    return true;
-  }
-  std::size_t columns() const override { return 2; }
-  const char* what() const override { return "timestamp [ns], filename"; }
-
  private:
-  std::string data_dir_;
   bool decode_;
   const char* kind_;
 };

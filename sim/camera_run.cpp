@@ -19,9 +19,8 @@ namespace fieldslam::sim {
 
 namespace {
 
-void WritePng(const std::string& path, const core::ImageU8& image, int compression) {
-  const cv::Mat mat(image.height, image.width, CV_8UC1,
-                    const_cast<std::uint8_t*>(image.pixels.data()));
+// Encodes `mat` as PNG and writes it atomically.
+void WriteMatPng(const std::string& path, const cv::Mat& mat, int compression) {
   std::vector<unsigned char> bytes;
   if (!cv::imencode(".png", mat, bytes, {cv::IMWRITE_PNG_COMPRESSION, compression})) {
     core::ErrorLocation loc;
@@ -34,6 +33,13 @@ void WritePng(const std::string& path, const core::ImageU8& image, int compressi
   w.Commit();
 }
 
+void WritePng(const std::string& path, const core::ImageU8& image, int compression) {
+  WriteMatPng(
+      path,
+      cv::Mat(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.pixels.data())),
+      compression);
+}
+
 /// Writes an RGB image as an 8-bit 3-channel PNG (converted to OpenCV's BGR order, so viewers
 /// show the right colours).
 void WriteColorPng(const std::string& path, const core::ColorImage& image, int compression) {
@@ -43,17 +49,7 @@ void WriteColorPng(const std::string& path, const core::ColorImage& image, int c
     bgr[i + 1] = image.rgb[i + 1];
     bgr[i + 2] = image.rgb[i];
   }
-  const cv::Mat mat(image.height, image.width, CV_8UC3, bgr.data());
-  std::vector<unsigned char> bytes;
-  if (!cv::imencode(".png", mat, bytes, {cv::IMWRITE_PNG_COMPRESSION, compression})) {
-    core::ErrorLocation loc;
-    loc.file = path;
-    throw core::Error(core::ErrorKind::kIo, loc, "PNG encoding failed");
-  }
-  core::AtomicFileWriter w(path, true);
-  w.stream().write(reinterpret_cast<const char*>(bytes.data()),
-                   static_cast<std::streamsize>(bytes.size()));
-  w.Commit();
+  WriteMatPng(path, cv::Mat(image.height, image.width, CV_8UC3, bgr.data()), compression);
 }
 
 std::string CameraYaml(const CameraOptions& o, const core::SE3& T_body_cam, const char* what) {

@@ -19,11 +19,7 @@ namespace {
 using test::Catch;
 namespace fs = std::filesystem;
 
-void WriteText(const std::string& path, const std::string& text) {
-  fs::create_directories(fs::path(path).parent_path());
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
+using test::WriteText;
 
 // Data rows of a csv, counted and stamped independently of the reader.
 struct CsvFacts {

@@ -27,11 +27,7 @@ namespace {
 using test::Catch;
 namespace fs = std::filesystem;
 
-void WriteText(const std::string& path, const std::string& text) {
-  fs::create_directories(fs::path(path).parent_path());
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
+using test::WriteText;
 
 void WritePng(const std::string& path, const cv::Mat& mat) {
   fs::create_directories(fs::path(path).parent_path());

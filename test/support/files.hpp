@@ -29,6 +29,13 @@ inline void WriteBytes(const std::string& path, const std::string& bytes) {
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
 }
 
+/// Writes `text` to `path`, creating its folders.
+inline void WriteText(const std::string& path, const std::string& text) {
+  std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
 /// Removes `dir` when the test process ends (generated flights are hundreds of MB each); with
 /// FIELDSLAM_KEEP_TEST_DATA set in the environment they are kept for inspection.
 inline void RemoveAtExit(const std::string& dir) {
