@@ -11,6 +11,17 @@ PointProjector::PointProjector(const core::CameraIntrinsics& intrinsics,
     : intrinsics_(intrinsics), limits_(limits) {
   for (std::size_t k = 0; k < intrinsics.distortion_coefficients.size() && k < 5; ++k)
     k_[k] = static_cast<float>(intrinsics.distortion_coefficients[k]);
+  // The largest normalized radius where the lens model still maps farther rays farther out:
+  // beyond it the polynomial folds back and a ray far off-axis would land inside the image.
+  float previous = 0.0f;
+  for (int k = 1; k <= 3000; ++k) {
+    const float r = 0.001f * static_cast<float>(k);
+    float xd = 0.0f, yd = 0.0f;
+    Distort(r, 0.0f, &xd, &yd);
+    if (!(xd > previous)) break;
+    previous = xd;
+    max_radius2_ = r * r;
+  }
   const int cell = std::max(1, limits.cell_px);
   cells_x_ = (intrinsics.width + cell - 1) / cell;
   cells_y_ = (intrinsics.height + cell - 1) / cell;
@@ -50,8 +61,7 @@ void PointProjector::Distort(float x, float y, float* xd, float* yd) const {
 bool PointProjector::Project(const Eigen::Vector3f& p, float* u, float* v) const {
   if (!(p.z() > 1e-3f)) return false;
   const float x = p.x() / p.z(), y = p.y() / p.z();
-  // Far off-axis rays fold back through the distortion polynomial: keep the field of view sane.
-  if (x * x + y * y > 4.0f) return false;
+  if (x * x + y * y > max_radius2_) return false;  // where the lens model folds back
   float xd = 0, yd = 0;
   Distort(x, y, &xd, &yd);
   *u = static_cast<float>(intrinsics_.fx) * xd + static_cast<float>(intrinsics_.cx);

@@ -1,10 +1,11 @@
 #pragma once
 /// LiDAR points into a camera image: the pinhole intrinsics with the camera's lens distortion
 /// (radial-tangential k1 k2 p1 p2 [k3], or equidistant k1..k4), points behind the camera, out
-/// of range or outside the image skipped, and occlusion by a depth test: the projected points'
-/// nearest depth per cell of `cell_px` pixels; a point farther than the nearest depth in its
-/// cell's 3 x 3 neighbourhood by more than margin + margin_rel * depth is hidden from the camera
-/// (the camera sits beside the LiDAR and sees a nearer surface there).
+/// of range, outside the image or beyond the radius where the lens model folds back skipped, and
+/// occlusion by a depth test: the projected points' nearest depth per cell of `cell_px` pixels; a
+/// point farther than the nearest depth in its cell's 3 x 3 neighbourhood by more than margin +
+/// margin_rel * depth is hidden from the camera (the camera sits beside the LiDAR and sees a nearer
+/// surface there).
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -49,6 +50,7 @@ class PointProjector {
   core::CameraIntrinsics intrinsics_;
   ProjectionLimits limits_;
   float k_[5] = {0, 0, 0, 0, 0};
+  float max_radius2_ = 9.0f;  // squared normalized radius the lens model is monotonic up to
   int cells_x_ = 0, cells_y_ = 0;
   std::vector<float> nearest_;              // per cell
   std::vector<ProjectedPoint> candidates_;  // in front, in range, in the image

@@ -210,7 +210,7 @@ std::map<std::int64_t, LabeledPoints> SemanticMapper::LabelWaiting() {
 std::vector<SemanticVoxel> SemanticMapper::WorldVoxels(
     std::size_t* placed, const std::map<std::int64_t, LabeledPoints>* waiting) {
   map_.Clear();
-  std::size_t n = 0;
+  std::size_t n = 0, out_of_range = 0;
   const std::map<std::int64_t, LabeledPoints>* sets[] = {&labeled_, waiting};
   for (const auto* set : sets) {
     if (set == nullptr) continue;
@@ -220,11 +220,16 @@ std::vector<SemanticVoxel> SemanticMapper::WorldVoxels(
       const Eigen::Matrix3f R = pose->T_world_body.rotation.toRotationMatrix().cast<float>();
       const Eigen::Vector3f t = pose->T_world_body.translation.cast<float>();
       for (std::size_t i = 0; i < kf.points.size(); ++i)
-        map_.Insert(R * kf.points[i] + t, kf.labels[i], kf.confidences[i]);
+        if (!map_.Insert(R * kf.points[i] + t, kf.labels[i], kf.confidences[i])) ++out_of_range;
       ++n;
     }
   }
   if (placed) *placed = n;
+  if (out_of_range > 0)
+    Warn("points_out_of_range",
+         "semantic: " + std::to_string(out_of_range) +
+             " labeled points lie more than 2^20 voxels from the world origin and are not in "
+             "the map (a larger semantic.voxel_size_m reaches farther)");
   return map_.Voxels();
 }
 

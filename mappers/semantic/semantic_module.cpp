@@ -57,7 +57,7 @@ void SemanticOptions::Visit(core::ConfigVisitor& v) {
   v.Field("occlusion_margin_rel", occlusion_margin_rel,
           Spec("", "... plus this fraction of its depth").Range(0.0, 1.0));
   v.Field("image_buffer", image_buffer,
-          Spec("images", "images kept waiting for their keyframe at most").Range(1, 10000));
+          Spec("images", "images kept waiting for their keyframe at most").Range(2, 10000));
   v.Field("fuel_classes", fuel_classes,
           Spec("", "classes counted as fuel in the density grid and the fuel figures"));
   v.Field("density_cell_m", density_cell_m,

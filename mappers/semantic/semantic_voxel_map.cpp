@@ -117,8 +117,11 @@ void SemanticVoxelMap::Grow() {
   }
 }
 
-void SemanticVoxelMap::Insert(const Eigen::Vector3f& p, int label, float confidence) {
-  if (label < 0 || label >= n_) return;
+bool SemanticVoxelMap::Insert(const Eigen::Vector3f& p, int label, float confidence) {
+  if (label < 0 || label >= n_) return false;
+  const float limit = static_cast<float>(kBias - 1) / inv_voxel_;
+  if (!(std::abs(p.x()) < limit && std::abs(p.y()) < limit && std::abs(p.z()) < limit))
+    return false;
   const std::uint64_t key = KeyOf(p);
   std::size_t s = Find(key);
   const std::size_t per = fusion_ == Fusion::kBayesian ? static_cast<std::size_t>(n_) : 2;
@@ -146,7 +149,7 @@ void SemanticVoxelMap::Insert(const Eigen::Vector3f& p, int label, float confide
       st[0] = static_cast<float>(label);
       st[1] = confidence;
     }
-    return;
+    return true;
   }
   const float* like = model_.Column(label);
   float sum = 0.0f;
@@ -159,6 +162,7 @@ void SemanticVoxelMap::Insert(const Eigen::Vector3f& p, int label, float confide
   for (int c = 0; c < n_; ++c) clamped += (st[c] = std::clamp(st[c] * inv, floor_, 1.0f - floor_));
   const float renorm = 1.0f / clamped;
   for (int c = 0; c < n_; ++c) st[c] *= renorm;
+  return true;
 }
 
 void SemanticVoxelMap::Clear() {

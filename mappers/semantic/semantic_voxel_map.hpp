@@ -56,8 +56,9 @@ class SemanticVoxelMap {
                    double probability_floor, int none_id = -1);
 
   /// Fuses one labeled point (frame of the map, m): class `label` with `confidence` (max
-  /// fusion; the Bayesian fusion uses the confusion model).
-  void Insert(const Eigen::Vector3f& p, int label, float confidence);
+  /// fusion; the Bayesian fusion uses the confusion model). False (nothing fused) for a point
+  /// beyond +-2^20 voxels of the origin on an axis, which the keys cannot hold.
+  bool Insert(const Eigen::Vector3f& p, int label, float confidence);
   /// Empties the map, keeping its memory.
   void Clear();
   /// Voxels in the map.
