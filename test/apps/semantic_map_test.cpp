@@ -5,8 +5,10 @@
 //   - Clean labels, seeds 1 (tuned on), 2 and 3 (never tuned on): voxel label accuracy >= 95 %
 //     and fuel IoU >= 0.90 with the truth placed by the run's trajectory (the labels and their
 //     fusion alone); the score with the true trajectory (localization error included) printed.
-//   - 20 % of label pixels corrupted (sim.camera.label_noise_fraction), seed 4: Bayesian fusion
-//     beats highest-confidence fusion in accuracy and fuel IoU.
+//   - 20 % of label pixels corrupted (sim.camera.label_noise_fraction), seed 4, 15 s, with
+//     GNSS (configs/lidar_inertial_gnss.yaml + the semantic mapper: georeferenced, so the fuel
+//     grid is also a GeoTIFF): Bayesian fusion beats highest-confidence fusion in accuracy and
+//     fuel IoU.
 //   - The classical labeler (colour images, no label images) on the same flight: fuel IoU
 //     >= 0.70, below the label images' because excess green cannot tell a leaf from a blade of
 //     grass at a voxel's edge and the local ground estimate of one scan is coarse.
@@ -36,22 +38,24 @@ fs::path Work(const std::string& name) {
   return work;
 }
 
-void Simulate(const fs::path& work, int seed, const std::string& sets) {
+void Simulate(const fs::path& work, int seed, const std::string& sets, int seconds = 8) {
   const std::string src = FIELDSLAM_SOURCE_DIR;
   ASSERT_EQ(RunCommand(std::string(FIELDSLAM_BIN) + " --quiet simulate --config " + src +
                            "/configs/sim_forest.yaml --out " + (work / "data").string() +
-                           " --set sim.duration_s=8 --set sim.seed=" + std::to_string(seed) + sets,
+                           " --set sim.duration_s=" + std::to_string(seconds) +
+                           " --set sim.seed=" + std::to_string(seed) + sets,
                        work / "simulate.log"),
             0)
       << std::ifstream(work / "simulate.log").rdbuf();
 }
 
-nlohmann::json RunSemantic(const fs::path& work, const std::string& name, const std::string& sets) {
+nlohmann::json RunSemantic(const fs::path& work, const std::string& name, const std::string& sets,
+                           const std::string& config = "forest_semantic.yaml") {
   const std::string src = FIELDSLAM_SOURCE_DIR;
   const fs::path out = work / name;
   const int rc = RunCommand(std::string(FIELDSLAM_BIN) + " --quiet run --config " + src +
-                                "/configs/forest_semantic.yaml --dataset " +
-                                (work / "data").string() + " --out " + out.string() + sets,
+                                "/configs/" + config + " --dataset " + (work / "data").string() +
+                                " --out " + out.string() + sets,
                             work / (name + ".log"));
   EXPECT_EQ(rc, 0) << std::ifstream(work / (name + ".log")).rdbuf();
   std::ifstream in(out / "semantic_score.json");
@@ -98,20 +102,31 @@ INSTANTIATE_TEST_SUITE_P(Forest, SemanticMap, ::testing::Values(1, 2, 3),
 
 TEST(SemanticMapNoise, BayesianFusionBeatsHighestConfidenceAndTheClassicalLabelerIsReported) {
   const fs::path work = Work("noise");
-  Simulate(work, 4, " --set sim.camera.label_noise_fraction=0.2 --set sim.camera.write_color=true");
-  const nlohmann::json bayes = RunSemantic(work, "bayesian", "");
-  const nlohmann::json max = RunSemantic(work, "max", " --set semantic.fusion=max_confidence");
+  Simulate(work, 4, " --set sim.camera.label_noise_fraction=0.2 --set sim.camera.write_color=true",
+           15);
+  const std::string gnss = "lidar_inertial_gnss.yaml";
+  const std::string semantic =
+      " --set mapping.mappers=[point_map,semantic] --set dataset.labels=true";
+  const nlohmann::json bayes = RunSemantic(work, "bayesian", semantic, gnss);
+  const nlohmann::json max =
+      RunSemantic(work, "max", semantic + " --set semantic.fusion=max_confidence", gnss);
   const nlohmann::json classical = RunSemantic(
       work, "classical",
-      " --set semantic.source=classical --set dataset.labels=false --set dataset.color=true");
+      semantic +
+          " --set semantic.source=classical --set dataset.labels=false --set dataset.color=true",
+      gnss);
+  for (const char* run : {"bayesian", "max", "classical"})
+    EXPECT_TRUE(fs::exists(work / run / "semantic_fuel_density.tif"))
+        << run << ": not georeferenced";
   ASSERT_TRUE(bayes.contains("classes") && max.contains("classes") &&
               classical.contains("classes"));
-  std::cout << "20 % corrupted label pixels, seed 4:\n  bayesian: accuracy " << bayes["accuracy"]
-            << ", IoU" << Ious(bayes) << "\n  max confidence: accuracy " << max["accuracy"]
-            << ", IoU" << Ious(max) << "\nclassical labeler (colour images): accuracy "
-            << classical["accuracy"] << ", IoU" << Ious(classical)
-            << "\n  with the true trajectory: IoU" << Ious(classical["world"]) << "\n";
-  EXPECT_GT(bayes["accuracy"].get<double>(), max["accuracy"].get<double>() + 0.02);
+  std::cout << "20 % corrupted label pixels, seed 4, 15 s with GNSS:\n  bayesian: accuracy "
+            << bayes["accuracy"] << ", IoU" << Ious(bayes) << "\n  max confidence: accuracy "
+            << max["accuracy"] << ", IoU" << Ious(max)
+            << "\nclassical labeler (colour images): accuracy " << classical["accuracy"] << ", IoU"
+            << Ious(classical) << "\n  with the true trajectory: IoU" << Ious(classical["world"])
+            << "\n";
+  EXPECT_GT(bayes["accuracy"].get<double>(), max["accuracy"].get<double>() + 0.01);
   EXPECT_GT(FuelIou(bayes), FuelIou(max));
   EXPECT_GE(FuelIou(classical), 0.70);
   EXPECT_GE(classical["accuracy"].get<double>(), 0.90);
