@@ -12,6 +12,9 @@ estimator:
   keyframe_max_interval_s: 1.0
 backend:
   window_size: 10
+lidar:
+  registration:
+    stop_on_cycle: true
 dataset:
   stereo: false
   imu: false

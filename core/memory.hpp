@@ -13,6 +13,14 @@ namespace fieldslam::core {
 /// on memory that has not been touched yet.
 void AdviseHugePages(const void* data, std::size_t bytes);
 
+/// Keeps freed heap memory in the process instead of returning it to the kernel (glibc:
+/// M_MMAP_THRESHOLD and M_TRIM_THRESHOLD raised to `keep_bytes`). A scan stream allocates and
+/// frees megabyte-sized buffers every 100 ms; by default glibc maps each one fresh, and the
+/// page faults of touching it again cost more than registering the scan. Process-wide, so it
+/// is the program's choice: the command-line tool calls it at start-up, an embedding program
+/// may. Returns false where the allocator has no such setting.
+bool KeepFreedMemoryForReuse(std::size_t keep_bytes = std::size_t{256} << 20);
+
 /// v.reserve(n), then AdviseHugePages on the new storage (for buffers of millions of items).
 template <class T, class A>
 void ReserveLarge(std::vector<T, A>& v, std::size_t n) {

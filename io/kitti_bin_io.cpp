@@ -1,44 +1,111 @@
 #include "io/kitti_bin_io.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cctype>
+#include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <vector>
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
-#include "io/cloud_builder.hpp"
-#include "io/file_bytes.hpp"
 #include "io/pcd_io.hpp"
 #include "io/ply_io.hpp"
 
 namespace fieldslam::io {
 
-PointCloudReadResult ParseKittiBin(const std::string& bytes, const std::string& name,
-                                   const PointCloudReadOptions& options) {
+namespace {
+
+// Decodes packed float32 x, y, z, reflectance straight into the scan: one pass, one allocation.
+PointCloudReadResult DecodeKittiBin(const char* data, std::size_t size, const std::string& name,
+                                    const PointCloudReadOptions& options) {
   constexpr std::size_t kPointBytes = 16;
-  if (bytes.size() % kPointBytes != 0) {
-    const std::size_t complete = bytes.size() / kPointBytes;
+  if (size % kPointBytes != 0) {
+    const std::size_t complete = size / kPointBytes;
     core::ThrowInputAtByte(name, static_cast<std::int64_t>(complete * kPointBytes),
-                           "truncated KITTI scan: " + std::to_string(bytes.size()) +
+                           "truncated KITTI scan: " + std::to_string(size) +
                                " bytes is not a multiple of 16 (float32 x y z reflectance); " +
                                "the last point is incomplete");
   }
-  const std::size_t n = bytes.size() / kPointBytes;
-  CloudBuilder builder(name, false, std::nullopt, options.time_unit, n);
+  const std::size_t n = size / kPointBytes;
+  PointCloudReadResult result;
+  result.points_in_file = n;
+  result.scan.source = name;
+  result.scan.points.resize(n);
+  std::size_t kept = 0;
   float v[4];
   for (std::size_t i = 0; i < n; ++i) {
-    std::memcpy(v, bytes.data() + i * kPointBytes, kPointBytes);
-    builder.Add(static_cast<double>(v[0]), static_cast<double>(v[1]), static_cast<double>(v[2]),
-                static_cast<double>(v[3]), {}, {});
+    std::memcpy(v, data + i * kPointBytes, kPointBytes);
+    if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) continue;
+    core::LidarPoint& p = result.scan.points[kept++];
+    p.position = Eigen::Vector3f(v[0], v[1], v[2]);
+    p.intensity = std::isfinite(v[3]) ? v[3] : 0.0f;
   }
-  PointCloudReadResult result = builder.Finish(options.logger);
+  result.scan.points.resize(kept);
+  result.dropped_non_finite = n - kept;
+  if (result.dropped_non_finite > 0 && options.logger) {
+    options.logger->Warn(name + ": dropped " + std::to_string(result.dropped_non_finite) + " of " +
+                         std::to_string(n) + " points with NaN/inf coordinates or time");
+  }
   result.fields = {"x", "y", "z", "reflectance"};
   result.encoding = "kitti_bin";
   return result;
 }
 
+[[noreturn]] void ThrowRead(const std::string& path, const std::string& message) {
+  core::ErrorLocation location;
+  location.file = path;
+  throw core::Error(core::ErrorKind::kIo, location, message + ": " + std::strerror(errno));
+}
+
+// One read(2) into a buffer kept per thread: a scan stream reads a 1-2 MB file ten times a
+// second, and a fresh buffer each time costs more in page faults than the read itself.
+void ReadWholeFile(const std::string& path, std::vector<char>& buffer) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    if (errno == ENOENT) core::ThrowNotFound(path, "file does not exist");
+    ThrowRead(path, "cannot open for reading");
+  }
+  struct stat info {};
+  if (::fstat(fd, &info) != 0 || !S_ISREG(info.st_mode)) {
+    ::close(fd);
+    core::ErrorLocation location;
+    location.file = path;
+    throw core::Error(
+        core::ErrorKind::kIo, location,
+        S_ISDIR(info.st_mode) ? "is a folder, expected a file" : "is not a regular file");
+  }
+  buffer.resize(static_cast<std::size_t>(info.st_size));
+  std::size_t done = 0;
+  while (done < buffer.size()) {
+    const ssize_t got = ::read(fd, buffer.data() + done, buffer.size() - done);
+    if (got < 0 && errno == EINTR) continue;
+    if (got <= 0) {
+      ::close(fd);
+      if (got == 0) buffer.resize(done);  // the file shrank while being read
+      if (got == 0) return;
+      ThrowRead(path, "read failed");
+    }
+    done += static_cast<std::size_t>(got);
+  }
+  ::close(fd);
+}
+
+}  // namespace
+
+PointCloudReadResult ParseKittiBin(const std::string& bytes, const std::string& name,
+                                   const PointCloudReadOptions& options) {
+  return DecodeKittiBin(bytes.data(), bytes.size(), name, options);
+}
+
 PointCloudReadResult ReadKittiBin(const std::string& path, const PointCloudReadOptions& options) {
-  return ParseKittiBin(ReadFileBytes(path), path, options);
+  thread_local std::vector<char> buffer;
+  ReadWholeFile(path, buffer);
+  return DecodeKittiBin(buffer.data(), buffer.size(), path, options);
 }
 
 std::string EncodeKittiBin(const core::LidarScan& scan) {

@@ -66,6 +66,8 @@ DatasetSummary GenerateDataset(const SimOptions& options_in, const std::string& 
   timing.ramp_s = ramp;
   timing.gravity_mps2 = options.imu.gravity_mps2;
   timing.still_s = still;
+  timing.yaw_swing_rad = options.trajectory.yaw_swing_deg * M_PI / 180.0;
+  timing.yaw_swing_period_s = options.trajectory.yaw_swing_period_s;
   const Trajectory trajectory(scene.route, timing);
   const core::Timestamp t0 = options.start_time_ns;
 

@@ -109,6 +109,13 @@ void TrajectoryOptions::Visit(core::ConfigVisitor& v) {
                "the platform rests at the start this long before it moves (the still period "
                "before take-off; part of duration_s, at most a quarter of it)")
               .Range(0, 3600));
+  v.Field("yaw_swing_deg", yaw_swing_deg,
+          Spec("deg",
+               "the heading swings off the route's by up to this and back, (1 - cos(2 pi t / "
+               "period)) / 2 of it (a fast-turning platform; peak rate pi swing / period)")
+              .Range(0, 720));
+  v.Field("yaw_swing_period_s", yaw_swing_period_s,
+          Spec("s", "period of the heading swing").Range(0.5, 3600));
 }
 
 void ImuOptions::Visit(core::ConfigVisitor& v) {

@@ -82,15 +82,17 @@ struct FieldOptions {
 
 /// The platform's path.
 struct TrajectoryOptions {
-  std::string type = "auto";      ///< canal_follow, lawnmower, under_canopy, gantry, static.
-  double speed_mps = 4.0;         ///< Cruise speed, m/s.
-  double height_m = 2.5;          ///< Height above water / terrain / soil, m.
-  double lateral_offset_m = 0.0;  ///< Offset from the canal centerline (left +), m.
-  double lane_spacing_m = 10.0;   ///< Lawnmower / gantry lane spacing, m.
-  bool return_to_start = true;    ///< Come back to the start (loop closure).
-  double overrun_m = 0.0;         ///< under_canopy: fly on past the start this far, m.
-  double knot_interval_s = 1.0;   ///< Spline knot spacing (larger = smoother), s.
-  double still_start_s = 2.0;     ///< Rest before moving (in duration_s, <= 1/4 of it), s.
+  std::string type = "auto";        ///< canal_follow, lawnmower, under_canopy, gantry, static.
+  double speed_mps = 4.0;           ///< Cruise speed, m/s.
+  double height_m = 2.5;            ///< Height above water / terrain / soil, m.
+  double lateral_offset_m = 0.0;    ///< Offset from the canal centerline (left +), m.
+  double lane_spacing_m = 10.0;     ///< Lawnmower / gantry lane spacing, m.
+  bool return_to_start = true;      ///< Come back to the start (loop closure).
+  double overrun_m = 0.0;           ///< under_canopy: fly on past the start this far, m.
+  double knot_interval_s = 1.0;     ///< Spline knot spacing (larger = smoother), s.
+  double still_start_s = 2.0;       ///< Rest before moving (in duration_s, <= 1/4 of it), s.
+  double yaw_swing_deg = 0.0;       ///< Heading swing off the route's heading (0: none), deg.
+  double yaw_swing_period_s = 4.0;  ///< Period of the heading swing, s.
   void Visit(core::ConfigVisitor& v);
 };
 

@@ -103,14 +103,20 @@ double Progress(double x, double r) {
 }  // namespace
 
 Trajectory::Trajectory(const Route& route, const TrajectoryTiming& timing)
-    : attitude_(route.attitude), gravity_(timing.gravity_mps2), still_s_(timing.still_s) {
+    : attitude_(route.attitude),
+      gravity_(timing.gravity_mps2),
+      still_s_(timing.still_s),
+      yaw_swing_rad_(timing.yaw_swing_rad),
+      yaw_swing_period_s_(timing.yaw_swing_period_s) {
   const double duration_s = timing.duration_s;
   const double knot_interval_s = timing.knot_interval_s;
   const double ramp_s = timing.ramp_s;
   const double still_s = timing.still_s;
-  if (route.points.empty() || !(duration_s > 0.0) || !(still_s >= 0.0)) {
+  if (route.points.empty() || !(duration_s > 0.0) || !(still_s >= 0.0) ||
+      !(timing.yaw_swing_period_s > 0.0)) {
     core::ThrowInvalidArgument(
-        "Trajectory needs a route, a positive duration and a non-negative still start");
+        "Trajectory needs a route, a positive duration and swing period and a non-negative "
+        "still start");
   }
   const int intervals = std::max(1, static_cast<int>(std::lround(duration_s / knot_interval_s)));
   // With a still start the spline gets kDegree copies of its first control value in front, so
@@ -176,7 +182,11 @@ Trajectory::Trajectory(const Route& route, const TrajectoryTiming& timing)
 }
 
 Eigen::Quaterniond Trajectory::Attitude(double t) const {
-  const double psi = yaw_.Evaluate(t);
+  // The swing starts from zero rate and zero offset, so the attitude stays smooth at take-off.
+  const double moving_s = std::max(0.0, t - rest_s_);
+  const double psi =
+      yaw_.Evaluate(t) +
+      0.5 * yaw_swing_rad_ * (1.0 - std::cos(2.0 * M_PI * moving_s / yaw_swing_period_s_));
   if (attitude_ == AttitudeMode::kLevel) {
     return Eigen::Quaterniond(Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()));
   }

@@ -66,6 +66,11 @@ struct TrajectoryTiming {
   /// With still_s > 0 the platform first rests at the route's start for that long (the
   /// pre-flight still period every real flight has); duration() is then still_s + duration_s.
   double still_s = 0.0;
+  /// Heading swing on top of the route's heading: the yaw leaves it by up to
+  /// yaw_swing_rad (1 - cos(2 pi t / yaw_swing_period_s)) / 2 over the motion (t from the start
+  /// of motion), a peak rate of pi yaw_swing_rad / yaw_swing_period_s. 0: none.
+  double yaw_swing_rad = 0.0;
+  double yaw_swing_period_s = 4.0;  ///< Period of the swing, s.
 };
 
 /// The trajectory of the run: starts and ends at rest, speeds ramp smoothly.
@@ -91,6 +96,8 @@ class Trajectory {
   double gravity_;
   double still_s_ = 0.0;
   double rest_s_ = 0.0;  // spline time where the motion leaves rest (0 without a still start)
+  double yaw_swing_rad_ = 0.0;
+  double yaw_swing_period_s_ = 4.0;
 };
 
 /// A polyline resampled at `step_m` spacing (the last vertex kept), m.

@@ -7,6 +7,7 @@ fieldslam_add_library(frontends_lidar SOURCES
   lidar_frontend_map.cpp
   lidar_module.cpp
   lidar_odometry.cpp
+  lidar_odometry_recover.cpp
   lidar_odometry_sweep.cpp
   local_map.cpp
   loop_closure.cpp

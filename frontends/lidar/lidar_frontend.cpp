@@ -182,6 +182,7 @@ void LidarFrontend::Register(const std::shared_ptr<const core::LidarScan>& scan_
   const core::LidarScan& scan = *scan_ptr;
   odometry_.set_keep_deskew(ctx.WantsKeyframeData());
   OdometryResult r = odometry_.RegisterScan(scan, prediction);
+  LogScan(r, ctx);
   if (r.status == ScanStatus::kSkipped) {
     counts_.Add("skipped");
     EmitReady(ctx);
@@ -189,6 +190,13 @@ void LidarFrontend::Register(const std::shared_ptr<const core::LidarScan>& scan_
   }
   if (r.status == ScanStatus::kPoorFit) counts_.Add("poor_fits");
   if (r.status == ScanStatus::kRecovered) counts_.Add("recovered");
+  if (r.suspect) {
+    // The stamps of the first and last suspect scan, so that diagnostics.json points at them.
+    if (!counts_.Has("suspect_scans"))
+      counts_.Set("first_suspect_t_s", core::ToSeconds(r.stamp_ns));
+    counts_.Add("suspect_scans");
+    counts_.Set("last_suspect_t_s", core::ToSeconds(r.stamp_ns));
+  }
   last_stamp_ = scan.stamp_ns;
   Frame f;
   f.T_odom_body = T_body_lidar_ * r.T_map_scan * T_body_lidar_.Inverse();
@@ -251,6 +259,15 @@ void LidarFrontend::Register(const std::shared_ptr<const core::LidarScan>& scan_
   if (ctx.WantsKeyframeData()) AttachScan(scan_ptr, r, ctx);
   if (propose) ctx.ProposeKeyframe(scan.stamp_ns);
   EmitReady(ctx);
+}
+
+void LidarFrontend::LogScan(const OdometryResult& r, EstimatorContext& ctx) const {
+  std::ostringstream s;
+  s << "lidar: scan at t=" << core::FormatSeconds(r.stamp_ns) << " s " << ToString(r.status) << ": "
+    << r.num_source << " of " << r.num_input << " points registered, " << r.registration.iterations
+    << " iterations, inlier ratio " << r.fit.inlier_ratio << ", rms " << r.fit.rms_residual_m
+    << " m, sigma " << r.sigma_m << " m";
+  ctx.log().Debug(s.str());
 }
 
 void LidarFrontend::AttachScan(const std::shared_ptr<const core::LidarScan>& scan,

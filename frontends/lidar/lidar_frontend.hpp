@@ -202,6 +202,8 @@ class LidarFrontend final : public Frontend {
   void Register(const std::shared_ptr<const core::LidarScan>& scan,
                 const MotionPrediction& prediction, bool propose, EstimatorContext& ctx);
   // Hands a registered scan and the motion it was deskewed with to the mappers.
+  // One debug line per scan: status, registration and fit.
+  void LogScan(const OdometryResult& r, EstimatorContext& ctx) const;
   void AttachScan(const std::shared_ptr<const core::LidarScan>& scan, const OdometryResult& r,
                   EstimatorContext& ctx) const;
   // Hands out the relative poses of keyframe pairs whose scans are all registered.

@@ -43,7 +43,9 @@ LidarOdometry::LidarOdometry(const LidarOdometryOptions& options, core::LoggerPt
       arena_(ArenaThreads(options.num_threads)),
       local_map_(options.map),
       threshold_(options.threshold, options.preprocess.max_range_m),
-      keyframes_(options.keyframe) {}
+      keyframes_(options.keyframe),
+      monitor_(options.relocalizer.suspect_inlier_drop),
+      stop_on_cycle_(options.registration.stop_on_cycle) {}
 
 void LidarOdometry::Reset() {
   local_map_.Clear();
@@ -55,6 +57,8 @@ void LidarOdometry::Reset() {
   sweep_twist_.setZero();
   keyframe_id_ = -1;
   first_scan_.reset();
+  monitor_.Clear();
+  previous_points_.clear();
 }
 
 OdometryResult LidarOdometry::RegisterScan(const core::LidarScan& scan,
@@ -99,6 +103,10 @@ bool LidarOdometry::CheckStamp(const core::LidarScan& scan, OdometryResult* resu
 OdometryResult LidarOdometry::Process(const core::LidarScan& scan,
                                       const MotionPrediction& prediction) {
   const std::optional<core::SE3>& prior = prediction.T_previous_current;
+  external_prediction_ = prior.has_value() || static_cast<bool>(prediction.T_stamp_at);
+  // Own predictions only: with an IMU's the registrations of a degenerate scene (the canal)
+  // depend on where a cycle is cut, and the estimator's result with them.
+  options_.registration.stop_on_cycle = stop_on_cycle_ && !external_prediction_;
   OdometryResult result;
   result.stamp_ns = scan.stamp_ns;
   result.num_input = scan.points.size();
@@ -186,51 +194,6 @@ OdometryResult LidarOdometry::Process(const core::LidarScan& scan,
   return result;
 }
 
-void LidarOdometry::RegisterAndRecover(const std::vector<Eigen::Vector3d>& source,
-                                       OdometryResult* result) {
-  const VoxelHashMap& map = local_map_.voxels();
-  result->sigma_m = threshold_.Sigma();
-  const IcpRadii radii{3.0 * result->sigma_m, result->sigma_m};
-  const IcpRadii information_radii{std::min(radii.max_correspondence_m, map.voxel_size()),
-                                   radii.kernel_m};
-  const RelocalizerOptions& reloc = options_.relocalizer;
-  RegistrationResult reg =
-      AlignPointsToMap(source, map, result->T_map_predicted, radii, options_.registration);
-  // One search pass gives the information and the fit check.
-  ComputeInformation(source, map, information_radii, options_.registration, &reg,
-                     reloc.fit_radius_m, &result->predicted_fit);
-  result->fit = result->predicted_fit;
-  result->status = ScanStatus::kTracked;
-  if (result->fit.inlier_ratio < reloc.min_inlier_ratio) {
-    result->status = ScanStatus::kPoorFit;
-    if (reloc.enabled) {
-      const RelocalizationResult found =
-          Relocalize(source, map, result->T_map_predicted, reloc, options_.registration);
-      const IcpRadii fine{map.voxel_size(), 0.5 * reloc.fit_radius_m};
-      RegistrationResult refined =
-          AlignPointsToMap(source, map, found.T_map_scan, fine, options_.registration);
-      FitQuality fit;
-      ComputeInformation(source, map, information_radii, options_.registration, &refined,
-                         reloc.fit_radius_m, &fit);
-      if (fit.inlier_ratio > result->fit.inlier_ratio) {
-        reg = refined;
-        result->fit = fit;
-        if (fit.inlier_ratio >= reloc.min_inlier_ratio) result->status = ScanStatus::kRecovered;
-      }
-    }
-    std::ostringstream s;
-    s << "lidar scan at " << result->stamp_ns << " ns: poor fit from the prediction (inlier ratio "
-      << result->predicted_fit.inlier_ratio << "); "
-      << (result->status == ScanStatus::kRecovered ? "recovered by re-localization"
-                                                   : "tracking failure")
-      << " (inlier ratio " << result->fit.inlier_ratio << ")";
-    result->note = s.str();
-    logger_->Warn(result->note);
-  }
-  result->T_map_scan = reg.T_target_source;
-  result->registration = reg;
-}
-
 void LidarOdometry::ReplaceFirstScan(double dt, const std::vector<Eigen::Vector3d>& source,
                                      OdometryResult* result) {
   // The first scan entered the map without deskewing (no motion was known); now it is.
@@ -268,8 +231,19 @@ void LidarOdometry::UpdateState(const std::vector<Eigen::Vector3d>& map_points,
     }
   }
   if (keep_points_) result->points = map_points;
+  FlagSuspect(result);
+  // A fit that stayed poor after every recovery keeps the prediction (its pose is a guess
+  // with no information), and neither moves the velocity nor enters the map: a scan from
+  // elsewhere would pull the scans after it.
+  // With an external prediction (an IMU) the estimator weighs the registration itself.
+  const bool poor = initialized_ && result->status == ScanStatus::kPoorFit && !external_prediction_;
+  if (poor) {
+    result->T_map_scan = result->T_map_predicted;
+    result->registration.hessian.setZero();
+  }
+  if (!poor) previous_points_.assign(map_points.begin(), map_points.end());
   const core::SE3& pose = result->T_map_scan;
-  if (initialized_) {
+  if (initialized_ && !poor) {
     // A re-localized scan says nothing about the prediction error of normal tracking.
     if (result->status == ScanStatus::kTracked) {
       threshold_.Update(result->T_map_predicted.Inverse() * pose);
@@ -292,7 +266,7 @@ void LidarOdometry::UpdateState(const std::vector<Eigen::Vector3d>& map_points,
     result->T_keyframe_scan = T_keyframe_scan;
   }
   result->keyframe_id = keyframe_id_;
-  local_map_.Integrate(map_points, pose);
+  if (!poor) local_map_.Integrate(map_points, pose);
   local_map_.RemoveFarFrom(pose.translation);
   last_pose_ = pose;
   last_stamp_ns_ = stamp_ns;

@@ -34,6 +34,7 @@
 #include "core/se3.hpp"
 #include "frontends/lidar/adaptive_threshold.hpp"
 #include "frontends/lidar/deskew.hpp"
+#include "frontends/lidar/fit_monitor.hpp"
 #include "frontends/lidar/keyframe_selector.hpp"
 #include "frontends/lidar/local_map.hpp"
 #include "frontends/lidar/preprocessor.hpp"
@@ -154,6 +155,9 @@ struct OdometryResult {
   double sweep_start_s = 0.0;     ///< Time of the first knot after the stamp, s.
   double sweep_duration_s = 0.0;  ///< Time spanned by sweep_knots, s.
   std::string note;               ///< Why a scan was skipped or flagged (empty if fine).
+  /// The registration may be wrong: the fit stayed poor, or well below the recent scans',
+  /// after every recovery (FitMonitor); warned through the logger.
+  bool suspect = false;
 };
 
 /// An external motion prediction for one scan (e.g. the IMU propagation of a LiDAR-inertial
@@ -217,7 +221,31 @@ class LidarOdometry {
   void KeepDeskew(std::vector<core::SE3> knots, double start_s, double end_s,
                   OdometryResult* result) const;
   bool CheckStamp(const core::LidarScan& scan, OdometryResult* result);
-  void RegisterAndRecover(const std::vector<Eigen::Vector3d>& source, OdometryResult* result);
+  // When the registration from the prediction is followed by the recoveries.
+  enum class Recovery {
+    kWhenPoor,         // a poor fit (where a later stage refines it: the monitor holds final fits)
+    kWhenPoorOrBelow,  // a poor fit or one well below the recent scans' (FitMonitor)
+    kAlways,           // every time (a retry)
+  };
+  void RegisterAndRecover(const std::vector<Eigen::Vector3d>& source, OdometryResult* result,
+                          Recovery recovery = Recovery::kWhenPoorOrBelow);
+  // The continuous-time path's registration: rigid (with recovery), then the sweep's motion.
+  struct SweepAttempt {
+    core::Vector6d sweep_twist = core::Vector6d::Zero();
+    bool accepted = false;  // the sweep's own motion was accepted
+  };
+  SweepAttempt RegisterRigidThenSweep(const TimedPoints& map_timed, const TimedPoints& source_timed,
+                                      double dt, const MotionPrediction& prediction,
+                                      const core::Vector6d& deskew_twist, Recovery recovery,
+                                      OdometryResult* result);
+  // The recoveries of a poor or suspect registration (lidar_odometry_recover.cpp): the
+  // relocalizer's yaw hypotheses and a registration against the previous scan.
+  void Recover(const std::vector<Eigen::Vector3d>& source, RegistrationResult* reg,
+               OdometryResult* result);
+  bool RecoverFromPreviousScan(const std::vector<Eigen::Vector3d>& source, const core::SE3& guess,
+                               RegistrationResult* reg);
+  // Sets result->suspect (and warns) or feeds the fit to the monitor.
+  void FlagSuspect(OdometryResult* result);
   void ReplaceFirstScan(double dt, const std::vector<Eigen::Vector3d>& source,
                         OdometryResult* result);
   void UpdateState(const std::vector<Eigen::Vector3d>& map_points, std::int64_t stamp_ns,
@@ -242,6 +270,10 @@ class LidarOdometry {
   std::int64_t keyframe_id_ = -1;
   core::Timestamp keyframe_stamp_ns_ = 0;
   std::optional<core::LidarScan> first_scan_;  // Kept until its motion is known (re-deskew).
+  FitMonitor monitor_;
+  bool external_prediction_ = false;  // The current scan's motion comes from outside (IMU).
+  bool stop_on_cycle_ = false;        // As configured (registration.stop_on_cycle).
+  std::vector<Eigen::Vector3d> previous_points_;  // The last scan's map points, its frame, m.
 };
 
 }  // namespace fieldslam::frontends::lidar

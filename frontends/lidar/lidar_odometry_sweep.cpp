@@ -12,6 +12,8 @@ namespace {
 
 // A continuous-time fit whose inlier ratio falls this far below the rigid one left the basin.
 constexpr double kWorseFitTolerance = 0.02;
+// Scans closer than this many sweep durations follow each other without a gap.
+constexpr double kContiguousGap = 1.5;
 // First-scan rounds stop when the begin pose moves points by less than this over the range, m.
 constexpr double kRoundTolerance_m = 1e-3;
 
@@ -107,38 +109,22 @@ void LidarOdometry::ProcessTimed(const core::LidarScan& scan, PreprocessedScan c
     return;
   }
   // Rigid registration with the predicted deskew first (robust start, re-localization), then
-  // the sweep's own motion from there.
-  RegisterAndRecover(DeskewWithTwist(source_timed, deskew_twist), result);
-  // The begin pose is tied to the prediction (the last sweep's end) when there is one: not for
-  // the scan after the first (no motion known) nor after a re-localization.
-  const bool predicted = prediction.T_previous_current.has_value() || velocity_known_;
-  const std::optional<core::SE3> begin_prior =
-      result->status == ScanStatus::kTracked && predicted
-          ? std::optional<core::SE3>(result->T_map_predicted)
-          : std::nullopt;
-  core::Vector6d sweep_twist = deskew_twist;
-  bool accepted = false;
-  if (result->status != ScanStatus::kPoorFit) {
-    // The first scan is re-deskewed with the motion to this scan (its sweep spans that
-    // interval), which changes the map, so a few rounds.
-    const TimedPoints sweep_source = options_.sweep_voxel_m <= options_.map_input_voxel_m
-                                         ? map_timed
-                                         : VoxelDownsampleTimed(map_timed, options_.sweep_voxel_m);
-    const int rounds = first_scan_ && dt > 0.0 ? options_.deskew_iterations + 1 : 1;
-    for (int round = 0; round < rounds; ++round) {
-      const core::SE3 before = result->T_map_scan;
-      if (first_scan_ && dt > 0.0) {
-        RebuildFirstScanMap(core::LogSE3(last_pose_.Inverse() * result->T_map_scan) / dt);
-      }
-      if (!RegisterSweep(sweep_source, source_timed, sweep_twist, begin_prior, result,
-                         &sweep_twist))
-        break;
-      accepted = true;
-      if (Shift(before, result->T_map_scan, options_.preprocess.max_range_m) < kRoundTolerance_m) {
-        break;
-      }
+  // the sweep's own motion from there. A final fit well below the recent scans' is retried from
+  // the recoveries (the prediction can be far off when a fast turn starts).
+  const OdometryResult before = *result;
+  SweepAttempt attempt = RegisterRigidThenSweep(map_timed, source_timed, dt, prediction,
+                                                deskew_twist, Recovery::kWhenPoor, result);
+  if (!first_scan_ && options_.relocalizer.enabled && monitor_.Dropped(result->fit)) {
+    OdometryResult retry = before;
+    const SweepAttempt again = RegisterRigidThenSweep(map_timed, source_timed, dt, prediction,
+                                                      deskew_twist, Recovery::kAlways, &retry);
+    if (retry.fit.inlier_ratio > result->fit.inlier_ratio) {
+      *result = std::move(retry);
+      attempt = again;
     }
   }
+  const core::Vector6d& sweep_twist = attempt.sweep_twist;
+  const bool accepted = attempt.accepted;
   if (first_scan_) {
     if (!accepted) {
       ReplaceFirstScan(dt, DeskewWithTwist(source_timed, deskew_twist), result);
@@ -154,6 +140,60 @@ void LidarOdometry::ProcessTimed(const core::LidarScan& scan, PreprocessedScan c
   KeepDeskew(TwistKnots(sweep_twist, first, SweepDuration(all)), first, SweepDuration(all), result);
   UpdateState(DeskewWithTwist(map_timed, sweep_twist), scan.stamp_ns, result);
   sweep_twist_ = accepted ? sweep_twist : twist_;
+}
+
+LidarOdometry::SweepAttempt LidarOdometry::RegisterRigidThenSweep(
+    const TimedPoints& map_timed, const TimedPoints& source_timed, double dt,
+    const MotionPrediction& prediction, const core::Vector6d& deskew_twist, Recovery recovery,
+    OdometryResult* result) {
+  RegisterAndRecover(DeskewWithTwist(source_timed, deskew_twist), result, recovery);
+  // The begin pose is tied to the prediction (the last sweep's end) when there is one: not for
+  // the scan after the first (no motion known) nor after a re-localization.
+  // Nor when scans are not contiguous (a 10 Hz sensor kept at 2 Hz): the last sweep's end is
+  // then not this one's begin, and extrapolating across the gap is a biased prior.
+  const bool predicted = prediction.T_previous_current.has_value() || velocity_known_;
+  const bool contiguous = dt <= kContiguousGap * SweepDuration(map_timed);
+  const std::optional<core::SE3> begin_prior =
+      result->status == ScanStatus::kTracked && predicted && contiguous
+          ? std::optional<core::SE3>(result->T_map_predicted)
+          : std::nullopt;
+  SweepAttempt attempt;
+  attempt.sweep_twist = deskew_twist;
+  // A recovered pose says the predicted motion was wrong: the sweep's motion starts from the
+  // one the recovered pose implies instead.
+  if (result->status == ScanStatus::kRecovered && dt > 0.0) {
+    attempt.sweep_twist = core::LogSE3(last_pose_.Inverse() * result->T_map_scan) / dt;
+  }
+  // Also after a poor rigid fit: a fast turn skews the sweep beyond what any rigid pose fits,
+  // and the sweep's own motion is then the recovery (accepted only with a good fit).
+  const bool was_poor = result->status == ScanStatus::kPoorFit;
+  // The first scan is re-deskewed with the motion to this scan (its sweep spans that
+  // interval), which changes the map, so a few rounds.
+  const TimedPoints sweep_source = options_.sweep_voxel_m <= options_.map_input_voxel_m
+                                       ? map_timed
+                                       : VoxelDownsampleTimed(map_timed, options_.sweep_voxel_m);
+  const int rounds = first_scan_ && dt > 0.0 ? options_.deskew_iterations + 1 : 1;
+  for (int round = 0; round < rounds; ++round) {
+    const core::SE3 before = result->T_map_scan;
+    if (first_scan_ && dt > 0.0) {
+      RebuildFirstScanMap(core::LogSE3(last_pose_.Inverse() * result->T_map_scan) / dt);
+    }
+    if (!RegisterSweep(sweep_source, source_timed, attempt.sweep_twist, begin_prior, result,
+                       &attempt.sweep_twist))
+      break;
+    attempt.accepted = true;
+    if (Shift(before, result->T_map_scan, options_.preprocess.max_range_m) < kRoundTolerance_m) {
+      break;
+    }
+  }
+  if (attempt.accepted && was_poor) {
+    result->status = ScanStatus::kRecovered;
+    const std::string how = "recovered by the sweep's own motion (inlier ratio " +
+                            std::to_string(result->fit.inlier_ratio) + ")";
+    result->note += "; " + how;
+    logger_->Warn("lidar scan at " + std::to_string(result->stamp_ns) + " ns: " + how);
+  }
+  return attempt;
 }
 
 bool LidarOdometry::RegisterSweep(const TimedPoints& source, const TimedPoints& checked,

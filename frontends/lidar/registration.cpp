@@ -5,12 +5,19 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <utility>
 
 namespace fieldslam::frontends::lidar {
 namespace {
 
 constexpr std::size_t kGrain = 512;
+// A registration whose normal equations repeat one of the last kCycleIterations while its step
+// is below kCycleStep (m, rad) is cycling between correspondence sets.
+constexpr std::size_t kCycleIterations = 4;
+constexpr double kCycleStep = 0.01;
 
 /// Normal equations of one ICP step (upper-left blocks assembled at the end).
 struct LinearSystem {
@@ -89,6 +96,16 @@ LinearSystem BuildLinearSystem(const std::vector<Eigen::Vector3d>& source, const
       });
 }
 
+/// True when `system` has the match count and (to 1e-9 relative) the squared error of one of
+/// the recent iterations.
+bool RepeatsRecent(const std::array<std::pair<std::size_t, double>, kCycleIterations>& recent,
+                   const LinearSystem& system) {
+  return std::any_of(recent.begin(), recent.end(), [&](const auto& r) {
+    return r.first == system.count && r.first > 0 &&
+           std::abs(r.second - system.sse) <= 1e-9 * system.sse;
+  });
+}
+
 /// The Gauss-Newton step restricted to the well-constrained directions (solution remapping,
 /// Zhang, Kaess and Singh 2016): the system is taken about the sensor position c (tangent
 /// (v', w) with v = v' + c x w), scaled unit-free (rotation by the RMS range, per match) and
@@ -126,6 +143,7 @@ RegistrationResult AlignPointsToMap(const std::vector<Eigen::Vector3d>& source,
   if (map.Empty() || source.empty()) return result;
   core::SE3 T = initial;
   LinearSystem system;
+  std::array<std::pair<std::size_t, double>, kCycleIterations> recent{};  // (count, sse)
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     system = BuildLinearSystem(source, map, T.rotation.toRotationMatrix(), T.translation, radii,
                                options.point_to_point, options.match_voxel_planes);
@@ -140,6 +158,11 @@ RegistrationResult AlignPointsToMap(const std::vector<Eigen::Vector3d>& source,
       result.converged = true;
       break;
     }
+    if (options.stop_on_cycle && dx.norm() < kCycleStep && RepeatsRecent(recent, system)) {
+      result.converged = true;
+      break;
+    }
+    recent[static_cast<std::size_t>(iteration) % recent.size()] = {system.count, system.sse};
   }
   result.T_target_source = T;
   result.inliers = system.count;

@@ -57,6 +57,11 @@ struct RegistrationOptions {
   bool match_voxel_planes = false;      ///< Match voxel planes (centroid, normal), not points.
   double remap_fraction = 0.02;         ///< Normalized eigenvalue below which ICP leaves a
                                         ///< direction at the guess (0: off), 1.
+  /// Stop when the normal equations repeat one of the last few iterations' (same match count,
+  /// squared error to 1e-9) with a step below 1 cm: correspondences cycling between two or
+  /// three sets never reach the threshold, and every pose of the cycle is as good. LidarOdometry
+  /// applies it to scans it predicts itself (not with an IMU's prediction).
+  bool stop_on_cycle = false;
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("max_iterations", max_iterations,
@@ -69,6 +74,12 @@ struct RegistrationOptions {
             core::Spec("",
                        "match each point to the nearest planar voxel's plane (centroid and "
                        "normal) instead of its nearest map point"));
+    v.Field("stop_on_cycle", stop_on_cycle,
+            core::Spec("",
+                       "stop ICP when its normal equations repeat (correspondences cycling "
+                       "between a few sets) below a 1 cm step, on scans without an external "
+                       "(IMU) prediction; LiDAR-only configs turn it on (a few scans otherwise "
+                       "run to max_iterations)"));
     v.Field("remap_fraction", remap_fraction,
             core::Spec("",
                        "normalized eigenvalue of the whole 6x6 system below which a direction "

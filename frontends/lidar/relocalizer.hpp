@@ -6,7 +6,8 @@
 /// the full turn, the guess itself first), each coarse-to-fine: ICP against a coarse voxel map
 /// of the local map (radius one coarse voxel) on a subsample of the source, then against the
 /// fine map (radius one fine voxel). The hypothesis with the best FitQuality (inlier ratio at
-/// fit_radius_m) wins. Cost: only paid on scans whose fit is below min_inlier_ratio.
+/// fit_radius_m) wins. Cost: only paid on scans whose fit is below min_inlier_ratio or well
+/// below the recent scans' (suspect_inlier_drop; frontends/lidar/fit_monitor.hpp).
 
 #include <Eigen/Core>
 #include <vector>
@@ -20,13 +21,15 @@ namespace fieldslam::frontends::lidar {
 
 /// Options of poor-fit detection and Relocalize.
 struct RelocalizerOptions {
-  bool enabled = true;            ///< Try to recover poor fits at all.
-  double min_inlier_ratio = 0.6;  ///< A fit below this fraction is poor, 1.
-  double fit_radius_m = 0.5;      ///< Radius of the fit's inlier test, m.
-  double yaw_step_deg = 22.5;     ///< Spacing of the yaw hypotheses, deg.
-  double coarse_voxel_m = 3.0;    ///< Voxel edge (and ICP radius) of the coarse stage, m.
-  int stage_iterations = 25;      ///< ICP iterations per stage and hypothesis, count.
-  int max_source_points = 1500;   ///< Source subsample used for the hypotheses, points.
+  bool enabled = true;                ///< Try to recover poor fits at all.
+  double min_inlier_ratio = 0.6;      ///< A fit below this fraction is poor, 1.
+  double fit_radius_m = 0.5;          ///< Radius of the fit's inlier test, m.
+  double yaw_step_deg = 22.5;         ///< Spacing of the yaw hypotheses, deg.
+  double coarse_voxel_m = 3.0;        ///< Voxel edge (and ICP radius) of the coarse stage, m.
+  int stage_iterations = 25;          ///< ICP iterations per stage and hypothesis, count.
+  int max_source_points = 1500;       ///< Source subsample used for the hypotheses, points.
+  double suspect_inlier_drop = 0.15;  ///< A fit this far below the recent scans' is suspect, 1.
+  bool previous_scan = true;          ///< Also recover by registering to the previous scan.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("enabled", enabled, core::Spec("", "re-localize scans whose fit is poor"));
@@ -45,6 +48,16 @@ struct RelocalizerOptions {
             core::Spec("", "ICP iterations per stage and hypothesis").Range(1, 200));
     v.Field("max_source_points", max_source_points,
             core::Spec("", "source points used to test the hypotheses").Min(10));
+    v.Field("suspect_inlier_drop", suspect_inlier_drop,
+            core::Spec("",
+                       "a registration whose inlier ratio falls this far below the median of "
+                       "the recent scans' is suspect: it is re-localized too, and flagged when "
+                       "no recovery fits better")
+                .Range(0.0, 1.0));
+    v.Field("previous_scan", previous_scan,
+            core::Spec("",
+                       "recoveries include a frame-to-frame registration against the previous "
+                       "scan (coarse to fine from a 3 m radius), refined against the map"));
   }
 };
 

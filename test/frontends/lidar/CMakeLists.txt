@@ -20,3 +20,9 @@ fieldslam_add_test(frontends_lidar_sim_test
   SOURCES sim_canal_test.cpp
   LIBS fieldslam::frontends_lidar fieldslam::io fieldslam::sim
   LABEL scenario FLIGHTS)
+
+# The odometry on a fast-turning simulated platform (2 Hz, up to 50 deg between scans).
+fieldslam_add_test(frontends_lidar_fast_turn_test
+  SOURCES sim_fast_turn_test.cpp
+  LIBS fieldslam::frontends_lidar fieldslam::io fieldslam::sim
+  LABEL scenario FLIGHTS)

@@ -304,5 +304,43 @@ TEST(RealData, OusterOdometryWithDeskewAgreesWithAReferenceRegistration) {
   }
 }
 
+// KITTI raw: the car brakes in traffic at 1.5-2.5 m/s (0.15-0.25 m per scan). Over one such
+// step, the cars driving along with it and the ground rings (which repeat in the sensor frame)
+// still overlap themselves and pull a scan-to-scan registration toward zero motion (the
+// reference ICP above, from the identity, gives a quarter less path from consecutive pairs
+// here); ten scans apart (1.5-2.4 m) they no longer do. So the odometry's path length is
+// checked against that reference over ten-scan baselines, chord by chord.
+TEST(RealData, KittiRawPathLengthAgreesWithALongBaselineReference) {
+  FIELDSLAM_REQUIRE_SHARED_DATA("kitti_raw_excerpt/0000000029.bin");
+  const std::vector<core::LidarScan> scans = ReadScanFolder("kitti_raw_excerpt");
+  ASSERT_EQ(scans.size(), 30u);
+  LidarOdometry odometry(LidarOdometryOptions{});
+  std::vector<core::SE3> poses;
+  double path_m = 0.0;
+  for (const auto& scan : scans) {
+    const OdometryResult r = odometry.RegisterScan(scan);
+    EXPECT_NE(r.status, ScanStatus::kPoorFit) << r.note;
+    if (!poses.empty()) path_m += (r.T_map_scan.translation - poses.back().translation).norm();
+    poses.push_back(r.T_map_scan);
+  }
+  double chords_m = 0.0;
+  for (const auto& [i, j] : {std::pair<int, int>{0, 10}, {10, 20}, {20, 29}}) {
+    const core::SE3 odometry_chord = poses[i].Inverse() * poses[j];
+    const core::SE3 reference = ReferencePointToPlane(ReferenceSource(testing::Positions(scans[j])),
+                                                      testing::Positions(scans[i]), odometry_chord);
+    const double ratio = odometry_chord.translation.norm() / reference.translation.norm();
+    std::cout << "KITTI raw scans " << i << "->" << j << ": reference "
+              << reference.translation.norm() << " m, odometry " << 100 * (ratio - 1) << " % off, "
+              << 1000 * TranslationError(odometry_chord, reference) << " mm\n";
+    EXPECT_NEAR(ratio, 1.0, 0.01) << "scans " << i << "->" << j;
+    chords_m += reference.translation.norm();
+  }
+  // The drive is nearly straight (under 1 deg in all), so the path is the chords' sum plus the
+  // per-scan jitter, which the bound also limits.
+  std::cout << "KITTI raw path: odometry " << path_m << " m, reference chords " << chords_m
+            << " m\n";
+  EXPECT_NEAR(path_m / chords_m, 1.0, 0.01);
+}
+
 }  // namespace
 }  // namespace fieldslam::frontends::lidar
