@@ -76,6 +76,8 @@ struct WindowOptions {
   double gnss_loss_scale = 3.0;               ///< Whitened norm where it turns robust, sigma.
   std::string loop_loss = "cauchy";           ///< Robust loss of loop closures.
   double loop_loss_scale = 3.0;               ///< Whitened norm where it turns robust, sigma.
+  std::string odometry_loss = "none";         ///< Robust loss of odometry relative poses.
+  double odometry_loss_scale = 2.0;           ///< Whitened norm where it turns robust, sigma.
   double marginalization_eigen_threshold = 1e-8;  ///< Relative eigenvalue cut of the prior.
   std::string landmark_loss = "huber";            ///< Robust loss of stereo reprojections.
   double landmark_loss_scale = 1.5;               ///< Whitened norm where it turns robust.
@@ -124,6 +126,17 @@ struct WindowOptions {
                 .Choices({"none", "huber", "cauchy"}));
     v.Field("loop_loss_scale", loop_loss_scale,
             core::Spec("sigma", "whitened loop-closure residual norm where the loss turns robust")
+                .Min(1e-3));
+    v.Field("odometry_loss", odometry_loss,
+            core::Spec("",
+                       "robust loss of the odometry relative poses between keyframes (LiDAR, "
+                       "visual; not loop closures): a registration that contradicts the IMU by "
+                       "many sigma is down-weighted instead of bending the velocity and biases")
+                .Choices({"none", "huber", "cauchy"}));
+    v.Field("odometry_loss_scale", odometry_loss_scale,
+            core::Spec("sigma",
+                       "whitened odometry relative-pose residual norm where the loss "
+                       "turns robust")
                 .Min(1e-3));
     v.Field("marginalization_eigen_threshold", marginalization_eigen_threshold,
             core::Spec("",

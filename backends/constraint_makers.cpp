@@ -56,7 +56,7 @@ void FactorMaker<core::RelativePoseConstraint>::Make(
       continue;
     }
     WindowFactor f = MakeRelativePoseFactor(c, *a, *b);
-    if (c.loop_closure) f.loss = LoopLossOf(ctx.options);
+    f.loss = c.loop_closure ? LoopLossOf(ctx.options) : OdometryLossOf(ctx.options);
     ctx.graph.Archive(f);
     ctx.archived += 1;
     if (c.loop_closure) {

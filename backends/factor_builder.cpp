@@ -39,6 +39,13 @@ std::shared_ptr<ceres::LossFunction> LoopLossOf(const WindowOptions& o) {
   return nullptr;
 }
 
+std::shared_ptr<ceres::LossFunction> OdometryLossOf(const WindowOptions& o) {
+  if (o.odometry_loss == "huber") return std::make_shared<ceres::HuberLoss>(o.odometry_loss_scale);
+  if (o.odometry_loss == "cauchy")
+    return std::make_shared<ceres::CauchyLoss>(o.odometry_loss_scale);
+  return nullptr;
+}
+
 namespace {
 
 factors::StereoCamera CameraOf(const core::StereoCameraModel& c) {

@@ -25,6 +25,10 @@ Eigen::MatrixXd SqrtInformation(const Eigen::MatrixXd& information);
 /// window, anchored and in the final batch.
 std::shared_ptr<ceres::LossFunction> LoopLossOf(const WindowOptions& options);
 
+/// The robust loss of the other relative poses, the odometry between keyframes
+/// (WindowOptions::odometry_loss), or null for "none"; in the window and the final batch.
+std::shared_ptr<ceres::LossFunction> OdometryLossOf(const WindowOptions& options);
+
 /// Relative pose between two keyframes.
 WindowFactor MakeRelativePoseFactor(const core::RelativePoseConstraint& c, std::int64_t from_id,
                                     std::int64_t to_id);
