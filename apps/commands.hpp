@@ -29,6 +29,8 @@ void AddMapCommand(CLI::App& app, Console& console);
 void AddRunCommand(CLI::App& app, Console& console);
 /// `fieldslam sweep`: a plan's variants over its datasets, one results table.
 void AddSweepCommand(CLI::App& app, Console& console);
+/// `fieldslam terrain`: the terrain layer (DEM, DSM, traversability) of one point cloud.
+void AddTerrainCommand(CLI::App& app, Console& console);
 /// `fieldslam simulate`: write a synthetic dataset with ground truth (sim/).
 void AddSimulateCommand(CLI::App& app, Console& console);
 

@@ -12,6 +12,7 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/strings.hpp"
+#include "eval/dsm_compare.hpp"
 #include "eval/kitti_drift.hpp"
 #include "eval/report.hpp"
 #include "eval/rpe_for_each.hpp"
@@ -313,26 +314,49 @@ void AddSegScore(CLI::App& eval_cmd, Console& console) {
   });
 }
 
+/// An elevation raster: ESRI ASCII grids through io's reader (its errors name the line), every
+/// other format (GeoTIFF, ...) through GDAL.
+eval::ElevationRaster ReadDsm(const std::string& path) {
+  if (std::filesystem::path(path).extension() == ".asc")
+    return eval::RasterFromGrid(io::ReadEsriAsciiGrid(path));
+  return eval::ReadElevationRaster(path);
+}
+
+void PrintComparison(const eval::ProfileComparison& r, Console& console) {
+  const std::string pearson = r.pearson ? core::FormatDouble(std::round(*r.pearson * 1e4) / 1e4)
+                                        : std::string("n/a (a profile is constant)");
+  char buf[200];
+  std::snprintf(buf, sizeof(buf), "%s: rmse %.4f m, bias %+.4f m, pearson %s (%zu samples)",
+                r.name.c_str(), r.rmse_m, r.bias_m, pearson.c_str(), r.samples);
+  console.Out(buf);
+}
+
 void AddDsm(CLI::App& eval_cmd, Console& console) {
   CLI::App* cmd = eval_cmd.add_subcommand(
       "dsm",
-      "RMSE, bias and Pearson r of elevation raster B against A along profiles (DSM vs DSM; "
-      "ESRI ASCII grids, bilinear sampling, no-data cells skipped)");
+      "RMSE, bias and Pearson r of elevation raster B against A: over A's grid (B resampled "
+      "bilinearly) and along profiles, sampled on the line or over a band of A's cells "
+      "(--profile-width, the DSM paper's 0.12 m); GeoTIFF, ESRI ASCII or any GDAL raster");
   struct Opts {
     std::string a;
     std::string b;
     std::vector<std::string> profiles;
     double step = 0.5;
+    double width = 0.0;
+    std::string plot;
     std::string save;
   };
   auto o = std::make_shared<Opts>();
-  cmd->add_option("raster_a", o->a, "Reference elevation raster (.asc)")->required();
-  cmd->add_option("raster_b", o->b, "Compared elevation raster (.asc)")->required();
+  cmd->add_option("raster_a", o->a, "Reference elevation raster (.tif, .asc, ...)")->required();
+  cmd->add_option("raster_b", o->b, "Compared elevation raster (.tif, .asc, ...)")->required();
   cmd->add_option("--profile", o->profiles,
-                  "Profile polyline [NAME:]x0,y0,x1,y1[,x2,y2...] in map units (repeatable)")
-      ->required();
+                  "Profile polyline [NAME:]x0,y0,x1,y1[,x2,y2...] in map units (repeatable)");
   cmd->add_option("--step", o->step, "Sampling step along the profiles, m (default 0.5)");
-  cmd->add_option("--save_results", o->save, "Write the comparison to this JSON file");
+  cmd->add_option("--profile-width", o->width,
+                  "Compare A's cells within width/2 of each profile instead of sampling the "
+                  "line, m (the DSM paper: 0.12)");
+  cmd->add_option("--plot", o->plot, "Write an SVG plot of A and B along the profiles");
+  cmd->add_option("--save_results", o->save, "Write the profile comparison to this JSON file");
   cmd->callback([&console, o] {
     std::vector<eval::Profile> profiles;
     AsUsage([&] {
@@ -341,16 +365,22 @@ void AddDsm(CLI::App& eval_cmd, Console& console) {
       }
       return 0;
     });
-    const eval::ElevationRaster a = eval::RasterFromGrid(io::ReadEsriAsciiGrid(o->a));
-    const eval::ElevationRaster b = eval::RasterFromGrid(io::ReadEsriAsciiGrid(o->b));
-    const auto results = eval::CompareRastersAlongProfiles(a, b, profiles);
-    char buf[200];
-    for (const auto& r : results) {
-      const std::string pearson = r.pearson ? core::FormatDouble(std::round(*r.pearson * 1e4) / 1e4)
-                                            : std::string("n/a (a profile is constant)");
-      std::snprintf(buf, sizeof(buf), "%s: rmse %.4f m, bias %+.4f m, pearson %s (%zu samples)",
-                    r.name.c_str(), r.rmse_m, r.bias_m, pearson.c_str(), r.samples);
-      console.Out(buf);
+    const eval::ElevationRaster a = ReadDsm(o->a);
+    const eval::ElevationRaster b = ReadDsm(o->b);
+    PrintComparison(eval::CompareOnGrid(a, b).stats, console);
+    std::vector<eval::ProfileComparison> results;
+    std::vector<eval::BandComparison> bands;
+    if (o->width > 0.0) {
+      bands = eval::CompareAlongBands(a, b, profiles, o->width);
+      for (const auto& band : bands) results.push_back(band.stats);
+    } else {
+      results = eval::CompareRastersAlongProfiles(a, b, profiles);
+    }
+    for (const auto& r : results) PrintComparison(r, console);
+    if (!o->plot.empty()) {
+      if (bands.empty() && !profiles.empty())
+        bands = eval::CompareAlongBands(a, b, profiles, a.cell_m);
+      core::WriteFileAtomically(o->plot, eval::ProfilePlotSvg(bands));
     }
     if (!o->save.empty()) {
       core::WriteFileAtomically(o->save,

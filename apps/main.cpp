@@ -7,9 +7,11 @@
 #include "apps/commands.hpp"
 #include "apps/console.hpp"
 #include "core/error.hpp"
+#include "core/memory.hpp"
 
 int main(int argc, char** argv) {
   using fieldslam::apps::Console;
+  fieldslam::core::KeepFreedMemoryForReuse();
   Console console;
   CLI::App app{
       "fieldslam: factor-graph multi-sensor SLAM for field robots (LiDAR, stereo, IMU, GNSS).\n"
@@ -34,6 +36,7 @@ int main(int argc, char** argv) {
   fieldslam::apps::AddRunCommand(app, console);
   fieldslam::apps::AddSimulateCommand(app, console);
   fieldslam::apps::AddSweepCommand(app, console);
+  fieldslam::apps::AddTerrainCommand(app, console);
 
   try {
     app.parse(argc, argv);

@@ -54,5 +54,5 @@ set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS
-    "libeigen3-dev, libceres-dev, libgoogle-glog-dev, libsuitesparse-dev, libopencv-dev, libgeographiclib-dev, libyaml-cpp-dev, libtbb-dev, liblzf-dev, zlib1g-dev, libgdal-dev, nlohmann-json3-dev, libnanoflann-dev, libssl-dev")
+    "libeigen3-dev, libceres-dev, libgoogle-glog-dev, libsuitesparse-dev, libopencv-dev, libgeographiclib-dev, libyaml-cpp-dev, libtbb-dev, liblzf-dev, zlib1g-dev, libgdal-dev, libcgal-dev, nlohmann-json3-dev, libnanoflann-dev, libssl-dev")
 include(CPack)

@@ -180,4 +180,44 @@ void WriteGeoTiff(const std::string& path, const GridRaster& raster, const core:
   guard.Release();
 }
 
+GeoRaster ReadRaster(const std::string& path) {
+  if (!std::filesystem::exists(path)) core::ThrowNotFound(path, "no such raster");
+  RegisterGdalOnce();
+  QuietGdal quiet;
+  std::unique_ptr<GDALDataset, GdalCloser> ds(
+      GDALDataset::FromHandle(GDALOpen(path.c_str(), GA_ReadOnly)));
+  if (!ds) {
+    ThrowForFile(core::ErrorKind::kInput, path,
+                 "GDAL cannot read it as a raster" + QuietGdal::LastError());
+  }
+  if (ds->GetRasterCount() < 1) ThrowForFile(core::ErrorKind::kInput, path, "no raster band");
+  double gt[6];
+  if (ds->GetGeoTransform(gt) != CE_None || gt[2] != 0.0 || gt[4] != 0.0 || !(gt[1] > 0.0) ||
+      std::abs(gt[1] + gt[5]) > 1e-9 * gt[1]) {
+    ThrowForFile(core::ErrorKind::kInput, path, "expected a north-up raster with square cells");
+  }
+  GeoRaster out;
+  GridRaster& r = out.grid;
+  r.cols = ds->GetRasterXSize();
+  r.rows = ds->GetRasterYSize();
+  r.min_x = gt[0];
+  r.max_y = gt[3];
+  r.cell_m = gt[1];
+  r.values.resize(static_cast<std::size_t>(r.cols) * static_cast<std::size_t>(r.rows));
+  GDALRasterBand* band = ds->GetRasterBand(1);
+  int has_nodata = 0;
+  const double nodata = band->GetNoDataValue(&has_nodata);
+  out.has_nodata = has_nodata != 0;
+  if (out.has_nodata) r.nodata = static_cast<float>(nodata);
+  if (band->RasterIO(GF_Read, 0, 0, r.cols, r.rows, r.values.data(), r.cols, r.rows, GDT_Float32, 0,
+                     0) != CE_None) {
+    ThrowForFile(core::ErrorKind::kInput, path,
+                 "GDAL cannot read the values" + QuietGdal::LastError());
+  }
+  for (float& v : r.values)
+    if (!std::isfinite(v) || (out.has_nodata && static_cast<double>(v) == nodata)) v = NAN;
+  if (const char* wkt = ds->GetProjectionRef(); wkt != nullptr) out.crs_wkt = wkt;
+  return out;
+}
+
 }  // namespace fieldslam::io

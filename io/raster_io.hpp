@@ -42,6 +42,20 @@ struct GridRaster {
 void WriteGeoTiff(const std::string& path, const GridRaster& raster, const core::Geodetic& origin,
                   const std::string& description);
 
+/// A raster read back from a file: the grid with its georeferencing and CRS.
+struct GeoRaster {
+  GridRaster grid;          ///< Values (nodata cells NaN); grid.nodata is the file's nodata value.
+  bool has_nodata = false;  ///< Whether the band declares a nodata value.
+  std::string crs_wkt;      ///< The CRS as WKT ("" when the file has none).
+};
+
+/// Reads band 1 of any raster GDAL opens (GeoTIFF, ESRI ASCII grid, ...) as Float32: a north-up
+/// grid with square cells (the geotransform's origin and cell size, m or CRS units), its nodata
+/// value (cells equal to it, and non-finite cells, become NaN) and its CRS. Throws core::Error
+/// naming `path`: kNotFound when it does not exist, kInput when GDAL cannot read it or it has no
+/// geotransform, is rotated or has non-square cells (with GDAL's message).
+GeoRaster ReadRaster(const std::string& path);
+
 /// How a heat map is drawn. Text is drawn with OpenCV's Hershey font, which has ASCII only: a
 /// few common symbols are spelled out ("°" -> "deg", "µ" -> "u"), "²", "³" and exponents
 /// written "^2" or "^-1" are drawn as superscripts, other non-ASCII characters as '?'.

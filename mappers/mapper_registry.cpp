@@ -2,6 +2,7 @@
 
 #include "mappers/point_map/point_map_mapper.hpp"
 #include "mappers/semantic/semantic_mapper.hpp"
+#include "mappers/terrain/terrain_mapper.hpp"
 #include "mappers/water/water_mapper.hpp"
 
 namespace fieldslam::mappers {
@@ -11,6 +12,7 @@ MapperRegistry DefaultMapperRegistry() {
   r.Register(point_map::Module());
   r.Register(water::Module());
   r.Register(semantic::Module());
+  r.Register(terrain::Module());
   return r;
 }
 

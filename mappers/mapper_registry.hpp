@@ -48,7 +48,7 @@ class MapperRegistry : public core::ModuleRegistry<MapperModule> {
   }
 };
 
-/// The built-in mappers: point_map, water, semantic.
+/// The built-in mappers: point_map, water, semantic, terrain.
 MapperRegistry DefaultMapperRegistry();
 
 }  // namespace fieldslam::mappers

@@ -6,7 +6,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev libceres-dev libsuitesparse-dev
-  libopencv-dev libgdal-dev
+  libopencv-dev libgdal-dev libcgal-dev
   libgeographiclib-dev libyaml-cpp-dev
   libcli11-dev nlohmann-json3-dev libtbb-dev libnanoflann-dev
   libgtest-dev libgmock-dev libbenchmark-dev

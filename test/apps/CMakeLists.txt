@@ -145,7 +145,7 @@ fieldslam_cli_test(run_unknown_frontend 3 "estimator.frontends.*unknown frontend
                    --set estimator.frontends=[foo]
                    --dataset /nonexistent/sim_flight --out ${CMAKE_CURRENT_BINARY_DIR}/run_missing)
 # An unknown mapper is a config error naming the known ones, before the dataset is opened.
-fieldslam_cli_test(run_unknown_mapper 3 "mapping.mappers.*unknown mapper 'lakes' \\(known: point_map, semantic, water\\)"
+fieldslam_cli_test(run_unknown_mapper 3 "mapping.mappers.*unknown mapper 'lakes' \\(known: point_map, semantic, terrain, water\\)"
                    $<TARGET_FILE:fieldslam> run --config ${PROJECT_SOURCE_DIR}/configs/canal_water.yaml
                    --set mapping.mappers=[point_map,lakes]
                    --dataset /nonexistent/sim_flight --out ${CMAKE_CURRENT_BINARY_DIR}/run_missing)
@@ -174,6 +174,14 @@ if(EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans)
                    ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans ${PROJECT_SOURCE_DIR}/configs/lidar_only.yaml
                    ${CMAKE_CURRENT_BINARY_DIR}/map_layers)
   set_tests_properties(apps.map_carries_the_layers PROPERTIES TIMEOUT 300 LABELS realdata)
+  # A real scan replaced by one from elsewhere: flagged in run.log and diagnostics.json.
+  add_test(NAME apps.run_flags_a_scan_from_elsewhere
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/suspect_scan.sh $<TARGET_FILE:fieldslam>
+                   ${FIELDSLAM_SHARED_DATA_DIR}/kitti_raw_excerpt
+                   ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans/000003.bin
+                   ${PROJECT_SOURCE_DIR}/configs/lidar_only.yaml
+                   ${CMAKE_CURRENT_BINARY_DIR}/suspect_scan)
+  set_tests_properties(apps.run_flags_a_scan_from_elsewhere PROPERTIES TIMEOUT 300 LABELS realdata)
   fieldslam_realdata_cli_test(run_localize_without_map 3 "estimator.map.*name the saved map"
                      $<TARGET_FILE:fieldslam> run --config ${PROJECT_SOURCE_DIR}/configs/lidar_only.yaml
                      --dataset ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans --set estimator.mode=localize
@@ -235,3 +243,29 @@ fieldslam_add_test(apps_semantic_map SOURCES semantic_map_test.cpp
 target_compile_definitions(apps_semantic_map PRIVATE FIELDSLAM_BIN="$<TARGET_FILE:fieldslam>"
                                                      FIELDSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(apps_semantic_map fieldslam)
+
+# The terrain mapper end to end (`fieldslam simulate` + `fieldslam run --config
+# configs/{forest,field}_terrain.yaml`): DEM RMSE and ground accuracy on three seeds each.
+fieldslam_add_test(apps_terrain_run SOURCES terrain_run_test.cpp
+                   LIBS fieldslam::io fieldslam::eval fieldslam::sim TIMEOUT 300 LABEL scenario)
+target_compile_definitions(apps_terrain_run PRIVATE FIELDSLAM_BIN="$<TARGET_FILE:fieldslam>"
+                                                    FIELDSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(apps_terrain_run fieldslam)
+
+# `fieldslam terrain` (docs/TERRAIN.md): the airborne sample end to end, bad input refused.
+if(EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/terrain/csf_sample.ply)
+  fieldslam_realdata_cli_test(terrain_csf_sample 0 "ground fraction: 0\\.43"
+                              $<TARGET_FILE:fieldslam> terrain
+                              --cloud ${FIELDSLAM_SHARED_DATA_DIR}/terrain/csf_sample.ply
+                              --config ${PROJECT_SOURCE_DIR}/configs/terrain_airborne.yaml
+                              --out ${CMAKE_CURRENT_BINARY_DIR}/terrain_csf_sample)
+endif()
+fieldslam_cli_test(terrain_empty_cloud 4 "terrain_empty.ply: the cloud has no finite points"
+                   $<TARGET_FILE:fieldslam> terrain --cloud ${FIXTURES}/terrain_empty.ply
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/terrain_empty)
+fieldslam_cli_test(terrain_gsd_zero 3 "terrain.grid.gsd_m': value 0 is out of range"
+                   $<TARGET_FILE:fieldslam> terrain --cloud ${FIXTURES}/terrain_empty.ply
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/terrain_empty --set terrain.grid.gsd_m=0)
+fieldslam_cli_test(terrain_missing_cloud 5 "does not exist"
+                   $<TARGET_FILE:fieldslam> terrain --cloud /nonexistent.ply
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/terrain_empty)

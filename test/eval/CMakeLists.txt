@@ -12,3 +12,5 @@ foreach(src ${FIELDSLAM_EVAL_TESTS})
   fieldslam_add_test(eval_${name} SOURCES ${src} LIBS fieldslam::eval fieldslam::eval_cli fieldslam::io
                      LABEL ${label} GROUPS ${groups})
 endforeach()
+# The ground score test simulates a short crop-field scan for its labeled returns.
+target_link_libraries(eval_ground_metrics_test PRIVATE fieldslam::sim)

@@ -1,6 +1,6 @@
 // Raster exports: the GeoTIFF read back through GDAL (size, geotransform, nodata, values, the
 // orthographic CRS and its agreement with core's ENU frame), bad input and unwritable folders,
-// and the PNG heat map's size and content.
+// ReadRaster on GeoTIFF and ESRI ASCII grids, and the PNG heat map's size and content.
 #include "io/raster_io.hpp"
 
 #include <gdal_priv.h>
@@ -291,6 +291,48 @@ TEST(RasterIo, GeoTiffReplacesAnOlderFileWhole) {
   ASSERT_EQ(ds->GetRasterBand(1)->RasterIO(GF_Read, 0, 0, 3, 2, v, 3, 2, GDT_Float32, 0, 0),
             CE_None);
   EXPECT_EQ(v[5], 6.0f);
+}
+
+TEST(RasterIo, ReadRasterGivesBackTheGridNodataAndCrs) {
+  const std::string dir = TempDir("read");
+  const GridRaster r = GaussianBump();
+  WriteGeoTiff(dir + "/bump.tif", r, kOrigin, "bump");
+  const GeoRaster back = ReadRaster(dir + "/bump.tif");
+  EXPECT_EQ(back.grid.cols, r.cols);
+  EXPECT_EQ(back.grid.rows, r.rows);
+  EXPECT_DOUBLE_EQ(back.grid.min_x, r.min_x);
+  EXPECT_DOUBLE_EQ(back.grid.max_y, r.max_y);
+  EXPECT_DOUBLE_EQ(back.grid.cell_m, r.cell_m);
+  EXPECT_TRUE(back.has_nodata);
+  EXPECT_EQ(back.grid.nodata, -9999.0f);
+  EXPECT_NE(back.crs_wkt.find("Orthographic"), std::string::npos) << back.crs_wkt;
+  ASSERT_EQ(back.grid.values.size(), r.values.size());
+  for (std::size_t i = 0; i < r.values.size(); ++i) {
+    if (std::isnan(r.values[i]) || r.values[i] == r.nodata) {
+      EXPECT_TRUE(std::isnan(back.grid.values[i])) << i;  // nodata and NaN both read as NaN
+    } else {
+      ASSERT_EQ(back.grid.values[i], r.values[i]) << i;
+    }
+  }
+  // An ESRI ASCII grid (no CRS, its own nodata).
+  test::WriteBytes(dir + "/small.asc",
+                   "ncols 2\nnrows 2\nxllcorner 10\nyllcorner 20\ncellsize 0.5\n"
+                   "NODATA_value -1\n1 2\n-1 4\n");
+  const GeoRaster asc = ReadRaster(dir + "/small.asc");
+  EXPECT_EQ(asc.grid.cols, 2);
+  EXPECT_DOUBLE_EQ(asc.grid.min_x, 10.0);
+  EXPECT_DOUBLE_EQ(asc.grid.max_y, 21.0);
+  EXPECT_TRUE(std::isnan(asc.grid.values[2]));
+  EXPECT_EQ(asc.grid.values[3], 4.0f);
+  EXPECT_EQ(asc.crs_wkt, "");
+
+  const core::Error missing = test::Catch([&] { ReadRaster(dir + "/missing.tif"); });
+  EXPECT_EQ(missing.kind(), core::ErrorKind::kNotFound);
+  EXPECT_EQ(missing.location().file, dir + "/missing.tif");
+  test::WriteBytes(dir + "/junk.tif", "not a raster");
+  const core::Error junk = test::Catch([&] { ReadRaster(dir + "/junk.tif"); });
+  EXPECT_EQ(junk.kind(), core::ErrorKind::kInput);
+  EXPECT_EQ(junk.location().file, dir + "/junk.tif");
 }
 
 TEST(RasterIo, HeatmapPngHasTheMapAndLegend) {
