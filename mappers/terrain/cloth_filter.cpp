@@ -29,6 +29,28 @@ void CheckOptions(const CsfOptions& o) {
     core::ThrowInvalidArgument("csf.time_step must be > 0 and csf.iterations >= 1");
 }
 
+/// Breadth-first flood over the 4-neighbours of the cloth grid from the cells in `queue`:
+/// `visit(i, j)` is called for each neighbour j of a cell i taken from the queue and returns
+/// true when j is to be visited in turn.
+template <class Visit>
+void Flood4(const ClothState& s, std::deque<std::size_t> queue, Visit visit) {
+  constexpr int kDc[4] = {1, -1, 0, 0};
+  constexpr int kDr[4] = {0, 0, 1, -1};
+  while (!queue.empty()) {
+    const std::size_t i = queue.front();
+    queue.pop_front();
+    const int c = static_cast<int>(i % s.grid.cols);
+    const int r = static_cast<int>(i / s.grid.cols);
+    for (int k = 0; k < 4; ++k) {
+      const int cc = c + kDc[k];
+      const int rr = r + kDr[k];
+      if (cc < 0 || rr < 0 || cc >= s.grid.cols || rr >= s.grid.rows) continue;
+      const std::size_t j = s.Index(cc, rr);
+      if (visit(i, j)) queue.push_back(j);
+    }
+  }
+}
+
 /// Step 2: the grid over the points' x-y box (two particles of margin) and each particle's
 /// IHV; empty particles take the IHV of the nearest filled one (breadth-first over the grid).
 ClothState MakeCloth(const std::vector<Eigen::Vector3f>& points, const CsfOptions& o) {
@@ -60,23 +82,11 @@ ClothState MakeCloth(const std::vector<Eigen::Vector3f>& points, const CsfOption
   std::deque<std::size_t> queue;
   for (std::size_t i = 0; i < n; ++i)
     if (!std::isnan(s.ihv[i])) queue.push_back(i);
-  while (!queue.empty()) {
-    const std::size_t i = queue.front();
-    queue.pop_front();
-    const int c = static_cast<int>(i % s.grid.cols);
-    const int r = static_cast<int>(i / s.grid.cols);
-    const int dc[4] = {1, -1, 0, 0};
-    const int dr[4] = {0, 0, 1, -1};
-    for (int k = 0; k < 4; ++k) {
-      const int cc = c + dc[k];
-      const int rr = r + dr[k];
-      if (cc < 0 || rr < 0 || cc >= s.grid.cols || rr >= s.grid.rows) continue;
-      const std::size_t j = s.Index(cc, rr);
-      if (!std::isnan(s.ihv[j])) continue;
-      s.ihv[j] = s.ihv[i];
-      queue.push_back(j);
-    }
-  }
+  Flood4(s, std::move(queue), [&s](std::size_t i, std::size_t j) {
+    if (!std::isnan(s.ihv[j])) return false;
+    s.ihv[j] = s.ihv[i];
+    return true;
+  });
   s.h.assign(n, h_max + 0.05);
   s.h_prev = s.h;
   s.movable.assign(n, 1);
@@ -144,25 +154,13 @@ std::size_t SlopeSmooth(ClothState& s, double height) {
   for (std::size_t i = 0; i < s.h.size(); ++i)
     if (!s.movable[i]) queue.push_back(i);
   std::size_t moved = 0;
-  while (!queue.empty()) {
-    const std::size_t i = queue.front();
-    queue.pop_front();
-    const int c = static_cast<int>(i % s.grid.cols);
-    const int r = static_cast<int>(i / s.grid.cols);
-    const int dc[4] = {1, -1, 0, 0};
-    const int dr[4] = {0, 0, 1, -1};
-    for (int k = 0; k < 4; ++k) {
-      const int cc = c + dc[k];
-      const int rr = r + dr[k];
-      if (cc < 0 || rr < 0 || cc >= s.grid.cols || rr >= s.grid.rows) continue;
-      const std::size_t j = s.Index(cc, rr);
-      if (!s.movable[j] || std::abs(s.ihv[j] - s.h[i]) >= height) continue;
-      s.h[j] = s.ihv[j];
-      s.movable[j] = 0;
-      ++moved;
-      queue.push_back(j);
-    }
-  }
+  Flood4(s, std::move(queue), [&](std::size_t i, std::size_t j) {
+    if (!s.movable[j] || std::abs(s.ihv[j] - s.h[i]) >= height) return false;
+    s.h[j] = s.ihv[j];
+    s.movable[j] = 0;
+    ++moved;
+    return true;
+  });
   return moved;
 }
 

@@ -179,13 +179,19 @@ std::vector<std::uint8_t> FillHoles(io::GridRaster& r, int max_cells) {
   return mask;
 }
 
+namespace {
+// The height of cell (c, r), or `centre` outside the grid or where it has none (the 3 x 3
+// stencils of slope and hillshade stay defined at edges and holes).
+float NeighbourOr(const io::GridRaster& h, int c, int r, float centre) {
+  if (c < 0 || r < 0 || c >= h.cols || r >= h.rows) return centre;
+  const float v = h.values[static_cast<std::size_t>(r) * h.cols + c];
+  return std::isnan(v) ? centre : v;
+}
+}  // namespace
+
 io::GridRaster SlopeDegrees(const io::GridRaster& h) {
   io::GridRaster out = h;
-  const auto at = [&h](int c, int r, float centre) {
-    if (c < 0 || r < 0 || c >= h.cols || r >= h.rows) return centre;
-    const float v = h.values[static_cast<std::size_t>(r) * h.cols + c];
-    return std::isnan(v) ? centre : v;
-  };
+  const auto at = [&h](int c, int r, float centre) { return NeighbourOr(h, c, r, centre); };
   for (int r = 0; r < h.rows; ++r) {
     for (int c = 0; c < h.cols; ++c) {
       const std::size_t i = static_cast<std::size_t>(r) * h.cols + c;
@@ -237,11 +243,7 @@ io::GridRaster Hillshade(const io::GridRaster& h) {
   io::GridRaster out = h;
   const double zenith = (90.0 - 45.0) * kPi / 180.0;
   const double azimuth = (360.0 - 315.0 + 90.0) * kPi / 180.0;
-  const auto at = [&h](int c, int r, float centre) {
-    if (c < 0 || r < 0 || c >= h.cols || r >= h.rows) return centre;
-    const float v = h.values[static_cast<std::size_t>(r) * h.cols + c];
-    return std::isnan(v) ? centre : v;
-  };
+  const auto at = [&h](int c, int r, float centre) { return NeighbourOr(h, c, r, centre); };
   for (int r = 0; r < h.rows; ++r) {
     for (int c = 0; c < h.cols; ++c) {
       const std::size_t i = static_cast<std::size_t>(r) * h.cols + c;
