@@ -80,8 +80,12 @@ AsciiGrid ParseEsriAsciiGrid(const std::string& text, const std::string& name) {
       const double y_bottom = y_center ? number("yllcenter") - half : number("yllcorner");
       g.y_top = y_bottom + static_cast<double>(g.rows) * g.cell_size;
       if (header.count("nodata_value")) g.nodata = number("nodata_value");
+      if (g.cols > std::numeric_limits<std::size_t>::max() / g.rows) {
+        core::ThrowInput(name, need("nrows").second, "nrows x ncols does not fit in memory");
+      }
       expected = g.rows * g.cols;
-      g.values.reserve(expected);
+      // The header is not trusted with the allocation: a value takes two characters at least.
+      g.values.reserve(std::min(expected, text.size() / 2 + 1));
     }
     for (std::string_view word : core::Split(line, " \t")) {
       const std::optional<double> v = core::ParseDouble(word);

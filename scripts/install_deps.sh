@@ -13,6 +13,7 @@ PACKAGES=(
   liblzf-dev zlib1g-dev libssl-dev clang-format
   liboctomap-dev
   parallel
+  clang-14 libfuzzer-14-dev
 )
 
 missing=()

@@ -58,5 +58,21 @@ TEST(EsriAsciiGrid, ErrorsNameTheLine) {
             std::string::npos);
 }
 
+// Found by fuzz/targets/esri_grid.cpp: the header alone used to size the allocation, so a
+// 100-byte file asking for 2^48 rows aborted in operator new instead of a kInput error.
+TEST(EsriAsciiGrid, HugeHeaderCountsAreInputErrors) {
+  const std::string huge =
+      "NCOLS 2\nNROWS 288888888888888\nXLLCENTER 0\nYLLCENTER 0\nCELLSIZE 1\n1.5e2 2\n";
+  const core::Error few = test::Catch([&] { ParseEsriAsciiGrid(huge, "h.asc"); });
+  EXPECT_EQ(few.kind(), core::ErrorKind::kInput);
+  EXPECT_NE(few.message().find("found 2 values, expected"), std::string::npos);
+  const core::Error overflow = test::Catch([&] {
+    ParseEsriAsciiGrid(
+        "ncols 4294967296\nnrows 4294967296\nxllcorner 0\nyllcorner 0\ncellsize 1\n1\n", "o.asc");
+  });
+  EXPECT_EQ(overflow.location().line, 2);
+  EXPECT_NE(overflow.message().find("does not fit"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace fieldslam::io

@@ -1,0 +1,3 @@
+dataset:
+  stereo: false
+  gnss: false

@@ -1,0 +1,2 @@
+dataset:
+  stereo: false

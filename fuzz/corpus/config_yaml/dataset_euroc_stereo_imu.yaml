@@ -1,0 +1,3 @@
+dataset:
+  lidar: false
+  gnss: false

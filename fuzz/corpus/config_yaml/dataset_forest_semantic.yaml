@@ -1,0 +1,4 @@
+dataset:
+  stereo: false
+  gnss: false
+  labels: true

@@ -1,0 +1,2 @@
+%YAML:1.0
+comment: Asctec Firefly MAV

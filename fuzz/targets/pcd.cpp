@@ -1,0 +1,19 @@
+// PCD point clouds (io/pcd_io): ascii, binary and LZF binary_compressed. The first byte picks
+// the per-point time unit.
+#include "fuzz_common.hpp"
+#include "io/pcd_io.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  using namespace fieldslam;
+  const auto input = fuzz::Selector(data, size);
+  const std::uint8_t selector = input.first;
+  const std::string& bytes = input.second;
+  io::PointCloudReadOptions options;
+  options.time_unit = static_cast<io::PointTimeUnit>(selector % 4);
+  fuzz::ExpectOnlyCoreErrors([&] {
+    const auto result = io::ParsePcd(bytes, "fuzz.pcd", options);
+    if (result.scan.points.size() + result.dropped_non_finite != result.points_in_file)
+      std::abort();
+  });
+  return 0;
+}
