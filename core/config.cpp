@@ -78,7 +78,23 @@ class PathVisitor : public ConfigVisitor {
     prefix_ = stack_.back();
     stack_.pop_back();
   }
+  bool BeginList(const char* key, const FieldSpec& spec, std::size_t* count) override {
+    stack_.push_back(prefix_);
+    prefix_ = PathOf(key);
+    OnList(prefix_, spec, count);
+    return false;
+  }
+  void BeginItem(std::size_t index) override {
+    stack_.push_back(prefix_);
+    prefix_ += index == kSchemaItem ? std::string("[]") : "[" + std::to_string(index) + "]";
+    OnItem();
+  }
+  void EndItem() override { EndSection(); }
+  void EndList() override { EndSection(); }
   virtual void OnSection(const std::string& /*path*/, const char* /*doc*/, std::size_t /*depth*/) {}
+  virtual void OnList(const std::string& /*path*/, const FieldSpec& /*spec*/,
+                      std::size_t* /*count*/) {}
+  virtual void OnItem() {}
   std::size_t depth() const { return stack_.size(); }
 
  private:
@@ -109,6 +125,14 @@ class YamlWriter : public PathVisitor {
     if (doc != nullptr && *doc != '\0') out_ << indent << "# " << doc << "\n";
     out_ << indent << name << ":\n";
   }
+  // A list as a block sequence: `key:` then `-` per item, its fields indented below it.
+  void OnList(const std::string& path, const FieldSpec& spec, std::size_t* count) override {
+    const std::string indent(2 * (depth() - 1), ' ');
+    out_ << indent << "# " << DocLine(spec) << "\n"
+         << indent << path.substr(path.find_last_of('.') + 1) << ":" << (*count == 0 ? " []" : "")
+         << "\n";
+  }
+  void OnItem() override { out_ << std::string(2 * (depth() - 1), ' ') << "-\n"; }
 
  private:
   void Put(const char* key, const std::string& value, const FieldSpec& spec) {
@@ -138,6 +162,13 @@ class OptionLister : public PathVisitor {
   void Field(const char* k, std::vector<std::string>& v, const FieldSpec& s) override {
     Add(k, "list of string", ToYaml(v), s);
   }
+
+ protected:
+  void OnList(const std::string& path, const FieldSpec& spec, std::size_t* count) override {
+    options.push_back({path, "list of sections", "[]", spec});
+    *count = 0;  // the defaults' items are not listed; the schema item documents the fields
+  }
+  bool VisitsItemSchema() const override { return true; }
 
  private:
   void Add(const char* key, const char* type, std::string value, const FieldSpec& spec) {

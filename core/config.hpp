@@ -23,6 +23,8 @@
 #include <string>
 #include <vector>
 
+#include "core/error.hpp"
+
 namespace fieldslam::core {
 
 /// How a field is documented and validated.
@@ -91,7 +93,38 @@ class ConfigVisitor {
     EndSection();
   }
 
+  /// Visits a list of Options structs under `key` (a YAML sequence of mappings, each item's
+  /// keys its fields). A loader replaces the list with the file's items (each from T's
+  /// defaults); a lister visits one default item as `key[]` to document the item's fields.
+  template <class T>
+  void List(const char* key, std::vector<T>& items, const FieldSpec& spec) {
+    std::size_t n = items.size();
+    if (BeginList(key, spec, &n)) items.assign(n, T{});
+    for (std::size_t i = 0; i < n && i < items.size(); ++i) {
+      BeginItem(i);
+      items[i].Visit(*this);
+      EndItem();
+    }
+    if (VisitsItemSchema()) {
+      T schema;
+      BeginItem(kSchemaItem);
+      schema.Visit(*this);
+      EndItem();
+    }
+    EndList();
+  }
+
  protected:
+  /// The index BeginItem gets for the default item a lister documents.
+  static constexpr std::size_t kSchemaItem = std::numeric_limits<std::size_t>::max();
+  /// Starts the list `key` holding `*count` items; may change the count. True: the items are
+  /// to be replaced by `*count` default items before they are visited (a loader).
+  virtual bool BeginList(const char* key, const FieldSpec& spec, std::size_t* count) = 0;
+  virtual void BeginItem(std::size_t index) = 0;
+  virtual void EndItem() = 0;
+  virtual void EndList() = 0;
+  /// Listers document a list's item fields through one default item.
+  virtual bool VisitsItemSchema() const { return false; }
   virtual void BeginSection(const char* key, const char* doc) = 0;
   /// Only loaders look at the alias.
   virtual void BeginAliasedSection(const char* key, const char* doc, const char* alias) {
@@ -168,6 +201,13 @@ using SectionLoadFn = std::function<void(const std::string& section, const Visit
 /// A SectionLoadFn reading `path` with `overrides`, knowing the deprecated names of `specs`.
 SectionLoadFn FileSectionLoader(std::string path, std::vector<ConfigOverride> overrides,
                                 const std::vector<SectionSpec>& specs);
+
+/// Where `key` (dotted path) of a config file is set, for errors found after loading (e.g. an
+/// unknown frontend name): "--set KEY=VALUE" when an override sets it or a section above it,
+/// else the file's line and column of its value, or of its `item`-th list item; the file alone
+/// when it does not have the key. Throws like LoadYamlFile for a missing or malformed file.
+ErrorLocation LocateKey(const std::string& path, const std::vector<ConfigOverride>& overrides,
+                        const std::string& key, std::optional<std::size_t> item = std::nullopt);
 
 /// Checks the current values against their specs (ranges, choices); throws kConfig.
 void ValidateConfig(const VisitFn& visit, const std::string& source_name);

@@ -26,10 +26,10 @@ std::string Describe(const YAML::Node& n) {
 
 class YamlLoader : public ConfigVisitor {
  public:
-  YamlLoader(YAML::Node root, std::string source, std::set<std::string> override_keys,
+  YamlLoader(YAML::Node root, std::string source, std::vector<ConfigOverride> overrides,
              std::string override_text)
       : source_(std::move(source)),
-        override_keys_(std::move(override_keys)),
+        overrides_(std::move(overrides)),
         override_text_(std::move(override_text)) {
     stack_.push_back({root, "", {}});
   }
@@ -133,6 +133,29 @@ class YamlLoader : public ConfigVisitor {
     CheckUnknown(stack_.back());
     stack_.pop_back();
   }
+  // A list given in the file replaces the defaults' list; one not given keeps it.
+  bool BeginList(const char* key, const FieldSpec& spec, std::size_t* count) override {
+    YAML::Node n;
+    const bool given = Lookup(key, spec, n);
+    if (given && !n.IsSequence())
+      Fail(n, key, "expected a list of mappings (- key: value), got " + Describe(n));
+    stack_.push_back({given ? n : YAML::Node(), PathOf(key), {}});
+    if (given) *count = n.size();
+    return given;
+  }
+  void BeginItem(std::size_t index) override {
+    const Frame& list = stack_.back();
+    const std::string path = list.path + "[" + std::to_string(index) + "]";
+    YAML::Node item = list.node.IsSequence() ? list.node[index] : YAML::Node();
+    if (item.IsDefined() && !item.IsNull() && !item.IsMap()) {
+      ErrorLocation loc = LocationOfKey(item, path);
+      throw Error(ErrorKind::kConfig, loc,
+                  "expected a mapping (key: value), got " + Describe(item));
+    }
+    stack_.push_back({item, path, {}});
+  }
+  void EndItem() override { EndSection(); }
+  void EndList() override { stack_.pop_back(); }
 
  private:
   struct Frame {
@@ -240,6 +263,14 @@ class YamlLoader : public ConfigVisitor {
   ErrorLocation LocationOfKey(const YAML::Node& node, const std::string& path) const {
     ErrorLocation loc;
     loc.key = path;
+    // A value an override set (the key or a section above it) has the mark of the override's
+    // own text (1:1): name the override, the last one of a key winning as in ApplyOverrides.
+    for (auto o = overrides_.rbegin(); o != overrides_.rend(); ++o) {
+      if (path == o->key || path.rfind(o->key + ".", 0) == 0 || path.rfind(o->key + "[", 0) == 0) {
+        loc.file = "--set " + o->key + "=" + o->value;
+        return loc;
+      }
+    }
     const YAML::Mark m = node.Mark();
     if (!m.is_null() && m.line >= 0) {
       loc.file = source_;
@@ -247,10 +278,10 @@ class YamlLoader : public ConfigVisitor {
       loc.column = m.column + 1;
       return loc;
     }
-    // A node without a mark came from an override: name the override that made it.
-    for (const auto& k : override_keys_) {
-      if (k == path || k.rfind(path + ".", 0) == 0) {
-        loc.file = "--set " + k;
+    // A node without a mark is a section an override made: name the override.
+    for (auto o = overrides_.rbegin(); o != overrides_.rend(); ++o) {
+      if (o->key.rfind(path + ".", 0) == 0) {
+        loc.file = "--set " + o->key + "=" + o->value;
         return loc;
       }
     }
@@ -269,7 +300,7 @@ class YamlLoader : public ConfigVisitor {
   std::vector<Frame> stack_;
   std::vector<std::string> warnings_;
   std::string source_;
-  std::set<std::string> override_keys_;
+  std::vector<ConfigOverride> overrides_;
   std::string override_text_;
 };
 
@@ -324,14 +355,10 @@ std::vector<std::string> LoadTree(YAML::Node root, const std::string& source,
     loc.file = source;
     throw Error(ErrorKind::kConfig, loc, "expected a mapping of sections at the top level");
   }
-  std::set<std::string> keys;
   std::string text;
-  for (const auto& o : overrides) {
-    keys.insert(o.key);
-    text += o.key + "=" + o.value + " ";
-  }
+  for (const auto& o : overrides) text += o.key + "=" + o.value + " ";
   ApplyOverrides(root, overrides);
-  YamlLoader loader(root, source, keys, text);
+  YamlLoader loader(root, source, overrides, text);
   visit(loader);
   if (check_top_level) loader.Finish();
   return loader.warnings();
@@ -381,6 +408,32 @@ std::vector<std::string> LoadYamlSection(const std::string& path, const std::str
         v.Section(only.name.c_str(), only, "", deprecated_alias.c_str());
       },
       false);
+}
+
+ErrorLocation LocateKey(const std::string& path, const std::vector<ConfigOverride>& overrides,
+                        const std::string& key, std::optional<std::size_t> item) {
+  ErrorLocation loc;
+  loc.key = key;
+  for (auto o = overrides.rbegin(); o != overrides.rend(); ++o) {
+    if (key == o->key || key.rfind(o->key + ".", 0) == 0) {
+      loc.file = "--set " + o->key + "=" + o->value;
+      return loc;
+    }
+  }
+  loc.file = path;
+  YAML::Node node = LoadFileTree(path);
+  for (const auto& part : Split(key, ".", false)) {
+    if (!node.IsMap()) return loc;
+    node.reset(node[std::string(part)]);
+    if (!node.IsDefined()) return loc;
+  }
+  if (item && node.IsSequence() && *item < node.size()) node.reset(node[*item]);
+  const YAML::Mark m = node.Mark();
+  if (!m.is_null() && m.line >= 0) {
+    loc.line = m.line + 1;
+    loc.column = m.column + 1;
+  }
+  return loc;
 }
 
 std::vector<std::string> LoadYamlText(const std::string& text, const std::string& source_name,

@@ -5,6 +5,7 @@ fieldslam_add_library(sim SOURCES
   canal_world.cpp
   dataset.cpp
   dataset_files.cpp
+  faults.cpp
   field_world.cpp
   forest_world.cpp
   gnss_model.cpp

@@ -11,6 +11,7 @@
 #include "core/error.hpp"
 #include "sim/camera_model.hpp"
 #include "sim/dataset_files.hpp"
+#include "sim/faults.hpp"
 #include "sim/imu_model.hpp"
 #include "sim/random.hpp"
 #include "sim/sensor_runs.hpp"
@@ -79,6 +80,7 @@ void RunCamera(const std::string& dir, const SimOptions& options, const Scene& s
   for (std::int64_t b0 = 0; b0 < n; b0 += kBatch) {
     const std::int64_t b1 = std::min(n, b0 + kBatch);
     tbb::parallel_for(b0, b1, [&](std::int64_t k) {
+      if (InOutage(options.faults, "camera", static_cast<double>(k) / o.rate_hz)) return;
       const core::Timestamp stamp = SampleStamp(options.start_time_ns, k, o.rate_hz);
       const core::SE3 T_world_body = trajectory.Pose(static_cast<double>(k) / o.rate_hz);
       const std::string name = std::to_string(stamp) + ".png";
@@ -103,6 +105,7 @@ void RunCamera(const std::string& dir, const SimOptions& options, const Scene& s
     if (hooks.progress)
       hooks.progress("camera", static_cast<std::uint64_t>(b1), static_cast<std::uint64_t>(n));
   }
+  DropOutageRows(&index);
   WriteFileIndex(mav + "cam0/data.csv", index);
   WriteFileIndex(mav + "cam1/data.csv", index);
   core::WriteFileAtomically(mav + "cam0/sensor.yaml", CameraYaml(o, T_body_cam0, "left camera"));

@@ -4,10 +4,14 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 
+#include "core/geodesy.hpp"
 #include "core/logger.hpp"
+#include "sim/scene.hpp"
 #include "sim/sim_options.hpp"
+#include "sim/trajectory.hpp"
 
 namespace fieldslam::sim {
 
@@ -29,6 +33,18 @@ struct DatasetSummary {
   std::size_t groundtruth_poses = 0;  ///< Rows of groundtruth.tum.
   double water_return_rate = 0.0;     ///< Returned / hit water rays over the run.
 };
+
+/// The world and the trajectory of a simulation, without writing anything (what
+/// GenerateDataset flies; benches stream sensors from it straight into an estimator).
+struct Flight {
+  SimOptions options;                              ///< Resolved (trajectory.type "auto" replaced).
+  std::shared_ptr<const core::LocalEnuFrame> enu;  ///< The ENU frame at options.origin.
+  std::shared_ptr<const Scene> scene;              ///< World, route, layers.
+  std::shared_ptr<const Trajectory> trajectory;    ///< Body motion from t = 0 s.
+};
+
+/// Validates the options and builds the flight. Throws core::Error kConfig for bad options.
+Flight PrepareFlight(const SimOptions& options);
 
 /// Generates the dataset into `dir` (created; existing files of the same names are replaced).
 /// Writes DIR/config.yaml with the resolved options. Throws core::Error (kConfig for bad

@@ -1,5 +1,6 @@
 #include "sim/dataset_files.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -139,6 +140,12 @@ void WriteFileIndex(const std::string& path,
   w.stream() << "#timestamp [ns],filename\n";
   for (const auto& [ns, name] : rows) w.stream() << ns << "," << name << "\n";
   w.Commit();
+}
+
+void DropOutageRows(std::vector<std::pair<std::int64_t, std::string>>* rows) {
+  rows->erase(std::remove_if(rows->begin(), rows->end(),
+                             [](const auto& row) { return row.second.empty(); }),
+              rows->end());
 }
 
 }  // namespace fieldslam::sim

@@ -32,5 +32,7 @@ std::size_t WriteGroundTruth(const std::string& dir, const SimOptions& options,
 /// Writes a `#timestamp [ns],filename` index of (stamp, file name) rows.
 void WriteFileIndex(const std::string& path,
                     const std::vector<std::pair<std::int64_t, std::string>>& rows);
+/// Removes the rows a sensor outage left empty (no file name) from an index.
+void DropOutageRows(std::vector<std::pair<std::int64_t, std::string>>* rows);
 
 }  // namespace fieldslam::sim

@@ -6,6 +6,7 @@
 
 #include "core/atomic_file.hpp"
 #include "sim/dataset_files.hpp"
+#include "sim/faults.hpp"
 #include "sim/imu_model.hpp"
 #include "sim/lidar_model.hpp"
 #include "sim/random.hpp"
@@ -32,6 +33,7 @@ void RunLidar(const std::string& dir, const SimOptions& options, const Scene& sc
   for (std::int64_t b0 = 0; b0 < n; b0 += kBatch) {
     const std::int64_t b1 = std::min(n, b0 + kBatch);
     tbb::parallel_for(b0, b1, [&](std::int64_t k) {
+      if (InOutage(options.faults, "lidar", static_cast<double>(k) / o.rate_hz)) return;
       const core::Timestamp stamp = SampleStamp(options.start_time_ns, k, o.rate_hz);
       const LidarSimScan scan =
           model.Simulate(*scene.world, trajectory, T_body_lidar, static_cast<double>(k) / o.rate_hz,
@@ -58,6 +60,7 @@ void RunLidar(const std::string& dir, const SimOptions& options, const Scene& sc
     if (hooks.progress)
       hooks.progress("lidar", static_cast<std::uint64_t>(b1), static_cast<std::uint64_t>(n));
   }
+  DropOutageRows(&index);
   WriteFileIndex(base + "/data.csv", index);
   core::WriteFileAtomically(
       base + "/sensor.yaml",
@@ -70,7 +73,7 @@ void RunLidar(const std::string& dir, const SimOptions& options, const Scene& sc
           "\nmin_range_m: " + Num(o.min_range_m) + "\nrange_noise_m: " + Num(o.range_noise_m) +
           "\npoint_fields: [x, y, z, intensity, ring, t]\nt_unit: s_from_scan_stamp\n");
   std::uint64_t hits = 0, returns = 0;
-  for (std::size_t i = 0; i < index.size(); ++i) {
+  for (std::size_t i = 0; i < points.size(); ++i) {
     summary->lidar_points += points[i];
     hits += water[i][0];
     returns += water[i][1];

@@ -248,6 +248,10 @@ void SimOptions::Visit(core::ConfigVisitor& v) {
   v.Section("camera", camera, "stereo camera model");
   v.Section("sonar", sonar, "sonar model");
   v.Section("output", output, "extra outputs");
+  v.List("faults", faults,
+         Spec("",
+              "sensor faults written into the data: outages, an IMU clock jump, GNSS "
+              "multipath (docs/SIMULATOR.md); the ground truth stays complete"));
 }
 
 SimOptions LoadSimOptions(const std::string& path,

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/config.hpp"
+#include "sim/faults.hpp"
 
 namespace fieldslam::sim {
 
@@ -212,6 +213,7 @@ struct SimOptions {
   CameraOptions camera;
   SonarOptions sonar;
   OutputOptions output;
+  std::vector<FaultOptions> faults;  ///< Outages, clock jumps, multipath (sim/faults.hpp).
   void Visit(core::ConfigVisitor& v);
 };
 

@@ -6,6 +6,7 @@
 #include "core/atomic_file.hpp"
 #include "core/units.hpp"
 #include "sim/dataset_files.hpp"
+#include "sim/faults.hpp"
 #include "sim/imu_model.hpp"
 #include "sim/random.hpp"
 #include "sim/sensor_runs.hpp"
@@ -31,7 +32,10 @@ void RunSonar(const std::string& dir, const SimOptions& options, const Scene& sc
   core::AtomicFileWriter w(dir + "/mav0/sonar0/data.csv");
   w.stream() << "#timestamp [ns],range [m],valid,true_range [m]\n";
   char buf[128];
+  std::size_t written = 0;
   for (std::int64_t k = 0; k < n; ++k) {
+    if (InOutage(options.faults, "sonar", static_cast<double>(k) / o.rate_hz)) continue;
+    ++written;
     const core::SE3 T = trajectory.Pose(static_cast<double>(k) / o.rate_hz) * T_body_sonar;
     double nearest = std::numeric_limits<double>::infinity();
     for (const auto& r : rays) {
@@ -54,7 +58,7 @@ void RunSonar(const std::string& dir, const SimOptions& options, const Scene& sc
       "# fieldslam simulate: ultrasonic ranger (beam along sensor x)\nsensor_type: sonar\n" +
           TbsYaml(T_body_sonar) + "rate_hz: " + Num(o.rate_hz) + "\ncone_deg: " + Num(o.cone_deg) +
           "\nmin_range_m: " + Num(o.min_range_m) + "\nmax_range_m: " + Num(o.max_range_m) + "\n");
-  summary->sonar_readings = static_cast<std::size_t>(n);
+  summary->sonar_readings = written;
 }
 
 }  // namespace fieldslam::sim

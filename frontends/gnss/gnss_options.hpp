@@ -22,12 +22,17 @@ struct GnssOptions {
   double alignment_max_rms_m = 5.0;      ///< A worse initial fit waits for more fixes, m.
   double time_offset_s = 0.0;            ///< Sensor time of a fix = stamp + offset, s.
   bool estimate_time_offset = false;     ///< Refine the offset in the graph.
+  bool estimate_scale = false;           ///< Estimate the geo-frame's scale (projected logs).
+  double scale_sigma = 0.01;             ///< 1 sigma of the scale's prior at 1.
   double time_offset_search_s = 0.0;  ///< Grid-search +-this around time_offset_s at alignment, s.
   double gate_chi2 = 16.27;           ///< Chi-square gate on the innovation (3 dof, 99.9 %).
   double gate_prediction_sigma_m = 1.0;  ///< Prediction uncertainty right after a fix, m.
   double gate_sigma_growth_mps = 0.5;    ///< Growth of that uncertainty per second without fixes.
+  double gate_drift_fraction = 0.05;     ///< Growth of that uncertainty per metre travelled.
   int reacquire_after_rejections = 5;    ///< Consistent rejected fixes in a row that re-acquire.
-  double max_speed_mps = 100.0;          ///< Fixes implying a faster jump are rejected, m/s.
+  double reacquire_innovation_rate_mps = 5.0;  ///< How fast the tracked innovation may move, m/s.
+  int origin_min_fixes = 5;                    ///< Agreeing early fixes that choose the origin.
+  double max_speed_mps = 100.0;                ///< Fixes implying a faster jump are rejected, m/s.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("default_horizontal_sigma_m", default_horizontal_sigma_m,
@@ -52,6 +57,13 @@ struct GnssOptions {
             core::Spec("", "buffered fixes needed to align").Min(3));
     v.Field("alignment_max_rms_m", alignment_max_rms_m,
             core::Spec("m", "an initial alignment fitting worse waits for more fixes").Min(0.0));
+    v.Field("estimate_scale", estimate_scale,
+            core::Spec("",
+                       "estimate the geo-frame's scale k (p_geo = T_geo_world k p_world) in the "
+                       "graph: positions already projected to a map grid (UTM, Mercator) measure "
+                       "ground distances times the projection's scale factor"));
+    v.Field("scale_sigma", scale_sigma,
+            core::Spec("", "1 sigma of the scale's prior at 1 (gnss.estimate_scale)").Min(1e-6));
     v.Field("time_offset_s", time_offset_s,
             core::Spec("s", "GNSS-to-sensor clock offset: sensor time = fix stamp + offset"));
     v.Field("estimate_time_offset", estimate_time_offset,
@@ -65,8 +77,23 @@ struct GnssOptions {
             core::Spec("m", "prediction uncertainty added to the fix's in the gate").Min(0.0));
     v.Field("gate_sigma_growth_mps", gate_sigma_growth_mps,
             core::Spec("m/s", "growth of the prediction uncertainty without fixes").Min(0.0));
+    v.Field("gate_drift_fraction", gate_drift_fraction,
+            core::Spec("",
+                       "growth of the prediction uncertainty per metre travelled since the "
+                       "last accepted fix (the odometry's drift; 0.05 = 5 %)")
+                .Range(0.0, 1.0));
     v.Field("reacquire_after_rejections", reacquire_after_rejections,
             core::Spec("", "mutually consistent rejected fixes in a row that re-acquire").Min(1));
+    v.Field("reacquire_innovation_rate_mps", reacquire_innovation_rate_mps,
+            core::Spec("m/s",
+                       "after a re-acquisition a fix is gated against the previous accepted "
+                       "fix's innovation, which may move this fast (the estimate catching up)")
+                .Min(0.0));
+    v.Field("origin_min_fixes", origin_min_fixes,
+            core::Spec("",
+                       "agreeing early fixes that choose the ENU origin (the earliest of "
+                       "them); fixes disagreeing with the set are rejected")
+                .Min(1));
     v.Field(
         "max_speed_mps", max_speed_mps,
         core::Spec("m/s", "a fix implying a faster jump from the previous is rejected").Min(0.0));

@@ -156,7 +156,7 @@ TEST(Config, OverridesApplyAndAreNamedInErrors) {
   EXPECT_THROW(ParseOverride("=3"), Error);
   EXPECT_THROW(Load("{}", {ParseOverride("name.x=3")}), Error);
   const Error s = LoadError("{}", {ParseOverride("scna.rings=64")});
-  EXPECT_EQ(s.location().file, "--set scna.rings") << s.what();
+  EXPECT_EQ(s.location().file, "--set scna.rings=64") << s.what();
 }
 
 TEST(Config, ResolvedYamlRoundTrips) {

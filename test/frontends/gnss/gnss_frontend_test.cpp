@@ -1,8 +1,8 @@
 // The GNSS frontend (frontends/gnss/gnss_frontend.hpp) against a recording estimator context:
-// WGS84 fixes to ENU at the first good fix, the accuracy weighting of each fix's covariance,
-// the sanity checks and the jump test before the alignment, the world-to-geo alignment (full,
-// yaw-only, with the clock offset search) and the chi-square gate after it, with its
-// re-acquisition after a run of consistent rejected fixes.
+// WGS84 fixes to ENU at an origin chosen from agreeing early fixes, the accuracy weighting of each
+// fix's covariance, the sanity checks and the jump test before the alignment, the world-to-geo
+// alignment (full, yaw-only, with the clock offset search) and the chi-square gate after it, with
+// its re-acquisition after a run of consistent rejected fixes, and counters that count the log.
 #include "frontends/gnss/gnss_frontend.hpp"
 
 #include <gtest/gtest.h>
@@ -48,6 +48,25 @@ bool Logged(const test::RecordingContext& ctx, const std::string& needle) {
   return ctx.logger->Contains(needle);
 }
 
+/// Log lines containing `needle`.
+std::size_t Lines(const test::RecordingContext& ctx, const std::string& needle) {
+  std::size_t n = 0;
+  for (const auto& r : ctx.logger->records())
+    n += r.message.find(needle) != std::string::npos ? 1 : 0;
+  return n;
+}
+
+/// The counters match the log: one line per rejection and per re-acquisition, every fix
+/// accepted or rejected once.
+void ExpectCountersMatchTheLog(const GnssFrontend& frontend, const test::RecordingContext& ctx) {
+  const core::Counters c = frontend.Diagnostics();
+  EXPECT_EQ(c.ValueOr("rejected", 0.0), static_cast<double>(Lines(ctx, " rejected: ")));
+  EXPECT_EQ(c.ValueOr("reacquired", 0.0), static_cast<double>(Lines(ctx, "gnss: re-acquired")));
+  EXPECT_EQ(c.ValueOr("accepted", 0.0), static_cast<double>(ctx.positions.size()));
+  EXPECT_EQ(c.ValueOr("fixes", 0.0), c.ValueOr("accepted", 0.0) + c.ValueOr("rejected", 0.0) +
+                                         c.ValueOr("unused_before_alignment", 0.0));
+}
+
 /// A body on a circle of radius 20 m at 2 m/s in the world, level, heading along the path.
 core::NavState OnCircle(core::Timestamp stamp) {
   const double t = static_cast<double>(stamp) * 1e-9;
@@ -83,7 +102,7 @@ test::RecordingContext AlignedAtRest() {
   return ctx;
 }
 
-TEST(GnssFrontend, Wgs84FixesBecomeEnuAtTheFirstGoodFix) {
+TEST(GnssFrontend, Wgs84FixesBecomeEnuAtTheFirstOfFiveAgreeingFixes) {
   GnssOptions o;
   o.alignment = "none";  // world = ENU: every accepted fix goes straight to the graph
   GnssFrontend frontend(o);
@@ -97,13 +116,16 @@ TEST(GnssFrontend, Wgs84FixesBecomeEnuAtTheFirstGoodFix) {
 
   frontend.Consume(GeoFix(1.0, lat0, lon0, alt0), ctx);
   frontend.Consume(GeoFix(2.0, lat0 + 0.0001, lon0 + 0.0002, alt0 + 1.5), ctx);
+  // The origin waits for gnss.origin_min_fixes agreeing fixes (5), then is the earliest.
+  EXPECT_FALSE(ctx.origin.has_value());
+  for (int k = 3; k <= 5; ++k) frontend.Consume(GeoFix(k, lat0 + 0.0001, lon0 + 0.0002, alt0), ctx);
   ASSERT_TRUE(ctx.origin.has_value());
   EXPECT_DOUBLE_EQ(ctx.origin->latitude_deg, lat0);
   EXPECT_DOUBLE_EQ(ctx.origin->longitude_deg, lon0);
   EXPECT_DOUBLE_EQ(ctx.origin->altitude_m, alt0);
   ASSERT_EQ(ctx.alignments.size(), 1u);
   EXPECT_FALSE(ctx.alignments[0].estimate_alignment);
-  ASSERT_EQ(ctx.positions.size(), 2u);
+  ASSERT_EQ(ctx.positions.size(), 5u);
   EXPECT_LT(ctx.positions[0].p_geo.norm(), 1e-9) << "the first good fix is the ENU origin";
   const core::LocalEnuFrame enu(core::Geodetic{lat0, lon0, alt0});
   const Eigen::Vector3d expected =
@@ -259,6 +281,7 @@ TEST(GnssFrontend, TheChiSquareGateRejectsAnInconsistentFixAndAConsistentRunReac
   o.gate_chi2 = 16.27;
   o.gate_prediction_sigma_m = 0.5;
   o.gate_sigma_growth_mps = 0.0;  // the prediction's sigma stays 0.5 m
+  o.gate_drift_fraction = 0.0;
   o.reacquire_after_rejections = 3;
   GnssFrontend frontend(o);
   test::RecordingContext ctx = AlignedAtRest();
@@ -269,8 +292,7 @@ TEST(GnssFrontend, TheChiSquareGateRejectsAnInconsistentFixAndAConsistentRunReac
   frontend.Consume(LocalFix(2.0, {0.99 * at_gate, 0.0, 0.0}, 0.3, 0.3), ctx);
   ASSERT_EQ(ctx.positions.size(), 2u) << "inside the gate: accepted";
   frontend.Consume(LocalFix(3.0, {0.0, 1.01 * at_gate, 0.0}, 0.3, 0.3), ctx);
-  EXPECT_EQ(ctx.positions.size(), 2u) << "outside the gate: rejected";
-  EXPECT_TRUE(Logged(ctx, "innovation chi-square"));
+  EXPECT_EQ(ctx.positions.size(), 2u) << "outside the gate: held";
   // Two more fixes agreeing with that one (the prediction drifted, not the receiver): with the
   // third the run re-acquires and all three go to the graph.
   frontend.Consume(LocalFix(4.0, {0.0, 1.01 * at_gate, 0.0}, 0.3, 0.3), ctx);
@@ -295,6 +317,102 @@ TEST(GnssFrontend, TheGateWidensWithTheTimeSinceTheLastAcceptedFix) {
   EXPECT_EQ(ctx.positions.size(), 1u);
   frontend.Consume(LocalFix(20.0, {5.0, 0, 0}, 0.3, 0.3), ctx);
   EXPECT_EQ(ctx.positions.size(), 2u);
+}
+
+TEST(GnssFrontend, AFirstFixAKilometreOffIsNotTheOriginAndTheGoodFixesAfterItCount) {
+  GnssOptions o;
+  o.alignment = "none";
+  GnssFrontend frontend(o);
+  test::RecordingContext ctx;
+  const double lat0 = 38.57, lon0 = -7.91, alt0 = 180.0;
+  // 0.009 deg of latitude is about 1 km north.
+  frontend.Consume(GeoFix(0.0, lat0 + 0.009, lon0, alt0), ctx);
+  for (int k = 1; k <= 20; ++k) frontend.Consume(GeoFix(0.2 * k, lat0 + 1e-6 * k, lon0, alt0), ctx);
+  ASSERT_TRUE(ctx.origin.has_value());
+  EXPECT_DOUBLE_EQ(ctx.origin->latitude_deg, lat0 + 1e-6) << "the earliest agreeing fix";
+  EXPECT_EQ(ctx.positions.size(), 20u) << "every good fix goes on, none is a jump";
+  EXPECT_TRUE(Logged(ctx, "disagrees with the fixes the ENU origin was chosen from"));
+  EXPECT_EQ(frontend.Diagnostics().ValueOr("rejected", 0.0), 1.0);
+  ExpectCountersMatchTheLog(frontend, ctx);
+}
+
+TEST(GnssFrontend, AfterAnOutageTheDriftedPredictionReacquiresAndTracksTheFixes) {
+  GnssOptions o;
+  o.alignment = "full";
+  GnssFrontend frontend(o);
+  test::RecordingContext ctx = AlignedAtRest();
+  // Fixes at rest at the origin; after a 30 s outage the prediction is 80 m off (outside even the
+  // grown gate) and still drifting at 2 m/s (the odometry ran away), catching up only slowly.
+  double drift_m = 0.0;
+  ctx.predict = [&drift_m](core::Timestamp t) {
+    core::NavState s;
+    s.stamp_ns = t;
+    s.T_world_body.translation = Eigen::Vector3d(drift_m, 0.0, 0.0);
+    return std::optional<core::NavState>(s);
+  };
+  for (int k = 0; k < 10; ++k) frontend.Consume(LocalFix(0.2 * k, {0, 0, 0}, 0.3, 0.3), ctx);
+  ASSERT_EQ(ctx.positions.size(), 10u);
+  for (int k = 0; k < 50; ++k) {
+    const double t = 32.0 + 0.2 * k;
+    drift_m = 80.0 + 2.0 * 0.2 * k;
+    if (k == 20) {  // an outlier 8 m off while the gate tracks the offset
+      frontend.Consume(LocalFix(t, {0, 8.0, 0}, 0.3, 0.3), ctx);
+      continue;
+    }
+    frontend.Consume(LocalFix(t, {0, 0, 0}, 0.3, 0.3), ctx);
+  }
+  EXPECT_EQ(frontend.Diagnostics().ValueOr("reacquired", 0.0), 1.0);
+  EXPECT_EQ(ctx.positions.size(), 10u + 49u) << "all good fixes after the outage accepted";
+  EXPECT_EQ(frontend.Diagnostics().ValueOr("rejected", 0.0), 1.0) << "the outlier";
+  EXPECT_TRUE(Logged(ctx, "fix at t=1700000000") || Logged(ctx, "rejected: innovation"));
+  ExpectCountersMatchTheLog(frontend, ctx);
+}
+
+TEST(GnssFrontend, ARunThatBreaksOffIsRejectedWithTheGatesReason) {
+  GnssOptions o;
+  o.alignment = "full";
+  o.reacquire_after_rejections = 5;
+  GnssFrontend frontend(o);
+  test::RecordingContext ctx = AlignedAtRest();
+  frontend.Consume(LocalFix(0.0, {0, 0, 0}, 0.3, 0.3), ctx);
+  // Outliers scattered 20-40 m in different directions: no run agrees, none re-acquires.
+  const Eigen::Vector3d off[] = {{20, 0, 0}, {0, 30, 0}, {-25, 5, 0}, {10, -40, 0}};
+  for (int k = 0; k < 4; ++k) frontend.Consume(LocalFix(0.2 * (k + 1), off[k], 0.3, 0.3), ctx);
+  frontend.Consume(LocalFix(1.0, {0, 0, 0}, 0.3, 0.3), ctx);
+  EXPECT_EQ(ctx.positions.size(), 2u);
+  EXPECT_EQ(frontend.Diagnostics().ValueOr("reacquired", 0.0), 0.0);
+  EXPECT_EQ(Lines(ctx, "innovation chi-square"), 4u);
+  // A run the data ends in is rejected at Finish.
+  frontend.Consume(LocalFix(1.2, {30, 0, 0}, 0.3, 0.3), ctx);
+  frontend.Finish(ctx);
+  EXPECT_TRUE(Logged(ctx, "the data ended before the run re-acquired"));
+  ExpectCountersMatchTheLog(frontend, ctx);
+}
+
+TEST(GnssFrontend, AFixPassingThroughTheGrownGateMakesTheNextOnesTrackItsOffset) {
+  GnssOptions o;
+  o.alignment = "full";
+  GnssFrontend frontend(o);
+  test::RecordingContext ctx = AlignedAtRest();
+  double drift_m = 0.0;
+  ctx.predict = [&drift_m](core::Timestamp t) {
+    core::NavState s;
+    s.stamp_ns = t;
+    s.T_world_body.translation = Eigen::Vector3d(0.0, drift_m, 0.0);
+    return std::optional<core::NavState>(s);
+  };
+  frontend.Consume(LocalFix(0.0, {0, 0, 0}, 0.3, 0.3), ctx);
+  // 30 s later the prediction is 13 m off: inside the grown gate (sigma 15 m), far outside the
+  // gate of the next fix 0.2 s later (sigma 1 m) unless that one is tested against the offset.
+  drift_m = 13.0;
+  for (int k = 0; k < 10; ++k) {
+    frontend.Consume(LocalFix(30.0 + 0.2 * k, {0, 0, 0}, 0.3, 0.3), ctx);
+    drift_m -= 0.5;  // the estimate catching up
+  }
+  EXPECT_EQ(ctx.positions.size(), 11u);
+  EXPECT_EQ(frontend.Diagnostics().ValueOr("rejected", 0.0), 0.0);
+  EXPECT_EQ(frontend.Diagnostics().ValueOr("reacquired", 0.0), 0.0) << "no run was needed";
+  ExpectCountersMatchTheLog(frontend, ctx);
 }
 
 }  // namespace
