@@ -1,11 +1,24 @@
 #include "frontends/imu/imu_frontend.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <limits>
+#include <string>
 
+#include "frontends/imu/imu_gap_prior.hpp"
 #include "frontends/imu/static_initializer.hpp"
 
 namespace fieldslam::frontends::imu {
+
+namespace {
+
+std::string Seconds(core::Timestamp ns) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.3f s", core::ToSeconds(ns));
+  return buffer;
+}
+
+}  // namespace
 
 ImuFrontend::ImuFrontend(const ImuOptions& options, double init_search_s)
     : options_(options), init_search_s_(init_search_s), preintegrator_(options) {}
@@ -14,19 +27,20 @@ void ImuFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
   const auto* sample = std::get_if<core::ImuSample>(&m);
   if (sample == nullptr) return;
   counts_.Add("samples");
-  if (started_) {
-    const SampleStatus status = preintegrator_.Integrate(*sample);
-    if (status == SampleStatus::kSkippedNonFinite ||
-        status == SampleStatus::kSkippedNonIncreasing) {
-      counts_.Add("skipped");
-      ctx.log().Warn(std::string("imu: sample at t=") +
-                     std::to_string(static_cast<double>(sample->stamp_ns) * 1e-9) + " s skipped (" +
-                     ToString(status) + ")");
-    }
-    return;
-  }
   if (!sample->gyro.allFinite() || !sample->accel.allFinite()) {
     counts_.Add("skipped");
+    if (started_)
+      ctx.log().Warn("imu: sample at t=" + core::FormatSeconds(sample->stamp_ns) +
+                     " s skipped (non-finite value)");
+    return;
+  }
+  if (!AcceptStamp(*sample, ctx)) return;
+  if (started_) {
+    if (gap_from_) {
+      resumed_.push_back(*sample);
+      return;
+    }
+    if (preintegrator_.Integrate(*sample) == SampleStatus::kGapBridged) counts_.Add("bridged");
     return;
   }
   init_samples_.push_back(*sample);
@@ -42,6 +56,51 @@ void ImuFrontend::Consume(const core::Measurement& m, EstimatorContext& ctx) {
         std::find_if(init_samples_.begin(), init_samples_.end(),
                      [keep](const core::ImuSample& s) { return s.stamp_ns >= keep; }));
   }
+}
+
+bool ImuFrontend::AcceptStamp(const core::ImuSample& sample, EstimatorContext& ctx) {
+  if (last_stamp_ && sample.stamp_ns <= *last_stamp_) {
+    counts_.Add("skipped");
+    if (backward_run_++ == 0)
+      ctx.log().Warn("imu: sample at t=" + core::FormatSeconds(sample.stamp_ns) +
+                     " s is not after the previous one (t=" + core::FormatSeconds(*last_stamp_) +
+                     " s): skipped, with the samples after it until the stamps pass t=" +
+                     core::FormatSeconds(*last_stamp_) + " s");
+    return false;
+  }
+  if (backward_run_ > 1)
+    ctx.log().Warn("imu: " + std::to_string(backward_run_) +
+                   " samples with stamps going back were skipped before t=" +
+                   core::FormatSeconds(sample.stamp_ns) + " s");
+  backward_run_ = 0;
+  if (last_stamp_ && sample.stamp_ns - *last_stamp_ > MaxGapNs())
+    OnGap(*last_stamp_, sample.stamp_ns, ctx);
+  last_stamp_ = sample.stamp_ns;
+  return true;
+}
+
+void ImuFrontend::OnGap(core::Timestamp from, core::Timestamp to, EstimatorContext& ctx) {
+  if (started_) {
+    if (!gap_from_) EnterGap(from, to, ctx);
+    resumed_.clear();
+    return;
+  }
+  counts_.Add("gaps_ended");
+  ctx.log().Warn("imu: no samples from t=" + core::FormatSeconds(from) + " to " +
+                 core::FormatSeconds(to) + " s (" + Seconds(to - from) +
+                 ", more than imu.max_gap_s): the initialization starts again after it");
+  init_samples_.clear();  // a still window must not span the gap
+}
+
+void ImuFrontend::EnterGap(core::Timestamp from, core::Timestamp seen_at, EstimatorContext& ctx) {
+  counts_.Add("gaps_ended");
+  ctx.log().Warn("imu: no samples since t=" + core::FormatSeconds(from) + " s (" +
+                 Seconds(seen_at - from) + " at t=" + core::FormatSeconds(seen_at) +
+                 " s, more than imu.max_gap_s = " + Seconds(MaxGapNs()) +
+                 "): the IMU interval ends there; the keyframes across the gap get a "
+                 "constant-velocity prior until preintegration restarts after it");
+  gap_from_ = from;
+  resumed_.clear();
 }
 
 void ImuFrontend::TryInitialize(EstimatorContext& ctx) {
@@ -102,25 +161,68 @@ void ImuFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::Time
     started_ = true;
     return;
   }
-  (void)previous;
+  // A keyframe past the newest sample by more than max_gap_s: the gap is under way (its end is
+  // not known yet), and holding the last sample over it would be a wrong measurement.
+  if (!gap_from_ && last_stamp_ && stamp - *last_stamp_ > MaxGapNs()) {
+    EnterGap(*last_stamp_, stamp, ctx);
+  }
+  if (gap_from_) {
+    KeyframeAcrossGap(previous, stamp, ctx);
+    return;
+  }
   preintegrator_.IntegrateTo(stamp);
   core::ImuConstraint c;
   c.preintegrated = preintegrator_.result();
   if (c.preintegrated.num_gaps > 0) counts_.Add("gaps", c.preintegrated.num_gaps);
+  if (c.preintegrated.dt_s > 0.0 && !HasPositiveDefiniteCovariance(c.preintegrated)) {
+    // One sample step (two keyframes a sample apart): its covariance misses the spread within
+    // the step; adding it keeps the factor's Cholesky factor defined.
+    counts_.Add("degenerate_intervals");
+    AddWithinStepNoise(c.preintegrated, options_);
+  }
   ctx.Add(c);
   preintegrator_.Reset(stamp, bias_);
+}
+
+void ImuFrontend::KeyframeAcrossGap(std::optional<core::Timestamp> previous, core::Timestamp stamp,
+                                    EstimatorContext& ctx) {
+  const core::Timestamp from = previous.value_or(preintegrator_.result().start_ns);
+  if (stamp > from) {
+    const Eigen::Quaterniond R = newest_    ? newest_->T_world_body.rotation
+                                 : initial_ ? initial_->T_world_body.rotation
+                                            : Eigen::Quaterniond::Identity();
+    core::ImuConstraint c;
+    c.preintegrated = GapMotionPrior(from, stamp, R, bias_, options_);
+    ctx.Add(c);
+    counts_.Add("gap_priors");
+  }
+  if (resumed_.empty() || stamp < resumed_.front().stamp_ns) return;
+  // Samples again: a new interval from this keyframe at the newest bias estimate; the samples
+  // before the gap hold nothing for it.
+  const core::Timestamp resumed_front = resumed_.front().stamp_ns;
+  preintegrator_.Restart(stamp, bias_);
+  for (const auto& s : resumed_) preintegrator_.Integrate(s);
+  resumed_.clear();
+  counts_.Add("restarts");
+  counts_.Add("gap_s", core::ToSeconds(resumed_front - *gap_from_));
+  ctx.log().Info("imu: samples again from t=" + core::FormatSeconds(resumed_front) +
+                 " s; preintegration restarts at the keyframe at t=" + core::FormatSeconds(stamp) +
+                 " s");
+  gap_from_.reset();
 }
 
 void ImuFrontend::OnOptimized(const std::vector<core::NavState>& window, EstimatorContext& ctx) {
   (void)ctx;
   if (window.empty()) return;
+  newest_ = window.back();
   bias_.gyro = window.back().gyro_bias;
   bias_.accel = window.back().accel_bias;
 }
 
 std::optional<core::NavState> ImuFrontend::Propagate(const core::NavState& from,
                                                      core::Timestamp stamp) const {
-  if (!started_ || from.stamp_ns != preintegrator_.result().start_ns || stamp < from.stamp_ns)
+  if (!started_ || gap_from_ || from.stamp_ns != preintegrator_.result().start_ns ||
+      stamp < from.stamp_ns || (last_stamp_ && stamp - *last_stamp_ > MaxGapNs()))
     return std::nullopt;
   // The interval may already hold samples past `stamp` (a frame asks for the state at the
   // previous frame too): integrate exactly up to it, not to the newest sample.

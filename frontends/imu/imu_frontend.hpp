@@ -11,6 +11,16 @@
 /// still-looking window found after motion may be constant velocity, so it gives the tilt and
 /// the gyro bias (its mean rate, which in a steady turn also holds the turn rate) with the
 /// velocity unknown.
+///
+/// A gap between samples longer than `max_gap_s` ends the IMU interval there: the keyframes
+/// across the gap get the gap motion prior (imu_gap_prior.hpp: constant velocity and attitude
+/// with a wide white-noise acceleration and rate, the biases carried with their random walk),
+/// so the estimate goes on from the other sensors, and preintegration restarts at the first
+/// keyframe at or after the first sample past the gap, from the newest bias estimate (the
+/// graph re-estimates velocity and attitude from the other sensors through the wide prior).
+/// Before the start, a gap restarts the search for a still window. Samples whose stamps go
+/// back are skipped with one warning per run of them (a clock fault is the reader's to repair,
+/// io/asl_stamps.hpp; a live feed reaches this).
 
 #include <deque>
 #include <map>
@@ -42,6 +52,12 @@ class ImuFrontend final : public Frontend {
 
  private:
   void TryInitialize(EstimatorContext& ctx);
+  bool AcceptStamp(const core::ImuSample& sample, EstimatorContext& ctx);
+  void OnGap(core::Timestamp from, core::Timestamp to, EstimatorContext& ctx);
+  void EnterGap(core::Timestamp from, core::Timestamp seen_at, EstimatorContext& ctx);
+  core::Timestamp MaxGapNs() const { return core::FromSeconds(options_.max_gap_s); }
+  void KeyframeAcrossGap(std::optional<core::Timestamp> previous, core::Timestamp stamp,
+                         EstimatorContext& ctx);
 
   ImuOptions options_;
   double init_search_s_;
@@ -52,6 +68,11 @@ class ImuFrontend final : public Frontend {
   bool still_start_ = true;  // the attitude came from a still window
   core::ImuBias bias_;
   core::Counters counts_;
+  std::optional<core::Timestamp> last_stamp_;  // newest accepted sample
+  int backward_run_ = 0;                       // samples skipped since the stamps went back
+  std::optional<core::Timestamp> gap_from_;    // in a gap since this sample (started only)
+  std::vector<core::ImuSample> resumed_;       // samples past the gap, for the restart
+  std::optional<core::NavState> newest_;       // the window's newest keyframe state
 };
 
 /// The imu frontend as a module: name, config sections, factory (registered in

@@ -21,6 +21,10 @@ struct ImuOptions {
   double reintegration_gyro_bias_threshold = 1e-2;  ///< |b_g - b_lin| to re-integrate, rad/s.
   double reintegration_accel_bias_threshold = 0.2;  ///< |b_a - b_lin| to re-integrate, m/s^2.
   double max_sample_gap_s = 0.05;  ///< Longer gaps between samples are bridged and reported, s.
+  double max_gap_s = 0.5;          ///< Longer gaps end the IMU interval (not bridged), s.
+  double gap_accel_noise_density = 1.0;  ///< Acceleration across a gap, m/s^2/sqrt(Hz).
+  double gap_yaw_noise_density = 0.3;    ///< Rate about "up" across a gap, rad/s/sqrt(Hz).
+  double gap_tilt_noise_density = 0.02;  ///< Roll and pitch rate across a gap, rad/s/sqrt(Hz).
 
   double static_init_window_s = 1.0;       ///< Length of the still window used, s.
   int static_init_min_samples = 50;        ///< Fewer samples in the window fail, count.
@@ -51,6 +55,26 @@ struct ImuOptions {
         core::Spec("m/s^2", "re-integrate when the accel bias estimate moves farther").Min(0.0));
     v.Field("max_sample_gap_s", max_sample_gap_s,
             core::Spec("s", "sample gaps longer than this are bridged and reported").Min(0.0));
+    v.Field("max_gap_s", max_gap_s,
+            core::Spec("s",
+                       "a gap between samples longer than this ends the IMU interval: the "
+                       "keyframes across it get the gap motion prior instead, and "
+                       "preintegration restarts at the first keyframe after the samples return")
+                .Min(0.0));
+    v.Field("gap_accel_noise_density", gap_accel_noise_density,
+            core::Spec("m/s^2/sqrt(Hz)",
+                       "white acceleration of the constant-velocity prior across an IMU gap")
+                .Min(1e-6));
+    v.Field("gap_yaw_noise_density", gap_yaw_noise_density,
+            core::Spec("rad/s/sqrt(Hz)",
+                       "white angular rate about the vertical (heading) of the prior across an "
+                       "IMU gap")
+                .Min(1e-6));
+    v.Field("gap_tilt_noise_density", gap_tilt_noise_density,
+            core::Spec("rad/s/sqrt(Hz)",
+                       "white roll and pitch rate of the prior across an IMU gap (tilt is held "
+                       "tighter: without the IMU nothing may see gravity)")
+                .Min(1e-6));
     v.Field("static_init_window_s", static_init_window_s,
             core::Spec("s", "length of the still window of the static initialization").Min(0.0));
     v.Field("static_init_min_samples", static_init_min_samples,

@@ -1,6 +1,7 @@
 #include "frontends/imu/imu_preintegrator.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <utility>
 
@@ -12,6 +13,8 @@ namespace {
 
 using Matrix9d = Eigen::Matrix<double, 9, 9>;
 using Matrix93d = Eigen::Matrix<double, 9, 3>;
+
+constexpr double kMaxStepS = 0.01;  // longer steps are split (two periods at 200 Hz)
 
 std::string StampText(core::Timestamp stamp_ns) {
   return "IMU sample at " + std::to_string(stamp_ns) + " ns";
@@ -70,6 +73,11 @@ void ImuPreintegrator::Reset(core::Timestamp start_ns, const core::ImuBias& bias
   steps_.clear();
 }
 
+void ImuPreintegrator::Restart(core::Timestamp start_ns, const core::ImuBias& bias) {
+  has_previous_ = false;
+  Reset(start_ns, bias);
+}
+
 SampleStatus ImuPreintegrator::Integrate(const core::ImuSample& sample) {
   if (!sample.gyro.allFinite() || !sample.accel.allFinite()) {
     ++result_.num_skipped;
@@ -111,8 +119,7 @@ SampleStatus ImuPreintegrator::Integrate(const core::ImuSample& sample) {
     step.gyro = sample.gyro;  // nothing earlier: hold this sample back to the start
     step.accel = sample.accel;
   }
-  Propagate(step);
-  steps_.push_back(step);
+  Advance(step);
   ++result_.num_samples;
   result_.end_ns = sample.stamp_ns;
   result_.dt_s = core::ToSeconds(result_.end_ns - result_.start_ns);
@@ -137,8 +144,7 @@ void ImuPreintegrator::IntegrateTo(core::Timestamp end_ns) {
     logger_->Warn("IMU preintegration to " + std::to_string(end_ns) + " ns: last sample held for " +
                   std::to_string(step.dt_s) + " s");
   }
-  Propagate(step);
-  steps_.push_back(step);
+  Advance(step);
   result_.end_ns = end_ns;
   result_.dt_s = core::ToSeconds(result_.end_ns - result_.start_ns);
 }
@@ -187,6 +193,16 @@ void ImuPreintegrator::Reintegrate(const core::ImuBias& bias) {
   ClearDeltas(bias);
   for (const Step& step : steps_) Propagate(step);
   result_.dt_s = core::ToSeconds(result_.end_ns - result_.start_ns);
+}
+
+void ImuPreintegrator::Advance(const Step& step) {
+  const int parts = std::max(1, static_cast<int>(std::ceil(step.dt_s / kMaxStepS)));
+  Step part = step;
+  part.dt_s = step.dt_s / parts;
+  for (int k = 0; k < parts; ++k) {
+    Propagate(part);
+    steps_.push_back(part);
+  }
 }
 
 void ImuPreintegrator::Propagate(const Step& step) {

@@ -22,7 +22,9 @@
 /// beyond the thresholds of ImuOptions (first-order correction is valid only near bias_lin).
 /// Bad input never reaches the deltas: non-finite samples and non-increasing stamps are skipped
 /// with a warning; a gap longer than max_sample_gap_s is bridged (inputs interpolated linearly)
-/// and reported in the result and the log.
+/// and reported in the result and the log. A step longer than 10 ms (a bridged gap, a held last
+/// sample) is split into equal parts: one step alone gives a rank-6 covariance of the nine deltas.
+/// Gaps too long to bridge (ImuOptions::max_gap_s) are the frontend's to end (imu_frontend.hpp).
 
 #include <vector>
 
@@ -62,6 +64,9 @@ class ImuPreintegrator {
   /// samples up to the keyframe stamp, IntegrateTo(stamp), take result(), Reset(stamp, bias).
   void Reset(core::Timestamp start_ns, const core::ImuBias& bias);
 
+  /// Reset that also forgets the last sample: after a gap the samples before it hold nothing.
+  void Restart(core::Timestamp start_ns, const core::ImuBias& bias);
+
   /// Integrates from the end of the interval so far up to the sample's stamp.
   SampleStatus Integrate(const core::ImuSample& sample);
 
@@ -95,6 +100,7 @@ class ImuPreintegrator {
 
  private:
   void Propagate(const Step& step);
+  void Advance(const Step& step);  // Propagate and keep, split when long
   void ClearDeltas(const core::ImuBias& bias);
 
   ImuOptions options_;
