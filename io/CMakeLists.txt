@@ -9,4 +9,5 @@ find_package(ZLIB REQUIRED)
 fieldslam_add_library(io SOURCES ${FIELDSLAM_IO_SOURCES})
 target_link_libraries(fieldslam_io PUBLIC fieldslam::core
                                    PRIVATE opencv_core opencv_imgproc opencv_imgcodecs liblzf::liblzf
-                                           ZLIB::ZLIB GDAL::GDAL yaml-cpp::yaml-cpp)
+                                           ZLIB::ZLIB GDAL::GDAL yaml-cpp::yaml-cpp
+                                           nlohmann_json::nlohmann_json)

@@ -199,7 +199,15 @@ class GnssStream : public CsvStream<core::GnssFix> {
     fix.altitude_m = v[2];
     fix.horizontal_accuracy_m = v[3];
     fix.vertical_accuracy_m = v[4];
-    if (cells.size() > 6) fix.num_satellites = static_cast<int>(ParseCell(reader_, cells, 6));
+    if (cells.size() > 6) {
+      const double n = ParseCell(reader_, cells, 6);
+      if (!(n >= 0.0 && n <= 1000.0) || n != std::floor(n)) {
+        logger_->Warn(reader_.path() + ":" + std::to_string(reader_.line_number()) +
+                      ": GNSS fix with an impossible satellite count; fix skipped");
+        return false;
+      }
+      fix.num_satellites = static_cast<int>(n);
+    }
     return true;
   }
   std::size_t columns() const override { return 6; }

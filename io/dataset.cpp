@@ -9,14 +9,49 @@
 #include "io/image_io.hpp"
 #include "io/kitti_source.hpp"
 #include "io/line_reader.hpp"
+#include "io/manifest.hpp"
 #include "io/merged_source.hpp"
+#include "io/odometry_source.hpp"
 #include "io/scan_folder_source.hpp"
+#include "io/trajectory_io.hpp"
 
 namespace fieldslam::io {
 namespace fs = std::filesystem;
 namespace {
 
-EurocSensorNames NamesOf(const DatasetOptions& options) {
+OdometryDatasetOptions OdometryOptionsOf(const DatasetOptions& options) {
+  OdometryDatasetOptions o;
+  o.trajectory = options.odometry.trajectory;
+  o.times = options.odometry.times;
+  o.gnss = options.odometry.gnss;
+  o.gnss_clock = options.odometry.gnss_clock;
+  o.gnss_enabled = options.gnss;
+  o.start_s = options.start_s;
+  o.duration_s = options.duration_s;
+  return o;
+}
+
+// A relative path that is not there from the working folder is taken from the dataset folder
+// (a config written for one dataset names its ground truth beside it).
+void ApplyGroundTruthOverride(const std::string& dataset, const DatasetOptions& options,
+                              DatasetInfo& info) {
+  if (options.ground_truth.empty()) return;
+  std::error_code ec;
+  fs::path path = options.ground_truth;
+  if (!fs::is_regular_file(path, ec) && path.is_relative() &&
+      fs::is_regular_file(fs::path(dataset) / path, ec)) {
+    path = (fs::path(dataset) / path).lexically_normal();
+  }
+  if (!fs::is_regular_file(path, ec)) {
+    core::ThrowNotFound(options.ground_truth, "ground-truth file does not exist");
+  }
+  info.ground_truth_path = path.string();
+  info.ground_truth_format = ToString(SniffTrajectoryFormat(info.ground_truth_path));
+}
+
+}  // namespace
+
+EurocSensorNames EurocNamesOf(const DatasetOptions& options) {
   EurocSensorNames names;
   names.imu = options.euroc.imu;
   names.left_camera = options.euroc.left_camera;
@@ -28,40 +63,12 @@ EurocSensorNames NamesOf(const DatasetOptions& options) {
   return names;
 }
 
-// "kitti" (12 numbers a row), "tum" (8), "euroc" (comma separated) from the first data row.
-std::string SniffTrajectoryFormat(const std::string& path) {
-  LineReader reader(path);
-  std::string line;
-  while (reader.Next(line)) {
-    const std::string_view text = core::Trim(line);
-    if (text.empty() || text.front() == '#') continue;
-    if (text.find(',') != std::string_view::npos) return "euroc";
-    const std::size_t columns = core::Split(text, " \t").size();
-    if (columns == 12) return "kitti";
-    if (columns == 8) return "tum";
-    core::ThrowInput(path, reader.line_number(),
-                     "ground truth row has " + std::to_string(columns) +
-                         " columns: neither KITTI (12), TUM (8) nor EuRoC csv");
-  }
-  core::ThrowInput(path, std::nullopt, "ground truth file has no data rows");
-}
-
-void ApplyGroundTruthOverride(const DatasetOptions& options, DatasetInfo& info) {
-  if (options.ground_truth.empty()) return;
-  std::error_code ec;
-  if (!fs::is_regular_file(options.ground_truth, ec)) {
-    core::ThrowNotFound(options.ground_truth, "ground-truth file does not exist");
-  }
-  info.ground_truth_path = options.ground_truth;
-  info.ground_truth_format = SniffTrajectoryFormat(options.ground_truth);
-}
-
-}  // namespace
-
 std::string DetectDatasetFormat(const std::string& path, const DatasetOptions& options) {
   std::error_code ec;
   if (!fs::exists(path, ec)) core::ThrowNotFound(path, "dataset folder does not exist");
-  if (options.format == "kitti" || options.format == "euroc" || options.format == "scans") {
+  CheckManifestComplete(path);
+  if (options.format == "kitti" || options.format == "euroc" || options.format == "scans" ||
+      options.format == "odometry") {
     return options.format;
   }
   if (options.format != "auto") {
@@ -69,19 +76,36 @@ std::string DetectDatasetFormat(const std::string& path, const DatasetOptions& o
     location.key = "dataset.format";
     throw core::Error(
         core::ErrorKind::kConfig, location,
-        "unknown format '" + options.format + "' (expected auto, kitti, euroc, scans)");
+        "unknown format '" + options.format + "' (expected auto, kitti, euroc, scans, odometry)");
   }
   if (LooksLikeEuroc(path)) return "euroc";
   if (LooksLikeKitti(path)) return "kitti";
   if (LooksLikeScanFolder(path)) return "scans";
+  if (!options.odometry.trajectory.empty()) return "odometry";
   core::ThrowInput(path, std::nullopt,
                    "not a dataset folder: neither EuRoC (mav0/), KITTI (calib.txt, "
-                   "velodyne/, image_0/ or sequences/XX/) nor a folder of .pcd/.ply/.bin scans");
+                   "velodyne/, image_0/ or sequences/XX/) nor a folder of .pcd/.ply/.bin scans "
+                   "(for another system's trajectory plus a GNSS log, set "
+                   "dataset.format: odometry and dataset.odometry.trajectory)");
 }
 
 DatasetInfo InspectDataset(const std::string& path, const DatasetOptions& options) {
   DatasetInfo info;
   info.format = DetectDatasetFormat(path, options);
+  if (info.format == "odometry") {
+    const OdometryDatasetLayout layout = FindOdometryLayout(path, OdometryOptionsOf(options));
+    info.path = layout.folder;
+    info.calibration.body_frame = "body";
+    info.has_odometry = true;
+    info.has_gnss = !layout.gnss.empty();
+    info.counts["odometry"] = CountOdometryPoses(layout);
+    if (info.has_gnss) {
+      info.counts["gnss"] = CountDataLines(layout.gnss) - (layout.gnss_format == "asl" ? 0 : 1);
+    }
+    ApplyGroundTruthOverride(path, options, info);
+    if (info.ground_truth_format == "kitti") info.ground_truth_times_path = layout.times;
+    return info;
+  }
   if (info.format == "scans") {
     const ScanFolderLayout layout = FindScanFolderLayout(path, options.scans.extension);
     ReadScanFolderStamps(layout, options.scans.scan_rate_hz, core::NullLogger());  // validates
@@ -117,7 +141,7 @@ DatasetInfo InspectDataset(const std::string& path, const DatasetOptions& option
       info.ground_truth_format = "kitti";
     }
   } else {
-    const EurocSensorNames names = NamesOf(options);
+    const EurocSensorNames names = EurocNamesOf(options);
     const EurocLayout layout = FindEurocLayout(path, names);
     info.path = layout.mav0_dir;
     info.calibration = ReadEurocCalibration(layout, names);
@@ -141,7 +165,7 @@ DatasetInfo InspectDataset(const std::string& path, const DatasetOptions& option
       info.ground_truth_format = "euroc";
     }
   }
-  ApplyGroundTruthOverride(options, info);
+  ApplyGroundTruthOverride(path, options, info);
   return info;
 }
 
@@ -153,6 +177,10 @@ std::unique_ptr<MeasurementSource> OpenDataset(const std::string& path,
   if (format != "euroc" && (options.labels || options.color)) {
     logger->Warn(path + ": " + format +
                  " datasets have no label or colour images; dataset.labels/color ignored");
+  }
+  if (format == "odometry") {
+    const OdometryDatasetOptions odometry = OdometryOptionsOf(options);
+    return OpenOdometryDataset(FindOdometryLayout(path, odometry), odometry, logger);
   }
   if (format == "scans") {
     ScanFolderSourceOptions scans;
@@ -180,7 +208,7 @@ std::unique_ptr<MeasurementSource> OpenDataset(const std::string& path,
     return OpenKitti(path, kitti, logger);
   }
   EurocSourceOptions euroc;
-  euroc.names = NamesOf(options);
+  euroc.names = EurocNamesOf(options);
   euroc.imu = options.imu;
   euroc.stereo = options.stereo;
   euroc.lidar = options.lidar;

@@ -30,6 +30,7 @@
 #include "core/calibration.hpp"
 #include "core/config.hpp"
 #include "core/logger.hpp"
+#include "io/euroc_source.hpp"
 #include "io/measurement_source.hpp"
 
 namespace fieldslam::io {
@@ -106,7 +107,36 @@ struct DatasetOptions {
     }
   };
 
-  std::string format = "auto";  ///< "auto", "kitti", "euroc" or "scans".
+  /// Odometry datasets: another system's trajectory plus a GNSS log (io/odometry_source.hpp).
+  struct OdometryFiles {
+    std::string trajectory;           ///< Trajectory file (TUM, KITTI poses, EuRoC csv).
+    std::string times;                ///< Stamps of KITTI poses (s, one per line).
+    std::string gnss;                 ///< GNSS log; empty = found in the folder.
+    std::string gnss_clock = "same";  ///< "same" or "first_pose".
+    /// Describes the fields to the config machinery (core/config.hpp).
+    void Visit(core::ConfigVisitor& v) {
+      v.Field("trajectory", trajectory,
+              core::Spec("",
+                         "the odometry's trajectory (TUM, KITTI poses or EuRoC csv; relative "
+                         "paths from the dataset folder), yielded as relative-pose "
+                         "measurements for the odometry frontend"));
+      v.Field("times", times,
+              core::Spec("", "stamps of KITTI poses, one per line in s (KITTI's times.txt)"));
+      v.Field("gnss", gnss,
+              core::Spec("",
+                         "GNSS log: a position log (time, x, y, z columns; local metric "
+                         "frame) or an ASL gnss csv; empty: the folder's gnss0/data.csv or "
+                         "its only position log"));
+      v.Field("gnss_clock", gnss_clock,
+              core::Spec("",
+                         "same: the log's stamps are on the odometry's clock; first_pose: "
+                         "shifted so the first fix has the first pose's stamp (the GNSS "
+                         "frontend estimates the rest: gnss.estimate_time_offset)")
+                  .Choices({"same", "first_pose"}));
+    }
+  };
+
+  std::string format = "auto";  ///< "auto", "kitti", "euroc", "scans" or "odometry".
   bool lidar = true;            ///< Yield LiDAR scans when the dataset has them.
   bool stereo = true;           ///< Yield stereo frames when the dataset has them.
   bool imu = true;              ///< Yield IMU samples when the dataset has them.
@@ -120,14 +150,16 @@ struct DatasetOptions {
   KittiOptions kitti;           ///< KITTI odometry options.
   EurocOptions euroc;           ///< EuRoC / ASL options.
   ScanFolderOptions scans;      ///< Plain scan folder options.
+  OdometryFiles odometry;       ///< Odometry dataset files.
 
   /// Describes the fields to the config machinery (core/config.hpp).
   void Visit(core::ConfigVisitor& v) {
     v.Field("format", format,
             core::Spec("",
                        "dataset layout; auto detects mav0/ (euroc), a KITTI sequence, or a "
-                       "folder of .pcd/.ply/.bin scans (scans)")
-                .Choices({"auto", "kitti", "euroc", "scans"}));
+                       "folder of .pcd/.ply/.bin scans (scans); odometry: another system's "
+                       "trajectory plus a GNSS log (dataset.odometry)")
+                .Choices({"auto", "kitti", "euroc", "scans", "odometry"}));
     v.Field("lidar", lidar,
             core::Spec("",
                        "read LiDAR scans (KITTI velodyne/, mav0/lidar0/ of simulated data, "
@@ -153,33 +185,43 @@ struct DatasetOptions {
             core::Spec("s", "stop after this long from the window start (0: to the end)").Min(0.0));
     v.Field("ground_truth", ground_truth,
             core::Spec("",
-                       "ground-truth trajectory file; empty: poses/XX.txt beside "
-                       "sequences/ (KITTI) or mav0/state_groundtruth_estimate0/data.csv "
+                       "ground-truth trajectory file (a relative path not found from the "
+                       "working folder is taken from the dataset folder); empty: poses/XX.txt "
+                       "beside sequences/ (KITTI) or mav0/state_groundtruth_estimate0/data.csv "
                        "(EuRoC)"));
     v.Section("kitti", kitti, "KITTI odometry sequences");
     v.Section("euroc", euroc, "EuRoC / ASL mav0 datasets");
     v.Section("scans", scans, "plain folders of .pcd/.ply/.bin scans (optional times.txt)");
+    v.Section("odometry", odometry,
+              "odometry datasets: another system's trajectory plus a GNSS log");
   }
 };
 
 /// What a dataset holds, found without streaming it.
 struct DatasetInfo {
-  std::string format;                      ///< "kitti", "euroc" or "scans".
+  std::string format;                      ///< "kitti", "euroc", "scans" or "odometry".
   std::string path;                        ///< The resolved sequence / mav0 folder.
   core::SensorRigCalibration calibration;  ///< Calibration from the dataset's files.
   bool has_lidar = false;                  ///< The dataset has LiDAR scans.
   bool has_stereo = false;                 ///< The dataset has stereo pairs.
   bool has_imu = false;                    ///< The dataset has IMU samples.
   bool has_gnss = false;                   ///< The dataset has GNSS fixes.
+  bool has_odometry = false;               ///< The dataset has another system's odometry.
   bool has_labels = false;                 ///< The dataset has class-label images.
   bool has_color = false;                  ///< The dataset has colour images.
   bool has_times = true;                   ///< Stamps come from the data (false: KITTI index).
   std::string ground_truth_path;           ///< Ground-truth file, empty when none.
   std::string ground_truth_format;         ///< "kitti", "euroc" or empty (io/trajectory_io.hpp).
-  /// Items per sensor kind ("imu", "lidar", "stereo", "gnss", "label", "color") in the files,
+  /// Stamps of a KITTI ground truth when not the sequence's times.txt (odometry datasets).
+  std::string ground_truth_times_path;
+  /// Items per sensor kind ("imu", "lidar", "stereo", "gnss", "label", "color", "odometry") in
+  /// the files,
   /// before any skipping.
   std::map<std::string, std::size_t> counts;
 };
+
+/// The EuRoC/ASL sensor folder names of the options (dataset.euroc.*).
+EurocSensorNames EurocNamesOf(const DatasetOptions& options);
 
 /// The format of a dataset folder ("kitti", "euroc" or "scans") for options.format "auto",
 /// else the option itself. Throws kNotFound when the path is missing, kInput when it is none.

@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "core/strings.hpp"
 #include "io/asl_csv.hpp"
+#include "io/asl_stamps.hpp"
 #include "io/asl_streams.hpp"
 #include "io/file_bytes.hpp"
 #include "io/image_io.hpp"
@@ -107,6 +108,12 @@ CameraYaml ReadCameraYaml(const std::string& file) {
   if (root["rate_hz"]) cam.rate_hz = Number(file, root["rate_hz"], "rate_hz");
   if (root["resolution"]) {
     const auto r = Numbers(file, root["resolution"], "resolution", 2);
+    for (const double v : r) {
+      if (!(v >= 0.0 && v <= 1e6) || v != std::floor(v)) {
+        ThrowYaml(file, root["resolution"].Mark(),
+                  "resolution: expected two non-negative integer pixel counts");
+      }
+    }
     cam.intrinsics.width = static_cast<int>(r[0]);
     cam.intrinsics.height = static_cast<int>(r[1]);
   }
@@ -143,7 +150,7 @@ class EurocImuStream : public StampedStream {
  public:
   EurocImuStream(const std::string& path, core::LoggerPtr logger)
       : reader_(path),
-        checker_(path, logger),
+        guard_(path, logger),
         logger_(std::move(logger)),
         size_(CountDataLines(path)) {}
 
@@ -163,13 +170,20 @@ class EurocImuStream : public StampedStream {
   std::size_t SizeHint() const override { return size_; }
 
  private:
-  void ReadNext() {
+  struct Row {
+    core::ImuSample sample;  // stamp as in the file
+    std::int64_t line = 0;
+  };
+
+  // The next finite row of the file (NaN/inf rows warned about and passed over).
+  std::optional<Row> ReadRow() {
     static constexpr const char* kColumns =
         "timestamp [ns], w_x w_y w_z [rad/s], a_x a_y a_z [m/s^2]";
     std::vector<std::string_view> cells;
     while (NextRow(reader_, 7, kColumns, cells, line_)) {
-      core::ImuSample s;
-      s.stamp_ns = ParseStamp(reader_, cells[0]);
+      Row row;
+      row.sample.stamp_ns = ParseStamp(reader_, cells[0]);
+      row.line = reader_.line_number();
       double v[6];
       bool finite = true;
       for (int k = 0; k < 6; ++k) {
@@ -187,20 +201,39 @@ class EurocImuStream : public StampedStream {
                       ": NaN/inf IMU value; sample skipped");
         continue;
       }
-      if (!checker_.Accept(s.stamp_ns, reader_.line_number())) continue;
-      s.gyro = Eigen::Vector3d(v[0], v[1], v[2]);
-      s.accel = Eigen::Vector3d(v[3], v[4], v[5]);
-      next_ = s;
+      row.sample.gyro = Eigen::Vector3d(v[0], v[1], v[2]);
+      row.sample.accel = Eigen::Vector3d(v[3], v[4], v[5]);
+      return row;
+    }
+    return std::nullopt;
+  }
+
+  void ReadNext() {
+    while (true) {
+      std::optional<Row> row = std::move(lookahead_);
+      lookahead_.reset();
+      if (!row) row = ReadRow();
+      if (!row) break;
+      std::optional<core::Timestamp> next_raw;
+      if (guard_.NeedsNext(row->sample.stamp_ns)) {
+        lookahead_ = ReadRow();  // the next row tells a clock jump from one bad row
+        if (lookahead_) next_raw = lookahead_->sample.stamp_ns;
+      }
+      const auto stamp = guard_.Check(row->sample.stamp_ns, row->line, next_raw);
+      if (!stamp) continue;
+      next_ = row->sample;
+      next_->stamp_ns = *stamp;
       return;
     }
     ended_ = true;
   }
 
   LineReader reader_;
-  StampChecker checker_;
+  StampGuard guard_;
   core::LoggerPtr logger_;
   std::size_t size_;
   std::string line_;
+  std::optional<Row> lookahead_;
   std::optional<core::ImuSample> next_;
   bool ended_ = false;
 };

@@ -7,10 +7,12 @@
 ///
 /// Rows: lines starting with '#' are headers, blank lines are ignored; a row with fewer columns
 /// than expected or a non-number throws kInput naming file:line and the expected count. Stamp
-/// order follows io/stamp_checker.hpp (duplicated or backward rows skipped with a warning). IMU
-/// rows with NaN/inf values are skipped with a warning naming file:line. cam0 and cam1 rows are
-/// paired by equal stamps (within stereo_sync_tolerance_ns); an unpaired frame is skipped with a
-/// warning; an unreadable image skips its frame with a warning naming the file.
+/// order follows io/stamp_checker.hpp (duplicated or backward rows skipped with a warning), the
+/// IMU's io/asl_stamps.hpp (the same, at most four warnings per run of such rows, and a clock that
+/// jumps back and runs on is re-based with one warning naming file:line and the stamp). IMU rows
+/// with NaN/inf values are skipped with a warning naming file:line. cam0 and cam1 rows are paired
+/// by equal stamps (within stereo_sync_tolerance_ns); an unpaired frame is skipped with a warning;
+/// an unreadable image skips its frame with a warning naming the file.
 
 #include <memory>
 #include <string>

@@ -1,10 +1,11 @@
 #include "io/file_bytes.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <system_error>
 
 #include "core/error.hpp"
 
@@ -17,23 +18,47 @@ namespace {
   throw core::Error(core::ErrorKind::kIo, location, message);
 }
 
+// One read(2) loop into `buffer` (std::string or std::vector<char>), sized by fstat.
+template <class Buffer>
+void ReadInto(const std::string& path, Buffer& buffer) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    if (errno == ENOENT) core::ThrowNotFound(path, "file does not exist");
+    ThrowIo(path, std::string("cannot open for reading: ") + std::strerror(errno));
+  }
+  struct stat info {};
+  if (::fstat(fd, &info) != 0 || !S_ISREG(info.st_mode)) {
+    const bool folder = S_ISDIR(info.st_mode);
+    ::close(fd);
+    ThrowIo(path, folder ? "is a folder, expected a file" : "is not a regular file");
+  }
+  buffer.resize(static_cast<std::size_t>(info.st_size));
+  std::size_t done = 0;
+  while (done < buffer.size()) {
+    const ssize_t got = ::read(fd, buffer.data() + done, buffer.size() - done);
+    if (got < 0 && errno == EINTR) continue;
+    if (got == 0) {  // the file shrank while being read
+      buffer.resize(done);
+      break;
+    }
+    if (got < 0) {
+      const int error = errno;
+      ::close(fd);
+      ThrowIo(path, std::string("read failed: ") + std::strerror(error));
+    }
+    done += static_cast<std::size_t>(got);
+  }
+  ::close(fd);
+}
+
 }  // namespace
 
 std::string ReadFileBytes(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) core::ThrowNotFound(path, "file does not exist");
-  if (std::filesystem::is_directory(path, ec)) ThrowIo(path, "is a folder, expected a file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) ThrowIo(path, std::string("cannot open for reading: ") + std::strerror(errno));
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  if (size < 0) ThrowIo(path, "cannot determine the file size");
-  in.seekg(0, std::ios::beg);
-  std::string bytes(static_cast<std::size_t>(size), '\0');
-  if (size > 0 && !in.read(bytes.data(), static_cast<std::streamsize>(size))) {
-    ThrowIo(path, "read failed");
-  }
+  std::string bytes;
+  ReadInto(path, bytes);
   return bytes;
 }
+
+void ReadFileInto(const std::string& path, std::vector<char>& buffer) { ReadInto(path, buffer); }
 
 }  // namespace fieldslam::io

@@ -1,9 +1,5 @@
 #include "io/kitti_bin_io.hpp"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -13,6 +9,7 @@
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "io/file_bytes.hpp"
 #include "io/pcd_io.hpp"
 #include "io/ply_io.hpp"
 
@@ -56,45 +53,6 @@ PointCloudReadResult DecodeKittiBin(const char* data, std::size_t size, const st
   return result;
 }
 
-[[noreturn]] void ThrowRead(const std::string& path, const std::string& message) {
-  core::ErrorLocation location;
-  location.file = path;
-  throw core::Error(core::ErrorKind::kIo, location, message + ": " + std::strerror(errno));
-}
-
-// One read(2) into a buffer kept per thread: a scan stream reads a 1-2 MB file ten times a
-// second, and a fresh buffer each time costs more in page faults than the read itself.
-void ReadWholeFile(const std::string& path, std::vector<char>& buffer) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) {
-    if (errno == ENOENT) core::ThrowNotFound(path, "file does not exist");
-    ThrowRead(path, "cannot open for reading");
-  }
-  struct stat info {};
-  if (::fstat(fd, &info) != 0 || !S_ISREG(info.st_mode)) {
-    ::close(fd);
-    core::ErrorLocation location;
-    location.file = path;
-    throw core::Error(
-        core::ErrorKind::kIo, location,
-        S_ISDIR(info.st_mode) ? "is a folder, expected a file" : "is not a regular file");
-  }
-  buffer.resize(static_cast<std::size_t>(info.st_size));
-  std::size_t done = 0;
-  while (done < buffer.size()) {
-    const ssize_t got = ::read(fd, buffer.data() + done, buffer.size() - done);
-    if (got < 0 && errno == EINTR) continue;
-    if (got <= 0) {
-      ::close(fd);
-      if (got == 0) buffer.resize(done);  // the file shrank while being read
-      if (got == 0) return;
-      ThrowRead(path, "read failed");
-    }
-    done += static_cast<std::size_t>(got);
-  }
-  ::close(fd);
-}
-
 }  // namespace
 
 PointCloudReadResult ParseKittiBin(const std::string& bytes, const std::string& name,
@@ -104,7 +62,10 @@ PointCloudReadResult ParseKittiBin(const std::string& bytes, const std::string& 
 
 PointCloudReadResult ReadKittiBin(const std::string& path, const PointCloudReadOptions& options) {
   thread_local std::vector<char> buffer;
-  ReadWholeFile(path, buffer);
+  ReadFileInto(path, buffer);
+  if (buffer.empty() && options.logger) {
+    options.logger->Warn(path + ": empty scan file (0 bytes, no points)");
+  }
   return DecodeKittiBin(buffer.data(), buffer.size(), path, options);
 }
 

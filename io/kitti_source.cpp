@@ -351,6 +351,13 @@ std::unique_ptr<MeasurementSource> OpenKitti(const std::string& path,
       std::make_shared<const KittiClock>(ReadKittiClock(layout, options.scan_rate_hz, logger));
   std::vector<std::unique_ptr<StampedStream>> streams;
   if (options.lidar && !layout.scans.empty()) {
+    // Without Tr the body is the Velodyne: trajectory_kitti.txt is then in its axes, not cam0's.
+    if (!layout.calib_path.empty() && !ReadKittiCalibration(layout.calib_path).Tr) {
+      logger->Warn(layout.calib_path +
+                   ": no Tr (Velodyne to cam0) beside velodyne/: the LiDAR poses stay in the "
+                   "Velodyne's axes, and trajectory_kitti.txt is not in cam0's as KITTI's "
+                   "ground truth is");
+    }
     streams.push_back(std::make_unique<KittiLidarStream>(layout.scans, clock, logger));
   }
   if (options.stereo && !layout.left_images.empty()) {

@@ -179,8 +179,9 @@ void AddVertex(CloudBuilder& builder, const VertexRoles& roles,
               get(FieldRole::kIntensity).real, get(FieldRole::kRing), get(FieldRole::kTime));
 }
 
-void ReadAscii(const PlyHeader& h, const std::string& bytes, const std::string& name,
-               const PlyElement* vertex, const VertexRoles& roles, CloudBuilder& builder) {
+// Returns the line of the first non-empty line after the declared elements (0: none).
+std::int64_t ReadAscii(const PlyHeader& h, const std::string& bytes, const std::string& name,
+                       const PlyElement* vertex, const VertexRoles& roles, CloudBuilder& builder) {
   AsciiBody body(bytes, h.body_offset, h.body_line);
   std::vector<std::string_view> tokens;
   std::vector<ScalarValue> values;
@@ -222,10 +223,12 @@ void ReadAscii(const PlyHeader& h, const std::string& bytes, const std::string& 
       if (&e == vertex) AddVertex(builder, roles, values);
     }
   }
+  return body.NextLine(tokens) ? body.line() : 0;
 }
 
-void ReadBinary(const PlyHeader& h, const std::string& bytes, const std::string& name,
-                const PlyElement* vertex, const VertexRoles& roles, CloudBuilder& builder) {
+// Returns the bytes after the declared elements.
+std::size_t ReadBinary(const PlyHeader& h, const std::string& bytes, const std::string& name,
+                       const PlyElement* vertex, const VertexRoles& roles, CloudBuilder& builder) {
   const bool big = h.format == "binary_big_endian";
   const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
   std::size_t pos = h.body_offset;
@@ -277,6 +280,7 @@ void ReadBinary(const PlyHeader& h, const std::string& bytes, const std::string&
       if (&e == vertex) AddVertex(builder, roles, values);
     }
   }
+  return bytes.size() - pos;
 }
 
 }  // namespace
@@ -300,10 +304,20 @@ PointCloudReadResult ParsePly(const std::string& bytes, const std::string& name,
       name, roles.index[static_cast<int>(FieldRole::kRing)].has_value(),
       time_slot ? std::optional<ScalarType>(vertex->properties[*time_slot].type) : std::nullopt,
       options.time_unit, std::min(vertex->count, bytes.size() / 4 + 1));
+  // Data past what the header declares is a truncated header count or a concatenation: the
+  // declared items are read, the rest is said, not read.
   if (h.format == "ascii") {
-    ReadAscii(h, bytes, name, vertex, roles, builder);
+    const std::int64_t extra = ReadAscii(h, bytes, name, vertex, roles, builder);
+    if (extra > 0 && options.logger) {
+      options.logger->Warn(name + ":" + std::to_string(extra) +
+                           ": data after the last item the header declares; ignored");
+    }
   } else {
-    ReadBinary(h, bytes, name, vertex, roles, builder);
+    const std::size_t extra = ReadBinary(h, bytes, name, vertex, roles, builder);
+    if (extra > 0 && options.logger) {
+      options.logger->Warn(name + ": " + std::to_string(extra) +
+                           " bytes after the last item the header declares; ignored");
+    }
   }
   PointCloudReadResult result = builder.Finish(options.logger);
   for (const auto& p : vertex->properties) result.fields.push_back(p.name);

@@ -18,6 +18,7 @@
 #include "core/error.hpp"
 #include "core/memory.hpp"
 #include "core/strings.hpp"
+#include "io/line_reader.hpp"
 
 namespace fieldslam::io {
 
@@ -173,6 +174,26 @@ void ReportRenormalized(const TrajectoryTable& table, std::int64_t first_bad_lin
                "); normalized before use, as evo does");
 }
 
+// Duplicated or backward stamps are kept (evo keeps them) but said: association by stamp and
+// per-second rates assume increasing time.
+void ReportStampOrder(const TrajectoryTable& table, const core::LoggerPtr& logger) {
+  std::size_t duplicated = 0, backward = 0;
+  std::int64_t first_line = 0;
+  for (std::size_t i = 1; i < table.stamps_ns.size(); ++i) {
+    const bool dup = table.stamps_ns[i] == table.stamps_ns[i - 1];
+    const bool back = table.stamps_ns[i] < table.stamps_ns[i - 1];
+    if (!dup && !back) continue;
+    duplicated += dup ? 1 : 0;
+    backward += back ? 1 : 0;
+    if (first_line == 0 && i < table.lines.size()) first_line = table.lines[i];
+  }
+  if (duplicated + backward == 0) return;
+  logger->Warn(table.source + ":" + std::to_string(first_line) + ": " + std::to_string(duplicated) +
+               " duplicated and " + std::to_string(backward) +
+               " backward stamp(s) from here on; the rows are kept in file order, but matching "
+               "by stamp and rates per second assume increasing time");
+}
+
 std::string FormatFixed(double v, int decimals) {
   char buf[64];
   std::snprintf(buf, sizeof(buf), "%.*f", decimals, v);
@@ -214,6 +235,23 @@ const char* ToString(TrajectoryFormat format) {
       return "euroc";
   }
   return "unknown";
+}
+
+TrajectoryFormat SniffTrajectoryFormat(const std::string& path) {
+  LineReader reader(path);
+  std::string line;
+  while (reader.Next(line)) {
+    const std::string_view text = core::Trim(line);
+    if (text.empty() || text.front() == '#') continue;
+    if (text.find(',') != std::string_view::npos) return TrajectoryFormat::kEuroc;
+    const std::size_t columns = core::Split(text, " \t").size();
+    if (columns == 12) return TrajectoryFormat::kKitti;
+    if (columns == 8) return TrajectoryFormat::kTum;
+    core::ThrowInput(path, reader.line_number(),
+                     "trajectory row has " + std::to_string(columns) +
+                         " columns: neither KITTI (12), TUM (8) nor EuRoC csv");
+  }
+  core::ThrowInput(path, std::nullopt, "trajectory file has no data rows");
 }
 
 TrajectoryFormat ParseTrajectoryFormat(const std::string& name) {
@@ -294,6 +332,7 @@ TrajectoryTable ParseTumText(std::string_view text, const std::string& name,
     }
   });
   ReportRenormalized(t, first_bad, logger);
+  ReportStampOrder(t, logger);
   return t;
 }
 
@@ -332,7 +371,8 @@ TrajectoryTable ReadKitti(const std::string& path, const std::string& times_path
     const std::size_t off = columns - 12;
     if (off == 1) {
       const double idx = ParseField(f[0], path, line, "frame");
-      if (idx < 0 || idx != std::floor(idx)) {
+      // The bound keeps the cast below defined (UBSan: 1e30 found by fuzz/targets).
+      if (idx < 0 || idx != std::floor(idx) || idx >= 9.2e18) {
         core::ThrowInput(path, line, "column 'frame': expected a non-negative integer index");
       }
       t.frame_ids.push_back(static_cast<std::int64_t>(idx));
@@ -405,6 +445,7 @@ TrajectoryTable ReadEuroc(const std::string& path, const core::LoggerPtr& logger
     t.lines.push_back(line);
   });
   ReportRenormalized(t, first_bad, logger);
+  ReportStampOrder(t, logger);
   return t;
 }
 

@@ -80,6 +80,10 @@ TrajectoryTable ReadKitti(const std::string& path, const std::string& times_path
 /// Reads an EuRoC/ASL ground-truth csv (ns, position, quaternion w first, ...).
 TrajectoryTable ReadEuroc(const std::string& path,
                           const core::LoggerPtr& logger = core::NullLogger());
+/// The format of a trajectory file from its first data row: comma separated = EuRoC, 12
+/// numbers = KITTI, 8 = TUM. Throws kInput naming file:line for anything else, kNotFound when
+/// the file cannot be opened.
+TrajectoryFormat SniffTrajectoryFormat(const std::string& path);
 /// Reads a file in the given format.
 TrajectoryTable ReadTrajectory(const std::string& path, TrajectoryFormat format,
                                const core::LoggerPtr& logger = core::NullLogger());

@@ -77,6 +77,22 @@ TEST(AslGnss, FixesAndBadRows) {
   EXPECT_TRUE(log->Contains("data.csv:3:", core::LogLevel::kWarning));
   EXPECT_TRUE(log->Contains("data.csv:4:", core::LogLevel::kWarning));
 
+  // An impossible satellite count (found by fuzz/: a cast to int that overflowed) skips the fix.
+  WriteBytes(dir + "/nsat.csv",
+             "5000,38.6,-7.8,180.0,1.5,3.0,9100000000\n6000,38.6,-7.8,180.0,1.5,3.0,nan\n"
+             "7000,38.6,-7.8,180.0,1.5,3.0,8\n");
+  auto nsat_log = std::make_shared<core::MemoryLogger>();
+  auto nsat = OpenAslGnssStream(dir + "/nsat.csv", nsat_log);
+  std::vector<core::GnssFix> kept;
+  while (nsat->PeekStamp()) {
+    if (auto m = nsat->Take()) kept.push_back(std::get<core::GnssFix>(*m));
+  }
+  ASSERT_EQ(kept.size(), 1u);
+  EXPECT_EQ(kept[0].num_satellites, 8);
+  EXPECT_TRUE(nsat_log->Contains("nsat.csv:1: GNSS fix with an impossible satellite count",
+                                 core::LogLevel::kWarning));
+  EXPECT_TRUE(nsat_log->Contains("nsat.csv:2:", core::LogLevel::kWarning));
+
   WriteBytes(dir + "/short.csv", "1000,38.5,-7.9\n");
   const core::Error e = Catch([&] {
     auto s = OpenAslGnssStream(dir + "/short.csv", log);

@@ -237,9 +237,9 @@ TEST(EurocSource, SensorYamlWithOpenCvDirectiveAndErrors) {
   EXPECT_EQ(e.kind(), core::ErrorKind::kInput);
   EXPECT_EQ(e.location().file, mav0 + "/cam0/sensor.yaml");
   EXPECT_EQ(e.location().line, 4);
-  for (const char* text :
-       {"T_BS:\n  cols: 4\n", "T_BS:\n  data: {a: 1}\n", "- 1\n- 2\n", "intrinsics: 5\n",
-        "rate_hz: [1]\n", "resolution: [a, b]\n", "distortion_model: [x]\n"}) {
+  for (const char* text : {"T_BS:\n  cols: 4\n", "T_BS:\n  data: {a: 1}\n", "- 1\n- 2\n",
+                           "intrinsics: 5\n", "rate_hz: [1]\n", "resolution: [a, b]\n",
+                           "resolution: [7.5e70, 480]\n", "distortion_model: [x]\n"}) {
     WriteText(mav0 + "/cam0/sensor.yaml", std::string("%YAML:1.0\n") + text);
     const auto bad = Catch([&] { ReadEurocCalibration(FindEurocLayout(dir)); });
     EXPECT_EQ(bad.kind(), core::ErrorKind::kInput) << text;

@@ -69,6 +69,17 @@ TEST(KittiBinIo, TruncatedFileNamesFileAndByteOffset) {
   }
 }
 
+TEST(KittiBinIo, AnEmptyFileIsAnEmptyScanWithAWarning) {
+  const std::string dir = test::MakeTempDir("kitti_bin_empty");
+  const std::string path = dir + "/000000.bin";
+  WriteBytes(path, "");
+  auto logger = std::make_shared<core::MemoryLogger>();
+  PointCloudReadOptions options;
+  options.logger = logger;
+  EXPECT_TRUE(ReadKittiBin(path, options).scan.points.empty());
+  EXPECT_TRUE(logger->Contains("000000.bin: empty scan file", core::LogLevel::kWarning));
+}
+
 TEST(KittiBinIo, NonFinitePointsAreDroppedAndCounted) {
   const std::string dir = test::MakeTempDir("kitti_bin");
   const std::string path = dir + "/nan.bin";

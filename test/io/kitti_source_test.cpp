@@ -192,6 +192,20 @@ TEST(KittiSource, NonFinitePointsAreDroppedWithACountPerScan) {
   EXPECT_TRUE(logger->Contains("000001.bin: dropped 2 of 3", core::LogLevel::kWarning));
 }
 
+TEST(KittiSource, ACalibrationWithoutTrBesideScansIsReported) {
+  const std::string dir = test::MakeTempDir("kitti_no_tr");
+  const std::string seq = MakeSequence(dir, 1, false);
+  auto with_tr = std::make_shared<core::MemoryLogger>();
+  Drain(*OpenDataset(seq, {}, with_tr));
+  EXPECT_FALSE(with_tr->Contains("no Tr", core::LogLevel::kWarning));
+  std::string calib = kCalib;
+  calib = calib.substr(0, calib.find("Tr:"));
+  WriteBytes(seq + "/calib.txt", calib);
+  auto logger = std::make_shared<core::MemoryLogger>();
+  Drain(*OpenDataset(seq, {}, logger));
+  EXPECT_TRUE(logger->Contains("calib.txt: no Tr", core::LogLevel::kWarning));
+}
+
 TEST(KittiSource, LidarBeforeStereoAtEqualStampsAndCorruptImagesSkipped) {
   FIELDSLAM_REQUIRE_SHARED_DATA("kitti06_stereo");
   const std::string dir = test::MakeTempDir("kitti_images");

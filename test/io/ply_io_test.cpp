@@ -203,6 +203,27 @@ TEST(PlyIo, ElementCountLargerThanTheFile) {
   EXPECT_NE(a.message().find("2 of the 3"), std::string::npos);
 }
 
+TEST(PlyIo, DataBeyondTheDeclaredCountIsReadAsDeclaredAndReported) {
+  const std::string header =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty float x\n"
+      "property float y\nproperty float z\nend_header\n";
+  auto logger = std::make_shared<core::MemoryLogger>();
+  PointCloudReadOptions options;
+  options.logger = logger;
+  const auto r = ParsePly(header + std::string(12 * 3, '\0'), "more.ply", options);
+  EXPECT_EQ(r.scan.points.size(), 2u);
+  EXPECT_TRUE(logger->Contains("more.ply: 12 bytes after the last item", core::LogLevel::kWarning));
+
+  const std::string ascii =
+      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+      "property float z\nend_header\n1 2 3\n4 5 6\n";
+  auto ascii_log = std::make_shared<core::MemoryLogger>();
+  options.logger = ascii_log;
+  EXPECT_EQ(ParsePly(ascii, "more_ascii.ply", options).scan.points.size(), 1u);
+  EXPECT_TRUE(
+      ascii_log->Contains("more_ascii.ply:9: data after the last item", core::LogLevel::kWarning));
+}
+
 TEST(PlyIo, MalformedHeaders) {
   EXPECT_EQ(Catch([] { ParsePly("plx\n", "a.ply"); }).location().line, 1);
   EXPECT_EQ(Catch([] {

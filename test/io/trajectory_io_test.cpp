@@ -65,6 +65,20 @@ TEST(TrajectoryIo, UnnormalizedQuaternionsAreNormalizedAndReported) {
   EXPECT_TRUE(logger->Contains("normalized", core::LogLevel::kWarning));
 }
 
+TEST(TrajectoryIo, DuplicatedAndSwappedStampsAreKeptAndReportedWithTheirLine) {
+  auto logger = std::make_shared<core::MemoryLogger>();
+  const auto t = ParseTum(
+      "# t x y z qx qy qz qw\n1 0 0 0 0 0 0 1\n2 0 0 0 0 0 0 1\n2 0 0 0 0 0 0 1\n"
+      "4 0 0 0 0 0 0 1\n3 0 0 0 0 0 0 1\n",
+      "swapped.tum", logger);
+  EXPECT_EQ(t.size(), 5u);  // kept, as evo keeps them
+  EXPECT_TRUE(logger->Contains("swapped.tum:4: 1 duplicated and 1 backward stamp(s)",
+                               core::LogLevel::kWarning));
+  auto quiet = std::make_shared<core::MemoryLogger>();
+  ParseTum("1 0 0 0 0 0 0 1\n2 0 0 0 0 0 0 1\n", "ok.tum", quiet);
+  EXPECT_FALSE(quiet->Contains("stamp", core::LogLevel::kWarning));
+}
+
 TEST(TrajectoryIo, AccuracyColumnExtension) {
   const auto t = ParseTum("1 0 0 0 0 0 0 1 0.02\n2 1 0 0 0 0 0 1 12.5\n", "acc.tum");
   ASSERT_EQ(t.accuracy_m.size(), 2u);
@@ -88,6 +102,18 @@ TEST(TrajectoryIo, KittiWithAndWithoutIndexAndTimes) {
   const auto e = Catch([&] { ReadKitti(bad); });
   EXPECT_NE(std::string(e.what()).find("expected 12 columns"), std::string::npos) << e.what();
   EXPECT_EQ(Catch([&] { ReadKitti(dir + "/missing.txt"); }).kind(), core::ErrorKind::kNotFound);
+}
+
+// Found by fuzz/targets/trajectory_file.cpp: a frame index past int64 was cast to it (undefined
+// behaviour, UBSan); it is an input error naming the line.
+TEST(TrajectoryIo, KittiFrameIndexPastInt64IsAnInputError) {
+  const std::string dir = test::MakeTempDir("traj_kitti_index");
+  const auto path =
+      Write(dir, "huge.txt", "0 1 0 0 1 0 1 0 2 0 0 1 3\n1.000000e+30 1 0 0 1 0 1 0 2 0 0 1 3\n");
+  const core::Error e = Catch([&] { ReadKitti(path); });
+  EXPECT_EQ(e.kind(), core::ErrorKind::kInput);
+  EXPECT_EQ(e.location().line, 2);
+  EXPECT_NE(e.message().find("column 'frame'"), std::string::npos) << e.what();
 }
 
 TEST(TrajectoryIo, EurocCsv) {
