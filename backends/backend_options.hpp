@@ -191,7 +191,8 @@ struct EstimatorOptions {
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("frontends", frontends,
-            core::Spec("", "frontends to run, by registered name (imu, gnss, lidar, odometry)"));
+            core::Spec(
+                "", "frontends to run, by registered name (imu, gnss, lidar, odometry, visual)"));
     v.Field(
         "keyframe_min_translation_m", keyframe_min_translation_m,
         core::Spec("m", "a keyframe proposal is accepted after this much translation").Min(0.0));

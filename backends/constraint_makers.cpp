@@ -216,6 +216,12 @@ void AttachAlignment(MakerContext& ctx) {
   const bool first = !s.in_window;
   ctx.graph.SetSharedBlock(BlockKind::kAlignment, AlignmentValues(a), !a.estimate_alignment);
   ctx.graph.SetSharedBlock(BlockKind::kTimeOffset, {a.time_offset_s}, !a.estimate_time_offset);
+  if (a.estimate_scale) ctx.graph.SetSharedBlock(BlockKind::kGeoScale, {a.scale}, false);
+  if (first && a.estimate_scale) {
+    WindowFactor f = MakeGeoScalePrior(1.0, a.scale_sigma);
+    ctx.window.AddFactor(f);
+    ctx.graph.Archive(f);
+  }
   if (first && a.estimate_alignment)
     ctx.window.AddFactor(MakeAlignmentPrior(a, a.translation_sigma_m, a.rotation_sigma_rad));
   if (first && a.estimate_time_offset) {
@@ -254,7 +260,7 @@ void FactorMaker<core::PositionConstraint>::Make(std::vector<core::PositionConst
       ctx.counts.Add("gnss_batch_only");
       continue;
     }
-    ctx.window.AddFactor(MakePositionFactor(c, *bracket, a.yaw_only, ctx.options));
+    ctx.window.AddFactor(MakePositionFactor(c, *bracket, a, ctx.options));
     ctx.counts.Add("gnss_attached");
   }
   pending = std::move(still_pending);

@@ -35,11 +35,11 @@ void Estimator::AddGnssToJob(GlobalSolveJob& job,
   job.alignment = a;
   job.state.SetSharedBlock(BlockKind::kAlignment, AlignmentValues(a), !a.estimate_alignment);
   job.state.SetSharedBlock(BlockKind::kTimeOffset, {a.time_offset_s}, !a.estimate_time_offset);
+  if (a.estimate_scale) job.state.SetSharedBlock(BlockKind::kGeoScale, {a.scale}, false);
   for (const auto& c : graph_.archive_positions()) {
     const auto bracket = BracketPosition(all, c.stamp_ns + core::FromSeconds(a.time_offset_s),
                                          extrapolate, !a.estimate_time_offset);
-    if (bracket)
-      job.factors.push_back(MakePositionFactor(c, *bracket, a.yaw_only, window_options_));
+    if (bracket) job.factors.push_back(MakePositionFactor(c, *bracket, a, window_options_));
   }
 }
 

@@ -62,6 +62,7 @@ BlockKey Pose(std::int64_t id) { return {BlockKind::kPose, id}; }
 BlockKey SpeedBias(std::int64_t id) { return {BlockKind::kSpeedBias, id}; }
 constexpr BlockKey kAlignment{BlockKind::kAlignment, 0};
 constexpr BlockKey kTimeOffset{BlockKind::kTimeOffset, 0};
+constexpr BlockKey kGeoScale{BlockKind::kGeoScale, 0};
 
 double YawOf(const Eigen::Quaterniond& q) {
   const Eigen::Matrix3d R = q.toRotationMatrix();
@@ -292,29 +293,39 @@ void LandmarkBook::BatchFactors(std::vector<std::int64_t>& landmarks,
   }
 }
 
+namespace {
+template <int kAlignSize, bool kScaled>
+ceres::CostFunction* PositionCost(const core::PositionConstraint& c, const PositionBracket& b,
+                                  const Eigen::Matrix3d& S) {
+  if (!b.b) {
+    return factors::GnssAtPoseFactor<kAlignSize, kScaled>::Create(c.p_geo, c.p_body_antenna, S);
+  }
+  const double tau_a_s = static_cast<double>(c.stamp_ns - b.a_ns) * 1e-9;
+  const double interval_s = static_cast<double>(b.b_ns - b.a_ns) * 1e-9;
+  return factors::GnssInterpolatedFactor<kAlignSize, kScaled>::Create(c.p_geo, c.p_body_antenna, S,
+                                                                      tau_a_s, interval_s);
+}
+}  // namespace
+
 WindowFactor MakePositionFactor(const core::PositionConstraint& c, const PositionBracket& bracket,
-                                bool yaw_only, const WindowOptions& options) {
+                                const frontends::GeoAlignment& a, const WindowOptions& options) {
   WindowFactor f;
   const Eigen::Matrix3d S = c.covariance.llt().matrixL().solve(Eigen::Matrix3d::Identity());
+  constexpr int kYaw = factors::kYawAlignmentSize;
+  constexpr int kFull = factors::kFullAlignmentSize;
+  if (a.yaw_only) {
+    f.cost.reset(a.estimate_scale ? PositionCost<kYaw, true>(c, bracket, S)
+                                  : PositionCost<kYaw, false>(c, bracket, S));
+  } else {
+    f.cost.reset(a.estimate_scale ? PositionCost<kFull, true>(c, bracket, S)
+                                  : PositionCost<kFull, false>(c, bracket, S));
+  }
   if (bracket.b) {
-    const double tau_a_s = static_cast<double>(c.stamp_ns - bracket.a_ns) * 1e-9;
-    const double interval_s = static_cast<double>(bracket.b_ns - bracket.a_ns) * 1e-9;
-    if (yaw_only)
-      f.cost.reset(factors::GnssInterpolatedFactor<factors::kYawAlignmentSize>::Create(
-          c.p_geo, c.p_body_antenna, S, tau_a_s, interval_s));
-    else
-      f.cost.reset(factors::GnssInterpolatedFactor<factors::kFullAlignmentSize>::Create(
-          c.p_geo, c.p_body_antenna, S, tau_a_s, interval_s));
     f.blocks = {Pose(bracket.a), Pose(*bracket.b), kAlignment, kTimeOffset};
   } else {
-    if (yaw_only)
-      f.cost.reset(factors::GnssAtPoseFactor<factors::kYawAlignmentSize>::Create(
-          c.p_geo, c.p_body_antenna, S));
-    else
-      f.cost.reset(factors::GnssAtPoseFactor<factors::kFullAlignmentSize>::Create(
-          c.p_geo, c.p_body_antenna, S));
     f.blocks = {Pose(bracket.a), kAlignment};
   }
+  if (a.estimate_scale) f.blocks.push_back(kGeoScale);
   f.loss = LossOf(options);
   f.source = c.source;
   return f;
@@ -348,6 +359,15 @@ WindowFactor MakeTimeOffsetPrior(double offset_s, double sigma_s) {
   f.cost = std::make_shared<factors::EuclideanPriorFactor<1>>(
       Eigen::Matrix<double, 1, 1>(offset_s), Eigen::Matrix<double, 1, 1>(1.0 / sigma_s));
   f.blocks = {kTimeOffset};
+  f.source = "prior";
+  return f;
+}
+
+WindowFactor MakeGeoScalePrior(double scale, double sigma) {
+  WindowFactor f;
+  f.cost = std::make_shared<factors::EuclideanPriorFactor<1>>(
+      Eigen::Matrix<double, 1, 1>(scale), Eigen::Matrix<double, 1, 1>(1.0 / sigma));
+  f.blocks = {kGeoScale};
   f.source = "prior";
   return f;
 }

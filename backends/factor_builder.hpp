@@ -114,9 +114,10 @@ struct PositionBracket {
   std::optional<std::int64_t> b;  ///< Later keyframe (none: the fix sits on a).
   core::Timestamp b_ns = 0;       ///< Its stamp.
 };
-/// GNSS position through the alignment (and clock offset when bracketed by two keyframes).
+/// GNSS position through the alignment (and clock offset when bracketed by two keyframes; and
+/// the geo-frame's scale block when `a.estimate_scale`).
 WindowFactor MakePositionFactor(const core::PositionConstraint& c, const PositionBracket& bracket,
-                                bool yaw_only, const WindowOptions& options);
+                                const frontends::GeoAlignment& a, const WindowOptions& options);
 
 /// Prior on a keyframe pose (the gauge of the first keyframe).
 WindowFactor MakePosePrior(std::int64_t id, const core::SE3& T_world_body,
@@ -126,6 +127,8 @@ WindowFactor MakeSpeedBiasPrior(std::int64_t id, const core::NavState& state,
                                 const Eigen::Matrix<double, 9, 1>& sigmas);
 /// Prior on the clock offset.
 WindowFactor MakeTimeOffsetPrior(double offset_s, double sigma_s);
+/// Prior on the geo-frame's scale block.
+WindowFactor MakeGeoScalePrior(double scale, double sigma);
 /// Prior on the alignment block from its initial closed-form fit.
 WindowFactor MakeAlignmentPrior(const frontends::GeoAlignment& a, double translation_sigma_m,
                                 double rotation_sigma_rad);

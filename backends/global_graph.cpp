@@ -54,6 +54,9 @@ GlobalSolveResult GlobalGraph::Solve(GlobalSolveJob job, const WindowOptions& wi
                            !a.estimate_alignment);
       solve.SetSharedBlock(BlockKind::kTimeOffset, job.state.SharedBlock(BlockKind::kTimeOffset),
                            !a.estimate_time_offset);
+      if (a.estimate_scale)
+        solve.SetSharedBlock(BlockKind::kGeoScale, job.state.SharedBlock(BlockKind::kGeoScale),
+                             false);
     }
     for (std::int64_t id : job.landmarks)
       solve.AddLandmark(id, job.state.Landmark(id).value_or(0.0));

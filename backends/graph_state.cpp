@@ -211,6 +211,8 @@ std::optional<frontends::GeoAlignment> GraphState::GeoAlignment() const {
     const std::vector<double> offset = SharedBlock(BlockKind::kTimeOffset);
     if (!values.empty()) a.T_geo_world = AlignmentFromValues(values);
     if (!offset.empty()) a.time_offset_s = offset.at(0);
+    const std::vector<double> scale = SharedBlock(BlockKind::kGeoScale);
+    if (a.estimate_scale && !scale.empty()) a.scale = scale.at(0);
   }
   return a;
 }

@@ -15,7 +15,15 @@ namespace fieldslam::backends {
 
 /// What a parameter block is. kLandmark: an inverse depth (1, id = landmark id);
 /// kExtrinsics: the stereo camera in the body [t q] (7, shared, normally constant).
-enum class BlockKind { kPose, kSpeedBias, kAlignment, kTimeOffset, kLandmark, kExtrinsics };
+enum class BlockKind {
+  kPose,
+  kSpeedBias,
+  kAlignment,
+  kTimeOffset,
+  kLandmark,
+  kExtrinsics,
+  kGeoScale
+};
 
 /// Names one parameter block of the window.
 struct BlockKey {

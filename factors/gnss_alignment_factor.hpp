@@ -15,7 +15,10 @@
 /// (s outside [0, 1] extrapolates; the estimator brackets tau with keyframes when it can), and
 ///   r = S (R_geo_world p_world + t_geo_world - p_geo),   S = sqrt_information (3x3).
 /// When a fix coincides with one keyframe the one-pose form uses p_world = t + R l and has no
-/// dt block. Autodiff.
+/// dt block. The scaled forms (kScaled) take one more block, the geo-frame's scale k (1), and
+/// use k R_geo_world p_world + t_geo_world: a log already projected to a map grid (UTM,
+/// Mercator) measures distances with the projection's scale factor, not in metres on the
+/// ground. Autodiff.
 
 #include <ceres/autodiff_cost_function.h>
 
@@ -55,7 +58,7 @@ Eigen::Matrix<T, 3, 1> AntennaInWorld(const T* const pose, const Eigen::Vector3d
 }  // namespace detail
 
 /// The interpolated form: a fix between two keyframes, with a time-offset block.
-template <int kAlignSize>
+template <int kAlignSize, bool kScaled = false>
 class GnssInterpolatedFactor {
  public:
   /// `tau_a_s`: t_fix - t_a in seconds (before dt); `interval_s`: t_b - t_a (> 0).
@@ -70,23 +73,27 @@ class GnssInterpolatedFactor {
   template <typename T>
   bool operator()(const T* const pose_a, const T* const pose_b, const T* const alignment,
                   const T* const dt, T* residuals_ptr) const {
-    const T s = (T(tau_a_s_) + dt[0]) / T(interval_s_);
-    const Eigen::Matrix<T, 3, 1> p_world =
-        (T(1.0) - s) * detail::AntennaInWorld(pose_a, lever_arm_) +
-        s * detail::AntennaInWorld(pose_b, lever_arm_);
-    Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residuals_ptr);
-    r = sqrt_information_.template cast<T>() *
-        (detail::ApplyAlignment<kAlignSize>(alignment, p_world) - p_geo_.template cast<T>());
-    return true;
+    return Residual(pose_a, pose_b, alignment, dt, T(1.0), residuals_ptr);
+  }
+
+  template <typename T>
+  bool operator()(const T* const pose_a, const T* const pose_b, const T* const alignment,
+                  const T* const dt, const T* const scale, T* residuals_ptr) const {
+    return Residual(pose_a, pose_b, alignment, dt, scale[0], residuals_ptr);
   }
 
   /// A new cost function; ownership goes to whoever adds it (the backend keeps it shared).
   static ceres::CostFunction* Create(const Eigen::Vector3d& p_geo, const Eigen::Vector3d& lever_arm,
                                      const Eigen::Matrix3d& sqrt_information, double tau_a_s,
                                      double interval_s) {
-    return new ceres::AutoDiffCostFunction<GnssInterpolatedFactor, 3, kPoseSize, kPoseSize,
-                                           kAlignSize, 1>(
-        new GnssInterpolatedFactor(p_geo, lever_arm, sqrt_information, tau_a_s, interval_s));
+    auto* f = new GnssInterpolatedFactor(p_geo, lever_arm, sqrt_information, tau_a_s, interval_s);
+    if constexpr (kScaled) {
+      return new ceres::AutoDiffCostFunction<GnssInterpolatedFactor, 3, kPoseSize, kPoseSize,
+                                             kAlignSize, 1, 1>(f);
+    } else {
+      return new ceres::AutoDiffCostFunction<GnssInterpolatedFactor, 3, kPoseSize, kPoseSize,
+                                             kAlignSize, 1>(f);
+    }
   }
 
   EIGEN_MAKE_ALIGNED_OPERATOR_NEW
@@ -95,12 +102,26 @@ class GnssInterpolatedFactor {
   const Eigen::Vector3d p_geo_;
   const Eigen::Vector3d lever_arm_;
   const Eigen::Matrix3d sqrt_information_;
+  template <typename T>
+  bool Residual(const T* const pose_a, const T* const pose_b, const T* const alignment,
+                const T* const dt, const T& scale, T* residuals_ptr) const {
+    const T s = (T(tau_a_s_) + dt[0]) / T(interval_s_);
+    const Eigen::Matrix<T, 3, 1> p_world =
+        (T(1.0) - s) * detail::AntennaInWorld(pose_a, lever_arm_) +
+        s * detail::AntennaInWorld(pose_b, lever_arm_);
+    Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residuals_ptr);
+    r = sqrt_information_.template cast<T>() *
+        (detail::ApplyAlignment<kAlignSize>(alignment, Eigen::Matrix<T, 3, 1>(scale * p_world)) -
+         p_geo_.template cast<T>());
+    return true;
+  }
+
   const double tau_a_s_;
   const double interval_s_;
 };
 
 /// The one-pose form: a fix at a keyframe's stamp (no time-offset block).
-template <int kAlignSize>
+template <int kAlignSize, bool kScaled = false>
 class GnssAtPoseFactor {
  public:
   GnssAtPoseFactor(const Eigen::Vector3d& p_geo, const Eigen::Vector3d& lever_arm,
@@ -109,18 +130,24 @@ class GnssAtPoseFactor {
 
   template <typename T>
   bool operator()(const T* const pose, const T* const alignment, T* residuals_ptr) const {
-    Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residuals_ptr);
-    r = sqrt_information_.template cast<T>() *
-        (detail::ApplyAlignment<kAlignSize>(alignment, detail::AntennaInWorld(pose, lever_arm_)) -
-         p_geo_.template cast<T>());
-    return true;
+    return Residual(pose, alignment, T(1.0), residuals_ptr);
+  }
+
+  template <typename T>
+  bool operator()(const T* const pose, const T* const alignment, const T* const scale,
+                  T* residuals_ptr) const {
+    return Residual(pose, alignment, scale[0], residuals_ptr);
   }
 
   /// A new cost function; ownership goes to whoever adds it.
   static ceres::CostFunction* Create(const Eigen::Vector3d& p_geo, const Eigen::Vector3d& lever_arm,
                                      const Eigen::Matrix3d& sqrt_information) {
-    return new ceres::AutoDiffCostFunction<GnssAtPoseFactor, 3, kPoseSize, kAlignSize>(
-        new GnssAtPoseFactor(p_geo, lever_arm, sqrt_information));
+    auto* f = new GnssAtPoseFactor(p_geo, lever_arm, sqrt_information);
+    if constexpr (kScaled) {
+      return new ceres::AutoDiffCostFunction<GnssAtPoseFactor, 3, kPoseSize, kAlignSize, 1>(f);
+    } else {
+      return new ceres::AutoDiffCostFunction<GnssAtPoseFactor, 3, kPoseSize, kAlignSize>(f);
+    }
   }
 
   EIGEN_MAKE_ALIGNED_OPERATOR_NEW
@@ -129,6 +156,16 @@ class GnssAtPoseFactor {
   const Eigen::Vector3d p_geo_;
   const Eigen::Vector3d lever_arm_;
   const Eigen::Matrix3d sqrt_information_;
+
+  template <typename T>
+  bool Residual(const T* const pose, const T* const alignment, const T& scale,
+                T* residuals_ptr) const {
+    Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residuals_ptr);
+    const Eigen::Matrix<T, 3, 1> p_world = scale * detail::AntennaInWorld(pose, lever_arm_);
+    r = sqrt_information_.template cast<T>() *
+        (detail::ApplyAlignment<kAlignSize>(alignment, p_world) - p_geo_.template cast<T>());
+    return true;
+  }
 };
 
 }  // namespace fieldslam::factors

@@ -36,6 +36,16 @@ struct GeoAlignment {
   bool estimate_alignment = true;     ///< False: T_geo_world is fixed (world = geo-frame).
   double translation_sigma_m = 1.0;   ///< Uncertainty of the initial translation, m.
   double rotation_sigma_rad = 0.02;   ///< Uncertainty of the initial rotation, rad.
+  /// Scale k of the geo-frame: p_geo = T_geo_world (k p_world). A log projected to a map grid
+  /// (UTM, Mercator) measures ground distances times the projection's scale factor.
+  double scale = 1.0;
+  bool estimate_scale = false;  ///< The backend refines k (a shared block with a prior at 1).
+  double scale_sigma = 0.01;    ///< 1 sigma of k's prior.
+
+  /// A world position in the geo-frame.
+  Eigen::Vector3d ToGeo(const Eigen::Vector3d& p_world) const {
+    return T_geo_world * (scale * p_world);
+  }
 };
 
 /// A pose in the world a frontend found before the first keyframe (a search over a saved map):
