@@ -3,11 +3,15 @@ add_subdirectory(eval_cli)
 add_executable(fieldslam
   main.cpp
   console.cpp
+  component_names.cpp
   config_command.cpp
   dataset_command.cpp
   demo_command.cpp
   eval_command.cpp
+  glog_route.cpp
+  interrupt.cpp
   map_command.cpp
+  output_folder.cpp
   run_command.cpp
   run_job.cpp
   run_layers.cpp
@@ -35,7 +39,7 @@ target_link_libraries(fieldslam PRIVATE fieldslam::core fieldslam::io fieldslam:
                                         fieldslam::backends fieldslam::mappers fieldslam::api
                                         fieldslam::sim
                                         CLI11::CLI11 nlohmann_json::nlohmann_json
-                                        OpenSSL::Crypto Threads::Threads)
+                                        OpenSSL::Crypto Threads::Threads glog::glog)
 fieldslam_set_warnings(fieldslam)
 
 # Example of embedding the library in another program (README, "Embedding").

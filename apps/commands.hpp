@@ -35,8 +35,12 @@ void AddTerrainCommand(CLI::App& app, Console& console);
 void AddSimulateCommand(CLI::App& app, Console& console);
 
 /// sim::GenerateDataset into `dir` with a console progress line per stage, each labelled
-/// "<label> <stage>" (simulate_command.cpp; `fieldslam simulate` and `fieldslam demo`).
+/// "<label> <stage>" (simulate_command.cpp; `fieldslam simulate` and `fieldslam demo`), and
+/// the folder's manifest (apps/output_folder.hpp; `command` names it). A dataset already in
+/// `dir` is replaced only with `overwrite`. Ctrl-C between batches throws Interrupted
+/// (apps/interrupt.hpp) with the manifest marked interrupted.
 sim::DatasetSummary GenerateWithProgress(const sim::SimOptions& options, const std::string& dir,
-                                         const std::string& label, Console& console);
+                                         const std::string& label, const std::string& command,
+                                         bool overwrite, Console& console);
 
 }  // namespace fieldslam::apps

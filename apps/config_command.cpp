@@ -4,6 +4,7 @@
 
 #include "apps/app_config.hpp"
 #include "apps/commands.hpp"
+#include "apps/component_names.hpp"
 #include "core/atomic_file.hpp"
 #include "core/config.hpp"
 #include "core/strings.hpp"
@@ -103,6 +104,9 @@ void AddConfigCommand(CLI::App& app, Console& console) {
     }
     for (const auto& w : core::LoadYamlFile(*file, overrides, core::VisitOf(config)))
       console.logger()->Warn(w);
+    // What `fieldslam run` refuses before reading data, refused here too.
+    CheckComponentNames(config, frontends::DefaultFrontendRegistry(),
+                        mappers::DefaultMapperRegistry(), *file, overrides);
     const std::string resolved = core::WriteYaml(
         core::VisitOf(config), std::string(kConfigHeader) + "\nresolved from " + *file);
     if (out->empty()) {

@@ -27,6 +27,26 @@ int ExitCodeFor(core::ErrorKind kind) {
   return kExitFailure;
 }
 
+std::string ExitCodesHelp(const std::map<int, std::string>& specific) {
+  const std::map<int, std::string> generic = {
+      {kExitOk, "ok"},
+      {kExitFailure, "unexpected failure"},
+      {kExitUsage, "bad command line"},
+      {kExitConfig, "config error"},
+      {kExitInput, "bad input data"},
+      {kExitNotFound, "file or folder not found"},
+      {kExitIo, "read/write failure"},
+      {kExitNumerical, "numerical failure (degenerate input)"},
+      {kExitInterrupted, "interrupted by Ctrl-C (what was done is saved, marked interrupted)"}};
+  std::string out = "Exit codes:";
+  for (const auto& [code, meaning] : generic) {
+    const auto it = specific.find(code);
+    out += (code == kExitOk ? " " : ", ") + std::to_string(code) + " " +
+           (it == specific.end() ? meaning : it->second);
+  }
+  return out + ".";
+}
+
 namespace {
 
 std::mutex& PrintMutex() {
@@ -66,6 +86,10 @@ void Console::set_level(core::LogLevel level) {
   static_cast<StderrLogger&>(*logger_).level_ = level;
 }
 
+bool Console::quiet() const {
+  return static_cast<const StderrLogger&>(*logger_).level_ > core::LogLevel::kInfo;
+}
+
 void Console::Out(std::string_view line) {
   std::lock_guard<std::mutex> lock(PrintMutex());
   std::cout << line << "\n" << std::flush;
@@ -99,6 +123,7 @@ void Progress::Finish() {
 }
 
 void Progress::Draw(bool final_line) {
+  if (console_.quiet()) return;
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   const double rate = elapsed > 0 ? static_cast<double>(done_) / elapsed : 0.0;

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -27,10 +28,15 @@ enum ExitCode : int {
   kExitNotFound = 5,
   kExitIo = 6,
   kExitNumerical = 7,
+  kExitInterrupted = 130,  ///< Ctrl-C: the work so far was saved, marked interrupted.
 };
 
 /// The exit code for an error kind.
 int ExitCodeFor(core::ErrorKind kind);
+
+/// "Exit codes: 0 ok, 1 unexpected failure, ..., 7 numerical failure (degenerate input)." for
+/// a command's --help: every code, with `specific` meanings in place of the generic ones.
+std::string ExitCodesHelp(const std::map<int, std::string>& specific = {});
 
 /// Prints log records to stderr and results to stdout; owns the verbosity.
 class Console {
@@ -46,6 +52,8 @@ class Console {
   void Log(core::LogLevel level, std::string_view line);
   /// True when stderr is a terminal (progress is drawn as a bar then).
   bool stderr_is_tty() const { return stderr_tty_; }
+  /// True when info records are not printed (--quiet): no progress either.
+  bool quiet() const;
 
  private:
   friend class Progress;
@@ -54,7 +62,7 @@ class Console {
 };
 
 /// Progress of long work on stderr: a bar with rate and ETA on a terminal, otherwise a plain
-/// line every few seconds. Finish() prints the final count and time.
+/// line every few seconds. Finish() prints the final count and time. Nothing under --quiet.
 class Progress {
  public:
   /// `total` = 0 when unknown (no percentage or ETA then). `unit` names the items ("scans").

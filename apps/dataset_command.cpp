@@ -14,7 +14,9 @@
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "core/strings.hpp"
+#include "io/asl_stamps.hpp"
 #include "io/dataset.hpp"
+#include "io/euroc_source.hpp"
 
 namespace fieldslam::apps {
 namespace {
@@ -39,8 +41,9 @@ struct KindStats {
   std::size_t count = 0;
   core::Timestamp first_ns = 0;
   core::Timestamp last_ns = 0;
-  std::size_t points = 0;     // LiDAR points in all scans
-  int width = 0, height = 0;  // first stereo frame's left image, first label/colour image
+  std::size_t points = 0;               // LiDAR points in all scans
+  int width = 0, height = 0;            // first stereo frame's left image, first label/colour image
+  std::vector<core::Timestamp> stamps;  // as the stream yields them (gaps, rate changes)
 
   double DurationS() const { return core::ToSeconds(last_ns - first_ns); }
   double RateHz() const {
@@ -165,6 +168,51 @@ void PrintCalibration(Console& console, const core::SensorRigCalibration& calib)
   }
 }
 
+/// The sensor files of an EuRoC/ASL dataset by stream kind (their raw stamps show clock jumps the
+/// readers repair or skip).
+std::map<std::string, std::string> SensorFiles(const std::string& dataset,
+                                               const io::DatasetOptions& options,
+                                               const std::string& format) {
+  std::map<std::string, std::string> files;
+  if (format != "euroc") return files;
+  const io::EurocLayout layout = io::FindEurocLayout(dataset, io::EurocNamesOf(options));
+  for (const auto& [kind, path] : std::map<std::string, std::string>{{"imu", layout.imu_csv},
+                                                                     {"lidar", layout.lidar_csv},
+                                                                     {"gnss", layout.gnss_csv},
+                                                                     {"stereo", layout.left_csv},
+                                                                     {"label", layout.labels_csv},
+                                                                     {"color", layout.color_csv}})
+    if (!path.empty()) files[kind] = path;
+  return files;
+}
+
+/// "1 (largest 2.000 s at t=1700000020.000 s)"
+std::string EventText(const io::StampEvent& e) {
+  if (e.count == 0) return "0";
+  return std::to_string(e.count) + " (largest " + Fixed(e.largest_s, 3) +
+         " s at t=" + core::FormatSeconds(e.at_ns) + " s)";
+}
+
+nlohmann::json EventJson(const io::StampEvent& e) {
+  return {{"count", e.count}, {"largest_s", e.largest_s}, {"at_stamp_ns", e.at_ns}};
+}
+
+/// The stream's gaps and rate changes, and the file's backward steps, as one report line.
+std::string StampLine(const io::StampStats& stream, const io::StampStats* file) {
+  std::string line = "gaps (> " + Fixed(io::kGapPeriods, 0) + " periods of " +
+                     Fixed(stream.period_s * 1e3, 1) + " ms): " + EventText(stream.gaps) +
+                     "; rate changes: " + std::to_string(stream.rate_changes.count);
+  if (stream.rate_changes.count > 0)
+    line += " (first at t=" + core::FormatSeconds(stream.rate_changes.at_ns) + " s, " +
+            Fixed(stream.first_rate_hz, 1) + " -> " +
+            Fixed(1.0 / stream.rate_changes.largest_s, 1) + " Hz)";
+  if (file)
+    line += "; in the file, stamps going back: " + EventText(file->backward) +
+            (file->backward.count > 0 ? " at data row " + std::to_string(file->backward.index + 1)
+                                      : "");
+  return line;
+}
+
 void RunInfo(const InfoArgs& args, Console& console) {
   io::DatasetOptions options = ResolveOptions(args);
   const auto start = std::chrono::steady_clock::now();
@@ -187,6 +235,7 @@ void RunInfo(const InfoArgs& args, Console& console) {
       if (s.count == 0) s.first_ns = t;
       s.last_ns = t;
       ++s.count;
+      s.stamps.push_back(t);
       if (const auto* scan = std::get_if<std::shared_ptr<const core::LidarScan>>(&*m)) {
         s.points += (*scan)->points.size();
       } else if (const auto* frame = std::get_if<std::shared_ptr<const core::StereoFrame>>(&*m)) {
@@ -218,6 +267,7 @@ void RunInfo(const InfoArgs& args, Console& console) {
                                                                  {"lidar", info.has_lidar},
                                                                  {"stereo", info.has_stereo},
                                                                  {"gnss", info.has_gnss},
+                                                                 {"odometry", info.has_odometry},
                                                                  {"label", info.has_labels},
                                                                  {"color", info.has_color}}) {
     if (present) sensors += (sensors.empty() ? "" : ", ") + kind;
@@ -241,6 +291,16 @@ void RunInfo(const InfoArgs& args, Console& console) {
     console.Out(line);
   }
   if (stats.empty()) console.Out("  no measurements in the selected sensors and window");
+  std::map<std::string, io::StampStats> stream_stamps, file_stamps;
+  for (const auto& [kind, path] : SensorFiles(args.dataset, options, info.format))
+    file_stamps[kind] = io::AnalyzeStamps(io::ReadCsvStamps(path));
+  for (const auto& [kind, s] : stats) {
+    stream_stamps[kind] = io::AnalyzeStamps(s.stamps);
+    const auto file = file_stamps.find(kind);
+    console.Out(
+        "  " + kind + " " +
+        StampLine(stream_stamps[kind], file == file_stamps.end() ? nullptr : &file->second));
+  }
   console.Out("  warnings: " + std::to_string(logger->warnings()));
   PrintCalibration(console, info.calibration);
 
@@ -249,8 +309,10 @@ void RunInfo(const InfoArgs& args, Console& console) {
   j["dataset"] = args.dataset;
   j["path"] = info.path;
   j["format"] = info.format;
-  j["sensors"] = {{"imu", info.has_imu},   {"lidar", info.has_lidar},  {"stereo", info.has_stereo},
-                  {"gnss", info.has_gnss}, {"label", info.has_labels}, {"color", info.has_color}};
+  j["sensors"] = {{"imu", info.has_imu},       {"lidar", info.has_lidar},
+                  {"stereo", info.has_stereo}, {"odometry", info.has_odometry},
+                  {"gnss", info.has_gnss},     {"label", info.has_labels},
+                  {"color", info.has_color}};
   j["has_times"] = info.has_times;
   j["ground_truth"] = {{"path", info.ground_truth_path}, {"format", info.ground_truth_format}};
   j["file_counts"] = info.counts;
@@ -262,6 +324,14 @@ void RunInfo(const InfoArgs& args, Console& console) {
                      {"duration_s", s.DurationS()},
                      {"rate_hz", s.RateHz()}};
     if (kind == "lidar") streams[kind]["points"] = s.points;
+    const io::StampStats& st = stream_stamps[kind];
+    streams[kind]["period_s"] = st.period_s;
+    streams[kind]["gaps"] = EventJson(st.gaps);
+    streams[kind]["rate_changes"] = EventJson(st.rate_changes);
+    if (const auto file = file_stamps.find(kind); file != file_stamps.end()) {
+      streams[kind]["file_backward"] = EventJson(file->second.backward);
+      streams[kind]["file_backward"]["row"] = file->second.backward.index + 1;
+    }
     if (kind == "stereo" || kind == "label" || kind == "color") {
       streams[kind]["width_px"] = s.width;
       streams[kind]["height_px"] = s.height;

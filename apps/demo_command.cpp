@@ -14,10 +14,12 @@
 #include "apps/app_config.hpp"
 #include "apps/commands.hpp"
 #include "apps/demo_config.hpp"
+#include "apps/interrupt.hpp"
 #include "apps/run_job.hpp"
 #include "core/atomic_file.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
+#include "io/manifest.hpp"
 #include "sim/dataset.hpp"
 #include "sim/sim_options.hpp"
 
@@ -47,8 +49,10 @@ std::string Fixed(double v, int digits) {
 void ClearOldDataset(const std::filesystem::path& dataset, core::Logger& log) {
   std::error_code ec;
   if (!std::filesystem::exists(dataset, ec)) return;
-  if (!std::filesystem::exists(dataset / "mav0", ec) ||
-      !std::filesystem::exists(dataset / "groundtruth.tum", ec)) {
+  const bool simulated = std::filesystem::exists(dataset / io::kManifestName, ec) ||
+                         (std::filesystem::exists(dataset / "mav0", ec) &&
+                          std::filesystem::exists(dataset / "groundtruth.tum", ec));
+  if (!simulated) {
     ThrowIo(dataset,
             "exists and is not a simulated dataset; the demo writes its dataset there (choose "
             "another --out)");
@@ -63,7 +67,7 @@ sim::DatasetSummary Simulate(const std::string& config,
                              const std::vector<core::ConfigOverride>& overrides,
                              const std::string& dataset, Console& console) {
   const sim::SimOptions options = sim::LoadSimOptions(config, overrides);
-  return GenerateWithProgress(options, dataset, "demo: simulate", console);
+  return GenerateWithProgress(options, dataset, "demo: simulate", "fieldslam demo", true, console);
 }
 
 void Demo(const DemoArgs& args, Console& console) {
@@ -103,6 +107,9 @@ void Demo(const DemoArgs& args, Console& console) {
   job.command = "fieldslam demo";
   const RunResult result = RunEstimator(job, console);
   PrintRunSummary(job, result, console);
+  if (result.record.interrupted_at_ns) {
+    throw Interrupted("demo interrupted; " + args.out + " holds the estimate up to then");
+  }
   const double total_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   console.Out("  demo finished in " + Fixed(total_s, 1) + " s (simulation " + Fixed(sim_s, 1) +
@@ -131,7 +138,10 @@ void AddDemoCommand(CLI::App& app, Console& console) {
       "trajectory_enu.tum, trajectory_wgs84.csv, trajectory_utm.csv, map.fsmap, config.yaml, "
       "timing.json, "
       "diagnostics.json, report.json/md/html, run.log.");
-  cmd->callback([args, &console] { Demo(*args, console); });
+  cmd->callback([args, &console] {
+    const InterruptScope interrupts;
+    Demo(*args, console);
+  });
 }
 
 }  // namespace fieldslam::apps

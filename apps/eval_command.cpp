@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "apps/commands.hpp"
+#include "apps/eval_cli/estimate_labels.hpp"
 #include "apps/eval_cli/evo_cli.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
@@ -125,25 +126,73 @@ void AddKitti(CLI::App& eval_cmd, Console& console) {
   });
 }
 
+/// `fieldslam eval report`'s command line.
+struct ReportArgs {
+  eval::EvoCliOptions evo;
+  std::vector<std::string> estimates;
+  std::vector<std::string> labels;
+  std::string out = "out/eval";
+  double rpe_delta = 1.0;
+  std::string rpe_unit = "f";
+};
+
+/// Evaluates every estimate; one that cannot be evaluated is listed in the report with the
+/// reason (a usage error stops the command). Writes the report, then fails with the first such
+/// estimate's error kind (the exit code it would have alone), naming all of them.
+void RunReport(const ReportArgs& o, Console& console) {
+  eval::EvoCliOptions rpe_cli = o.evo;
+  rpe_cli.delta = o.rpe_delta;
+  rpe_cli.delta_unit = o.rpe_unit;
+  eval::ReportOptions ro;
+  ro.ape = AsUsage([&] { return eval::ToEvalOptions(o.evo, eval::Metric::kApe); });
+  ro.rpe = AsUsage([&] { return eval::ToEvalOptions(rpe_cli, eval::Metric::kRpe); });
+  const std::vector<std::string> labels =
+      AsUsage([&] { return eval::EstimateLabels(o.estimates, o.labels); });
+  const io::TrajectoryTable ref =
+      AsUsage([&] { return eval::LoadEvoReference(o.evo, console.logger()); });
+  eval::Report report;
+  report.reference = ref.source;
+  for (std::size_t k = 0; k < o.estimates.size(); ++k) {
+    eval::EvoCliOptions one = o.evo;
+    one.est_path = o.estimates[k];
+    try {
+      report.estimates.push_back(AsUsage([&] {
+        const io::TrajectoryTable est = eval::LoadEvoEstimate(one, console.logger());
+        return eval::BuildEstimateReport(ref, est, labels[k], ro, console.logger());
+      }));
+    } catch (const core::Error& e) {
+      report.unevaluated.push_back({labels[k], o.estimates[k], e.what(), e.kind()});
+      console.Log(core::LogLevel::kWarning, labels[k] + ": not evaluated: " + e.what());
+    }
+  }
+  PrintLines(console, eval::ReportToMarkdown(report));
+  const std::string page = eval::WriteReports(o.out, report);
+  console.Log(core::LogLevel::kInfo, "report written: " + page);
+  if (report.unevaluated.empty()) return;
+  std::string names;
+  for (const auto& u : report.unevaluated) names += (names.empty() ? "" : ", ") + u.label;
+  throw core::Error(report.unevaluated.front().kind, core::ErrorLocation{},
+                    std::to_string(report.unevaluated.size()) + " of " +
+                        std::to_string(o.estimates.size()) + " estimates not evaluated (" + names +
+                        "); the report marks them with the reason: " + page);
+}
+
 void AddReport(CLI::App& eval_cmd, Console& console) {
   CLI::App* cmd = eval_cmd.add_subcommand(
       "report",
       "APE + RPE + KITTI drift + per-axis RMSE of one or more estimates against one reference; "
       "writes report.json, report.md and report.html (comparison table for several)");
-  struct Opts {
-    eval::EvoCliOptions evo;
-    std::vector<std::string> estimates;
-    std::string out = "out/eval";
-    double rpe_delta = 1.0;
-    std::string rpe_unit = "f";
-  };
-  auto o = std::make_shared<Opts>();
+  auto o = std::make_shared<ReportArgs>();
   auto& e = o->evo;
   cmd->add_option("format", e.format, "tum, kitti or euroc")
       ->required()
       ->check(CLI::IsMember({"tum", "kitti", "euroc"}));
   cmd->add_option("ref_file", e.ref_path, "Reference trajectory")->required();
   cmd->add_option("est_files", o->estimates, "One or more estimates")->required();
+  cmd->add_option("--label", o->labels,
+                  "Name of an estimate in tables and legends, in the order of the estimates "
+                  "(repeatable; default: the file's stem, with parent folders when two stems "
+                  "are the same, e.g. a/est and b/est)");
   cmd->add_flag("-a,--align", e.align, "SE(3) Umeyama alignment");
   cmd->add_flag("-s,--correct_scale", e.correct_scale, "Scale correction (Sim(3) with -a)");
   cmd->add_flag("--align_origin", e.align_origin, "Origin alignment");
@@ -156,29 +205,16 @@ void AddReport(CLI::App& eval_cmd, Console& console) {
   cmd->add_option("-u,--delta_unit", o->rpe_unit, "RPE delta unit f|m|d|r (default f)")
       ->check(CLI::IsMember({"f", "m", "d", "r"}));
   cmd->add_option("--out", o->out, "Output folder (default out/eval)");
-  cmd->callback([&console, o] {
-    eval::EvoCliOptions rpe_cli = o->evo;
-    rpe_cli.delta = o->rpe_delta;
-    rpe_cli.delta_unit = o->rpe_unit;
-    const eval::EvalOptions ape =
-        AsUsage([&] { return eval::ToEvalOptions(o->evo, eval::Metric::kApe); });
-    const eval::EvalOptions rpe =
-        AsUsage([&] { return eval::ToEvalOptions(rpe_cli, eval::Metric::kRpe); });
-    eval::ReportOptions ro;
-    ro.ape = ape;
-    ro.rpe = rpe;
-    eval::Report report;
-    for (const auto& est_path : o->estimates) {
-      eval::EvoCliOptions one = o->evo;
-      one.est_path = est_path;
-      const auto inputs = eval::LoadEvoInputs(one, console.logger());
-      report.reference = inputs.first.source;
-      report.estimates.push_back(eval::BuildEstimateReport(inputs.first, inputs.second,
-                                                           Stem(est_path), ro, console.logger()));
-    }
-    PrintLines(console, eval::ReportToMarkdown(report));
-    console.Log(core::LogLevel::kInfo, "report written: " + eval::WriteReports(o->out, report));
-  });
+  cmd->footer(
+      "An estimate that cannot be evaluated (no stamps in common with the reference, KITTI "
+      "files of different lengths, no RPE pair, a degenerate alignment, a missing or malformed "
+      "file) is marked with the reason in report.json (not_evaluated), report.md and "
+      "report.html; the others are reported.\n"
+      "Exit codes: 0 every estimate evaluated; 2 bad command line; 4 bad input data, 5 file not "
+      "found, 7 numerical failure (degenerate alignment): of the reference (no report), or of "
+      "an estimate not evaluated (the report is written; with several, the first one's code); "
+      "6 read/write failure.");
+  cmd->callback([&console, o] { RunReport(*o, console); });
 }
 
 void AddRpeForEach(CLI::App& eval_cmd, Console& console) {

@@ -6,6 +6,8 @@
 
 #include "apps/commands.hpp"
 #include "apps/console.hpp"
+#include "apps/glog_route.hpp"
+#include "apps/interrupt.hpp"
 #include "core/error.hpp"
 #include "core/memory.hpp"
 
@@ -13,6 +15,8 @@ int main(int argc, char** argv) {
   using fieldslam::apps::Console;
   fieldslam::core::KeepFreedMemoryForReuse();
   Console console;
+  // Ceres logs through glog: never to the terminal or a file, at debug level to the console.
+  const fieldslam::apps::GlogRoute glog(argc > 0 ? argv[0] : "fieldslam", console.logger());
   CLI::App app{
       "fieldslam: factor-graph multi-sensor SLAM for field robots (LiDAR, stereo, IMU, GNSS).\n"
       "Run a subcommand with --help for its options."};
@@ -43,6 +47,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);  // prints help or the parse error
     return code == 0 ? fieldslam::apps::kExitOk : fieldslam::apps::kExitUsage;
+  } catch (const fieldslam::apps::Interrupted& e) {
+    console.Log(fieldslam::core::LogLevel::kWarning, e.what());
+    return fieldslam::apps::kExitInterrupted;
   } catch (const fieldslam::core::Error& e) {
     console.Log(fieldslam::core::LogLevel::kError, e.what());
     return fieldslam::apps::ExitCodeFor(e.kind());

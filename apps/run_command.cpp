@@ -6,16 +6,23 @@
 #include <string>
 
 #include "apps/commands.hpp"
+#include "apps/interrupt.hpp"
 #include "apps/run_job.hpp"
 #include "frontends/builtin_frontends.hpp"
+#include "mappers/mapper_registry.hpp"
 
 namespace fieldslam::apps {
 
 void AddRunCommand(CLI::App& app, Console& console) {
   auto args = std::make_shared<RunJob>();
-  std::string frontends;
-  for (const auto& [name, doc] : frontends::DefaultFrontendRegistry().Names())
+  // The frontends and mappers as registered (a new one is listed without touching this file).
+  std::string frontends, frontend_docs, mapper_docs;
+  for (const auto& [name, doc] : frontends::DefaultFrontendRegistry().Names()) {
     frontends += (frontends.empty() ? "" : ", ") + name;
+    frontend_docs += "\n  " + name + ": " + doc;
+  }
+  for (const auto& [name, doc] : mappers::DefaultMapperRegistry().Names())
+    mapper_docs += "\n  " + name + ": " + doc;
   CLI::App* cmd = app.add_subcommand(
       "run", "Run the estimator over a dataset (the config's estimator.frontends, of " + frontends +
                  ") and write the trajectory (TUM, KITTI, ENU, WGS84, UTM), the resolved "
@@ -41,11 +48,22 @@ void AddRunCommand(CLI::App& app, Console& console) {
       "  fieldslam simulate --config configs/sim_canal_small.yaml --out /tmp/canal \\\n"
       "      --set sim.lidar.enabled=false --set sim.camera.enabled=false\n"
       "  fieldslam run --config configs/sim_imu_gnss.yaml --dataset /tmp/canal --out /tmp/run\n"
-      "Exit codes: 0 ok, 2 bad command line, 3 config error (unknown key or frontend), 4 bad "
-      "input data or no pose estimated, 5 config or dataset not found, 6 read/write failure.");
+      "Frontends (estimator.frontends):" +
+      frontend_docs + "\nMappers (mapping.mappers):" + mapper_docs + "\n" +
+      ExitCodesHelp(
+          {{kExitConfig, "config error (unknown key, frontend or mapper; value out of range)"},
+           {kExitInput, "bad input data or no pose estimated"},
+           {kExitNotFound, "config, dataset or saved map not found"},
+           {kExitNumerical, "numerical failure (degenerate input)"}}) +
+      " The error is also the last line of run.log once the output folder exists.");
   cmd->callback([args, &console] {
+    const InterruptScope interrupts;
     const RunResult result = RunEstimator(*args, console);
     PrintRunSummary(*args, result, console);
+    if (result.record.interrupted_at_ns) {
+      throw Interrupted("run interrupted; " + args->out +
+                        " holds the estimate up to then (manifest.json: interrupted)");
+    }
   });
 }
 

@@ -5,16 +5,22 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <map>
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <variant>
 #include <vector>
 
 #include "api/saved_map.hpp"
 #include "apps/app_config.hpp"
+#include "apps/component_names.hpp"
+#include "apps/glog_route.hpp"
+#include "apps/interrupt.hpp"
+#include "apps/output_folder.hpp"
 #include "backends/estimator.hpp"
 #include "core/atomic_file.hpp"
 #include "core/config.hpp"
@@ -22,6 +28,7 @@
 #include "frontends/builtin_frontends.hpp"
 #include "frontends/visual/visual_options.hpp"
 #include "io/dataset.hpp"
+#include "io/manifest.hpp"
 #include "mappers/mapper_registry.hpp"
 
 namespace fieldslam::apps {
@@ -61,35 +68,47 @@ void Add(backends::ModuleTiming& t, double ms) {
   t.max_ms = std::max(t.max_ms, ms);
 }
 
-/// Config errors before any data is touched: every name of estimator.frontends registered.
-void CheckFrontendNames(const frontends::FrontendRegistry& registry,
-                        const std::vector<std::string>& names, const std::string& config) {
-  registry.Check(names, config);
-  if (names.empty()) {
-    core::ErrorLocation loc;
-    loc.file = config;
-    loc.key = "estimator.frontends";
-    throw core::Error(core::ErrorKind::kConfig, loc, "no frontend to run");
+/// The measurement kind each built-in frontend consumes, and whether the dataset has it.
+std::vector<std::pair<std::string, bool>> StreamsOf(const std::vector<std::string>& frontends,
+                                                    const io::DatasetInfo& info) {
+  const std::map<std::string, std::pair<std::string, bool>> kinds = {
+      {"lidar", {"lidar", info.has_lidar}},
+      {"visual", {"stereo", info.has_stereo}},
+      {"imu", {"imu", info.has_imu}},
+      {"gnss", {"gnss", info.has_gnss}},
+      {"odometry", {"odometry", info.has_odometry}}};
+  std::vector<std::pair<std::string, bool>> out;
+  for (const auto& f : frontends) {
+    auto it = kinds.find(f);
+    if (it != kinds.end()) out.push_back(it->second);
+  }
+  return out;
+}
+
+/// A configured frontend whose sensor the dataset lacks, or whose stream came out empty, runs
+/// on nothing: say so (the run goes on with the others).
+void WarnAbsentStreams(const RunRecord& r, bool after_stream, core::Logger& log) {
+  const auto& frontends = r.config.estimator.frontends;
+  const auto streams = StreamsOf(frontends, r.info);
+  for (std::size_t i = 0; i < streams.size(); ++i) {
+    const auto& [kind, present] = streams[i];
+    if (!after_stream && !present) {
+      log.Warn("the dataset " + r.info.path + " has no " + kind +
+               " stream, but estimator.frontends names a frontend that reads it");
+    }
+    const auto n = r.measurements.find(kind);
+    if (after_stream && present && (n == r.measurements.end() || n->second == 0)) {
+      log.Warn("no " + kind +
+               " measurement came out of the dataset (empty files, the time window or the "
+               "dataset section's switches): its frontend had nothing to read");
+    }
   }
 }
 
-/// Removes the files an earlier run into the same folder wrote and this one did not (e.g.
-/// trajectory_wgs84.csv of a georeferenced run), so the folder describes one run only.
-void RemoveStaleOutputs(const std::filesystem::path& out, const std::vector<std::string>& written,
-                        core::Logger& log) {
-  for (const char* name :
-       {"trajectory.tum", "trajectory_kitti.txt", "trajectory_enu.tum", "trajectory_wgs84.csv",
-        "trajectory_utm.csv", "report.json", "report.md", "report.html", "point_map.ply",
-        "point_map.pcd", "water_points.ply", "water_layer.geojson", "water_profile.csv",
-        "water_profile.svg", "water_topview.svg", "water_path.csv", "water_control.csv",
-        "water_obstacles.csv", "water_score.json"}) {
-    const std::filesystem::path path = out / name;
-    if (std::find(written.begin(), written.end(), path.string()) != written.end()) continue;
-    std::error_code ec;
-    if (std::filesystem::remove(path, ec)) {
-      log.Info("removed " + path.string() + " of an earlier run (not produced by this one)");
-    }
-  }
+/// The command as typed (run.log's first line, the manifest).
+std::string CommandLine(const RunJob& job) {
+  return job.command + " --config " + job.config + " --dataset " + job.dataset + " --out " +
+         job.out + (job.sets.empty() ? "" : " --set " + Join(job.sets));
 }
 
 /// One measurement to the estimator, or to the mappers: label and colour images are theirs
@@ -130,6 +149,13 @@ void Estimate(const RunJob& job, RunRecord& r, backends::Estimator& estimator,
   {
     Progress progress(console, "run " + r.info.format, source->SizeHint(), "measurements");
     for (;;) {
+      if (InterruptRequested()) {
+        r.interrupted_at_ns = r.last_stamp_ns.value_or(0);
+        log->Warn("interrupted (Ctrl-C) after the measurement at t=" +
+                  core::FormatSeconds(*r.interrupted_at_ns) +
+                  " s: the estimate so far is finished and written, marked interrupted");
+        break;
+      }
       const auto t0 = Clock::now();
       auto m = source->Next();
       const double read_s = SecondsSince(t0);
@@ -154,6 +180,7 @@ void Estimate(const RunJob& job, RunRecord& r, backends::Estimator& estimator,
     progress.Finish();
   }
   WarnUnusedImages(r, host, *log);
+  WarnAbsentStreams(r, true, *log);
   const auto t2 = Clock::now();
   estimator.Finish();
   r.finish_s = SecondsSince(t2);
@@ -243,12 +270,15 @@ RunResult RunEstimator(const RunJob& job, Console& console) {
   const std::vector<std::string> config_warnings =
       core::LoadYamlFile(job.config, overrides, core::VisitOf(r.config));
   const frontends::FrontendRegistry registry = frontends::DefaultFrontendRegistry();
-  CheckFrontendNames(registry, r.config.estimator.frontends, job.config);
   const mappers::MapperRegistry mapper_registry = mappers::DefaultMapperRegistry();
-  mapper_registry.Check(r.config.mapping.mappers, job.config);
+  // Config errors before any data is touched, at the list item's file:line.
+  CheckComponentNames(r.config, registry, mapper_registry, job.config, overrides);
   r.info = io::InspectDataset(job.dataset, r.config.dataset);
 
   auto log = std::make_shared<RunLog>(console.logger());
+  // Ceres' glog records (printed at debug by apps/glog_route) are kept in run.log.
+  const GlogRecorder glog_records(
+      [log](std::string_view record) { log->Keep(core::LogLevel::kDebug, record); });
   for (const auto& w : config_warnings) log->Warn(w);
   std::vector<core::SectionSpec> sections = registry.Sections();
   for (const auto& s : mapper_registry.Sections()) sections.push_back(s);
@@ -268,18 +298,14 @@ RunResult RunEstimator(const RunJob& job, Console& console) {
       MakeMapperHost(r.config.mapping, mapper_registry, setup, estimator);
 
   const std::filesystem::path out(job.out);
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec) {
-    core::ErrorLocation loc;
-    loc.file = job.out;
-    throw core::Error(core::ErrorKind::kIo, loc,
-                      "cannot create the output folder: " + ec.message());
-  }
-  log->Info(job.command + " --config " + job.config + " --dataset " + job.dataset + " --out " +
-            job.out + (job.sets.empty() ? "" : " --set " + Join(job.sets)));
+  const OutputFolder folder(job.out, CommandLine(job), RunOutputNames(), false,
+                            "the output folder holds a dataset (mav0/, velodyne/, image_0/ or "
+                            "sequences/): write the run's outputs elsewhere",
+                            *log);
+  log->Info(CommandLine(job));
   log->Info("dataset " + r.info.path + " (" + r.info.format + "), frontends " +
             Join(r.config.estimator.frontends));
+  WarnAbsentStreams(r, false, *log);
   const std::string log_path = (out / "run.log").string();
   std::vector<std::string>& written = result.written;
   try {
@@ -313,14 +339,22 @@ RunResult RunEstimator(const RunJob& job, Console& console) {
                             Join(r.config.estimator.frontends) +
                             "; diagnostics.json has their counters)");
     }
-    RemoveStaleOutputs(out, written, *log);
     log->Info("run finished in " + Fixed(SecondsSince(start), 2) + " s");
     log->Save(log_path);
-  } catch (...) {
-    // The log of a failed run is complete up to the failure: keep it, then fail with the
-    // original error.
+    if (r.interrupted_at_ns) {
+      folder.Finish("interrupted",
+                    "Ctrl-C after t=" + core::FormatSeconds(*r.interrupted_at_ns) + " s");
+    } else {
+      folder.Finish("complete");
+    }
+    written.push_back((out / io::kManifestName).string());
+  } catch (const std::exception& e) {
+    // The log of a failed run is complete up to the failure and ends with the error (main.cpp
+    // prints it): keep it, then fail with the original error.
+    log->Keep(core::LogLevel::kError, e.what());
     try {
       log->Save(log_path);
+      folder.Finish("failed", e.what());
     } catch (const core::Error&) {
     }
     throw;
@@ -341,6 +375,10 @@ void PrintRunSummary(const RunJob& job, const RunResult& result, Console& consol
               Fixed(r.wall_s > 0 ? stream_s / r.wall_s : 0.0, 1) + "x real time, " +
               Fixed(r.wall_s > 0 ? static_cast<double>(total) / r.wall_s : 0.0, 0) + " Hz), CPU " +
               Fixed(r.cpu_s, 2) + " s");
+  if (r.interrupted_at_ns) {
+    console.Out("  INTERRUPTED after t=" + core::FormatSeconds(*r.interrupted_at_ns) +
+                " s: the outputs hold the run up to then (manifest.json status interrupted)");
+  }
   if (!r.frame_stamps.empty()) {
     const double frames = static_cast<double>(r.frame_stamps.size());
     const auto stereo = r.measurements.find("stereo");
@@ -355,6 +393,9 @@ void PrintRunSummary(const RunJob& job, const RunResult& result, Console& consol
   if (r.geo_alignment) {
     std::string line =
         "  georeferenced: clock offset " + Fixed(r.geo_alignment->time_offset_s, 3) + " s";
+    if (r.geo_alignment->estimate_scale) {
+      line += ", geo-frame scale " + Fixed(r.geo_alignment->scale, 6);
+    }
     if (r.geo_origin) {
       line += ", ENU origin " + Fixed(r.geo_origin->latitude_deg, 7) + " deg, " +
               Fixed(r.geo_origin->longitude_deg, 7) + " deg, " +

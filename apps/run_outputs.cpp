@@ -17,7 +17,10 @@ namespace fieldslam::apps {
 
 void RunLog::Write(core::LogLevel level, std::string_view message) {
   console_->Write(level, message);
-  if (level < core::LogLevel::kInfo) return;
+  if (level >= core::LogLevel::kInfo) Keep(level, message);
+}
+
+void RunLog::Keep(core::LogLevel level, std::string_view message) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (level >= core::LogLevel::kWarning) ++warnings_;
   text_ += core::ToString(level);
@@ -158,10 +161,14 @@ std::vector<std::string> WriteTrajectories(const std::filesystem::path& out, con
   }
 
   if (!r.geo_alignment) return written;
-  const core::SE3& T_geo_world = r.geo_alignment->T_geo_world;
+  const frontends::GeoAlignment& a = *r.geo_alignment;
   core::Trajectory geo;
   geo.reserve(r.trajectory.size());
-  for (const auto& p : r.trajectory) geo.push_back({p.stamp_ns, T_geo_world * p.T_world_body});
+  for (const auto& p : r.trajectory) {
+    core::SE3 T = a.T_geo_world * p.T_world_body;
+    T.translation = a.ToGeo(p.T_world_body.translation);
+    geo.push_back({p.stamp_ns, T});
+  }
   const std::string enu = (out / "trajectory_enu.tum").string();
   io::WriteTum(enu, io::FromTrajectory(geo, enu));
   written.push_back(enu);
@@ -233,13 +240,20 @@ std::string DiagnosticsJson(const RunRecord& r, std::size_t warnings) {
   j["trajectory_poses"] = r.trajectory.size();
   j["input_frames"] = r.frame_stamps.size();
   j["warnings"] = warnings;
+  if (r.interrupted_at_ns) {
+    j["interrupted_at_s"] = core::ToSeconds(*r.interrupted_at_ns);
+  } else {
+    j["interrupted_at_s"] = nullptr;
+  }
   j["frontends"] = r.config.estimator.frontends;
   if (r.geo_alignment) {
     const auto& a = *r.geo_alignment;
     j["geo_alignment"] = {{"T_geo_world", MatrixJson(a.T_geo_world)},
                           {"yaw_only", a.yaw_only},
                           {"time_offset_s", a.time_offset_s},
-                          {"time_offset_estimated", a.estimate_time_offset}};
+                          {"time_offset_estimated", a.estimate_time_offset},
+                          {"scale", a.scale},
+                          {"scale_estimated", a.estimate_scale}};
   } else {
     j["geo_alignment"] = nullptr;
   }
@@ -262,7 +276,9 @@ io::TrajectoryTable ReadGroundTruth(const RunRecord& r, core::Logger& logger,
   if (r.info.ground_truth_format != "kitti") {
     return io::ReadTrajectory(path, io::ParseTrajectoryFormat(r.info.ground_truth_format), sink);
   }
-  const std::filesystem::path times = std::filesystem::path(r.info.path) / "times.txt";
+  const std::filesystem::path times = !r.info.ground_truth_times_path.empty()
+                                          ? std::filesystem::path(r.info.ground_truth_times_path)
+                                          : std::filesystem::path(r.info.path) / "times.txt";
   if (r.info.has_times && std::filesystem::exists(times)) {
     return io::ReadKitti(path, times.string(), sink);
   }
@@ -296,6 +312,9 @@ std::optional<eval::Report> EvaluateRun(const std::filesystem::path& out, const 
   const auto sink = std::make_shared<Forward>(logger);
   eval::Report report;
   report.title = r.command + ": " + r.dataset_path;
+  if (r.interrupted_at_ns) {
+    report.title += " (INTERRUPTED after t=" + core::FormatSeconds(*r.interrupted_at_ns) + " s)";
+  }
   try {
     const io::TrajectoryTable ref = ReadGroundTruth(r, logger, sink);
     io::TrajectoryTable est = r.info.format == "kitti" && !r.frame_stamps.empty()

@@ -13,6 +13,8 @@
 ///                          and the mappers' layer figures (with the water layer's score)
 ///   point_map.*, water_*   the mappers' layers (mappers/, apps/run_layers.hpp)
 ///   run.log                every log record of the run (RunLog)
+///   manifest.json          written first (status running) and last: status complete or
+///                          interrupted, every file with its size and CRC-32 (io/manifest.hpp)
 ///
 /// Every file is written atomically (core/atomic_file.hpp).
 
@@ -43,6 +45,9 @@ class RunLog : public core::Logger {
  public:
   explicit RunLog(core::LoggerPtr console) : console_(std::move(console)) {}
   void Write(core::LogLevel level, std::string_view message) override;
+  /// Keeps a record for run.log at any level without printing it (the run's fatal error, which
+  /// main.cpp prints; glog's records, which apps/glog_route prints at debug).
+  void Keep(core::LogLevel level, std::string_view message);
   /// Warnings and errors so far.
   std::size_t warnings() const;
   /// Writes the records to `path` atomically.
@@ -74,7 +79,9 @@ struct RunRecord {
   std::map<std::string, std::size_t> measurements;  ///< Measurements of the stream per kind.
   std::optional<core::Timestamp> first_stamp_ns;    ///< First stamp of the stream.
   std::optional<core::Timestamp> last_stamp_ns;     ///< Last stamp of the stream.
-  double read_s = 0.0;                              ///< Wall time spent reading the dataset, s.
+  /// Ctrl-C stopped the reading after this stamp: the outputs hold the run up to it.
+  std::optional<core::Timestamp> interrupted_at_ns;
+  double read_s = 0.0;    ///< Wall time spent reading the dataset, s.
   double feed_s = 0.0;    ///< Wall time of Estimator::Feed over the stream (reading excluded), s.
   double finish_s = 0.0;  ///< Wall time of Estimator::Finish (final batch), s.
   double wall_s = 0.0;    ///< Wall time of reading and estimating, s.

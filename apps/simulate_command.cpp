@@ -5,6 +5,8 @@
 #include <vector>
 
 #include "apps/commands.hpp"
+#include "apps/interrupt.hpp"
+#include "apps/output_folder.hpp"
 #include "core/config.hpp"
 #include "sim/dataset.hpp"
 #include "sim/sim_options.hpp"
@@ -12,7 +14,11 @@
 namespace fieldslam::apps {
 
 sim::DatasetSummary GenerateWithProgress(const sim::SimOptions& options, const std::string& dir,
-                                         const std::string& label, Console& console) {
+                                         const std::string& label, const std::string& command,
+                                         bool overwrite, Console& console) {
+  const OutputFolder folder(dir, command, {"config.yaml", "groundtruth.tum"}, overwrite,
+                            "the output folder holds a dataset: pass --overwrite to replace it",
+                            *console.logger());
   std::unique_ptr<Progress> progress;
   std::string stage;
   sim::GenerateHooks hooks;
@@ -27,10 +33,22 @@ sim::DatasetSummary GenerateWithProgress(const sim::SimOptions& options, const s
                                                             : "steps");
     }
     progress->Update(done);
+    // Between batches, on this thread: the files of the batches so far stay, marked.
+    if (InterruptRequested()) throw Interrupted("simulation interrupted in its " + s + " stage");
   };
-  const sim::DatasetSummary summary = sim::GenerateDataset(options, dir, hooks);
-  if (progress) progress->Finish();
-  return summary;
+  try {
+    const sim::DatasetSummary summary = sim::GenerateDataset(options, dir, hooks);
+    if (progress) progress->Finish();
+    folder.Finish("complete");
+    return summary;
+  } catch (const Interrupted& e) {
+    folder.Finish("interrupted", e.what());
+    throw Interrupted(std::string(e.what()) + "; " + dir +
+                      " is incomplete (manifest.json: interrupted) and will not be read");
+  } catch (const std::exception& e) {
+    folder.Finish("failed", e.what());
+    throw;
+  }
 }
 
 void AddSimulateCommand(CLI::App& app, Console& console) {
@@ -40,6 +58,7 @@ void AddSimulateCommand(CLI::App& app, Console& console) {
     std::vector<std::string> sets;
     double duration_s = 0.0;
     bool no_camera = false;
+    bool overwrite = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -56,6 +75,8 @@ void AddSimulateCommand(CLI::App& app, Console& console) {
   cmd->add_option("--duration", args->duration_s, "Recording length, s (overrides sim.duration_s)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--no-camera", args->no_camera, "Skip the stereo camera and labels (fast)");
+  cmd->add_flag("--overwrite", args->overwrite,
+                "Replace a dataset already in --out (an earlier simulation's files are cleared)");
   cmd->callback([args, &console] {
     std::vector<core::ConfigOverride> overrides;
     for (const auto& s : args->sets) overrides.push_back(core::ParseOverride(s));
@@ -71,8 +92,15 @@ void AddSimulateCommand(CLI::App& app, Console& console) {
       options = sim::LoadSimOptions(args->config, overrides);
     }
     const auto start = std::chrono::steady_clock::now();
+    std::string command = "fieldslam simulate" +
+                          (args->config.empty() ? "" : " --config " + args->config) + " --out " +
+                          args->out;
+    for (const auto& s : args->sets) command += " --set " + s;
+    if (args->duration_s > 0.0) command += " --duration " + std::to_string(args->duration_s);
+    if (args->no_camera) command += " --no-camera";
+    const InterruptScope interrupts;
     const sim::DatasetSummary summary =
-        GenerateWithProgress(options, args->out, "simulate", console);
+        GenerateWithProgress(options, args->out, "simulate", command, args->overwrite, console);
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     console.Out("world " + options.world + ", seed " + std::to_string(options.seed) + ", " +

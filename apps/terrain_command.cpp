@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "apps/commands.hpp"
+#include "apps/output_folder.hpp"
 #include "core/atomic_file.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
@@ -89,7 +90,11 @@ void RunTerrain(const TerrainArgs& args, Console& console) {
     at.file = path;
     throw core::Error(e.kind(), at, e.message());
   }
-  std::filesystem::create_directories(args.out);
+  std::string command = "fieldslam terrain --cloud " + args.cloud + " --out " + args.out;
+  if (!args.config.empty()) command += " --config " + args.config;
+  const OutputFolder folder(args.out, command, {"terrain_config.yaml"}, false,
+                            "the output folder holds a dataset: write the terrain elsewhere",
+                            *console.logger());
   terrain::RasterCrs crs =
       args.epsg > 0
           ? terrain::RasterCrs{args.epsg, "EPSG:" + std::to_string(args.epsg), {}}
@@ -98,6 +103,7 @@ void RunTerrain(const TerrainArgs& args, Console& console) {
   const mappers::LayerOutput out = terrain::WriteTerrainOutputs(result, options, crs, args.out);
   core::WriteFileAtomically((std::filesystem::path(args.out) / "terrain_config.yaml").string(),
                             core::WriteYaml(TerrainSection(options)));
+  folder.Finish("complete");
   const double total_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::ostringstream s;

@@ -164,6 +164,10 @@ std::string ReportToJson(const Report& report) {
     ests.push_back(je);
   }
   j["estimates"] = ests;
+  json failed = json::array();
+  for (const auto& u : report.unevaluated)
+    failed.push_back({{"label", u.label}, {"estimate", u.source}, {"reason", u.reason}});
+  j["not_evaluated"] = failed;
   if (!report.sections.empty()) {
     json secs = json::array();
     for (const auto& sec : report.sections) {
@@ -216,7 +220,7 @@ std::string SectionsToMarkdown(const std::vector<ReportSection>& sections) {
 std::string ReportToMarkdown(const Report& report) {
   std::string md = "# " + report.title + "\n\nReference: `" + report.reference + "`\n\n";
   const std::string u = report.estimates.empty() ? "" : report.estimates[0].ape.unit;
-  if (report.estimates.size() > 1) {
+  if (report.estimates.size() + report.unevaluated.size() > 1) {
     md +=
         "## Comparison\n\n| estimate | APE rmse | APE mean | APE median | APE std | APE max |"
         " RPE rmse | drift t (%) | drift r (deg/100 m) |\n|---|---|---|---|---|---|---|---|---|\n";
@@ -227,7 +231,13 @@ std::string ReportToMarkdown(const Report& report) {
             (e.drift ? Fmt(e.drift->t_drift_percent, 3) : "-") + " | " +
             (e.drift ? Fmt(e.drift->r_drift_deg_per_100m, 3) : "-") + " |\n";
     }
+    for (const auto& u : report.unevaluated)
+      md += "| " + u.label + " | not evaluated | - | - | - | - | - | - | - |\n";
     md += "\n";
+  }
+  for (const auto& u : report.unevaluated) {
+    md += "## " + u.label + "\n\nEstimate: `" + u.source + "`\n\n**Not evaluated:** " + u.reason +
+          "\n\n";
   }
   for (const auto& e : report.estimates) {
     md += "## " + e.label + "\n\nEstimate: `" + e.ape.est_name + "`\n\n";

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/error.hpp"
 #include "eval/evaluate.hpp"
 #include "eval/kitti_drift.hpp"
 #include "eval/seed_metrics.hpp"
@@ -33,12 +34,23 @@ struct ReportSection {
   std::vector<std::string> svgs;                          ///< SVG documents shown inline.
 };
 
+/// An estimate that could not be evaluated (no stamps in common with the reference, KITTI files
+/// of different lengths, a degenerate alignment, a missing or malformed file): the report names
+/// it with the reason and reports the others.
+struct UnevaluatedEstimate {
+  std::string label;                               ///< Short name, as an evaluated one's.
+  std::string source;                              ///< The estimate's file.
+  std::string reason;                              ///< The error, with its file and line.
+  core::ErrorKind kind = core::ErrorKind::kInput;  ///< The error's kind (the exit code).
+};
+
 /// A report: one reference, one or more estimates, and optional layer sections.
 struct Report {
   std::string title = "fieldslam trajectory evaluation";  ///< Page title.
   std::string reference;                                  ///< Reference source.
-  std::vector<EstimateReport> estimates;                  ///< One entry per estimate.
-  std::vector<ReportSection> sections;  ///< Layer sections, after the trajectory's.
+  std::vector<EstimateReport> estimates;                  ///< One entry per evaluated estimate.
+  std::vector<UnevaluatedEstimate> unevaluated;  ///< The estimates not evaluated, with why.
+  std::vector<ReportSection> sections;           ///< Layer sections, after the trajectory's.
 };
 
 /// What BuildEstimateReport computes.

@@ -367,7 +367,19 @@ std::string ReportToHtml(const Report& report) {
       ".legend{font-size:13px}.warn{color:#a00}</style></head><body>\n<h1>" +
       Escape(report.title) + "</h1>\n<p>Reference: <code>" + Escape(report.reference) +
       "</code></p>\n";
-  if (report.estimates.empty()) return h + "<p>No estimate.</p></body></html>\n";
+  if (!report.unevaluated.empty()) {
+    h += "<h2>Not evaluated</h2><table><tr><th>estimate</th><th>file</th><th>reason</th></tr>";
+    for (const auto& u : report.unevaluated) {
+      h += "<tr><td>" + Escape(u.label) + "</td><td><code>" + Escape(u.source) +
+           "</code></td><td class=\"warn\" style=\"white-space:normal;text-align:left\">" +
+           Escape(u.reason) + "</td></tr>";
+    }
+    h += "</table>\n";
+  }
+  if (report.estimates.empty()) {
+    return h + "<p>No estimate" + (report.unevaluated.empty() ? "" : " evaluated") +
+           ".</p></body></html>\n";
+  }
   h += "<h2>Statistics</h2><table><tr><th>estimate / metric</th><th>rmse</th><th>mean</th>"
        "<th>median</th><th>std</th><th>min</th><th>max</th><th>sse</th><th>count</th></tr>";
   for (const auto& e : report.estimates) {

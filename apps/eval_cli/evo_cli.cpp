@@ -1,6 +1,7 @@
 #include "apps/eval_cli/evo_cli.hpp"
 
 #include <cmath>
+#include <utility>
 
 #include "core/error.hpp"
 
@@ -103,16 +104,24 @@ EvalOptions ToEvalOptions(const EvoCliOptions& o, Metric metric) {
 
 std::pair<io::TrajectoryTable, io::TrajectoryTable> LoadEvoInputs(const EvoCliOptions& o,
                                                                   const core::LoggerPtr& logger) {
-  if (o.format == "kitti") {
-    return {io::ReadKitti(o.ref_path, o.ref_times, logger),
-            io::ReadKitti(o.est_path, o.est_times, logger)};
-  }
+  io::TrajectoryTable ref = LoadEvoReference(o, logger);
+  return {std::move(ref), LoadEvoEstimate(o, logger)};
+}
+
+io::TrajectoryTable LoadEvoReference(const EvoCliOptions& o, const core::LoggerPtr& logger) {
+  if (o.format == "kitti") return io::ReadKitti(o.ref_path, o.ref_times, logger);
   if (!o.ref_times.empty() || !o.est_times.empty()) {
     core::ThrowInvalidArgument("--ref_times/--est_times apply to kitti only");
   }
-  if (o.format == "euroc")
-    return {io::ReadEuroc(o.ref_path, logger), io::ReadTum(o.est_path, logger)};
-  return {io::ReadTum(o.ref_path, logger), io::ReadTum(o.est_path, logger)};
+  return o.format == "euroc" ? io::ReadEuroc(o.ref_path, logger) : io::ReadTum(o.ref_path, logger);
+}
+
+io::TrajectoryTable LoadEvoEstimate(const EvoCliOptions& o, const core::LoggerPtr& logger) {
+  if (o.format == "kitti") return io::ReadKitti(o.est_path, o.est_times, logger);
+  if (!o.ref_times.empty() || !o.est_times.empty()) {
+    core::ThrowInvalidArgument("--ref_times/--est_times apply to kitti only");
+  }
+  return io::ReadTum(o.est_path, logger);
 }
 
 }  // namespace fieldslam::eval

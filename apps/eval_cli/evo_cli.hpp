@@ -56,5 +56,11 @@ EvalOptions ToEvalOptions(const EvoCliOptions& options, Metric metric);
 /// Reads REF and EST as the format says (euroc: csv reference, TUM estimate).
 std::pair<io::TrajectoryTable, io::TrajectoryTable> LoadEvoInputs(
     const EvoCliOptions& options, const core::LoggerPtr& logger = core::NullLogger());
+/// Reads REF alone (as LoadEvoInputs does).
+io::TrajectoryTable LoadEvoReference(const EvoCliOptions& options,
+                                     const core::LoggerPtr& logger = core::NullLogger());
+/// Reads EST alone (as LoadEvoInputs does).
+io::TrajectoryTable LoadEvoEstimate(const EvoCliOptions& options,
+                                    const core::LoggerPtr& logger = core::NullLogger());
 
 }  // namespace fieldslam::eval

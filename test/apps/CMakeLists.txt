@@ -24,6 +24,30 @@ fieldslam_cli_test(config_range 3 "out_of_range.yaml:3:.*out of range"
 fieldslam_cli_test(config_set_typo 3 "--set dataset.kiti.sequence.*did you mean 'kitti'"
                    $<TARGET_FILE:fieldslam> config --check ${PROJECT_SOURCE_DIR}/configs/kitti.yaml
                    --set dataset.kiti.sequence=06)
+# A bad --set value names the --set argument; names the registries refuse are refused by
+# config --check as by run, at the list item's file:line.
+fieldslam_cli_test(config_set_bad_value 3 "error: --set backend.window_size=abc: 'backend.window_size': expected an integer"
+                   $<TARGET_FILE:fieldslam> config --check ${PROJECT_SOURCE_DIR}/configs/sim_imu_gnss.yaml
+                   --set backend.window_size=abc)
+fieldslam_cli_test(config_unknown_frontend 3 "unknown_frontend.yaml:5:7: 'estimator.frontends': unknown frontend 'vsual' \\(known: gnss, imu, lidar, odometry, visual\\)"
+                   $<TARGET_FILE:fieldslam> config --check ${FIXTURES}/unknown_frontend.yaml)
+fieldslam_cli_test(run_unknown_frontend_line 3 "unknown_frontend.yaml:5:7: 'estimator.frontends': unknown frontend 'vsual'"
+                   $<TARGET_FILE:fieldslam> run --config ${FIXTURES}/unknown_frontend.yaml
+                   --dataset /nonexistent/sim_flight --out ${CMAKE_CURRENT_BINARY_DIR}/run_missing)
+fieldslam_cli_test(config_repeated_mapper 3 "repeated_mapper.yaml:4:31: 'mapping.mappers': 'point_map' is listed twice"
+                   $<TARGET_FILE:fieldslam> config --check ${FIXTURES}/repeated_mapper.yaml)
+fieldslam_cli_test(config_unknown_frontend_set 3 "--set estimator.frontends=\\[imu,foo\\]: 'estimator.frontends': unknown frontend 'foo'"
+                   $<TARGET_FILE:fieldslam> config --check ${PROJECT_SOURCE_DIR}/configs/sim_imu_gnss.yaml
+                   --set estimator.frontends=[imu,foo])
+# run --help names every exit code and every registered frontend and mapper.
+add_test(NAME apps.run_help_complete
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_help.sh $<TARGET_FILE:fieldslam> ${PROJECT_SOURCE_DIR})
+set_tests_properties(apps.run_help_complete PROPERTIES LABELS unit)
+# -q prints no progress; a failed run's error is the last line of its run.log.
+add_test(NAME apps.quiet_and_run_log
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/quiet_and_run_log.sh $<TARGET_FILE:fieldslam>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/quiet_and_run_log)
+set_tests_properties(apps.quiet_and_run_log PROPERTIES TIMEOUT 300 LABELS scenario)
 fieldslam_cli_test(config_conflict 2 "exclude each other"
                    $<TARGET_FILE:fieldslam> config --defaults --check ${FIXTURES}/typo.yaml)
 fieldslam_cli_test(config_missing_file 2 "File does not exist"
@@ -123,6 +147,14 @@ if(EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/evo_test/ROS_example.bag)
                      ${FIELDSLAM_SHARED_DATA_DIR}/evo_test/ROS_example.bag groundtruth odom
                      -b 10 -t 0.1)
 endif()
+# eval report with an estimate that cannot be evaluated (no stamps in common; a short KITTI
+# result): marked with the reason, the others reported with evo's figures, exit code 4; labels.
+if(EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/evo_test/KITTI_00_ORB.txt)
+  add_test(NAME apps.eval_report_marks_unevaluated
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/eval_report_unevaluated.sh $<TARGET_FILE:fieldslam>
+                   ${FIELDSLAM_SHARED_DATA_DIR}/evo_test ${CMAKE_CURRENT_BINARY_DIR}/eval_report_unevaluated)
+  set_tests_properties(apps.eval_report_marks_unevaluated PROPERTIES TIMEOUT 300 LABELS realdata)
+endif()
 fieldslam_cli_test(eval_rpe_for_each_counts 2 "as many of one as of the other"
                    $<TARGET_FILE:fieldslam> eval rpe-for-each tum ref.tum est.tum -b 10 20 -t 0.1)
 
@@ -132,6 +164,12 @@ add_test(NAME apps.run_sim_imu_gnss
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_sim.sh $<TARGET_FILE:fieldslam>
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/run_sim)
 set_tests_properties(apps.run_sim_imu_gnss PROPERTIES TIMEOUT 600 LABELS scenario)
+# Interrupted work never looks finished: Ctrl-C in simulate and run, manifests, refusals.
+add_test(NAME apps.interrupted_work_is_marked_and_refused
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/interrupted_work.sh $<TARGET_FILE:fieldslam>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/interrupted_work)
+set_tests_properties(apps.interrupted_work_is_marked_and_refused PROPERTIES TIMEOUT 300
+                     LABELS scenario)
 # Bad input to fieldslam run: a missing dataset or config names the path; an unknown frontend
 # is a config error naming the known ones (checked before the dataset is opened).
 fieldslam_cli_test(run_missing_dataset 5 "/nonexistent/sim_flight"
@@ -182,6 +220,13 @@ if(EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans)
                    ${PROJECT_SOURCE_DIR}/configs/lidar_only.yaml
                    ${CMAKE_CURRENT_BINARY_DIR}/suspect_scan)
   set_tests_properties(apps.run_flags_a_scan_from_elsewhere PROPERTIES TIMEOUT 300 LABELS realdata)
+  # GNSS fusion as a dataset run: another system's trajectory plus a real GPS log.
+  add_test(NAME apps.run_fuses_kitti00_odometry_and_gps
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/kitti00_gps_run.sh $<TARGET_FILE:fieldslam>
+                   ${PROJECT_SOURCE_DIR}/configs/kitti00_gps_odometry.yaml
+                   ${FIELDSLAM_SHARED_DATA_DIR}/kitti00_gps
+                   ${CMAKE_CURRENT_BINARY_DIR}/kitti00_gps_run)
+  set_tests_properties(apps.run_fuses_kitti00_odometry_and_gps PROPERTIES TIMEOUT 300 LABELS realdata)
   fieldslam_realdata_cli_test(run_localize_without_map 3 "estimator.map.*name the saved map"
                      $<TARGET_FILE:fieldslam> run --config ${PROJECT_SOURCE_DIR}/configs/lidar_only.yaml
                      --dataset ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans --set estimator.mode=localize
@@ -198,6 +243,21 @@ if(EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/kitti06_stereo)
                    ${FIELDSLAM_SHARED_DATA_DIR}/kitti06_stereo ${PROJECT_SOURCE_DIR}/configs/kitti_stereo.yaml
                    ${CMAKE_CURRENT_BINARY_DIR}/run_localize_stereo 51)
   set_tests_properties(apps.run_localize_stereo_on_a_saved_map PROPERTIES TIMEOUT 300 LABELS realdata)
+endif()
+# No line of Ceres or glog on stderr (simulate, run, eval); with the real scans, Ceres' rank
+# deficiency warning of a degenerate window kept in run.log and printed only with -v.
+if(EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/kitti_raw_excerpt AND EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans)
+  add_test(NAME apps.no_glog_on_stderr
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/no_glog_on_stderr.sh $<TARGET_FILE:fieldslam>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/no_glog
+                   ${FIELDSLAM_SHARED_DATA_DIR}/kitti_raw_excerpt
+                   ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans/000003.bin)
+  set_tests_properties(apps.no_glog_on_stderr PROPERTIES TIMEOUT 300 LABELS realdata)
+else()
+  add_test(NAME apps.no_glog_on_stderr
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/no_glog_on_stderr.sh $<TARGET_FILE:fieldslam>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/no_glog)
+  set_tests_properties(apps.no_glog_on_stderr PROPERTIES TIMEOUT 300 LABELS unit)
 endif()
 fieldslam_cli_test(run_no_dataset_option 2 "--dataset is required"
                    $<TARGET_FILE:fieldslam> run --config ${PROJECT_SOURCE_DIR}/configs/sim_imu_gnss.yaml

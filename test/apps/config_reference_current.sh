@@ -19,6 +19,6 @@ missing=0
 while read -r key _; do
   [ "$key" = "key" ] && continue
   [ -z "$key" ] && continue
-  if ! grep -q -- "\`$key\`" "$page"; then echo "$page lacks option \`$key\`"; missing=1; fi
+  if ! grep -qF -- "\`$key\`" "$page"; then echo "$page lacks option \`$key\`"; missing=1; fi
 done < <("$fieldslam" config --defaults)
 exit "$missing"
