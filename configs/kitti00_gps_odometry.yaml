@@ -2,6 +2,16 @@
 # real GPS of the drive (../shared/data/kitti00_gps: local metric frame, its own clock).
 # The world is the odometry's first camera frame (y down), so the GPS alignment is full 3-D;
 # the receiver clock is searched within +-1 s of the configured offset and then estimated.
+# fieldslam run --config configs/kitti00_gps_odometry.yaml --dataset ../shared/data/kitti00_gps
+# (paths below are taken from the dataset folder).
+dataset:
+  format: odometry
+  ground_truth: ../kitti_gt/poses/00.txt
+  odometry:
+    trajectory: ../evo_test/KITTI_00_ORB.txt
+    times: ../evo_test/KITTI_00_gt_times.txt
+    gnss: KittiGps_converted.txt
+    gnss_clock: first_pose
 estimator:
   frontends: [odometry, gnss]
   keyframe_min_translation_m: 0.5

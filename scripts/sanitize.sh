@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Builds the whole suite with AddressSanitizer + UndefinedBehaviorSanitizer (gcc, RelWithDebInfo,
+# in ./build-asan) and runs it through ctest. Any sanitizer report fails the test that made it
+# (halt_on_error; UBSan reports are errors too); leaks are reported at exit.
+#   scripts/sanitize.sh                  # every test
+#   scripts/sanitize.sh -L unit          # extra arguments go to ctest (a label, -R regex, ...)
+# Under the sanitizers the suite runs about three times slower; the per-test timeout is raised.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/install_deps.sh
+BUILD_DIR="${FIELDSLAM_ASAN_BUILD_DIR:-build-asan}"
+JOBS="${FIELDSLAM_JOBS:-$(nproc)}"
+FLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
+if [ ! -f "$BUILD_DIR/CMakeCache.txt" ]; then
+  GENERATOR=()
+  if command -v ninja >/dev/null 2>&1; then GENERATOR=(-G Ninja); fi
+  cmake -S . -B "$BUILD_DIR" "${GENERATOR[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DCMAKE_CXX_FLAGS="$FLAGS" -DCMAKE_C_FLAGS="$FLAGS" \
+    -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+    -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
+fi
+cmake --build "$BUILD_DIR" --parallel "$JOBS"
+export ASAN_OPTIONS="${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=0}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
+exec ctest --test-dir "$BUILD_DIR" --output-on-failure --parallel "$JOBS" --timeout 1800 "$@"
