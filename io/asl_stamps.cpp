@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "io/asl_csv.hpp"
 #include "io/line_reader.hpp"
@@ -26,6 +27,14 @@ core::Timestamp Median(std::vector<core::Timestamp> v) {
 
 constexpr std::size_t kWarnedRows = 3;  // rows of a run of skipped rows that warn each
 
+// Stamps are any int64 a file holds: sums and differences of two of them are taken in 128 bits,
+// and a re-basing whose result would not fit an int64 is refused (the row is skipped).
+__extension__ typedef __int128 Wide;  // GCC and Clang on 64-bit targets
+bool FitsStamp(Wide v) {
+  return v >= std::numeric_limits<core::Timestamp>::min() &&
+         v <= std::numeric_limits<core::Timestamp>::max();
+}
+
 }  // namespace
 
 StampGuard::StampGuard(std::string file, core::LoggerPtr logger)
@@ -33,41 +42,50 @@ StampGuard::StampGuard(std::string file, core::LoggerPtr logger)
 
 bool StampGuard::NeedsNext(core::Timestamp raw_ns) const {
   return last_ && period_ns_ > 0 &&
-         *last_ - (raw_ns + offset_ns_) >= core::FromSeconds(kClockJumpMinS);
+         Wide{*last_} - (Wide{raw_ns} + offset_ns_) >= core::FromSeconds(kClockJumpMinS);
 }
 
 std::optional<core::Timestamp> StampGuard::Check(core::Timestamp raw_ns, std::int64_t line,
                                                  std::optional<core::Timestamp> next_raw_ns) {
-  const core::Timestamp stamp = raw_ns + offset_ns_;
+  const Wide stamp = Wide{raw_ns} + offset_ns_;
+  if (!FitsStamp(stamp)) {
+    Skip(raw_ns, line);
+    return std::nullopt;
+  }
   if (last_ && stamp <= *last_) {
-    const bool continues = NeedsNext(raw_ns) && next_raw_ns && *next_raw_ns + offset_ns_ > stamp &&
-                           *next_raw_ns - raw_ns <= 3 * period_ns_ &&
-                           *next_raw_ns + offset_ns_ <= *last_;
-    if (!continues) {
-      Skip(stamp, line);
+    const Wide next = next_raw_ns ? Wide{*next_raw_ns} + offset_ns_ : 0;
+    const bool continues = NeedsNext(raw_ns) && next_raw_ns && next > stamp &&
+                           Wide{*next_raw_ns} - raw_ns <= Wide{3} * period_ns_ && next <= *last_;
+    const Wide jump = Wide{*last_} - stamp;
+    const Wide offset = Wide{offset_ns_} + jump + period_ns_;
+    if (!continues || !FitsStamp(offset) || !FitsStamp(Wide{raw_ns} + offset)) {
+      Skip(static_cast<core::Timestamp>(stamp), line);
       return std::nullopt;
     }
     // The clock jumped back and runs on: re-base it so the stream continues one period on.
     EndSkipRun();
-    const core::Timestamp jump = *last_ - stamp;
-    offset_ns_ += jump + period_ns_;
+    offset_ns_ = static_cast<core::Timestamp>(offset);
     ++jumps_;
     logger_->Warn(file_ + ":" + std::to_string(line) + ": the clock jumps back " +
-                  SecondsText(jump) + " at stamp " + std::to_string(raw_ns) + " ns (previous " +
-                  std::to_string(*last_) + " ns) and runs on from there; the stamps from this " +
+                  SecondsText(static_cast<core::Timestamp>(jump)) + " at stamp " +
+                  std::to_string(raw_ns) + " ns (previous " + std::to_string(*last_) +
+                  " ns) and runs on from there; the stamps from this " +
                   "row on are re-based by +" + SecondsText(offset_ns_) +
                   " (one sample period after the previous row)");
     last_ = raw_ns + offset_ns_;
     return last_;
   }
   EndSkipRun();
-  if (last_) period_ns_ = stamp - *last_;
-  last_ = stamp;
-  return stamp;
+  // An interval past int64 (stamps at both ends of the range) is no sample period.
+  if (last_)
+    period_ns_ = FitsStamp(stamp - *last_) ? static_cast<core::Timestamp>(stamp - *last_) : 0;
+  last_ = static_cast<core::Timestamp>(stamp);
+  return last_;
 }
 
 void StampGuard::Skip(core::Timestamp stamp_ns, std::int64_t line) {
   ++skipped_;
+  if (!last_) last_ = stamp_ns;  // only a stamp past int64 after re-basing gets here first
   if (run_++ == 0) run_first_line_ = line;
   if (run_ > kWarnedRows) return;
   logger_->Warn(
@@ -89,8 +107,10 @@ StampStats AnalyzeStamps(const std::vector<core::Timestamp>& stamps) {
   StampStats s;
   s.count = stamps.size();
   std::vector<core::Timestamp> intervals;
-  for (std::size_t k = 1; k < stamps.size(); ++k)
-    if (stamps[k] > stamps[k - 1]) intervals.push_back(stamps[k] - stamps[k - 1]);
+  for (std::size_t k = 1; k < stamps.size(); ++k) {
+    const Wide d = Wide{stamps[k]} - stamps[k - 1];
+    if (d > 0 && FitsStamp(d)) intervals.push_back(static_cast<core::Timestamp>(d));
+  }
   const core::Timestamp period = Median(intervals);
   s.period_s = core::ToSeconds(period);
   const auto note = [](StampEvent& e, double size_s, core::Timestamp at, std::size_t index) {
@@ -101,11 +121,12 @@ StampStats AnalyzeStamps(const std::vector<core::Timestamp>& stamps) {
     }
   };
   for (std::size_t k = 1; k < stamps.size(); ++k) {
-    const core::Timestamp d = stamps[k] - stamps[k - 1];
-    if (d <= 0) {
-      note(s.backward, core::ToSeconds(-d), stamps[k - 1], k);
-    } else if (period > 0 && static_cast<double>(d) > kGapPeriods * static_cast<double>(period)) {
-      note(s.gaps, core::ToSeconds(d), stamps[k - 1], k);
+    const Wide wide = Wide{stamps[k]} - stamps[k - 1];
+    const double d = static_cast<double>(wide);
+    if (wide <= 0) {
+      note(s.backward, -d * 1e-9, stamps[k - 1], k);
+    } else if (period > 0 && d > kGapPeriods * static_cast<double>(period)) {
+      note(s.gaps, d * 1e-9, stamps[k - 1], k);
     }
   }
   // Rate changes: block medians of the positive intervals against the previous block's.

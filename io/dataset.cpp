@@ -60,6 +60,7 @@ EurocSensorNames EurocNamesOf(const DatasetOptions& options) {
   names.gnss = options.euroc.gnss;
   names.labels = options.euroc.labels;
   names.color = options.euroc.color;
+  names.sonar = options.euroc.sonar;
   return names;
 }
 
@@ -151,11 +152,13 @@ DatasetInfo InspectDataset(const std::string& path, const DatasetOptions& option
     info.has_gnss = !layout.gnss_csv.empty();
     info.has_labels = !layout.labels_csv.empty();
     info.has_color = !layout.color_csv.empty();
+    info.has_sonar = !layout.sonar_csv.empty();
     if (info.has_imu) info.counts["imu"] = CountDataLines(layout.imu_csv);
     if (info.has_lidar) info.counts["lidar"] = CountDataLines(layout.lidar_csv);
     if (info.has_gnss) info.counts["gnss"] = CountDataLines(layout.gnss_csv);
     if (info.has_labels) info.counts["label"] = CountDataLines(layout.labels_csv);
     if (info.has_color) info.counts["color"] = CountDataLines(layout.color_csv);
+    if (info.has_sonar) info.counts["sonar"] = CountDataLines(layout.sonar_csv);
     if (info.has_stereo) {
       info.counts["stereo"] =
           std::min(CountDataLines(layout.left_csv), CountDataLines(layout.right_csv));
@@ -215,6 +218,7 @@ std::unique_ptr<MeasurementSource> OpenDataset(const std::string& path,
   euroc.gnss = options.gnss;
   euroc.labels = options.labels;
   euroc.color = options.color;
+  euroc.sonar = options.sonar;
   euroc.decode_images = options.decode_images;
   euroc.stereo_sync_tolerance_ns = options.euroc.stereo_sync_tolerance_ns;
   euroc.start_s = options.start_s;

@@ -63,6 +63,7 @@ struct DatasetOptions {
     std::string gnss = "gnss0";              ///< GNSS folder inside mav0 (simulator).
     std::string labels = "label0";           ///< Class-label image folder inside mav0.
     std::string color = "color0";            ///< Colour image folder inside mav0.
+    std::string sonar = "sonar0";            ///< Sonar folder inside mav0 (simulator).
     long long stereo_sync_tolerance_ns = 0;  ///< Max stamp difference of a stereo pair, ns.
     /// Describes the fields to the config machinery (core/config.hpp).
     void Visit(core::ConfigVisitor& v) {
@@ -80,6 +81,10 @@ struct DatasetOptions {
               core::Spec("",
                          "colour image folder inside mav0 (data.csv + data/ 8-bit colour PNGs; "
                          "read when dataset.color is true)"));
+      v.Field("sonar", sonar,
+              core::Spec("",
+                         "sonar folder inside mav0 (data.csv + sensor.yaml; the simulator's "
+                         "field world; read when dataset.sonar is true)"));
       v.Field("stereo_sync_tolerance_ns", stereo_sync_tolerance_ns,
               core::Spec("ns",
                          "largest |t_left - t_right| paired into one stereo frame "
@@ -143,6 +148,7 @@ struct DatasetOptions {
   bool gnss = true;             ///< Yield GNSS fixes when the dataset has them.
   bool labels = false;          ///< Yield class-label images (EuRoC/ASL <labels>/ must exist).
   bool color = false;           ///< Yield colour images (EuRoC/ASL <color>/ must exist).
+  bool sonar = false;           ///< Yield sonar ranges when the dataset has them (mav0/sonar0).
   bool decode_images = true;    ///< Decode image pixels (false: frames carry file paths only).
   double start_s = 0.0;         ///< Skip this long after the first stamp, s.
   double duration_s = 0.0;      ///< Stop this long after start_s, s (0: to the end).
@@ -175,6 +181,10 @@ struct DatasetOptions {
             core::Spec("",
                        "read colour images (mav0/color0/) for the semantic mapper's classical "
                        "labeler"));
+    v.Field("sonar", sonar,
+            core::Spec("",
+                       "read sonar ranges (mav0/sonar0/ of simulated field datasets) for the "
+                       "plant mapper (fieldslam vegetation); no estimator uses them"));
     v.Field("decode_images", decode_images,
             core::Spec("",
                        "decode image pixels; false yields frames with file paths only "
@@ -209,12 +219,14 @@ struct DatasetInfo {
   bool has_odometry = false;               ///< The dataset has another system's odometry.
   bool has_labels = false;                 ///< The dataset has class-label images.
   bool has_color = false;                  ///< The dataset has colour images.
+  bool has_sonar = false;                  ///< The dataset has sonar ranges (mav0/sonar0).
   bool has_times = true;                   ///< Stamps come from the data (false: KITTI index).
   std::string ground_truth_path;           ///< Ground-truth file, empty when none.
   std::string ground_truth_format;         ///< "kitti", "euroc" or empty (io/trajectory_io.hpp).
   /// Stamps of a KITTI ground truth when not the sequence's times.txt (odometry datasets).
   std::string ground_truth_times_path;
-  /// Items per sensor kind ("imu", "lidar", "stereo", "gnss", "label", "color", "odometry") in
+  /// Items per sensor kind ("imu", "lidar", "stereo", "gnss", "label", "color", "sonar",
+  /// "odometry") in
   /// the files,
   /// before any skipping.
   std::map<std::string, std::size_t> counts;

@@ -15,6 +15,8 @@
 #include "io/file_bytes.hpp"
 #include "io/image_io.hpp"
 #include "io/line_reader.hpp"
+#include "io/read_ahead_stream.hpp"
+#include "io/sonar_stream.hpp"
 #include "io/stamp_checker.hpp"
 
 namespace fieldslam::io {
@@ -146,7 +148,7 @@ CameraYaml ReadCameraYaml(const std::string& file) {
   return cam;
 }
 
-class EurocImuStream : public StampedStream {
+class EurocImuStream : public ReadAheadStream<core::ImuSample> {
  public:
   EurocImuStream(const std::string& path, core::LoggerPtr logger)
       : reader_(path),
@@ -154,19 +156,6 @@ class EurocImuStream : public StampedStream {
         logger_(std::move(logger)),
         size_(CountDataLines(path)) {}
 
-  std::optional<core::Timestamp> PeekStamp() override {
-    if (!next_ && !ended_) ReadNext();
-    if (!next_) return std::nullopt;
-    return next_->stamp_ns;
-  }
-  std::optional<core::Measurement> Take() override {
-    PeekStamp();
-    if (!next_) return std::nullopt;
-    core::Measurement m(*next_);
-    next_.reset();
-    return m;
-  }
-  void Skip() override { Take(); }
   std::size_t SizeHint() const override { return size_; }
 
  private:
@@ -208,7 +197,7 @@ class EurocImuStream : public StampedStream {
     return std::nullopt;
   }
 
-  void ReadNext() {
+  void ReadNext() override {
     while (true) {
       std::optional<Row> row = std::move(lookahead_);
       lookahead_.reset();
@@ -221,11 +210,11 @@ class EurocImuStream : public StampedStream {
       }
       const auto stamp = guard_.Check(row->sample.stamp_ns, row->line, next_raw);
       if (!stamp) continue;
-      next_ = row->sample;
-      next_->stamp_ns = *stamp;
+      row->sample.stamp_ns = *stamp;
+      Found(row->sample);
       return;
     }
-    ended_ = true;
+    End();
   }
 
   LineReader reader_;
@@ -234,8 +223,6 @@ class EurocImuStream : public StampedStream {
   std::size_t size_;
   std::string line_;
   std::optional<Row> lookahead_;
-  std::optional<core::ImuSample> next_;
-  bool ended_ = false;
 };
 
 // The rows (stamp, file name) of one camera's data.csv, in accepted stamp order.
@@ -387,6 +374,8 @@ EurocLayout FindEurocLayout(const std::string& path, const EurocSensorNames& nam
   l.color_csv = FileIfExists(mav0 / names.color / "data.csv");
   l.color_data_dir = (mav0 / names.color / "data").string();
   l.color_yaml = FileIfExists(mav0 / names.color / "sensor.yaml");
+  l.sonar_csv = FileIfExists(mav0 / names.sonar / "data.csv");
+  l.sonar_yaml = FileIfExists(mav0 / names.sonar / "sensor.yaml");
   return l;
 }
 
@@ -425,9 +414,10 @@ core::SensorRigCalibration ReadEurocCalibration(const EurocLayout& layout,
       rig.imu = noise;
       rig.T_body_sensor[names.imu] = ReadTBS(layout.imu_yaml, root).value_or(core::SE3());
     });
-  // LiDAR and GNSS antenna extrinsics of the simulator's datasets (T_BS of their sensor.yaml).
+  // LiDAR, GNSS antenna and sonar extrinsics of simulated datasets (T_BS of their sensor.yaml).
   for (const auto& [yaml, name] :
-       {std::pair{layout.lidar_yaml, names.lidar}, std::pair{layout.gnss_yaml, names.gnss}}) {
+       {std::pair{layout.lidar_yaml, names.lidar}, std::pair{layout.gnss_yaml, names.gnss},
+        std::pair{layout.sonar_yaml, names.sonar}}) {
     if (yaml.empty()) continue;
     GuardYaml(yaml, [&, yaml = yaml, name = name] {
       if (auto T = ReadTBS(yaml, LoadSensorYaml(yaml))) rig.T_body_sensor[name] = *T;
@@ -526,6 +516,11 @@ std::unique_ptr<MeasurementSource> OpenEuroc(const std::string& path,
   }
   if (options.gnss && !layout.gnss_csv.empty()) {
     streams.push_back(OpenAslGnssStream(layout.gnss_csv, logger));
+  }
+  if (options.sonar && !layout.sonar_csv.empty()) {
+    const SonarSensor sensor =
+        layout.sonar_yaml.empty() ? SonarSensor{} : ReadSonarSensorYaml(layout.sonar_yaml);
+    streams.push_back(OpenAslSonarStream(layout.sonar_csv, sensor, logger));
   }
   TimeWindow window;
   window.start_s = options.start_s;

@@ -47,6 +47,8 @@ struct EurocLayout {
   std::string color_csv;         ///< <color>/data.csv (colour images).
   std::string color_data_dir;    ///< <color>/data.
   std::string color_yaml;        ///< <color>/sensor.yaml (camera fields, color_image: true).
+  std::string sonar_csv;         ///< <sonar>/data.csv (simulator datasets; io/sonar_stream.hpp).
+  std::string sonar_yaml;        ///< <sonar>/sensor.yaml (T_BS, cone_deg, range limits).
 };
 
 /// Folder names of the sensors inside mav0.
@@ -58,6 +60,7 @@ struct EurocSensorNames {
   std::string gnss = "gnss0";         ///< GNSS folder (io/asl_streams.hpp).
   std::string labels = "label0";      ///< Class-label image folder (io/asl_streams.hpp).
   std::string color = "color0";       ///< Colour image folder (io/asl_streams.hpp).
+  std::string sonar = "sonar0";       ///< Sonar folder (io/sonar_stream.hpp).
 };
 
 /// True when `path` is a mav0 folder or holds one.
@@ -83,6 +86,7 @@ struct EurocSourceOptions {
   bool gnss = true;                        ///< Yield GnssFixes when <gnss>/ exists.
   bool labels = false;                     ///< Yield LabelImages (<labels>/ must exist).
   bool color = false;                      ///< Yield ColorImages (<color>/ must exist).
+  bool sonar = false;                      ///< Yield SonarRanges when <sonar>/ exists.
   bool decode_images = true;               ///< Load pixels (false: paths only).
   long long stereo_sync_tolerance_ns = 0;  ///< Max |t_cam0 - t_cam1| of a pair, ns.
   double start_s = 0.0;                    ///< Window start after the first stamp, s.

@@ -1,6 +1,6 @@
 // ASL / EuRoC data.csv files (io/euroc_source, io/asl_streams, io/asl_csv). The first byte picks
 // the sensor: imu0 (ns + 6 numbers), gnss0, lidar0, label0, color0 (ns + file name; the files
-// named do not exist, so they are skipped with warnings).
+// named do not exist, so they are skipped with warnings), sonar0 (ns, range, valid).
 #include <memory>
 
 #include "core/logger.hpp"
@@ -8,6 +8,7 @@
 #include "io/asl_streams.hpp"
 #include "io/euroc_source.hpp"
 #include "io/merged_source.hpp"
+#include "io/sonar_stream.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace fieldslam;
@@ -20,7 +21,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   auto logger = std::make_shared<core::MemoryLogger>();
   fuzz::ExpectOnlyCoreErrors([&] {
     std::unique_ptr<io::StampedStream> stream;
-    switch (selector % 5) {
+    switch (selector % 6) {
       case 0:
         stream = io::OpenEurocImuStream(csv, logger);
         break;
@@ -33,8 +34,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       case 3:
         stream = io::OpenAslLabelStream(csv, data_dir, (selector & 0x80) != 0, logger);
         break;
-      default:
+      case 4:
         stream = io::OpenAslColorStream(csv, data_dir, (selector & 0x80) != 0, logger);
+        break;
+      default:
+        stream = io::OpenAslSonarStream(csv, io::SonarSensor{}, logger);
     }
     std::size_t items = 0;
     while (stream->PeekStamp()) {

@@ -1,8 +1,9 @@
 // EuRoC / ASL sensor.yaml (io/euroc_source ReadEurocCalibration). The first byte picks the
 // sensor the text is read as: imu0, cam0, cam0 + cam1 (the same file: a stereo rig), lidar0 /
-// gnss0 extrinsics, label0 / color0 cameras.
+// gnss0 extrinsics, label0 / color0 cameras, a sonar0 (io/sonar_stream ReadSonarSensorYaml).
 #include "fuzz_common.hpp"
 #include "io/euroc_source.hpp"
+#include "io/sonar_stream.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace fieldslam;
@@ -10,8 +11,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::uint8_t selector = input.first;
   const std::string& text = input.second;
   const std::string yaml = fuzz::Scratch().Write("sensor.yaml", text);
+  if (selector % 6 == 5) {
+    fuzz::ExpectOnlyCoreErrors([&] { io::ReadSonarSensorYaml(yaml); });
+    return 0;
+  }
   io::EurocLayout layout;
-  switch (selector % 5) {
+  switch (selector % 6) {
     case 0:
       layout.imu_yaml = yaml;
       break;

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -81,6 +82,22 @@ TEST(StampGuard, OneBadRowIsSkippedAndLongBackwardRunsWarnABoundedNumberOfTimes)
   EXPECT_EQ(guard2.skipped(), 100u);
   EXPECT_EQ(Warnings(*log2), 4);  // three rows, then one line for the run of 100
   EXPECT_TRUE(log2->Contains("100 rows from line 102 skipped", core::LogLevel::kWarning));
+}
+
+// Stamps anywhere in int64 (a fuzzer's 5.9e18 ns after ordinary ones): no overflow in the
+// period, the jump test or the re-basing; the far stamps are kept or skipped, never wrapped.
+TEST(StampGuard, StampsAtTheEndsOfInt64AreHandledWithoutOverflow) {
+  auto log = std::make_shared<core::MemoryLogger>();
+  StampGuard guard("imu0/data.csv", log);
+  const core::Timestamp max = std::numeric_limits<core::Timestamp>::max();
+  const std::vector<core::Timestamp> raw = {
+      std::numeric_limits<core::Timestamp>::min(), kT0, max - 10, kT0 + 10, kT0 + 20, max};
+  const auto out = Guarded(raw, guard);
+  for (std::size_t k = 1; k < out.size(); ++k) EXPECT_GT(out[k], out[k - 1]) << k;
+  EXPECT_EQ(out.back(), max);
+  const StampStats stats = AnalyzeStamps(raw);
+  EXPECT_EQ(stats.count, raw.size());
+  EXPECT_GE(stats.backward.count, 1u);
 }
 
 TEST(StampStats, CountsGapsBackwardStepsAndRateChangesWithTheLargest) {
