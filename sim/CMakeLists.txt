@@ -5,6 +5,7 @@ fieldslam_add_library(sim SOURCES
   canal_world.cpp
   dataset.cpp
   dataset_files.cpp
+  far_field_world.cpp
   faults.cpp
   field_world.cpp
   forest_world.cpp

@@ -211,25 +211,49 @@ void CameraModel::Render(const World& world, const core::SE3& T_world_cam, std::
   const Eigen::Matrix3d R = T_world_cam.rotation.toRotationMatrix();
   const Eigen::Vector3d o = T_world_cam.translation;
   const double amp = o_.pixel_noise * std::sqrt(6.0);
+  // One ray: grey, colour (when asked) and class at image position (u, v).
+  const auto shade = [&](double u, double v, double* g, Eigen::Vector3d* rgb, std::uint8_t* cls) {
+    const Eigen::Vector3d d = R * Ray(u, v);
+    Hit hit;
+    *cls = kClassNone;
+    if (world.Raycast(o, d, 400.0, &hit)) {
+      const Material m = MaterialOf(hit.cls);
+      const Shading s = ShadingOf(hit, m);
+      *g = GreyOf(s, m, d);
+      if (color) {
+        *rgb = s.haze * (ColorAlbedo(hit.cls) * (s.texture * s.light)) + (1.0 - s.haze) * SkyRgb(d);
+      }
+      *cls = hit.cls;
+    } else {
+      *g = SkyGrey(d);
+      if (color) *rgb = SkyRgb(d);
+    }
+  };
+  // Supersampling: n x n rays on a regular grid over the pixel, averaged; the class is the one
+  // of the sample nearest the centre.
+  const int n = std::max(1, o_.supersampling);
+  const int centre = (n - 1) / 2;
   tbb::parallel_for(0, h, [&](int v) {
     for (int u = 0; u < w; ++u) {
-      const Eigen::Vector3d d = R * Ray(u, v);
-      Hit hit;
-      double g;
-      Eigen::Vector3d rgb;
+      double g = 0.0;
+      Eigen::Vector3d rgb = Eigen::Vector3d::Zero();
       std::uint8_t cls = kClassNone;
-      if (world.Raycast(o, d, 400.0, &hit)) {
-        const Material m = MaterialOf(hit.cls);
-        const Shading s = ShadingOf(hit, m);
-        g = GreyOf(s, m, d);
-        if (color) {
-          rgb =
-              s.haze * (ColorAlbedo(hit.cls) * (s.texture * s.light)) + (1.0 - s.haze) * SkyRgb(d);
-        }
-        cls = hit.cls;
+      if (n == 1) {
+        shade(u, v, &g, &rgb, &cls);
       } else {
-        g = SkyGrey(d);
-        if (color) rgb = SkyRgb(d);
+        for (int sy = 0; sy < n; ++sy) {
+          for (int sx = 0; sx < n; ++sx) {
+            double gs = 0.0;
+            Eigen::Vector3d rgbs = Eigen::Vector3d::Zero();
+            std::uint8_t c = kClassNone;
+            shade(u + (sx + 0.5) / n - 0.5, v + (sy + 0.5) / n - 0.5, &gs, &rgbs, &c);
+            g += gs;
+            rgb += rgbs;
+            if (sx == centre && sy == centre) cls = c;
+          }
+        }
+        g /= n * n;
+        rgb /= n * n;
       }
       const std::int64_t pix = static_cast<std::int64_t>(v) * w + u;
       g += PixelNoise(pix, 1, noise_seed, amp);

@@ -6,6 +6,8 @@
 /// value-noise textures (three octaves, 2.5 to 25 cycles per metre) chosen by class and by the
 /// dominant axis of the normal, so ORB finds corners everywhere except on water and sky.
 /// Shading: Lambert with a fixed sun plus ambient, distance haze, per-pixel noise.
+/// With CameraOptions::supersampling n > 1 each pixel averages n x n rays spread over its area
+/// (a box filter: edges and far textures land between pixels as a sensor sees them).
 /// Colour (optional, same ray cast): a per-class RGB albedo (ColorAlbedo) times the same texture
 /// modulation and shading, hazed towards SkyRgb, plus per-channel noise from its own seed.
 

@@ -37,9 +37,10 @@ Flight PrepareFlight(const SimOptions& options_in) {
   core::ValidateConfig(core::VisitOf(options), "sim options");
   CheckFaults(options.faults);
   if (options.trajectory.type == "auto") {
-    options.trajectory.type = options.world == "canal"    ? "canal_follow"
-                              : options.world == "forest" ? "under_canopy"
-                                                          : "gantry";
+    options.trajectory.type = options.world == "canal"       ? "canal_follow"
+                              : options.world == "forest"    ? "under_canopy"
+                              : options.world == "far_field" ? "straight"
+                                                             : "gantry";
   }
   f.enu = std::make_shared<const core::LocalEnuFrame>(core::Geodetic{
       options.origin.latitude_deg, options.origin.longitude_deg, options.origin.altitude_m});

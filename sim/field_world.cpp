@@ -68,8 +68,9 @@ Scene BuildFieldScene(const SimOptions& options, const core::LocalEnuFrame& /*en
   const std::string type = tr.type == "auto" ? "gantry" : tr.type;
   const double budget = RouteBudget(options);
   if (type == "gantry" || type == "lawnmower") {
-    scene.route.points =
-        LawnmowerRoute(0.0, o.row_length_m, 0.0, width, tr.height_m, tr.lane_spacing_m, budget);
+    const double m = std::min(o.scan_margin_m, o.margin_m);  // 0.0 - 0.0 stays +0.0: same bytes
+    scene.route.points = LawnmowerRoute(0.0 - m, o.row_length_m + m, 0.0 - m, width + m,
+                                        tr.height_m, tr.lane_spacing_m, budget);
     if (type == "gantry") {
       scene.route.attitude = AttitudeMode::kLevel;
       scene.route.fixed_yaw = true;

@@ -55,6 +55,7 @@ Scene BuildScene(const SimOptions& options, const core::LocalEnuFrame& enu) {
   if (options.world == "canal") return BuildCanalScene(options, enu);
   if (options.world == "forest") return BuildForestScene(options, enu);
   if (options.world == "field") return BuildFieldScene(options, enu);
+  if (options.world == "far_field") return BuildFarFieldScene(options, enu);
   core::ErrorLocation loc;
   loc.key = "sim.world";
   throw core::Error(core::ErrorKind::kConfig, loc, "unknown world '" + options.world + "'");

@@ -26,8 +26,8 @@ struct Scene {
   std::vector<LayerFile> layers;       ///< Ground-truth layers of the world.
 };
 
-/// Builds the scene of options.world ("canal", "forest", "field") deterministically from
-/// options.seed. Throws kConfig for inconsistent parameters.
+/// Builds the scene of options.world ("canal", "forest", "field", "far_field") deterministically
+/// from options.seed. Throws kConfig for inconsistent parameters.
 Scene BuildScene(const SimOptions& options, const core::LocalEnuFrame& enu);
 
 /// The canal world (sim/canal_world.cpp).
@@ -36,6 +36,8 @@ Scene BuildCanalScene(const SimOptions& options, const core::LocalEnuFrame& enu)
 Scene BuildForestScene(const SimOptions& options, const core::LocalEnuFrame& enu);
 /// The crop-field world (sim/field_world.cpp).
 Scene BuildFieldScene(const SimOptions& options, const core::LocalEnuFrame& enu);
+/// The far-field world (sim/far_field_world.cpp).
+Scene BuildFarFieldScene(const SimOptions& options, const core::LocalEnuFrame& enu);
 
 /// A lawnmower (boustrophedon) route over [x0, x1] x [y0, y1] at height z, lanes along x,
 /// `lane_spacing_m` apart, rounded turns, at most `budget_m` long, m.

@@ -84,18 +84,50 @@ void FieldOptions::Visit(core::ConfigVisitor& v) {
   v.Field("margin_m", margin_m, Spec("m", "bare soil around the rows").Range(0, 50));
   v.Field("grid_resolution_m", grid_resolution_m,
           Spec("m", "heightfield cell size").Range(0.005, 1));
+  v.Field("scan_margin_m", scan_margin_m,
+          Spec("m",
+               "the gantry/lawnmower route reaches this far beyond the outer rows and the "
+               "rows' ends, at most margin_m (0: from the first to the last row)")
+              .Range(0, 50));
+}
+
+void FarFieldOptions::Visit(core::ConfigVisitor& v) {
+  v.Field("length_m", length_m,
+          Spec("m", "length of the water along x from the start").Range(20, 5000));
+  v.Field("water_half_width_m", water_half_width_m,
+          Spec("m", "water on either side of the route's axis (the nearest land)").Range(1, 500));
+  v.Field("extent_m", extent_m,
+          Spec("m", "land modelled beyond the shores and the water's ends").Range(1, 1000));
+  v.Field("valley_slope_deg", valley_slope_deg,
+          Spec("deg", "rise of the land away from the water").Range(0, 45));
+  v.Field("hill_amplitude_m", hill_amplitude_m,
+          Spec("m", "amplitude of rolling hills on the land").Range(0, 100));
+  v.Field("trees_per_ha", trees_per_ha, Spec("1/ha", "tree density on the land").Range(0, 2000));
+  v.Field("tree_height_min_m", tree_height_min_m, Spec("m", "smallest tree height").Range(1, 80));
+  v.Field("tree_height_max_m", tree_height_max_m, Spec("m", "largest tree height").Range(1, 80));
+  v.Field("crown_radius_min_m", crown_radius_min_m,
+          Spec("m", "smallest crown radius").Range(0.2, 30));
+  v.Field("crown_radius_max_m", crown_radius_max_m,
+          Spec("m", "largest crown radius").Range(0.2, 30));
+  v.Field("curve_amplitude_m", curve_amplitude_m,
+          Spec("m", "lateral amplitude of the route's bends across the water").Range(0, 100));
+  v.Field("curve_wavelength_m", curve_wavelength_m,
+          Spec("m", "wavelength of the route's bends").Range(10, 10000));
+  v.Field("grid_resolution_m", grid_resolution_m,
+          Spec("m", "heightfield cell size").Range(0.1, 10));
 }
 
 void TrajectoryOptions::Visit(core::ConfigVisitor& v) {
   v.Field("type", type,
           Spec("", "path of the platform; auto picks the world's own")
-              .Choices({"auto", "canal_follow", "lawnmower", "under_canopy", "gantry", "static"}));
+              .Choices({"auto", "canal_follow", "lawnmower", "under_canopy", "gantry", "straight",
+                        "static"}));
   v.Field("speed_mps", speed_mps, Spec("m/s", "cruise speed").Range(0.05, 30));
   v.Field("height_m", height_m, Spec("m", "height above water, terrain or soil").Range(0.1, 200));
   v.Field("lateral_offset_m", lateral_offset_m,
           Spec("m", "offset from the canal centerline, left positive").Range(-50, 50));
   v.Field("lane_spacing_m", lane_spacing_m,
-          Spec("m", "lawnmower / gantry lane spacing").Range(0.1, 500));
+          Spec("m", "lawnmower / gantry lane spacing").Range(0.01, 500));
   v.Field("return_to_start", return_to_start, Spec("", "come back to the start (loop closure)"));
   v.Field("overrun_m", overrun_m,
           Spec("m",
@@ -196,6 +228,11 @@ void CameraOptions::Visit(core::ConfigVisitor& v) {
   v.Field("cy", cy, Spec("px", "principal point y"));
   v.Field("baseline_m", baseline_m, Spec("m", "stereo baseline (cam1 at +x of cam0)").Range(0, 5));
   v.Field("pixel_noise", pixel_noise, Spec("grey", "image noise std").Range(0, 50));
+  v.Field("supersampling", supersampling,
+          Spec("",
+               "rays per pixel side averaged into each pixel (the sensor's integration over the "
+               "pixel area: subpixel edges and far textures); 1 = one ray through the centre")
+              .Range(1, 8));
   v.Field("write_labels", write_labels, Spec("", "write label0 class images"));
   v.Field("write_color", write_color,
           Spec("", "also write mav0/color0: RGB PNGs of cam0 (same stamps, pose and pixels)"));
@@ -228,7 +265,8 @@ void OutputOptions::Visit(core::ConfigVisitor& v) {
 }
 
 void SimOptions::Visit(core::ConfigVisitor& v) {
-  v.Field("world", world, Spec("", "world to generate").Choices({"canal", "forest", "field"}));
+  v.Field("world", world,
+          Spec("", "world to generate").Choices({"canal", "forest", "field", "far_field"}));
   v.Field("seed", seed, Spec("", "random seed; same seed and config give the same bytes").Min(0));
   v.Field("noise_seed", noise_seed,
           Spec("",
@@ -241,6 +279,7 @@ void SimOptions::Visit(core::ConfigVisitor& v) {
   v.Section("canal", canal, "canal world");
   v.Section("forest", forest, "forest world");
   v.Section("field", field, "crop-field world");
+  v.Section("far_field", far_field, "far-field world: water between tree-covered valley sides");
   v.Section("trajectory", trajectory, "platform path");
   v.Section("imu", imu, "IMU model");
   v.Section("gnss", gnss, "GNSS model");

@@ -78,6 +78,28 @@ struct FieldOptions {
   double soil_roughness_m = 0.01;    ///< Soil irregularity amplitude, m.
   double margin_m = 3.0;             ///< Bare soil around the rows, m.
   double grid_resolution_m = 0.02;   ///< Heightfield cell size, m.
+  /// The gantry / lawnmower route reaches this far beyond the first and last row and the rows'
+  /// ends, m, at most margin_m (0: lanes from the first to the last row, along the rows' length).
+  double scan_margin_m = 0.0;
+  void Visit(core::ConfigVisitor& v);
+};
+
+/// The far-field world: a straight stretch of water between tree-covered valley sides, so that
+/// most of what a camera moving along it sees lies 20-150 m away (sim/far_field_world.cpp).
+struct FarFieldOptions {
+  double length_m = 400.0;            ///< Length of the water along x (east) from the start, m.
+  double water_half_width_m = 20.0;   ///< Water on either side of the route's axis, m.
+  double extent_m = 150.0;            ///< Land modelled beyond the shores and the water's ends, m.
+  double valley_slope_deg = 6.0;      ///< Rise of the land away from the water, deg.
+  double hill_amplitude_m = 4.0;      ///< Amplitude of rolling hills on the land, m.
+  double trees_per_ha = 40.0;         ///< Tree density on the land, trees per hectare.
+  double tree_height_min_m = 8.0;     ///< Smallest tree height, m.
+  double tree_height_max_m = 22.0;    ///< Largest tree height, m.
+  double crown_radius_min_m = 2.0;    ///< Smallest crown radius, m.
+  double crown_radius_max_m = 5.0;    ///< Largest crown radius, m.
+  double curve_amplitude_m = 3.0;     ///< Lateral amplitude of the route's bends, m.
+  double curve_wavelength_m = 200.0;  ///< Wavelength of the route's bends, m.
+  double grid_resolution_m = 1.0;     ///< Heightfield cell size, m.
   void Visit(core::ConfigVisitor& v);
 };
 
@@ -160,6 +182,10 @@ struct CameraOptions {
   double cy = 240.0;         ///< Principal point y, px.
   double baseline_m = 0.25;  ///< Stereo baseline, m.
   double pixel_noise = 2.0;  ///< Image noise std, grey levels.
+  /// Rays per pixel side averaged into each pixel (a box filter over the pixel's area, as a
+  /// sensor integrates light; needed where surfaces are far and edges subpixel). 1: one ray
+  /// through the pixel centre.
+  int supersampling = 1;
   bool write_labels = true;  ///< Write label0 images.
   bool write_color = false;  ///< Also write color0: RGB images of cam0 (same pose and pixels).
   /// Fraction 0..1 of label0 pixels replaced by a random other class (segmentation errors).
@@ -206,6 +232,7 @@ struct SimOptions {
   CanalOptions canal;
   ForestOptions forest;
   FieldOptions field;
+  FarFieldOptions far_field;
   TrajectoryOptions trajectory;
   ImuOptions imu;
   GnssOptions gnss;

@@ -30,6 +30,18 @@ float PatchSad(const cv::Mat& left, const cv::Mat& right, int ul, int ur, int v,
   return sad / n;
 }
 
+// Offset (px) of the minimum from the middle of three costs c1, c2, c3 one pixel
+// apart (c2 the smallest): the vertex of the parabola through them, or the crossing of two
+// lines of opposite slope, the steeper through the higher outer cost.
+double SubpixelOffset(double c1, double c2, double c3, bool equiangular) {
+  if (equiangular) {
+    const double slope = std::max(c1, c3) - c2;
+    return slope > 0.0 ? std::clamp(0.5 * (c1 - c3) / slope, -0.5, 0.5) : 0.0;
+  }
+  const double curvature = c1 + c3 - 2.0 * c2;
+  return curvature > 0.0 ? std::clamp((c1 - c3) / (2.0 * curvature), -1.0, 1.0) : 0.0;
+}
+
 }  // namespace
 
 StereoMatcher::StereoMatcher(const StereoMatchOptions& options, const RectifiedCamera& camera,
@@ -97,6 +109,7 @@ StereoMatches StereoMatcher::Match(const ImageFeatures& left, const ImageFeature
   // Subpixel refinement by SAD along the row, then triangulation.
   const int w = options_.subpixel_half_window;
   const int search = options_.subpixel_search_px;
+  const bool equiangular = options_.subpixel_fit == "equiangular";
   std::vector<float> cost(n, -1.0f);
   std::vector<float> costs(static_cast<std::size_t>(2 * search + 1));
   for (std::size_t i = 0; i < n; ++i) {
@@ -128,9 +141,7 @@ StereoMatches StereoMatcher::Match(const ImageFeatures& left, const ImageFeature
       const double c1 = costs[static_cast<std::size_t>(best_k + search - 1)];
       const double c2 = costs[static_cast<std::size_t>(best_k + search)];
       const double c3 = costs[static_cast<std::size_t>(best_k + search + 1)];
-      const double curvature = c1 + c3 - 2.0 * c2;
-      const double delta =
-          curvature > 0.0 ? std::clamp((c1 - c3) / (2.0 * curvature), -1.0, 1.0) : 0.0;
+      const double delta = SubpixelOffset(c1, c2, c3, equiangular);
       ul = iu;
       ur = ir + best_k + delta;
       cost[i] = static_cast<float>(c2);

@@ -424,15 +424,23 @@ void StereoOdometry::UpdateMap(const FrameData& data, const core::SE3& T_wr,
     result->is_keyframe = true;
     result->keyframe_id = keyframe_id_;
     const Eigen::Matrix3d R = T_wr.rotation.toRotationMatrix();
+    const bool fuse_at_prediction = mo.fusion_covariance == "prediction";
     for (const MapMatch& m : inlier_matches_) {
       const auto f = static_cast<std::size_t>(m.feature);
       if (!data.stereo.Has(f)) continue;
       const auto& k = data.left.keypoints[f];
       const double sigma = options_.tracking.pixel_sigma_px * extractor_.LevelScale(k.octave);
       const Eigen::Vector3d& p = data.stereo.points[f];
+      // map.fusion_covariance: the measurement's covariance at the landmark's predicted point
+      // or at the measured one (see visual_options.hpp).
+      const Eigen::Vector3d p_predicted =
+          T_cw * landmarks[static_cast<std::size_t>(m.landmark)].p_world;
+      const bool use_prediction = fuse_at_prediction && p_predicted.z() > 1e-3;
+      const Eigen::Vector3d& p_cov = use_prediction ? p_predicted : p;
+      const double d_cov = use_prediction ? camera().fx * camera().baseline_m / p_predicted.z()
+                                          : k.pt.x - data.stereo.u_right[f];
       const Eigen::Matrix3d cov =
-          R * TriangulationCovariance(camera(), p, k.pt.x - data.stereo.u_right[f], sigma) *
-          R.transpose();
+          R * TriangulationCovariance(camera(), p_cov, d_cov, sigma) * R.transpose();
       map_.Fuse(static_cast<std::size_t>(m.landmark), T_wr * p, cov);
     }
     const std::size_t before = result->observations.size();

@@ -47,11 +47,16 @@ struct FeatureOptions {
 
 /// Left-right matching on rectified images and triangulation.
 struct StereoMatchOptions {
-  double row_band_px = 2.0;       ///< |v_left - v_right| allowed at pyramid level 0, pixels.
-  int max_hamming = 75;           ///< Largest accepted descriptor distance, bits of 256.
-  double ratio = 0.85;            ///< Best distance < ratio * second best (Lowe's test).
-  int subpixel_half_window = 5;   ///< SAD patch half size for subpixel disparity, pixels.
-  int subpixel_search_px = 3;     ///< SAD search +- around the matched column, pixels.
+  double row_band_px = 2.0;      ///< |v_left - v_right| allowed at pyramid level 0, pixels.
+  int max_hamming = 75;          ///< Largest accepted descriptor distance, bits of 256.
+  double ratio = 0.85;           ///< Best distance < ratio * second best (Lowe's test).
+  int subpixel_half_window = 5;  ///< SAD patch half size for subpixel disparity, pixels.
+  int subpixel_search_px = 3;    ///< SAD search +- around the matched column, pixels.
+  /// Model fitted through the three SAD costs around the minimum: "parabola" (ORB-SLAM2's; it
+  /// suits squared costs and pulls SAD minima towards whole pixels) or "equiangular" (two lines
+  /// of equal and opposite slope, the shape of an absolute-difference cost; Shimizu & Okutomi
+  /// 2001).
+  std::string subpixel_fit = "parabola";
   double min_depth_m = 0.3;       ///< Nearer stereo points are dropped, m.
   double max_depth_m = 60.0;      ///< Farther stereo points are dropped, m.
   double min_disparity_px = 1.0;  ///< Smaller disparities are dropped, pixels.
@@ -69,6 +74,12 @@ struct StereoMatchOptions {
                 .Range(0, 15));
     v.Field("subpixel_search_px", subpixel_search_px,
             core::Spec("px", "SAD search range around the matched column").Range(1, 10));
+    v.Field("subpixel_fit", subpixel_fit,
+            core::Spec("",
+                       "curve through the three SAD costs around the minimum: parabola "
+                       "(ORB-SLAM2) or equiangular (lines of opposite slope, the shape of an "
+                       "absolute-difference cost)")
+                .Choices({"parabola", "equiangular"}));
     v.Field("min_depth_m", min_depth_m,
             core::Spec("m", "stereo points nearer than this are dropped").Min(0.0));
     v.Field("max_depth_m", max_depth_m,
@@ -152,6 +163,11 @@ struct MapOptions {
   int max_unseen_frames = 5;            ///< Landmarks unseen this long are culled, frames.
   double min_found_ratio = 0.25;        ///< Cull when found < ratio * predicted visible.
   int max_landmarks = 3000;             ///< Local map size limit (oldest culled), count.
+  /// Where a keyframe's stereo measurement of a landmark gets the covariance it is fused with:
+  /// "measurement" (its own disparity) or "prediction" (the landmark's predicted depth in that
+  /// keyframe). From its own disparity, a measurement that came out too near gets a smaller
+  /// covariance than one that came out too far, and the fused depth creeps short.
+  std::string fusion_covariance = "measurement";
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("keyframe_tracked_ratio", keyframe_tracked_ratio,
@@ -176,6 +192,13 @@ struct MapOptions {
                 .Range(0.0, 1.0));
     v.Field("max_landmarks", max_landmarks,
             core::Spec("", "local map size; the oldest landmarks go first").Range(10, 100000));
+    v.Field("fusion_covariance", fusion_covariance,
+            core::Spec("",
+                       "covariance a keyframe's stereo measurement of a landmark is fused with: "
+                       "from its own disparity (measurement) or from the landmark's predicted "
+                       "depth (prediction: unbiased at small disparity, where a covariance from "
+                       "the noisy disparity weights near errors above far ones)")
+                .Choices({"measurement", "prediction"}));
   }
 };
 

@@ -24,3 +24,9 @@ fieldslam_add_test(frontends_visual_loop_test
   LIBS fieldslam::backends fieldslam::frontends fieldslam::io fieldslam::eval fieldslam::sim
   LABEL scenario FLIGHTS
   GROUPS realdata "VisualLoop.Kitti*")
+
+# The frontend on simulated far-field runs at KITTI's camera geometry (from the flight cache).
+fieldslam_add_test(frontends_visual_far_field_test
+  SOURCES far_field_test.cpp visual_test_support.cpp
+  LIBS fieldslam::frontends_visual fieldslam::io fieldslam::eval fieldslam::sim
+  LABEL scenario FLIGHTS)

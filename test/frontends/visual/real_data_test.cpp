@@ -32,12 +32,19 @@ TEST(RealData, Kitti06StereoOdometryMeetsApeAndRpe) {
         r.diagnostics.inliers, r.diagnostics.inlier_ratio, r.diagnostics.parallax_px,
         r.is_keyframe ? 1 : 0, r.diagnostics.total_ms);
   }
-  const auto score = test::Score(gt.poses, test::Poses(results));
+  const auto estimate = test::Poses(results);
+  const auto score = test::Score(gt.poses, estimate);
+  double length = 0.0;
+  for (std::size_t i = 1; i < estimate.size(); ++i) {
+    length += (estimate[i].col(3) - estimate[i - 1].col(3)).norm();
+  }
   std::printf(
       "KITTI 06 frames 0-50 (%.1f m): APE %.3f m RMSE, RPE median %.2f cm (max %.2f cm), "
-      "rotation median %.3f deg, %d of %zu frames tracked, %.1f ms/frame\n",
+      "rotation median %.3f deg, path length ratio %.4f, %d of %zu frames tracked, %.1f "
+      "ms/frame\n",
       score.path_length_m, score.ape_rmse_m, 100.0 * score.rpe_median_m, 100.0 * score.rpe_max_m,
-      score.rpe_rot_median_deg, ok, results.size(), total_ms / static_cast<double>(results.size()));
+      score.rpe_rot_median_deg, length / score.path_length_m, ok, results.size(),
+      total_ms / static_cast<double>(results.size()));
   EXPECT_EQ(results.front().status, TrackingStatus::kInitialized);
   EXPECT_EQ(ok, 50);
   EXPECT_LE(score.ape_rmse_m, 0.3);

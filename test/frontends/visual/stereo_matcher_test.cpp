@@ -64,6 +64,46 @@ TEST(StereoMatcher, SubpixelDisparityOfAShiftedTexture) {
   }
 }
 
+// Pixel locking: the texture shifted by d = 4.0 ... 4.9 px (a far point's disparity at KITTI's
+// geometry); the median signed disparity error at each fraction, for both subpixel fits. The
+// parabola suits squared costs: through SAD costs it pulls the estimate towards whole pixels
+// (-0.056 px at 4.2 px, +0.054 px at 4.8 px). On this smooth texture the cost is rounder than
+// a V, so the equiangular fit overshoots instead (+0.043 px at 4.3 px), by less.
+TEST(StereoMatcher, EquiangularFitLocksLessToWholePixels) {
+  const cv::Mat left = Texture(640, 480, 5);
+  const RectifiedCamera camera{500.0, 500.0, 320.0, 240.0, 0.1, 640, 480};
+  const OrbExtractor extractor(FeatureOptions{});
+  const auto fl = extractor.Extract(left);
+  double worst[2] = {0.0, 0.0};
+  for (int fit = 0; fit < 2; ++fit) {
+    StereoMatchOptions options;
+    options.max_depth_m = 0.0;  // no depth cut: disparities of 4 px are kept
+    options.subpixel_fit = fit == 0 ? "parabola" : "equiangular";
+    const StereoMatcher matcher(options, camera, extractor);
+    std::printf("%-11s median signed error by shift:", options.subpixel_fit.c_str());
+    for (int tenth = 0; tenth < 10; ++tenth) {
+      const double shift = 4.0 + 0.1 * tenth;
+      cv::Mat right;
+      const cv::Mat M = (cv::Mat_<double>(2, 3) << 1.0, 0.0, -shift, 0.0, 1.0, 0.0);
+      cv::warpAffine(left, right, M, left.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
+      const auto stereo = matcher.Match(fl, extractor.Extract(right), left, right);
+      std::vector<double> errors;
+      for (std::size_t i = 0; i < fl.size(); ++i) {
+        if (!stereo.Has(i) || fl.keypoints[i].pt.x < shift + 30) continue;
+        errors.push_back(fl.keypoints[i].pt.x - stereo.u_right[i] - shift);
+      }
+      ASSERT_GE(errors.size(), fl.size() / 4) << options.subpixel_fit << " shift " << shift;
+      std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+      const double median = errors[errors.size() / 2];
+      worst[fit] = std::max(worst[fit], std::abs(median));
+      std::printf(" %.1f: %+.3f", shift, median);
+    }
+    std::printf(" px; worst %.3f px\n", worst[fit]);
+  }
+  EXPECT_LT(worst[1], worst[0]);
+  EXPECT_LT(worst[1], 0.05);
+}
+
 TEST(StereoMatcher, AgreesWithSemiGlobalMatchingOnAKittiPair) {
   FIELDSLAM_REQUIRE_SHARED_DATA("kitti_stereo_excerpt/stereo_pair/left.png");
   const cv::Mat left =
@@ -114,6 +154,29 @@ TEST(StereoMatcher, AgreesWithSemiGlobalMatchingOnAKittiPair) {
       "median %.1f m (%.1f - %.1f m); %d of %d compared within 1 px of SGBM (%.1f %%)\n",
       left.cols, left.rows, fl.size(), occupied, stereo.count, depth[depth.size() / 2],
       depth.front(), depth.back(), within_1px, compared, 100.0 * within_1px / compared);
+  // Signed disparity error against SGBM at small disparity (< 10 px, far points), per fit and
+  // without the depth cut: a subpixel bias would show as a median offset. (SGBM interpolates
+  // its own costs; the comparison tells the two apart, not which is right.)
+  for (const char* fit : {"parabola", "equiangular"}) {
+    StereoMatchOptions far_options;
+    far_options.max_depth_m = 0.0;
+    far_options.subpixel_fit = fit;
+    const auto far = StereoMatcher(far_options, camera, extractor).Match(fl, fr, left, right);
+    std::vector<double> signed_small;
+    for (std::size_t i = 0; i < fl.size(); ++i) {
+      if (!far.Has(i)) continue;
+      const short d16 = dense.at<short>(static_cast<int>(std::lround(fl.keypoints[i].pt.y)),
+                                        static_cast<int>(std::lround(fl.keypoints[i].pt.x)));
+      const double ours = fl.keypoints[i].pt.x - far.u_right[i];
+      if (d16 <= 0 || ours >= 10.0 || std::abs(ours - d16 / 16.0) > 1.0) continue;
+      signed_small.push_back(ours - d16 / 16.0);
+    }
+    ASSERT_FALSE(signed_small.empty());
+    std::nth_element(signed_small.begin(), signed_small.begin() + signed_small.size() / 2,
+                     signed_small.end());
+    std::printf("%s, disparity < 10 px: %zu compared, median signed error %+.3f px to SGBM\n", fit,
+                signed_small.size(), signed_small[signed_small.size() / 2]);
+  }
   EXPECT_GE(stereo.count, 200);
   EXPECT_GE(occupied, 28);
   EXPECT_GE(compared, 150);
