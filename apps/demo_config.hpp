@@ -45,8 +45,8 @@ sim:
     enabled: false
   gnss:
     rate_hz: 5.0
-# The estimator: LiDAR-inertial odometry with GNSS (configs/lidar_inertial_gnss.yaml); the
-# world is aligned to ENU at the first good fix.
+# The estimator: LiDAR-inertial odometry with GNSS (configs/lidar_inertial_gnss.yaml, with the
+# canal's finer registered points); the world is aligned to ENU at the first good fix.
 estimator:
   frontends: [imu, lidar, gnss]
   keyframe_min_translation_m: 0.3
@@ -60,6 +60,10 @@ gnss:
   lever_arm_m: [0.0, 0.0, 0.15]
 lidar:
   deskew_model: constant_velocity
+  # Registered points at 0.3 m voxels, as configs/lidar_inertial.yaml on the canal (docs/LIDAR.md):
+  # the 16-ring scans of a canal hold heading only through fine bank detail, and a GNSS outage
+  # leaves the odometry alone (docs/GNSS.md).
+  source_voxel_m: 0.3
   threshold:
     min_sigma_m: 2.0
 # The layers (configs/canal_water.yaml): the voxel map and the canal's water layer (surface,

@@ -147,7 +147,9 @@ class Estimator {
 
   std::optional<core::SE3> FramePose(core::Timestamp stamp) const;
   void Publish(bool all_final);
-  bool RunBatch();             // false when the batch was not usable (the window estimates stay)
+  bool RunBatch();  // false when the batch was not usable (the window estimates stay)
+  // Diagnoses a batch that moved the first keyframe's roll/pitch far from its prior.
+  void NoteBatchTilt(std::int64_t first, const Eigen::Quaterniond& before);
   void FinishFrontends();      // Frontend::Finish; late relative poses into the archive
   bool AfterBatchFrontends();  // Frontend::AfterBatch; true when it archived new factors
   void Time(const std::string& module, const std::string& kind, double ms);

@@ -2,11 +2,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <iterator>
+#include <string>
 
 #include "backends/constraint_makers.hpp"
 #include "backends/estimator.hpp"
 #include "backends/factor_builder.hpp"
+#include "core/units.hpp"
 
 namespace fieldslam::backends {
 
@@ -33,6 +36,8 @@ void Estimator::Finish() {
       // lidar_frontend.loop_closure.batch_passes; kMaxBatchPasses guards against one that
       // never stops).
       constexpr int kMaxBatchPasses = 101;
+      const std::int64_t first = graph_.IdsByStamp().begin()->second;
+      const Eigen::Quaterniond before = graph_.Keyframe(first).state.T_world_body.rotation;
       counts_.Set("batch_passes", 1.0);
       bool usable = RunBatch();
       while (usable && counts_.ValueOr("batch_passes", 0.0) < kMaxBatchPasses &&
@@ -40,6 +45,7 @@ void Estimator::Finish() {
         counts_.Add("batch_passes");
         usable = RunBatch();
       }
+      if (usable && gravity_aligned_) NoteBatchTilt(first, before);
     }
   }
   // The final solve's result (or the window's, without one) is what the outputs hold: the
@@ -47,6 +53,29 @@ void Estimator::Finish() {
   graph_.ClearGlobalEstimates();
   Publish(true);
   bus_.Close();
+}
+
+void Estimator::NoteBatchTilt(std::int64_t first, const Eigen::Quaterniond& before) {
+  // Roll and pitch of the first keyframe come from gravity (the IMU's initialization, held by
+  // the gauge's estimator.initial_tilt_sigma_deg). Where the other sensors do not observe a
+  // horizontal direction (a LiDAR along a canal's axis), a tilt of the whole trajectory there
+  // is taken up as acceleration along it, and the batch can trade the still start's attitude
+  // for whatever pulls along that direction: a tilt far beyond the prior says so.
+  const Eigen::Vector3d up_before = before.conjugate() * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d up_after =
+      graph_.Keyframe(first).state.T_world_body.rotation.conjugate() * Eigen::Vector3d::UnitZ();
+  const double tilt_deg =
+      core::RadToDeg(std::atan2(up_before.cross(up_after).norm(), up_before.dot(up_after)));
+  counts_.Set("batch_first_keyframe_tilt_change_deg", tilt_deg);
+  constexpr double kSigmas = 3.0;
+  if (tilt_deg <= kSigmas * options_.initial_tilt_sigma_deg) return;
+  char text[64];
+  std::snprintf(text, sizeof(text), "%.1f deg (estimator.initial_tilt_sigma_deg %.1f)", tilt_deg,
+                options_.initial_tilt_sigma_deg);
+  logger_->Warn(std::string("backend: the final batch tilted the first keyframe by ") + text +
+                " from the window's estimate: gravity traded for acceleration along a direction "
+                "the other sensors do not observe; the trajectory may be stretched or shrunk "
+                "along it (docs/BACKEND.md)");
 }
 
 std::vector<KeyframeRecord> Estimator::Keyframes() const {

@@ -3,8 +3,8 @@
 // 1 km off. The GNSS frontend must re-acquire after the outage (the prediction drifted, the
 // fixes did not) and must not take the bad first fix as the ENU origin.
 // One flight per seed, generated once per test run (test/support/flight_cache.hpp): the demo's
-// world and sensors for 95 s, the outage at 40-70 s around the canal end's turn as 60-90 s is on
-// the demo's 155 s (FIELDSLAM_GNSS_OUTAGE_DURATION_S and _START_S=60 make it the demo's).
+// 155 s flight, the outage at 60-90 s (around the canal end's turn), as the tracker ran it
+// (FIELDSLAM_GNSS_OUTAGE_DURATION_S and _START_S move them).
 // FIELDSLAM_GNSS_OUTAGE_OVERRIDES="key=value;..." measures variants of the config;
 // FIELDSLAM_GNSS_OUTAGE_LOG=1 prints the runs' GNSS log lines.
 // Seed 1 was used while tuning the gate; seed 2 was not.
@@ -34,9 +34,9 @@ double FromEnv(const char* name, double fallback) {
   const char* env = std::getenv(name);
   return env != nullptr ? std::atof(env) : fallback;
 }
-double FlightDuration() { return FromEnv("FIELDSLAM_GNSS_OUTAGE_DURATION_S", 95.0); }
-/// The outage covers the canal end's turn (the flight's middle), as 60-90 s does on the demo.
-double OutageStart() { return FromEnv("FIELDSLAM_GNSS_OUTAGE_START_S", 40.0); }
+double FlightDuration() { return FromEnv("FIELDSLAM_GNSS_OUTAGE_DURATION_S", 155.0); }
+/// The outage covers the canal end's turn (the flight's middle).
+double OutageStart() { return FromEnv("FIELDSLAM_GNSS_OUTAGE_START_S", 60.0); }
 
 /// The demo's experiment as a config file.
 const std::string& DemoConfig() {
@@ -126,9 +126,10 @@ struct Figures {
   std::map<std::string, double> gnss;
 };
 
-Figures Score(const std::string& name, int seed, const test::ConfigRun& run,
+/// Scores `run` against the ground truth of `dataset` (the flight it ran on).
+Figures Score(const std::string& name, int seed, const std::string& dataset,
+              const test::ConfigRun& run,
               const std::vector<double>& drift_lengths_m = {100, 200, 300, 400}) {
-  const std::string& dataset = Flight(seed);
   if (std::getenv("FIELDSLAM_GNSS_OUTAGE_LOG") != nullptr)
     for (const auto& r : run.log->records())
       if (r.message.find("gnss") != std::string::npos) std::printf("  %s\n", r.message.c_str());
@@ -151,7 +152,7 @@ double OriginRun() { return FromEnv("FIELDSLAM_GNSS_ORIGIN_RUN_S", 30.0); }
 /// The first OriginRun() of a seed's flight, clean.
 Figures CleanStart(int seed) {
   const std::string& dataset = Flight(seed);
-  return Score("clean start", seed, RunDemo(dataset, {}, OriginRun()), {50});
+  return Score("clean start", seed, dataset, RunDemo(dataset, {}, OriginRun()), {50});
 }
 
 class SimGnssOutage : public ::testing::TestWithParam<int> {};
@@ -179,33 +180,22 @@ Figures OutageRun(int seed, const std::string& dataset, double start_s,
         std::atof(r.message.c_str() + at + 15) - static_cast<double>(o.start_time_ns) * 1e-9;
     *rejected_after += t >= start_s + kOutageLengthS && t < start_s + kOutageLengthS + 10.0 ? 1 : 0;
   }
-  Figures f = Score("outage of 30 s from " + std::to_string(start_s) + " s", seed, run);
+  Figures f = Score("outage of 30 s from " + std::to_string(start_s) + " s", seed, dataset, run);
   EXPECT_EQ(Count(f.gnss, "fixes"), Count(f.gnss, "accepted") + Count(f.gnss, "rejected") +
                                         Count(f.gnss, "unused_before_alignment"));
   return f;
 }
 
-// The GNSS frontend's part: every good fix after the outage is used again (at most one
-// rejection in the 10 s after it: the simulator's outliers, p = 0.005 per fix). APE and drift
-// are then the odometry's over the outage (seed 1: 0.39 m, 0.62 %; seed 2: 0.16 m, 0.26 %);
-// a gate that never re-acquires gave metres (1.5 m, 10.8 % on the demo flight).
-TEST_P(SimGnssOutage, ThirtySecondsWithoutGnssThenEveryFixIsUsedAgain) {
+// Tracker issue 32's bounds on the demo flight: within 0.3 m APE and 0.5 % drift with 30 s
+// without fixes, and every good fix used again after it (at most one rejection in the 10 s after
+// it: the simulator's outliers, p = 0.005 per fix). A gate that never re-acquired gave 1.5 m and
+// 10.8 %; the demo's LiDAR at the 1.2 m source voxels drifted metres in the outage (seed 1:
+// 1.11 m, 8.3 %). Seed 2 was not used while tuning (docs/GNSS.md).
+TEST_P(SimGnssOutage, ThirtySecondsWithoutGnssOnTheDemoFlightWithin30cm) {
   const int seed = GetParam();
   std::size_t rejected_after = 0;
   const Figures f = OutageRun(seed, Flight(seed), OutageStart(), &rejected_after);
   EXPECT_LE(rejected_after, 1u);
-  EXPECT_LT(f.ape, 0.6);
-  EXPECT_LT(f.drift, 1.0);
-}
-
-// Tracker issue 32's bounds on the demo flight itself (155 s, outage 60-90 s): not met. With
-// the demo's LiDAR settings the odometry drifts metres in the outage and the estimator runs
-// away after it (seed 1: 1.11 m APE, 8.3 % drift; with every fix accepted, gnss.gate_chi2 = 0,
-// 1.33 m, 9.8 %); docs/GNSS.md. Enable when the odometry holds the outage.
-TEST_P(SimGnssOutage, DISABLED_TheDemoFlightWithTheTrackersOutageWithin30cm) {
-  const int seed = GetParam();
-  std::size_t rejected_after = 0;
-  const Figures f = OutageRun(seed, Flight(seed, 155.0), 60.0, &rejected_after);
   EXPECT_LT(f.ape, 0.3);
   EXPECT_LT(f.drift, 0.5);
 }
@@ -226,7 +216,7 @@ TEST_P(SimGnssOutage, AFirstFixAKilometreOffIsNotTheOrigin) {
         return true;
       },
       OriginRun());
-  Figures f = Score("start, first fix 1 km off", seed, run, {50});
+  Figures f = Score("start, first fix 1 km off", seed, dataset, run, {50});
   EXPECT_LT(f.ape, 1.2 * clean.ape + 0.01) << "clean " << clean.ape;
   EXPECT_EQ(Count(f.gnss, "rejected"), Count(clean.gnss, "rejected") + 1.0) << "only the bad fix";
   const sim::SimOptions o = sim::LoadSimOptions(dataset + "/config.yaml");
