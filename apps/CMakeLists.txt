@@ -24,7 +24,8 @@ add_executable(fieldslam
   sweep_results.cpp
   sweep_runs.cpp
   sweep_tables.cpp
-  terrain_command.cpp)
+  terrain_command.cpp
+  vegetation_command.cpp)
 # The version and git commit the runs and sweeps record (apps/build_info.hpp, at every build).
 add_custom_target(fieldslam_build_info
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}

@@ -31,6 +31,8 @@ void AddRunCommand(CLI::App& app, Console& console);
 void AddSweepCommand(CLI::App& app, Console& console);
 /// `fieldslam terrain`: the terrain layer (DEM, DSM, traversability) of one point cloud.
 void AddTerrainCommand(CLI::App& app, Console& console);
+/// `fieldslam vegetation`: the vegetation layer (trees, plants) of one point cloud.
+void AddVegetationCommand(CLI::App& app, Console& console);
 /// `fieldslam simulate`: write a synthetic dataset with ground truth (sim/).
 void AddSimulateCommand(CLI::App& app, Console& console);
 

@@ -181,7 +181,8 @@ std::map<std::string, std::string> SensorFiles(const std::string& dataset,
                                                                      {"gnss", layout.gnss_csv},
                                                                      {"stereo", layout.left_csv},
                                                                      {"label", layout.labels_csv},
-                                                                     {"color", layout.color_csv}})
+                                                                     {"color", layout.color_csv},
+                                                                     {"sonar", layout.sonar_csv}})
     if (!path.empty()) files[kind] = path;
   return files;
 }
@@ -223,6 +224,7 @@ void RunInfo(const InfoArgs& args, Console& console) {
   io::DatasetOptions read = options;
   read.labels = options.labels || info.has_labels;
   read.color = options.color || info.has_color;
+  read.sonar = options.sonar || info.has_sonar;
   auto source = io::OpenDataset(args.dataset, read, logger);
 
   std::map<std::string, KindStats> stats;
@@ -269,7 +271,8 @@ void RunInfo(const InfoArgs& args, Console& console) {
                                                                  {"gnss", info.has_gnss},
                                                                  {"odometry", info.has_odometry},
                                                                  {"label", info.has_labels},
-                                                                 {"color", info.has_color}}) {
+                                                                 {"color", info.has_color},
+                                                                 {"sonar", info.has_sonar}}) {
     if (present) sensors += (sensors.empty() ? "" : ", ") + kind;
   }
   console.Out("  sensors: " + (sensors.empty() ? std::string("none") : sensors) +
@@ -312,7 +315,7 @@ void RunInfo(const InfoArgs& args, Console& console) {
   j["sensors"] = {{"imu", info.has_imu},       {"lidar", info.has_lidar},
                   {"stereo", info.has_stereo}, {"odometry", info.has_odometry},
                   {"gnss", info.has_gnss},     {"label", info.has_labels},
-                  {"color", info.has_color}};
+                  {"color", info.has_color},   {"sonar", info.has_sonar}};
   j["has_times"] = info.has_times;
   j["ground_truth"] = {{"path", info.ground_truth_path}, {"format", info.ground_truth_format}};
   j["file_counts"] = info.counts;

@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   fieldslam::apps::AddSimulateCommand(app, console);
   fieldslam::apps::AddSweepCommand(app, console);
   fieldslam::apps::AddTerrainCommand(app, console);
+  fieldslam::apps::AddVegetationCommand(app, console);
 
   try {
     app.parse(argc, argv);

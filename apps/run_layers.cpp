@@ -19,11 +19,6 @@ namespace {
 
 std::string Fixed(double v, int digits) { return core::FormatFixed(v, digits); }
 
-std::string FigureText(const mappers::LayerFigure& f) {
-  const bool whole = f.unit.empty() && f.value == static_cast<double>(static_cast<long>(f.value));
-  return whole ? std::to_string(static_cast<long>(f.value)) : Fixed(f.value, 3) + " " + f.unit;
-}
-
 std::string ReadText(const std::string& path) {
   std::ifstream in(path);
   std::stringstream s;
@@ -57,6 +52,18 @@ std::vector<std::pair<std::string, std::string>> ScoreRows(const eval::WaterLaye
 }
 
 }  // namespace
+
+std::string FigureText(const mappers::LayerFigure& f) {
+  const bool whole = f.unit.empty() && f.value == static_cast<double>(static_cast<long>(f.value));
+  if (whole) return std::to_string(static_cast<long>(f.value));
+  return Fixed(f.value, 3) + (f.unit.empty() ? "" : " " + f.unit);
+}
+
+std::string FigureLines(const std::vector<mappers::LayerFigure>& figures) {
+  std::string out;
+  for (const mappers::LayerFigure& f : figures) out += "\n  " + f.label + ": " + FigureText(f);
+  return out;
+}
 
 MapperThread::MapperThread(mappers::MapperHost* host) : host_(host) {
   thread_ = std::thread([this] {

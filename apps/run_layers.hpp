@@ -19,6 +19,12 @@
 
 namespace fieldslam::apps {
 
+/// A layer figure as printed: a whole unitless count as an integer, otherwise 3 decimals and
+/// the unit.
+std::string FigureText(const mappers::LayerFigure& f);
+/// "\n  label: value unit" for each figure (the layer summaries of run, terrain, vegetation).
+std::string FigureLines(const std::vector<mappers::LayerFigure>& figures);
+
 /// The mapper thread: Serve() of a host at idle priority (SCHED_IDLE), stopped and joined by
 /// Stop() or the destructor; an error thrown in it closes the host (the estimator stops
 /// waiting for room) and is rethrown by Stop().

@@ -63,8 +63,9 @@ void AddSimulateCommand(CLI::App& app, Console& console) {
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
       "simulate",
-      "Write a synthetic dataset (canal, forest or crop field) with LiDAR, stereo + labels, IMU,\n"
-      "GNSS and sonar in EuRoC/ASL layout, plus ground truth (trajectory in TUM, map layers).\n"
+      "Write a synthetic dataset (canal, forest, crop field or a stereo far field) with LiDAR,\n"
+      "stereo + labels, IMU, GNSS and sonar in EuRoC/ASL layout, plus ground truth (trajectory in\n"
+      "TUM, map layers).\n"
       "Same seed and config give the same bytes. Layout: docs/SIMULATOR.md.\n"
       "Example: fieldslam simulate --config configs/sim_canal.yaml --out /tmp/canal");
   cmd->add_option("-c,--config", args->config,

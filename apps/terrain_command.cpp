@@ -11,6 +11,7 @@
 
 #include "apps/commands.hpp"
 #include "apps/output_folder.hpp"
+#include "apps/run_layers.hpp"
 #include "core/atomic_file.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
@@ -108,8 +109,7 @@ void RunTerrain(const TerrainArgs& args, Console& console) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::ostringstream s;
   s << path << ": " << cloud.scan.points.size() << " points read";
-  for (const mappers::LayerFigure& f : out.figures)
-    s << "\n  " << f.label << ": " << f.value << (f.unit.empty() ? "" : " " + f.unit);
+  s << FigureLines(out.figures);
   s << "\n  total time (read, compute, write): " << total_s << " s";
   s << "\n  wrote " << out.files.size() << " files into " << args.out;
   console.Out(s.str());

@@ -40,7 +40,10 @@ terrain:
     class_threshold: 0.1
     dem_refine: true
   vote:
-    radius_m: 0.08
+    radius_m: 0.10
+    to_non_ground: 0.3
+    to_ground: 0.2
+    passes: 3
   grid:
     gsd_m: 0.05
     mesh_cell_m: 0.1

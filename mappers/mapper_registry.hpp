@@ -48,7 +48,7 @@ class MapperRegistry : public core::ModuleRegistry<MapperModule> {
   }
 };
 
-/// The built-in mappers: point_map, water, semantic, terrain.
+/// The built-in mappers: point_map, water, semantic, terrain, vegetation.
 MapperRegistry DefaultMapperRegistry();
 
 }  // namespace fieldslam::mappers

@@ -12,6 +12,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   liblzf-dev zlib1g-dev libssl-dev clang-format
   liboctomap-dev
+  libpcl-dev
   parallel
   clang-14 libfuzzer-14-dev
 )

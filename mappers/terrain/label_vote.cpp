@@ -49,24 +49,31 @@ VoteResult VoteClasses(const std::vector<Eigen::Vector3f>& points,
   if (!(options.radius_m > 0.0) || points.empty()) return out;
   const CubeHash hash(points, options.radius_m);
   const float radius = static_cast<float>(options.radius_m);
+  // Neighbours (itself included) and non-ground neighbours per point, counted once; a pass
+  // then updates the counts around the points it flipped only (the radius is symmetric), which
+  // gives the same classes as recounting every point on every pass.
+  std::vector<std::uint32_t> n(points.size(), 0), non_ground(points.size(), 0);
+  for (std::size_t i = 0; i < points.size(); ++i)
+    hash.ForEachWithin(points[i], radius, [&](std::uint32_t j) {
+      ++n[i];
+      non_ground[i] += ground[j] ? 0 : 1;
+    });
+  std::vector<std::uint32_t> flipped;
   for (int pass = 0; pass < options.passes; ++pass) {
-    std::vector<std::uint8_t> next = ground;
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      std::size_t n = 0, non_ground = 0;
-      hash.ForEachWithin(points[i], radius, [&](std::uint32_t j) {
-        ++n;
-        non_ground += ground[j] ? 0 : 1;
-      });
-      const double fraction = static_cast<double>(non_ground) / static_cast<double>(n);
-      if (ground[i] && fraction >= options.to_non_ground) {
-        next[i] = 0;
-        ++out.to_non_ground;
-      } else if (!ground[i] && fraction <= options.to_ground) {
-        next[i] = 1;
-        ++out.to_ground;
-      }
+    flipped.clear();
+    for (std::uint32_t i = 0; i < points.size(); ++i) {
+      const double fraction = static_cast<double>(non_ground[i]) / static_cast<double>(n[i]);
+      if (ground[i] ? fraction >= options.to_non_ground : fraction <= options.to_ground)
+        flipped.push_back(i);
     }
-    ground.swap(next);
+    if (flipped.empty()) break;
+    for (const std::uint32_t i : flipped) {
+      ground[i] = ground[i] ? 0 : 1;
+      ++(ground[i] ? out.to_ground : out.to_non_ground);
+      hash.ForEachWithin(points[i], radius, [&](std::uint32_t j) {
+        non_ground[j] = ground[i] ? non_ground[j] - 1 : non_ground[j] + 1;
+      });
+    }
   }
   return out;
 }

@@ -183,7 +183,7 @@ fieldslam_cli_test(run_unknown_frontend 3 "estimator.frontends.*unknown frontend
                    --set estimator.frontends=[foo]
                    --dataset /nonexistent/sim_flight --out ${CMAKE_CURRENT_BINARY_DIR}/run_missing)
 # An unknown mapper is a config error naming the known ones, before the dataset is opened.
-fieldslam_cli_test(run_unknown_mapper 3 "mapping.mappers.*unknown mapper 'lakes' \\(known: point_map, semantic, terrain, water\\)"
+fieldslam_cli_test(run_unknown_mapper 3 "mapping.mappers.*unknown mapper 'lakes' \\(known: point_map, semantic, terrain, vegetation, water\\)"
                    $<TARGET_FILE:fieldslam> run --config ${PROJECT_SOURCE_DIR}/configs/canal_water.yaml
                    --set mapping.mappers=[point_map,lakes]
                    --dataset /nonexistent/sim_flight --out ${CMAKE_CURRENT_BINARY_DIR}/run_missing)
@@ -329,3 +329,37 @@ fieldslam_cli_test(terrain_gsd_zero 3 "terrain.grid.gsd_m': value 0 is out of ra
 fieldslam_cli_test(terrain_missing_cloud 5 "does not exist"
                    $<TARGET_FILE:fieldslam> terrain --cloud /nonexistent.ply
                    --out ${CMAKE_CURRENT_BINARY_DIR}/terrain_empty)
+
+# `fieldslam vegetation` (docs/VEGETATION.md): the terrestrial pine plot (14 trees, about 5 s),
+# a plot with no trees (a clear message, empty outputs, exit 0), bad arguments refused.
+if(EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/terrain/forest_plot/LPine1_demo.ply)
+  fieldslam_realdata_cli_test(vegetation_pine_plot 0 "trees: 14\n"
+                              $<TARGET_FILE:fieldslam> vegetation
+                              --cloud ${FIELDSLAM_SHARED_DATA_DIR}/terrain/forest_plot/LPine1_demo.ply
+                              --config ${PROJECT_SOURCE_DIR}/configs/vegetation_forest_tls.yaml
+                              --out ${CMAKE_CURRENT_BINARY_DIR}/vegetation_pine_plot)
+endif()
+fieldslam_cli_test(vegetation_no_trees 0 "no vegetation: no point is more than .* m above the DEM \\(a plot with no trees\\) \\(empty outputs written\\)"
+                   $<TARGET_FILE:fieldslam> vegetation --cloud ${FIXTURES}/vegetation_bare_ground.ply
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/vegetation_no_trees)
+fieldslam_cli_test(vegetation_bad_set 3 "reads only vegetation.\\* and terrain.\\* keys"
+                   $<TARGET_FILE:fieldslam> vegetation --cloud ${FIXTURES}/vegetation_bare_ground.ply
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/vegetation_no_trees --set lidar.x=1)
+fieldslam_cli_test(vegetation_empty_cloud 4 "terrain_empty.ply: the cloud has no finite points"
+                   $<TARGET_FILE:fieldslam> vegetation --cloud ${FIXTURES}/terrain_empty.ply
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/vegetation_empty)
+
+# The tree stage end to end (`fieldslam run --config configs/forest_vegetation.yaml` on cached
+# forest flights, the vegetation mapper): detection, stem position and DBH on three seeds.
+fieldslam_add_test(apps_vegetation_forest SOURCES vegetation_forest_test.cpp
+                   LIBS fieldslam::io fieldslam::sim FLIGHTS TIMEOUT 300 LABEL scenario)
+target_compile_definitions(apps_vegetation_forest PRIVATE FIELDSLAM_BIN="$<TARGET_FILE:fieldslam>"
+                                                        FIELDSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(apps_vegetation_forest fieldslam)
+
+# Plants from the simulated sonar gantry, the user's path: simulate -> dataset info ->
+# vegetation --mode plants, and bad sonar input (plant_sonar_cli.sh; about 2 s).
+add_test(NAME apps.plant_sonar_cli
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plant_sonar_cli.sh $<TARGET_FILE:fieldslam>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plant_sonar_cli)
+set_tests_properties(apps.plant_sonar_cli PROPERTIES TIMEOUT 120 LABELS scenario)

@@ -9,8 +9,9 @@
 //   - ground / non-ground accuracy of terrain_classified.ply against the simulator's per-point
 //     labels (eval/ground_metrics.hpp: the labeled returns placed with the run's own trajectory
 //     in the mapper's keyframe voxels, true ground = classes ground, bank slope, dry bed), >= 97 %.
-// Three seeds per world (FIELDSLAM_TERRAIN_SEEDS flies others). The canal's seeds 4-6 fail on
-// the estimator (APE 0.09-0.61 m over the 4 s; docs/TERRAIN.md).
+// Three seeds per world (FIELDSLAM_TERRAIN_SEEDS flies others). Each score is printed with the
+// estimator's APE (report.json, SE(3)-aligned): the layer is built on the estimated poses, and on
+// the canal a smeared map, not the cloth, decides the figures (docs/TERRAIN.md).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -22,6 +23,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
@@ -96,16 +98,8 @@ TruthGrid ReadTruth(const fs::path& csv) {
 }
 
 Eigen::Isometry3d FirstTumPose(const fs::path& tum) {
-  std::ifstream in(tum);
-  std::string line;
-  while (std::getline(in, line) && (line.empty() || line[0] == '#')) {
-  }
-  std::istringstream s(line);
-  double t, x, y, z, qx, qy, qz, qw;
-  s >> t >> x >> y >> z >> qx >> qy >> qz >> qw;
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix();
-  T.translation() = Eigen::Vector3d(x, y, z);
+  T.matrix().topRows<3>() = io::ReadTum(tum.string()).poses.at(0);
   return T;
 }
 
@@ -114,7 +108,24 @@ struct Score {
   std::size_t dem_cells = 0;
   double accuracy = NAN;
   std::size_t points = 0;
+  double ape_rmse_m = NAN;  ///< The estimator's APE (report.json; NaN when it has none).
+  /// For assertion messages.
+  std::string Context() const {
+    std::ostringstream s;
+    s << "(estimator APE " << ape_rmse_m << " m over the flight)";
+    return s.str();
+  }
 };
+
+/// The APE RMSE of the run's report.json (SE(3)-aligned), NaN when the run wrote none (a
+/// straight gantry path cannot be aligned).
+double ApeRmse(const fs::path& out) {
+  std::ifstream in(out / "report.json");
+  if (!in) return NAN;
+  const nlohmann::json report = nlohmann::json::parse(in, nullptr, false);
+  if (!report.is_object()) return NAN;
+  return report.value(nlohmann::json::json_pointer("/estimates/0/ape/stats/rmse"), double{NAN});
+}
 
 /// Sum of squared DEM errors over the measured cells (their count in `cells`).
 double DemSquaredErrors(const fs::path& out, const std::function<double(double, double)>& truth,
@@ -197,6 +208,7 @@ Score RunFlight(const std::string& world, const std::string& sim_config, int see
       eval::SimulatorGroundClasses());
   score.accuracy = g.accuracy;
   score.points = g.scored;
+  score.ape_rmse_m = ApeRmse(out);
   std::cout << world << " seed " << seed << ": ground precision " << g.ground_precision
             << ", recall " << g.ground_recall << "; errors by true class (id: called ground / "
             << "called non-ground):";
@@ -206,7 +218,7 @@ Score RunFlight(const std::string& world, const std::string& sim_config, int see
   std::cout << '\n';
   std::cout << world << " seed " << seed << ": DEM RMSE " << score.dem_rmse_m << " m over "
             << score.dem_cells << " cells, ground accuracy " << score.accuracy << " over "
-            << score.points << " points\n";
+            << score.points << " points, estimator APE " << score.ape_rmse_m << " m\n";
   if (std::getenv("FIELDSLAM_KEEP_TERRAIN_RUNS") == nullptr) fs::remove_all(work);
   return score;
 }
@@ -227,8 +239,8 @@ TEST_P(TerrainForest, DemAndGroundUnderCanopy) {
   const Score s =
       RunFlight("forest", "sim_forest.yaml", GetParam(), 4.0, 0.1);  // terrain.keyframe_voxel_m
   EXPECT_GT(s.dem_cells, 1000u);
-  EXPECT_LE(s.dem_rmse_m, 0.10);
-  EXPECT_GE(s.accuracy, 0.97);
+  EXPECT_LE(s.dem_rmse_m, 0.10) << s.Context();
+  EXPECT_GE(s.accuracy, 0.97) << s.Context();
 }
 INSTANTIATE_TEST_SUITE_P(Seeds, TerrainForest, ::testing::ValuesIn(Seeds()));
 
@@ -238,24 +250,22 @@ TEST_P(TerrainField, DemAndGroundInTheOpen) {
   const Score s =
       RunFlight("field", "sim_field.yaml", GetParam(), 4.0, 0.02);  // terrain.keyframe_voxel_m
   EXPECT_GT(s.dem_cells, 500u);
-  EXPECT_LE(s.dem_rmse_m, 0.05);
-  // Below the 97 %: the 0.2 m plants' flanks, 2-10 cm above the soil, lie inside the
-  // soil's own range noise (3 cm; returns up to +8 cm), and the vote (terrain.vote) takes only
-  // about 2/3 of them out (measured 95.1-96.4 % on seeds 1-3, 96.4-96.6 % on 4-6;
-  // docs/TERRAIN.md).
-  EXPECT_GE(s.accuracy, 0.945);
+  EXPECT_LE(s.dem_rmse_m, 0.05) << s.Context();
+  EXPECT_GE(s.accuracy, 0.97) << s.Context();
 }
 INSTANTIATE_TEST_SUITE_P(Seeds, TerrainField, ::testing::ValuesIn(Seeds()));
 
 class TerrainCanal : public ::testing::TestWithParam<int> {};
 
-// Disabled: the DEM follows the estimator, and LiDAR-inertial over 4 s of the canal is not
-// stable enough across seeds yet (docs/TERRAIN.md).
+// Disabled, with the bounds: the DEM and the classes follow the estimator's map, and
+// LiDAR-inertial over these 4 s of the canal smears it on most seeds (the seeds that pass are
+// those with an APE of a few cm; the figures per seed are in docs/TERRAIN.md). Run it with
+// --gtest_also_run_disabled_tests.
 TEST_P(TerrainCanal, DISABLED_DemOfTheBanksInTheOpen) {
   const Score s = RunFlight("canal", "sim_canal_small.yaml", GetParam(), 4.0, 0.1);
   EXPECT_GT(s.dem_cells, 1000u);
-  EXPECT_LE(s.dem_rmse_m, 0.05);
-  EXPECT_GE(s.accuracy, 0.97);
+  EXPECT_LE(s.dem_rmse_m, 0.05) << s.Context();
+  EXPECT_GE(s.accuracy, 0.97) << s.Context();
 }
 INSTANTIATE_TEST_SUITE_P(Seeds, TerrainCanal, ::testing::ValuesIn(Seeds()));
 

@@ -2,6 +2,8 @@
 file(GLOB FIELDSLAM_MAPPERS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 # The terrain tests on ../shared/data/terrain are realdata.
 set(label_terrain_realdata_test realdata)
+# The plant stage on simulated sonar datasets (three seeds, about 3 s each).
+set(label_plant_sonar_sim_test scenario)
 foreach(src ${FIELDSLAM_MAPPERS_TESTS})
   get_filename_component(name ${src} NAME_WE)
   set(label unit)
@@ -14,3 +16,7 @@ endforeach()
 target_link_libraries(mappers_terrain_pipeline_test PRIVATE GDAL::GDAL)
 # The DSM comparison test runs eval/dsm_compare.hpp on the terrain layer's GeoTIFF writer.
 target_link_libraries(mappers_terrain_dsm_eval_test PRIVATE fieldslam::eval)
+# The plant scenario simulates its sonar datasets (configs/sim_field_sonar.yaml).
+target_link_libraries(mappers_plant_sonar_sim_test PRIVATE fieldslam::sim)
+target_compile_definitions(mappers_plant_sonar_sim_test
+                           PRIVATE FIELDSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

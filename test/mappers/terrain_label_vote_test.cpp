@@ -1,10 +1,12 @@
 // The neighbourhood class vote (mappers/terrain/label_vote.hpp): off at radius 0; the flank of
 // a small plant inside the cloth's band turns non-ground; an isolated high noise point on a
-// plane turns ground; bare ground stays ground but for a rim next to the plant.
+// plane turns ground; bare ground stays ground but for a rim next to the plant; the counts kept
+// across passes give the classes of recounting every point on every pass.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdint>
+#include <random>
 #include <vector>
 
 #include "mappers/terrain/label_vote.hpp"
@@ -72,6 +74,41 @@ TEST(TerrainLabelVote, PlantFlankTurnsNonGroundAndSoilStaysGround) {
     }
   }
   EXPECT_LT(plane_lost, plane / 50);
+}
+
+TEST(TerrainLabelVote, PassesMatchARecountOfEveryPoint) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.0f, 0.5f);
+  std::vector<Eigen::Vector3f> points;
+  std::vector<std::uint8_t> ground;
+  for (int i = 0; i < 1500; ++i) {
+    points.emplace_back(u(rng), u(rng), 0.2f * u(rng));
+    ground.push_back(u(rng) < 0.35f ? 1 : 0);
+  }
+  VoteOptions o;
+  o.radius_m = 0.05;
+  o.to_non_ground = 0.3;
+  o.to_ground = 0.2;
+  o.passes = 4;
+  std::vector<std::uint8_t> expected = ground;
+  for (int pass = 0; pass < o.passes; ++pass) {
+    std::vector<std::uint8_t> next = expected;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      std::size_t n = 0, non_ground = 0;
+      for (std::size_t j = 0; j < points.size(); ++j) {
+        if ((points[j] - points[i]).squaredNorm() > 0.05f * 0.05f) continue;
+        ++n;
+        non_ground += expected[j] ? 0 : 1;
+      }
+      const double f = static_cast<double>(non_ground) / static_cast<double>(n);
+      if (expected[i] && f >= o.to_non_ground) next[i] = 0;
+      if (!expected[i] && f <= o.to_ground) next[i] = 1;
+    }
+    expected.swap(next);
+  }
+  const VoteResult r = VoteClasses(points, ground, o);
+  EXPECT_EQ(ground, expected);
+  EXPECT_GT(r.to_ground + r.to_non_ground, 50u);
 }
 
 }  // namespace

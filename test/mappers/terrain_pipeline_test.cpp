@@ -157,6 +157,15 @@ TEST(TerrainPipeline, BadInputIsAnErrorOrAWarningNeverACrash) {
   for (const auto& p : wall) vertical.emplace_back(1.0f, p.x(), p.y());
   r = ComputeTerrain(vertical, FastOptions(), log);
   for (const LayerFigure& f : TerrainFigures(r)) EXPECT_TRUE(std::isfinite(f.value)) << f.key;
+  // All points on one horizontal plane, without noise: all ground, flat and smooth.
+  const auto level = Surface(4.0, 0.1, 0.0, 1, [](double, double) { return 2.0; });
+  r = ComputeTerrain(level, FastOptions(), log);
+  EXPECT_EQ(r.ground_points, r.points.size());
+  EXPECT_GT(r.points.size(), level.size() / 2);
+  EXPECT_NEAR(ValueAt(r.dem, 2.0, 2.0), 2.0, 1e-5);
+  EXPECT_NEAR(ValueAt(r.slope_deg, 2.0, 2.0), 0.0, 1e-3);
+  EXPECT_NEAR(ValueAt(r.roughness_m, 2.0, 2.0), 0.0, 1e-4);
+  for (const LayerFigure& f : TerrainFigures(r)) EXPECT_TRUE(std::isfinite(f.value)) << f.key;
   // GSD 0 is an error; a GSD larger than the cloud a warning and one cell.
   TerrainOptions o = FastOptions();
   o.grid.gsd_m = 0.0;
