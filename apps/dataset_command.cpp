@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "apps/commands.hpp"
+#include "apps/set_overrides.hpp"
 #include "core/atomic_file.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
@@ -72,19 +73,8 @@ core::VisitFn DatasetSection(io::DatasetOptions& options) {
 }
 
 io::DatasetOptions ResolveOptions(const InfoArgs& args) {
-  std::vector<core::ConfigOverride> overrides;
-  for (const auto& text : args.sets) {
-    core::ConfigOverride o = core::ParseOverride(text);
-    if (o.key.rfind("dataset.", 0) != 0) {
-      core::ErrorLocation location;
-      location.file = "--set";
-      location.key = o.key;
-      throw core::Error(core::ErrorKind::kConfig, location,
-                        "`fieldslam dataset` reads only dataset.* keys (e.g. "
-                        "dataset.kitti.scan_rate_hz=10)");
-    }
-    overrides.push_back(o);
-  }
+  const std::vector<core::ConfigOverride> overrides =
+      SectionOverrides(args.sets, {"dataset"}, "dataset", "dataset.kitti.scan_rate_hz=10");
   io::DatasetOptions options;
   if (!args.config.empty()) {
     core::LoadYamlSection(args.config, "dataset", overrides, core::VisitOf(options));

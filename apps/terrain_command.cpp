@@ -12,6 +12,7 @@
 #include "apps/commands.hpp"
 #include "apps/output_folder.hpp"
 #include "apps/run_layers.hpp"
+#include "apps/set_overrides.hpp"
 #include "core/atomic_file.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
@@ -36,19 +37,8 @@ core::VisitFn TerrainSection(mappers::terrain::TerrainOptions& options) {
 }
 
 mappers::terrain::TerrainOptions ResolveOptions(const TerrainArgs& args) {
-  std::vector<core::ConfigOverride> overrides;
-  for (const std::string& text : args.sets) {
-    core::ConfigOverride o = core::ParseOverride(text);
-    if (o.key.rfind("terrain.", 0) != 0) {
-      core::ErrorLocation at;
-      at.file = "--set";
-      at.key = o.key;
-      throw core::Error(core::ErrorKind::kConfig, at,
-                        "`fieldslam terrain` reads only terrain.* keys (e.g. "
-                        "terrain.grid.gsd_m=0.2)");
-    }
-    overrides.push_back(o);
-  }
+  const std::vector<core::ConfigOverride> overrides =
+      SectionOverrides(args.sets, {"terrain"}, "terrain", "terrain.grid.gsd_m=0.2");
   mappers::terrain::TerrainOptions options;
   if (!args.config.empty())
     core::LoadYamlSection(args.config, "terrain", overrides, core::VisitOf(options));

@@ -16,6 +16,7 @@
 #include "apps/commands.hpp"
 #include "apps/output_folder.hpp"
 #include "apps/run_layers.hpp"
+#include "apps/set_overrides.hpp"
 #include "core/atomic_file.hpp"
 #include "core/config.hpp"
 #include "core/error.hpp"
@@ -58,19 +59,8 @@ core::VisitFn Sections(Options& o) {
 }
 
 Options ResolveOptions(const VegetationArgs& args) {
-  std::vector<core::ConfigOverride> overrides;
-  for (const std::string& text : args.sets) {
-    core::ConfigOverride o = core::ParseOverride(text);
-    if (o.key.rfind("vegetation.", 0) != 0 && o.key.rfind("terrain.", 0) != 0) {
-      core::ErrorLocation at;
-      at.file = "--set";
-      at.key = o.key;
-      throw core::Error(core::ErrorKind::kConfig, at,
-                        "`fieldslam vegetation` reads only vegetation.* and terrain.* keys (e.g. "
-                        "vegetation.trees.dbh.band_m=0.2)");
-    }
-    overrides.push_back(o);
-  }
+  const std::vector<core::ConfigOverride> overrides = SectionOverrides(
+      args.sets, {"vegetation", "terrain"}, "vegetation", "vegetation.trees.dbh.band_m=0.2");
   Options options;
   if (!args.config.empty()) {
     core::LoadYamlSection(args.config, "terrain", overrides, core::VisitOf(options.terrain));

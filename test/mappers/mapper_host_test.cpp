@@ -242,8 +242,10 @@ TEST(MapperRegistry, AnUnknownMapperIsAConfigErrorNamingTheKnownOnes) {
     const std::string what = e.what();
     EXPECT_NE(what.find("run.yaml"), std::string::npos) << what;
     EXPECT_NE(what.find("mapping.mappers"), std::string::npos) << what;
-    EXPECT_NE(what.find("unknown mapper 'lakes' (known: point_map, semantic, terrain, water)"),
-              std::string::npos)
+    EXPECT_NE(
+        what.find(
+            "unknown mapper 'lakes' (known: point_map, semantic, terrain, vegetation, water)"),
+        std::string::npos)
         << what;
   }
 }
