@@ -95,11 +95,13 @@ struct OnlinePoses {
   }
 };
 
-/// Runs `config` (+ overrides) on `dataset`; `keep` may drop measurements (return false).
+/// Runs `config` (+ overrides) on `dataset`; `keep` may change a measurement or drop it (return
+/// false); the stream ends at the first measurement `stop` is true for.
 inline ConfigRun RunConfig(const std::string& config, const std::string& dataset,
                            const std::vector<core::ConfigOverride>& overrides = {},
-                           const std::function<bool(const core::Measurement&)>& keep = {},
-                           const EstimatorHook& hook = {}) {
+                           const std::function<bool(core::Measurement&)>& keep = {},
+                           const EstimatorHook& hook = {},
+                           const std::function<bool(const core::Measurement&)>& stop = {}) {
   ConfigRun run;
   const auto eo =
       core::LoadConfigSection<backends::EstimatorOptions>(config, "estimator", overrides);
@@ -118,6 +120,7 @@ inline ConfigRun RunConfig(const std::string& config, const std::string& dataset
   auto source = io::OpenDataset(dataset, dataset_options, run.log);
   if (hook) hook(estimator, RunPhase::kStart);
   while (auto m = source->Next()) {
+    if (stop && stop(*m)) break;
     if (keep && !keep(*m)) continue;
     estimator.Feed(*m);
   }

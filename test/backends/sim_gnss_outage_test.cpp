@@ -83,36 +83,13 @@ double SecondsIn(const core::Measurement& m, const std::string& dataset) {
 
 using Transform = std::function<bool(core::Measurement&)>;  // false: drop it
 
-/// test::RunConfig with a hook that may change or drop each measurement.
+/// The demo's config on `dataset`, each measurement through `transform` (false drops it), up to
+/// `end_s` into the flight.
 test::ConfigRun RunDemo(const std::string& dataset, const Transform& transform,
                         double end_s = 1e9) {
-  const std::string& config = DemoConfig();
-  const auto overrides = Overrides();
-  test::ConfigRun run;
-  const auto eo =
-      core::LoadConfigSection<backends::EstimatorOptions>(config, "estimator", overrides);
-  const auto wo = core::LoadConfigSection<backends::WindowOptions>(config, "backend", overrides);
-  const auto dataset_options =
-      core::LoadConfigSection<io::DatasetOptions>(config, "dataset", overrides);
-  frontends::FrontendSetup setup;
-  setup.load_section = [&](const std::string& section, const core::VisitFn& visit) {
-    core::LoadYamlSection(config, section, overrides, visit);
-  };
-  setup.calibration = io::InspectDataset(dataset, dataset_options).calibration;
-  setup.window_size = wo.window_size;
-  setup.logger = run.log;
-  backends::Estimator estimator(
-      eo, wo, frontends::DefaultFrontendRegistry().CreateAll(eo.frontends, setup), run.log);
-  auto source = io::OpenDataset(dataset, dataset_options, run.log);
-  while (auto m = source->Next()) {
-    if (SecondsIn(*m, dataset) >= end_s) break;
-    if (transform && !transform(*m)) continue;
-    estimator.Feed(*m);
-  }
-  estimator.Finish();
-  run.trajectory = estimator.Trajectory();
-  run.diagnostics = test::CountersAsMaps(estimator.Diagnostics());
-  return run;
+  return test::RunConfig(
+      DemoConfig(), dataset, Overrides(), transform, {},
+      [&](const core::Measurement& m) { return SecondsIn(m, dataset) >= end_s; });
 }
 
 double Count(const std::map<std::string, double>& counters, const std::string& key) {
