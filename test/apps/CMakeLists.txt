@@ -292,7 +292,7 @@ if(EXISTS ${FIELDSLAM_SHARED_DATA_DIR}/kitti_scans AND EXISTS ${FIELDSLAM_SHARED
                    ${PROJECT_SOURCE_DIR}/configs/sweeps/lidar_voxel_window.yaml
                    ${CMAKE_CURRENT_BINARY_DIR}/sweep_run)
   set_tests_properties(apps.sweep_local_resumed_parallel_slurm PROPERTIES TIMEOUT 600
-                       LABELS realdata RUN_SERIAL TRUE)
+                       LABELS realdata)
 endif()
 
 # The semantic map end to end on simulated forests (`fieldslam simulate` + `fieldslam run

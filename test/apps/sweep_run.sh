@@ -106,7 +106,8 @@ grep -q '^#SBATCH --array=1-12$' "$script"
 grep -q '^#SBATCH --cpus-per-task=1$' "$script"
 bash -n "$script"
 (cd "$out/root" && bash slurm/prepare.txt)
-for k in $(seq 12); do (cd "$out/root" && SLURM_ARRAY_TASK_ID=$k bash slurm/jobs.slurm); done
+# Two tasks at a time, as two nodes of the array would run them.
+seq 12 | (cd "$out/root" && xargs -P 2 -I{} env SLURM_ARRAY_TASK_ID={} bash slurm/jobs.slurm)
 if (cd "$out/root" && SLURM_ARRAY_TASK_ID=13 bash slurm/jobs.slurm 2> /dev/null); then exit 1; fi
 "$bin" sweep collect "$out/root/slurm" > /dev/null
 diff <(metrics "$out/local/results.csv") <(metrics "$out/root/slurm/results.csv")

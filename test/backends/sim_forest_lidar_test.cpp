@@ -3,6 +3,8 @@
 // configs/lidar_inertial.yaml: the second lap's keyframes close loops with the first's.
 // Runs the flight with and without loop closure and prints APE (written frames, SE(3)-aligned),
 // KITTI drift and the closures; the figures: docs/LIDAR.md, their history: docs/experiments.md.
+// Closures by place recognition alone (the proximity search off) are tested on the 580 m lap
+// (sim_forest_lap_test.cpp), where the drift outgrows any proximity search.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -70,41 +72,6 @@ TEST(SimForestLidar, LoopClosureBoundsTheDriftUnderTheCanopy) {
   // The odometry alone stays bounded too, and the closures improve on it.
   EXPECT_LE(off.ape, 0.09);
   EXPECT_LT(on.ape, off.ape);
-}
-
-// The drift outgrows the proximity search (search_radius_m 0: none at all): the second lap's
-// keyframes find the first lap's by their Scan Context, the closures pass the consistency guard,
-// and the online global graph revises the first lap on the PoseBus before the stream ends.
-TEST(SimForestLidar, PlaceRecognitionClosesTheLoopAndRevisesThePastOnline) {
-  test::OnlinePoses online;
-  const test::EstimatorHook hook = online.Hook();
-  const std::vector<core::ConfigOverride> overrides = {
-      core::ParseOverride("lidar_frontend.loop_closure.enabled=true"),
-      core::ParseOverride("lidar_frontend.loop_closure.search_radius_m=0")};
-  const auto run =
-      test::RunConfig(test::Configs() + "lidar_inertial.yaml", Flight(), overrides, {}, hook);
-  const core::Trajectory online_keyframes = online.Trajectory();
-  const int revised = online.RevisedAfterLeavingTheWindow();
-  const double online_ape =
-      test::ScoreAgainstGroundTruth(Flight(), online_keyframes, {100}).ape.stats.rmse;
-  const double final_ape =
-      test::ScoreAgainstGroundTruth(Flight(), run.trajectory, {100}).ape.stats.rmse;
-  const auto& lidar = run.diagnostics.at("lidar");
-  const auto& backend = run.diagnostics.at("backend");
-  const auto value = [](const std::map<std::string, double>& m, const char* k) {
-    return m.count(k) ? m.at(k) : 0.0;
-  };
-  std::printf(
-      "sim forest, place recognition only: %.0f candidates, %.0f closures through the guard, "
-      "%.0f online global solves, %d past keyframes revised before the end; APE online %.3f m, "
-      "final %.3f m\n",
-      value(lidar, "loop_place_candidates"), value(lidar, "loop_place_closures"),
-      value(backend, "global_solves_applied"), revised, online_ape, final_ape);
-  EXPECT_GE(value(lidar, "loop_place_closures"), 5.0);
-  EXPECT_GE(value(backend, "global_solves_applied"), 1.0);
-  EXPECT_GE(revised, 20);
-  EXPECT_LE(online_ape, 0.15);
-  EXPECT_LE(final_ape, 0.06);
 }
 
 }  // namespace

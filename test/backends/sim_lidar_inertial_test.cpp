@@ -188,7 +188,11 @@ core::Timestamp LastScanStamp() {
   return last;
 }
 
-TEST(SimLidarInertial, WithGnssApeBelow20cm) {
+// The canal is straight (radius > 250 m within +-3 m) on 223 of the frames after the start-up:
+// the flagged modes there are the canal axis (test/frontends/lidar/sim_canal_test.cpp), and the
+// estimate must not jump. The 0.1 m bound is well above the few mm the test prints and well
+// below the odometry's own lateral noise, which a frame placed between keyframes would carry.
+TEST(SimLidarInertial, WithGnssApeBelow20cmAndNoJumpOnTheStraightStretch) {
   // The data end at the last scan's stamp (its sweep's IMU samples and later fixes dropped), so
   // that scan is still held for its IMU deskew when the data end: Finish must register it.
   const core::Timestamp last_scan = LastScanStamp();
@@ -203,15 +207,6 @@ TEST(SimLidarInertial, WithGnssApeBelow20cm) {
   const double skipped = lidar.count("skipped") ? lidar.at("skipped") : 0.0;
   EXPECT_EQ(static_cast<double>(run.trajectory.size()), lidar.at("scans") - skipped);
   EXPECT_GT(lidar.count("imu_deskewed") ? lidar.at("imu_deskewed") : 0.0, 0.0);
-}
-
-// The canal is straight (radius > 250 m within +-3 m) on 223 of the frames after the start-up:
-// the flagged modes there are the canal axis (test/frontends/lidar/sim_canal_test.cpp), and the
-// estimate must not jump. The 0.1 m bound is well above the few mm the test prints and well
-// below the odometry's own lateral noise, which a frame placed between keyframes would carry.
-TEST(SimLidarInertial, WithGnssNoJumpOnTheStraightStretch) {
-  const auto run = test::RunConfig(Configs() + "lidar_inertial_gnss.yaml", Flight(), Overrides());
-  const Scores s = Report("LiDAR-inertial + GNSS", run);
   ASSERT_GT(s.straight_frames, 50u);
   EXPECT_LE(s.max_step_error_straight_m, 0.1);
   // The run log says when the LiDAR became degenerate, once per stretch (hysteresis: single
