@@ -150,16 +150,32 @@ Neighbor VoxelHashMap::ClosestNeighbor(const Eigen::Vector3d& query_map,
   const Eigen::Vector3i c(static_cast<int>(std::floor(scaled.x())),
                           static_cast<int>(std::floor(scaled.y())),
                           static_cast<int>(std::floor(scaled.z())));
+  const Eigen::Vector3d frac = scaled - c.cast<double>();  // position in the voxel, 0..1
+  // The query's own voxel first; then a neighbour only when its box is nearer than the best
+  // point so far (no point inside it can be closer). The box is shrunk by 1 mm: points are
+  // stored as float and may sit that far outside the voxel their double coordinates chose.
+  SearchVoxel(c, q, &best, &best_d2);
+  const auto search_if_nearer = [&](const Eigen::Vector3i& offset) {
+    double box2 = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      if (offset[a] == 0) continue;
+      const double gap = (offset[a] > 0 ? 1.0 - frac[a] : frac[a]) * voxel_size_ - 1e-3;
+      if (gap > 0.0) box2 += gap * gap;
+    }
+    if (box2 >= static_cast<double>(best_d2)) return;
+    SearchVoxel(c + offset, q, &best, &best_d2);
+  };
   if (octant_only_ || max_distance_m <= 0.5 * voxel_size_) {
     // The 2x2x2 block on the side of the voxel the query is in: exact within half a voxel.
-    Eigen::Vector3i lo = c;
+    Eigen::Vector3i lo = Eigen::Vector3i::Zero();
     for (int a = 0; a < 3; ++a) {
-      if (scaled[a] - static_cast<double>(c[a]) < 0.5) lo[a] -= 1;
+      if (frac[a] < 0.5) lo[a] = -1;
     }
     for (int dx = 0; dx < 2; ++dx) {
       for (int dy = 0; dy < 2; ++dy) {
         for (int dz = 0; dz < 2; ++dz) {
-          SearchVoxel(lo + Eigen::Vector3i(dx, dy, dz), q, &best, &best_d2);
+          const Eigen::Vector3i offset = lo + Eigen::Vector3i(dx, dy, dz);
+          if (!offset.isZero()) search_if_nearer(offset);
         }
       }
     }
@@ -167,7 +183,8 @@ Neighbor VoxelHashMap::ClosestNeighbor(const Eigen::Vector3d& query_map,
     for (int dx = -1; dx <= 1; ++dx) {
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dz = -1; dz <= 1; ++dz) {
-          SearchVoxel(c + Eigen::Vector3i(dx, dy, dz), q, &best, &best_d2);
+          const Eigen::Vector3i offset(dx, dy, dz);
+          if (!offset.isZero()) search_if_nearer(offset);
         }
       }
     }

@@ -2,7 +2,7 @@
 // sim_forest.yaml, one lap back to the start, then 40 m on along it, 4 m/s, no GNSS), with the
 // proximity loop search off (search_radius_m 0), so only place recognition can close the loop:
 // by Scan Context on the LiDAR (configs/lidar_inertial.yaml) and by the bag of words with stereo
-// PnP on the camera (configs/sim_stereo_imu.yaml; the camera at 376x240 and 5 Hz, which keeps
+// PnP on the camera (configs/sim_stereo_imu.yaml; the camera at 376x240 and 4 Hz, which keeps
 // the rendering affordable). The closures pass the loop guard, the online global graph revises
 // the lap on the PoseBus before the stream ends, and the online estimate at the end is bounded.
 // Printed: APE of the window's own estimates (what each keyframe was when it left the window,
@@ -34,7 +34,7 @@ const std::string& LapFlight(int seed) {
            o.forest.size_y_m = 240.0;
            o.trajectory.speed_mps = 4.0;
            o.trajectory.overrun_m = 40.0;
-           o.camera.rate_hz = 5.0;
+           o.camera.rate_hz = 4.0;
            o.camera.width = 376;
            o.camera.height = 240;
            o.camera.fx = o.camera.fy = 230.0;
