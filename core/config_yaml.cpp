@@ -8,6 +8,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include "core/config.hpp"
 #include "core/error.hpp"
@@ -120,7 +121,7 @@ class YamlLoader : public ConfigVisitor {
         // Both names (a file with the new one, a --set with the old): one mapping.
         for (const auto& kv : old) {
           const std::string k = kv.first.Scalar();
-          if (child[k].IsDefined())
+          if (std::as_const(child)[k].IsDefined())
             Fail(kv.first, k.c_str(),
                  "set under both '" + PathOf(key) + "' and its old name '" + PathOf(alias) + "'");
           child[k] = kv.second;
@@ -172,7 +173,7 @@ class YamlLoader : public ConfigVisitor {
   /// The mapping under `key` in `parent`; a null node (not a map) when absent or null.
   YAML::Node SectionNode(Frame& parent, const char* key) {
     if (!parent.node.IsMap()) return YAML::Node();
-    const YAML::Node found = parent.node[key];
+    const YAML::Node found = std::as_const(parent.node)[key];
     if (!found.IsDefined() || found.IsNull()) return YAML::Node();
     if (!found.IsMap()) Fail(found, key, "expected a mapping (a section), got " + Describe(found));
     return found;
@@ -182,7 +183,9 @@ class YamlLoader : public ConfigVisitor {
     Frame& f = stack_.back();
     if (std::find(f.known.begin(), f.known.end(), key) == f.known.end()) f.known.emplace_back(key);
     if (f.node.IsMap()) {
-      const YAML::Node n = f.node[key];
+      // The const operator[]: the non-const one adds an (undefined) node for every key a
+      // mapping lacks, which is most keys of most files.
+      const YAML::Node n = std::as_const(f.node)[key];
       if (n.IsDefined()) {
         if (n.IsNull()) Fail(n, key, "no value given; expected " + Expectation(spec));
         out = n;

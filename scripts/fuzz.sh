@@ -56,7 +56,10 @@ for t in "${targets[@]}"; do
   regressions=()
   [[ -d fuzz/regressions/$t ]] && regressions=("fuzz/regressions/$t")
   # -rss_limit_mb: an input of a few KB that asks for gigabytes is a bug, not a big dataset.
-  if ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=0 \
+  # ASan keeps the last 16 MB freed in quarantine (not 256) and 10 frames of allocation stacks
+  # (not 30): use-after-free within an input is still caught, the YAML targets run 1.4x faster
+  # at a quarter of the RSS. ASAN_OPTIONS from the environment come last and win.
+  if ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=0:quarantine_size_mb=16:malloc_context_size=10${ASAN_OPTIONS:+:$ASAN_OPTIONS} \
      UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
      "$build/fuzz_$t" "${limit[@]}" -seed="${FIELDSLAM_FUZZ_SEED:-1}" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
        -artifact_prefix="$build/artifacts/$t/" "$build/corpus/$t" "fuzz/corpus/$t" "${regressions[@]}" \
