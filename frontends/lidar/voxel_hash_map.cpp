@@ -129,15 +129,23 @@ void VoxelHashMap::SearchVoxel(const Eigen::Vector3i& c, const Eigen::Vector3f& 
   const std::uint32_t v = index_.Find(PackVoxel(c));
   if (v == VoxelIndex::kNotFound) return;
   const Eigen::Vector3f* begin = &points_[static_cast<std::size_t>(v) * max_points_];
-  for (int i = 0; i < counts_[v]; ++i) {
+  // The nearest of the voxel's points first, the result written once: a loop the compiler
+  // keeps in registers (the first of equal distances wins, as before).
+  float nearest = *best_d2;
+  int at = -1;
+  const int n = counts_[v];
+  for (int i = 0; i < n; ++i) {
     const float d2 = (begin[i] - q).squaredNorm();
-    if (d2 < *best_d2) {
-      *best_d2 = d2;
-      best->voxel = v;
-      best->point = begin[i].cast<double>();
-      best->found = true;
+    if (d2 < nearest) {
+      nearest = d2;
+      at = i;
     }
   }
+  if (at < 0) return;
+  *best_d2 = nearest;
+  best->voxel = v;
+  best->point = begin[at].cast<double>();
+  best->found = true;
 }
 
 Neighbor VoxelHashMap::ClosestNeighbor(const Eigen::Vector3d& query_map,
