@@ -1,8 +1,10 @@
 #include "eval/alignment.hpp"
 
+#include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "core/error.hpp"
 
@@ -82,6 +84,73 @@ UmeyamaResult UmeyamaImpl(std::size_t n, X&& x, Y&& y, bool with_scale) {
   return r;
 }
 
+/// SE(3) / Sim(3) alignment of a straight path (collinear positions, not all equal): the
+/// positions fix the line's direction, the rotation about it comes from the orientations (the
+/// chordal mean of R_ref R_est^T, turned minimally so that it maps the estimate's line onto the
+/// reference's). Umeyama (and evo) refuse such paths; the APE of the positions does not depend
+/// on the rotation about the line, so any consistent choice gives the same position errors.
+std::optional<UmeyamaResult> AlignStraightPath(const std::vector<Pose34>& ref,
+                                               const std::vector<Pose34>& est, std::size_t n,
+                                               bool with_scale) {
+  Eigen::Vector3d mean_x = Eigen::Vector3d::Zero(), mean_y = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d orientations = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    mean_x += est[i].col(3);
+    mean_y += ref[i].col(3);
+    orientations += ref[i].leftCols<3>() * est[i].leftCols<3>().transpose();
+  }
+  mean_x /= static_cast<double>(n);
+  mean_y /= static_cast<double>(n);
+  Eigen::Matrix3d cov_x = Eigen::Matrix3d::Zero(), cov_y = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d xc = est[i].col(3) - mean_x, yc = ref[i].col(3) - mean_y;
+    cov_x.noalias() += xc * xc.transpose();
+    cov_y.noalias() += yc * yc.transpose();
+  }
+  const Eigen::JacobiSVD<Eigen::Matrix3d> sx(cov_x, Eigen::ComputeFullU);
+  const Eigen::JacobiSVD<Eigen::Matrix3d> sy(cov_y, Eigen::ComputeFullU);
+  if (!(sx.singularValues()(0) > 0.0) || !(sy.singularValues()(0) > 0.0)) return std::nullopt;
+  const Eigen::Vector3d ux = sx.matrixU().col(0);
+  Eigen::Vector3d uy = sy.matrixU().col(0);
+  double along = 0.0;  // the lines' directions agree in sign when the projections correlate
+  for (std::size_t i = 0; i < n; ++i)
+    along += (ref[i].col(3) - mean_y).dot(uy) * (est[i].col(3) - mean_x).dot(ux);
+  if (along < 0.0) uy = -uy;
+  const Eigen::JacobiSVD<Eigen::Matrix3d> so(orientations,
+                                             Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d fix = Eigen::Matrix3d::Identity();
+  if ((so.matrixU() * so.matrixV().transpose()).determinant() < 0.0) fix(2, 2) = -1.0;
+  const Eigen::Matrix3d mean_rotation = so.matrixU() * fix * so.matrixV().transpose();
+  UmeyamaResult r;
+  r.rotation =
+      Eigen::Quaterniond::FromTwoVectors(mean_rotation * ux, uy).toRotationMatrix() * mean_rotation;
+  r.singular_values = sy.singularValues();
+  if (with_scale) {
+    double num = 0.0, den = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Vector3d xc = est[i].col(3) - mean_x;
+      num += (ref[i].col(3) - mean_y).dot(r.rotation * xc);
+      den += xc.squaredNorm();
+    }
+    r.scale = num / den;
+  }
+  r.translation = mean_y - r.scale * (r.rotation * mean_x);
+  return r;
+}
+
+bool Collinear(const std::vector<Pose34>& poses, std::size_t n) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) mean += poses[i].col(3);
+  mean /= static_cast<double>(n);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d c = poses[i].col(3) - mean;
+    cov.noalias() += c * c.transpose();
+  }
+  const Eigen::Vector3d d = Eigen::JacobiSVD<Eigen::Matrix3d>(cov).singularValues();
+  return d(0) > 0.0 && d(1) <= 1e-12 * d(0);
+}
+
 }  // namespace
 
 UmeyamaResult Umeyama(const Eigen::Matrix3Xd& x, const Eigen::Matrix3Xd& y, bool with_scale) {
@@ -119,9 +188,21 @@ Alignment EstimateAlignment(const std::vector<Pose34>& ref, const std::vector<Po
   }
   const bool with_scale =
       options.mode == AlignmentMode::kSim3 || options.mode == AlignmentMode::kScaleOnly;
-  const UmeyamaResult u = UmeyamaImpl(
-      n, [&est](std::size_t i) -> Eigen::Vector3d { return est[i].col(3); },
-      [&ref](std::size_t i) -> Eigen::Vector3d { return ref[i].col(3); }, with_scale);
+  std::optional<UmeyamaResult> straight;
+  if (n >= 3 && (Collinear(ref, n) || Collinear(est, n))) {
+    straight = AlignStraightPath(ref, est, n, with_scale);
+    if (straight) {
+      a.note =
+          "the path is straight: the rotation about it was taken from the orientations "
+          "(Umeyama and evo refuse collinear positions)";
+    }
+  }
+  const UmeyamaResult u =
+      straight
+          ? *straight
+          : UmeyamaImpl(
+                n, [&est](std::size_t i) -> Eigen::Vector3d { return est[i].col(3); },
+                [&ref](std::size_t i) -> Eigen::Vector3d { return ref[i].col(3); }, with_scale);
   a.rotation = u.rotation;
   a.translation = u.translation;
   a.scale = u.scale;

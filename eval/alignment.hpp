@@ -50,6 +50,9 @@ struct Alignment {
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();   ///< t, m.
   double scale = 1.0;                                      ///< c (1 unless Sim3 or scale only).
   std::size_t poses_used = 0;  ///< Poses the estimate was computed from.
+  /// Set when the positions alone could not fix the rotation (a straight path): how it was
+  /// fixed instead (empty otherwise).
+  std::string note;
   /// The 4x4 [c R | t; 0 1] as evo stores it (alignment_transformation_sim3). For scale-only
   /// alignment evo stores the full Umeyama Sim3 although only the scale is applied.
   Eigen::Matrix4d Sim3Matrix() const;

@@ -99,6 +99,7 @@ EvalResult Evaluate(const io::TrajectoryTable& ref, const io::TrajectoryTable& e
   AlignedPair a = AssociateAndAlign(ref, est, options);
   r.association = a.association;
   r.alignment = a.alignment;
+  if (!a.alignment.note.empty()) r.warnings.push_back(a.alignment.note);
   const std::vector<Pose34>& ref_poses = *a.ref;
   const std::size_t n = ref_poses.size();
   if (!options.association.by_index && r.association.size() < r.association.max_pairs) {

@@ -109,10 +109,7 @@ TEST(Alignment, DegenerateInputIsANumericalError) {
   const auto two = Line(2);
   EXPECT_EQ(KindOf([&] { EstimateAlignment(two.poses, two.poses, o); }),
             core::ErrorKind::kNumerical);
-  auto collinear = Line(20, 0.0, 0.1, true);  // all on the x axis
   o.mode = AlignmentMode::kSim3;
-  EXPECT_EQ(KindOf([&] { EstimateAlignment(collinear.poses, collinear.poses, o); }),
-            core::ErrorKind::kNumerical);
   auto same = Line(5);
   for (auto& p : same.poses) p.col(3).setConstant(1.0);
   EXPECT_EQ(KindOf([&] { EstimateAlignment(same.poses, same.poses, o); }),
@@ -120,6 +117,39 @@ TEST(Alignment, DegenerateInputIsANumericalError) {
   o.n_to_align = 2;  // first-N with too few poses
   const auto ok = Line(20);
   EXPECT_EQ(KindOf([&] { EstimateAlignment(ok.poses, ok.poses, o); }), core::ErrorKind::kNumerical);
+}
+
+// A straight path (a canal, a row): the positions fix the line, the orientations the rotation
+// about it. Umeyama and evo refuse it; the alignment recovers a known similarity and says how.
+TEST(Alignment, AStraightPathTakesTheRotationAboutItFromTheOrientations) {
+  const auto ref = Line(30, 0.0, 0.1, true);  // all on the x axis, heading turning slowly
+  auto est = ref;
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Vector3d t(4, -5, 6);
+  for (const double s : {1.0, 0.5}) {
+    for (std::size_t i = 0; i < est.poses.size(); ++i) {
+      est.poses[i].col(3) = R.transpose() * (ref.poses[i].col(3) - t) / s;
+      est.poses[i].leftCols<3>() = R.transpose() * ref.poses[i].leftCols<3>();
+    }
+    AlignmentOptions o;
+    o.mode = s == 1.0 ? AlignmentMode::kSE3 : AlignmentMode::kSim3;
+    const Alignment a = EstimateAlignment(ref.poses, est.poses, o);
+    EXPECT_FALSE(a.note.empty());
+    EXPECT_NEAR(a.scale, s, 1e-9);
+    EXPECT_TRUE(a.rotation.isApprox(R, 1e-9)) << a.rotation;
+    EXPECT_TRUE(a.translation.isApprox(t, 1e-8)) << a.translation.transpose();
+    EvalOptions eo;
+    eo.alignment = o;
+    const EvalResult r = Evaluate(ref, est, eo);
+    EXPECT_LT(r.stats.max, 1e-8);
+    ASSERT_FALSE(r.warnings.empty());
+  }
+  // A path that is not straight keeps Umeyama (and no note).
+  const auto curved = Line(30);
+  AlignmentOptions o;
+  o.mode = AlignmentMode::kSE3;
+  EXPECT_TRUE(EstimateAlignment(curved.poses, curved.poses, o).note.empty());
 }
 
 TEST(Alignment, OriginMapsFirstPoseOntoReference) {

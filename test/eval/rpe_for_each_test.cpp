@@ -89,9 +89,10 @@ TEST(RpeForEach, MeanOfRelativeErrorsPerBin) {
             "(not aligned)");
   // Sim(3) alignment removes the scale error.
   o.alignment = AlignmentMode::kSim3;
-  // (positions on a line are degenerate for Umeyama: the alignment refuses them)
-  EXPECT_EQ(test::Catch([&] { EvaluateRpeForEach(ref, est, o); }).kind(),
-            core::ErrorKind::kNumerical);
+  // (positions on a line are degenerate for Umeyama; the orientations fix the rotation about it)
+  const RpeForEachResult aligned = EvaluateRpeForEach(ref, est, o);
+  EXPECT_NEAR(aligned.Means()[0], 0.0, 1e-9);
+  EXPECT_NEAR(aligned.Means()[1], 0.0, 1e-9);
   EXPECT_NE(RpeForEachToJson(r).find("\"2.0\": 0.19999"), std::string::npos) << RpeForEachToJson(r);
 }
 
