@@ -7,8 +7,10 @@
 /// Nearest-neighbour queries search the 2x2x2 voxels around the query when the search radius is
 /// at most half a voxel (exact for that radius) and the 3x3x3 block otherwise (exact up to one
 /// voxel); with SetOctantSearch(true) always the 2x2x2 block (exact within half a voxel, the
-/// nearest of those 8 voxels beyond: 3.4x fewer lookups, enough for point-to-plane ICP). Points are
-/// stored as float in map coordinates, m. Each voxel also caches the normal of its points (PCA,
+/// nearest of those 8 voxels beyond: 3.4x fewer lookups, enough for point-to-plane ICP). Either
+/// way the query's own voxel is searched first, and another only when its box is nearer than the
+/// best point found so far (the same answer, most lookups skipped once ICP has converged). Points
+/// are stored as float in map coordinates, m. Each voxel also caches the normal of its points (PCA,
 /// smallest eigenvector) when they are planar (at least 4 points, smallest spread below a tenth of
 /// the middle one); it is recomputed only for voxels that gain points. With
 /// SetLineRejection(ratio) a voxel whose middle eigenvalue is below `ratio` times the largest is
