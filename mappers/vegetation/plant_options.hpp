@@ -107,6 +107,7 @@ struct PlantOptions {
   int min_cluster_points = 3;         ///< Smaller clusters are noise.
   double split_persistence_m = 0.02;  ///< Height peaks this prominent split a cluster, m.
   double split_fraction = 0.1;        ///< ... or this fraction of the peak's height.
+  double split_jump_m = 0.04;         ///< A jump of the top surface this high splits, m.
   double max_plant_width_m = 0.6;     ///< A wider cluster (x-y extent) is not a plant, m.
   PlantRowOptions rows;               ///< Crop rows.
   PlantSprayOptions spray;            ///< Spray targets and plan.
@@ -147,6 +148,13 @@ struct PlantOptions {
                  "... or at least this fraction of the peak's own height, if less (a low "
                  "weed beside a tall crop)")
                 .Range(0.0, 1));
+    v.Field("split_jump_m", split_jump_m,
+            Spec("m",
+                 "a surface cut off from a cluster's summit by drops of its top of more than "
+                 "this between neighbouring grid cells is a plant of its own when at least 3 "
+                 "cells wide (a low weed under a tall crop's side; plant_split.hpp; not in the "
+                 "paper; the clustering gap by default; 0: off)")
+                .Range(0.0, 10));
     v.Field("max_plant_width_m", max_plant_width_m,
             Spec("m", "a cluster wider (x-y extent) than this is not a plant").Range(0.001, 100));
     v.Section("rows", rows, "crop rows: crop or weed by row membership");

@@ -116,7 +116,8 @@ std::vector<pcl::PointIndices> Clusters(const Cloud::Ptr& cloud, const std::vect
   return clusters;
 }
 
-// Step 4b: each cluster split at its prominent height peaks (plant_split.hpp).
+// Step 4b: each cluster split at its prominent height peaks and the jumps of its top surface
+// (plant_split.hpp).
 std::vector<pcl::PointIndices> SplitClusters(const Cloud& cloud,
                                              const std::vector<pcl::PointIndices>& clusters,
                                              const Eigen::Vector4d& plane, const PlantOptions& o,
@@ -130,15 +131,26 @@ std::vector<pcl::PointIndices> SplitClusters(const Cloud& cloud,
       xy.emplace_back(p.x, p.y);
       h.push_back(Distance(plane, p));
     }
-    for (const std::vector<int>& part :
+    for (const std::vector<int>& peak :
          SplitByPeaks(xy, h, o.grid_m, o.split_persistence_m, o.split_fraction)) {
-      if (static_cast<int>(part.size()) < o.min_cluster_points) {
-        *small_points += part.size();
-        continue;
+      std::vector<Eigen::Vector2d> peak_xy;
+      std::vector<double> peak_h;
+      for (int k : peak) {
+        peak_xy.push_back(xy[static_cast<std::size_t>(k)]);
+        peak_h.push_back(h[static_cast<std::size_t>(k)]);
       }
-      pcl::PointIndices piece;
-      for (int k : part) piece.indices.push_back(c.indices[static_cast<std::size_t>(k)]);
-      out.push_back(std::move(piece));
+      for (const std::vector<int>& part : SplitAtJumps(peak_xy, peak_h, o.grid_m, o.split_jump_m)) {
+        if (static_cast<int>(part.size()) < o.min_cluster_points) {
+          *small_points += part.size();
+          continue;
+        }
+        pcl::PointIndices piece;
+        for (int k : part) {
+          const int j = peak[static_cast<std::size_t>(k)];
+          piece.indices.push_back(c.indices[static_cast<std::size_t>(j)]);
+        }
+        out.push_back(std::move(piece));
+      }
     }
   }
   return out;

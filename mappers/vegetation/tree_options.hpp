@@ -66,6 +66,8 @@ struct DbhOptions {
   /// A DBH is kept only when its standard error (2 x the fit's radius sigma) is at most this;
   /// the along-ray refit (run mapper) is taken only when its own is.
   double max_dbh_sigma_m = 0.02;
+  /// Prior standard deviation of each keyframe's x-y offset in the along-ray refit, m (0: none).
+  double keyframe_sigma_m = 0.02;
 
   void Visit(core::ConfigVisitor& v) {
     using core::Spec;
@@ -84,6 +86,12 @@ struct DbhOptions {
                  "a DBH is kept only when its standard error (2 x the fit's Gauss-Newton radius "
                  "sigma) is at most this; the along-ray refit likewise, else the circle fit stays")
                 .Min(0.0));
+    v.Field("keyframe_sigma_m", keyframe_sigma_m,
+            Spec("m",
+                 "the run mapper's along-ray refit gives each keyframe an x-y offset with this "
+                 "prior standard deviation (pose error between keyframes smearing a stem; "
+                 "tree_rays.hpp); 0: the returns as one rigid cloud")
+                .Range(0.0, 1));
   }
 };
 

@@ -8,8 +8,18 @@
 /// ray meets the circle (the maximum-likelihood fit for range noise), by Levenberg-Marquardt
 /// from the circle fit; residuals beyond a gate count as a constant (a truncated loss); a ray
 /// that misses the circle uses its return's distance to the circle.
+///
+/// A stem seen from many keyframes is smeared by their pose errors (a few cm between keyframes
+/// of an estimated run): one keyframe's returns shifted sideways widen the stem's silhouette and
+/// the refit grows the circle. With the keyframe of each return known, every keyframe also gets
+/// an x-y offset (moving its returns and its origin together) with a zero-mean Gaussian prior of
+/// `keyframe_sigma_m` (MAP: squared residuals over the noise variance, estimated as the start's
+/// mean squared residual, plus |offset|^2 over keyframe_sigma_m^2); the offsets are eliminated
+/// from each Levenberg-Marquardt step by the Schur complement (2 x 2 blocks), and the radius'
+/// standard error is its marginal, s^2 (S^-1)_rr of the reduced normal matrix S.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <vector>
 
 #include "mappers/vegetation/tree_circle_fit.hpp"
@@ -21,12 +31,16 @@ namespace fieldslam::mappers::vegetation {
 struct RayPoints {
   std::vector<Eigen::Vector3f> points;   ///< Returns, m.
   std::vector<Eigen::Vector3f> origins;  ///< Sensor origin of each return, m.
+  /// Keyframe of each return (empty: one rigid cloud, no per-keyframe offsets).
+  std::vector<std::int64_t> keyframes;
 };
 
-/// The along-ray refit of `start` (x-y of returns and their origins; see the file comment).
+/// The along-ray refit of `start` (x-y of returns and their origins; see the file comment), with
+/// per-keyframe offsets when `keyframes` (one id per return) is given and keyframe_sigma_m > 0.
 CircleFit RefineCircleAlongRays(const std::vector<Eigen::Vector2d>& points,
                                 const std::vector<Eigen::Vector2d>& origins, const CircleFit& start,
-                                double gate_m);
+                                double gate_m, const std::vector<std::int64_t>& keyframes = {},
+                                double keyframe_sigma_m = 0.0);
 
 /// Refits the DBH and stem position of every tree with a DBH on the returns within its
 /// breast-height band (DEM height at the stem + breast_height_m +- band_m) and within the fitted

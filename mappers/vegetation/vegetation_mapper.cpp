@@ -46,6 +46,7 @@ void VegetationMapper::AddKeyframeData(const core::KeyframeData& data) {
 RayPoints VegetationMapper::PlaceRays(const LayerContext& ctx,
                                       const terrain::PlacedCloud& cloud) const {
   std::vector<Eigen::Vector3d> points, origins;
+  RayPoints out;
   for (const auto& [id, k] : rays_) {
     const core::KeyframePose* pose = PoseOf(id);
     if (pose == nullptr) continue;
@@ -53,6 +54,7 @@ RayPoints VegetationMapper::PlaceRays(const LayerContext& ctx,
     for (const Eigen::Vector3f& p : k.points) {
       points.push_back(pose->T_world_body * p.cast<double>());
       origins.push_back(o);
+      out.keyframes.push_back(id);
     }
   }
   if (ctx.geo_origin && !points.empty()) {  // as terrain::TerrainMapper::Place
@@ -62,7 +64,6 @@ RayPoints VegetationMapper::PlaceRays(const LayerContext& ctx,
     points = terrain::ToUtmPoints(points, *ctx.geo_origin, &zone);
     origins = terrain::ToUtmPoints(origins, *ctx.geo_origin, &zone);
   }
-  RayPoints out;
   for (std::size_t i = 0; i < points.size(); ++i) {
     out.points.push_back((points[i] - cloud.crs.offset).cast<float>());
     out.origins.push_back((origins[i] - cloud.crs.offset).cast<float>());

@@ -350,7 +350,7 @@ fieldslam_cli_test(vegetation_empty_cloud 4 "terrain_empty.ply: the cloud has no
                    --out ${CMAKE_CURRENT_BINARY_DIR}/vegetation_empty)
 
 # The tree stage end to end (`fieldslam run --config configs/forest_vegetation.yaml` on cached
-# forest flights, the vegetation mapper): detection, stem position and DBH on three seeds.
+# forest flights, the vegetation mapper): detection, stem position and DBH on four seeds.
 fieldslam_add_test(apps_vegetation_forest SOURCES vegetation_forest_test.cpp
                    LIBS fieldslam::io fieldslam::sim FLIGHTS TIMEOUT 300 LABEL scenario)
 target_compile_definitions(apps_vegetation_forest PRIVATE FIELDSLAM_BIN="$<TARGET_FILE:fieldslam>"

@@ -14,11 +14,12 @@
 //     (a detection paired with a non-observable tree is a true tree, not a false one);
 //   - stem position RMSE over the paired observable trees <= 0.10 m;
 //   - DBH RMSE over the paired trees whose stem has >= 50 map points in the breast-height band
-//     (1.3 +- 0.25 m, the fit's band) <= 0.03 m (the issue asks 0.02 m: not met on seed 5, see
-//     below), and >= 90 % of those have a DBH.
-// Seeds 1-3 (FIELDSLAM_VEGETATION_SEEDS flies others); 1-3 were used while tuning, 4-6 were
-// flown once afterwards; the DBH standard-error check (dbh.max_dbh_sigma_m) was found on the
-// worst stems of seeds 1 and 5, so 4 and 6 are the held-out ones (docs/VEGETATION.md).
+//     (1.3 +- 0.25 m, the fit's band) <= 0.02 m (the issue's bound), and >= 90 % of those have
+//     a DBH.
+// Seeds 1, 3, 5, 7 (FIELDSLAM_VEGETATION_SEEDS flies others). Seeds 1-6 were looked at while
+// tuning (1-3 the stages, 1 and 5 the DBH standard-error gate, 1-6 the per-keyframe offsets of
+// the along-ray refit, dbh.keyframe_sigma_m); 7 (and 8) were flown only after that was fixed:
+// 7 is the held-out seed here (docs/VEGETATION.md).
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -55,7 +56,7 @@ std::string Flight(int seed) {
 
 std::vector<int> Seeds() {
   const char* env = std::getenv("FIELDSLAM_VEGETATION_SEEDS");
-  if (env == nullptr) return {1, 2, 3};
+  if (env == nullptr) return {1, 3, 5, 7};
   std::vector<int> seeds;
   std::istringstream in(env);
   for (std::string s; std::getline(in, s, ',');) seeds.push_back(std::stoi(s));
@@ -230,10 +231,8 @@ TEST_P(VegetationForest, TreesFromTheEstimatedMap) {
   EXPECT_LE(s.stem_rmse_m, 0.10);
   ASSERT_GE(s.dbh_eligible, 5);
   EXPECT_GE(static_cast<double>(s.dbh_fitted) / s.dbh_eligible, 0.9);
-  // The issue's bound is 0.02 m; measured 0.013-0.026 m on seeds 1-6 (only seed 5 above it, by
-  // errors of 3-5 cm spread over its stems, no gross one; docs/VEGETATION.md), so this asserts
-  // what the method gives today and the gap stays visible.
-  EXPECT_LE(s.dbh_rmse_m, 0.03);
+  // Measured 0.009-0.014 m on seeds 1-8 (docs/VEGETATION.md).
+  EXPECT_LE(s.dbh_rmse_m, 0.02);
 }
 INSTANTIATE_TEST_SUITE_P(Seeds, VegetationForest, ::testing::ValuesIn(Seeds()));
 

@@ -205,6 +205,46 @@ TEST(PlantSplit, TwoTouchingDomesSplitNoisyTopsDoNot) {
   EXPECT_EQ(SplitByPeaks(two.xy, two.h, 0.02, 0.0, 0.1).size(), 1u);  // off
 }
 
+TEST(PlantSplit, AJumpSeparatesALowWeedUnderATallCropsSide) {
+  // Heights above the ground (points above the 4.5 cm band), 5 mm apart, 1 mm noise. A thin crop
+  // as the sonar's cone shows it (an 18 cm top 3 cm in radius, falling straight down) beside a
+  // flat 8 cm weed 6 cm in radius whose canopy reaches under it: the weed's top is no peak (the
+  // flooding reaches it from the crop's side), the jump of 10 cm cuts it off. The crop alone,
+  // the weed alone and a steep cone (5.7 cm drop per 2 cm cell, each ring a terrace one cell
+  // wide) stay whole.
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.001);
+  struct Cloud {
+    std::vector<Eigen::Vector2d> xy;
+    std::vector<double> h;
+    void Add(double x, double y, double z) {
+      if (z <= 0.045) return;
+      xy.emplace_back(x, y);
+      h.push_back(z);
+    }
+  } both, crop, weed, cone;
+  for (double x = -0.1; x <= 0.2; x += 0.005) {
+    for (double y = -0.1; y <= 0.1; y += 0.005) {
+      const double c = std::hypot(x, y) < 0.03 ? 0.18 : 0.0;
+      const double w = std::hypot(x - 0.08, y) < 0.06 ? 0.08 : 0.0;
+      both.Add(x, y, std::max(c, w) + noise(rng));
+      crop.Add(x, y, c + noise(rng));
+      weed.Add(x, y, w + noise(rng));
+      cone.Add(x, y, 0.2 * std::max(0.0, 1.0 - std::hypot(x, y) / 0.07) + 0.003 * noise(rng));
+    }
+  }
+  ASSERT_EQ(SplitByPeaks(both.xy, both.h, 0.02, 0.02, 0.1).size(), 1u);
+  const auto groups = SplitAtJumps(both.xy, both.h, 0.02, 0.04);
+  ASSERT_EQ(groups.size(), 2u);
+  // The crop's cells first (with the weed's points under its top), then the weed's.
+  for (int i : groups[1]) EXPECT_LT(both.h[static_cast<std::size_t>(i)], 0.1);
+  EXPECT_GT(groups[1].size(), 2 * groups[0].size());
+  EXPECT_EQ(SplitAtJumps(crop.xy, crop.h, 0.02, 0.04).size(), 1u);
+  EXPECT_EQ(SplitAtJumps(weed.xy, weed.h, 0.02, 0.04).size(), 1u);
+  EXPECT_EQ(SplitAtJumps(cone.xy, cone.h, 0.02, 0.04).size(), 1u);
+  EXPECT_EQ(SplitAtJumps(both.xy, both.h, 0.02, 0.0).size(), 1u);  // off
+}
+
 TEST(PlantSonar, CarvingRemovesCapSamplesInsideAnotherReadingsFreeSpace) {
   // Two readings looking down from 1 m, 5 cm apart: A sees the floor at 1.0 m, B an echo at
   // 0.6 m. B's cap samples inside A's cone at < 1.0 m contradict A and are carved; B's samples

@@ -1,15 +1,15 @@
 // The plant stage on the simulator's sonar field (configs/sim_field_sonar.yaml): a gantry raster
 // scan with the sonar over three crop rows, the sonar's points from the dataset's poses (a
 // gantry's axis encoders; docs/VEGETATION.md says why not an estimated run), then the pipeline.
-// Scored against ground_truth/plants.csv on seeds 1-5 (looked at while tuning) and 6, 7 (never
-// run while tuning): every crop detected, plant position RMSE <= 1.5 cm, weeds off the rows
-// called weeds, crops called crops, liquid saving within 2 points of the ground truth's.
-// A crop whose canopy comes closer to a weed's than the clustering gap (4 cm: the plants touch,
-// one cluster for any sensor) is not separable by the paper's method; such crops are counted
-// and printed, and left out of the detection and RMSE asserts (seed 5 has one: its cluster's
-// centroid lies 8 cm off, between crop and weed).
+// Scored against ground_truth/plants.csv: every crop detected (a plant within 5 cm), plant
+// position RMSE <= 1.5 cm, crops called crops, every weed the sonar can see with a plant of its
+// own (also a weed touching a crop: the split at jumps, plant_split.hpp), weeds off the rows
+// called weeds, liquid saving within 2 points of the ground truth's. Seeds 1-7 were looked at
+// while tuning (5 has the weeds touching crops that the jump split was made for); 8 and 9 were
+// never run before the method was fixed (held out).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -33,6 +33,7 @@ struct TruthPlant {
   bool crop = false;
   int row = -1;
   Eigen::Vector2d xy;
+  double height_m = 0.0;
   double radius_m = 0.0;
 };
 
@@ -49,6 +50,7 @@ std::vector<TruthPlant> ReadTruth(const fs::path& csv) {
     p.crop = cell[1] == "crop";
     p.row = std::stoi(cell[2]);
     p.xy = Eigen::Vector2d(std::stod(cell[3]), std::stod(cell[4]));
+    p.height_m = std::stod(cell[6]);
     p.radius_m = std::stod(cell[7]);
     out.push_back(p);
   }
@@ -69,14 +71,6 @@ int Nearest(const PlantResult& r, const Eigen::Vector2d& xy, double radius) {
   return best;
 }
 
-// True when a weed's canopy comes within `gap` of the crop's (canopy discs in x-y).
-bool TouchesWeed(const TruthPlant& crop, const std::vector<TruthPlant>& truth, double gap) {
-  for (const TruthPlant& w : truth) {
-    if (!w.crop && (w.xy - crop.xy).norm() - w.radius_m - crop.radius_m < gap) return true;
-  }
-  return false;
-}
-
 // The liquid saving the ground truth gives: its crops as targets, rows found the same way.
 double TruthSaving(const std::vector<TruthPlant>& truth, const PlantOptions& o) {
   std::vector<Eigen::Vector2d> xy;
@@ -88,6 +82,62 @@ double TruthSaving(const std::vector<TruthPlant>& truth, const PlantOptions& o) 
   for (std::size_t i = 0; i < xy.size(); ++i)
     targets.push_back({row_of[i], SprayTargetOf(xy[i], o.spray, o.rows.direction_deg)});
   return PlanSpray(rows, targets, o.spray, o.rows.direction_deg).liquid_saving_percent;
+}
+
+struct Score {
+  int crops = 0, found = 0, crop_as_weed = 0;
+  double sum2 = 0.0;
+  int weeds = 0, weeds_separate = 0, weeds_off_rows = 0, weed_as_crop = 0;
+};
+
+// Every crop: the nearest plant within 5 cm (its match), its error, called crop. Returns the
+// plants matched to crops.
+std::vector<int> ScoreCrops(const std::vector<TruthPlant>& truth, const PlantResult& r, Score& s) {
+  std::vector<int> matched;
+  for (const TruthPlant& t : truth) {
+    if (!t.crop) continue;
+    ++s.crops;
+    const int k = Nearest(r, t.xy, 0.05);
+    if (k < 0) continue;
+    ++s.found;
+    matched.push_back(k);
+    s.sum2 += (r.plants[static_cast<std::size_t>(k)].centroid.head<2>() - t.xy).squaredNorm();
+    s.crop_as_weed += r.plants[static_cast<std::size_t>(k)].crop ? 0 : 1;
+  }
+  return matched;
+}
+
+// Weeds separated from crops. A weed the sonar can see (its top 1 cm above the ground band, its
+// centre inside the raster, not under a crop's canopy: centre farther from every crop's than
+// that crop's radius) must have a plant of its own: the nearest within its canopy radius (at
+// least 3 cm), matched to no crop. A weed clear of every row line (canopy outside the row band)
+// must not be called crop.
+void ScoreWeeds(const std::vector<TruthPlant>& truth, const PlantResult& r,
+                const std::vector<int>& matched, const sim::SimOptions& sim_options,
+                const PlantOptions& options, Score& s) {
+  const auto& f = sim_options.field;
+  const double m = std::min(f.scan_margin_m, f.margin_m);
+  const double width = (f.rows - 1) * f.row_spacing_m;
+  for (const TruthPlant& t : truth) {
+    if (t.crop) continue;
+    const bool inside =
+        t.xy.x() > -m && t.xy.x() < f.row_length_m + m && t.xy.y() > -m && t.xy.y() < width + m;
+    const bool under_crop = std::any_of(truth.begin(), truth.end(), [&](const TruthPlant& c) {
+      return c.crop && (c.xy - t.xy).norm() < c.radius_m;
+    });
+    if (inside && !under_crop && t.height_m > options.ransac_threshold_m + 0.01) {
+      ++s.weeds;
+      const int k = Nearest(r, t.xy, std::max(0.03, t.radius_m));
+      s.weeds_separate +=
+          k >= 0 && std::find(matched.begin(), matched.end(), k) == matched.end() ? 1 : 0;
+    }
+    const double row_y = std::round(t.xy.y() / f.row_spacing_m) * f.row_spacing_m;
+    if (std::abs(t.xy.y() - row_y) < options.rows.half_width_m + t.radius_m) continue;
+    const int k = Nearest(r, t.xy, 0.03);
+    if (k < 0) continue;
+    ++s.weeds_off_rows;
+    s.weed_as_crop += r.plants[static_cast<std::size_t>(k)].crop ? 1 : 0;
+  }
 }
 
 void ScoreSeed(int seed) {
@@ -106,44 +156,22 @@ void ScoreSeed(int seed) {
   WritePlantOutputs(dir, r, options, terrain::LocalCrs("simulator world"), DatasetEnuOrigin(dir));
 
   const std::vector<TruthPlant> truth = ReadTruth(fs::path(dir) / "ground_truth/plants.csv");
-  const double row_spacing = sim_options.field.row_spacing_m;
-  double sum2 = 0.0;
-  int crops = 0, found = 0, crop_as_weed = 0, weeds_off_rows = 0, weed_as_crop = 0;
-  int touching = 0;
-  for (const TruthPlant& t : truth) {
-    const int k = Nearest(r, t.xy, 0.05);
-    if (t.crop && TouchesWeed(t, truth, options.cluster_gap_m)) {
-      ++touching;
-      continue;
-    }
-    if (t.crop) {
-      ++crops;
-      if (k < 0) continue;
-      ++found;
-      sum2 += (r.plants[static_cast<std::size_t>(k)].centroid.head<2>() - t.xy).squaredNorm();
-      crop_as_weed += r.plants[static_cast<std::size_t>(k)].crop ? 0 : 1;
-      continue;
-    }
-    // A weed clear of every row line (its canopy outside the row band) must not be a crop.
-    const double row_y = std::round(t.xy.y() / row_spacing) * row_spacing;
-    if (std::abs(t.xy.y() - row_y) < options.rows.half_width_m + t.radius_m) continue;
-    if (k < 0 || (r.plants[static_cast<std::size_t>(k)].centroid.head<2>() - t.xy).norm() > 0.03)
-      continue;
-    ++weeds_off_rows;
-    weed_as_crop += r.plants[static_cast<std::size_t>(k)].crop ? 1 : 0;
-  }
-  const double rmse = found ? std::sqrt(sum2 / found) : NAN;
+  Score s;
+  ScoreWeeds(truth, r, ScoreCrops(truth, r, s), sim_options, options, s);
+  const double rmse = s.found ? std::sqrt(s.sum2 / s.found) : NAN;
   const double truth_saving = TruthSaving(truth, options);
-  std::cout << "seed " << seed << ": " << found << "/" << crops << " separable crops (" << touching
-            << " touching a weed), RMSE " << rmse * 100.0 << " cm, " << r.plants.size()
-            << " plants (" << r.crops << " crops, " << r.weeds << " weeds), weeds off rows seen "
-            << weeds_off_rows << " (as crop " << weed_as_crop << "), liquid saving "
-            << r.spray.liquid_saving_percent << " % (truth " << truth_saving << " %), "
-            << points.size() << " sonar points, " << r.seconds << " s\n";
-  EXPECT_EQ(found, crops) << "seed " << seed;
+  std::cout << "seed " << seed << ": " << s.found << "/" << s.crops << " crops, RMSE "
+            << rmse * 100.0 << " cm, " << r.plants.size() << " plants (" << r.crops << " crops, "
+            << r.weeds << " weeds), visible weeds with a plant of their own " << s.weeds_separate
+            << "/" << s.weeds << ", weeds off rows seen " << s.weeds_off_rows << " (as crop "
+            << s.weed_as_crop << "), liquid saving " << r.spray.liquid_saving_percent
+            << " % (truth " << truth_saving << " %), " << points.size() << " sonar points, "
+            << r.seconds << " s\n";
+  EXPECT_EQ(s.found, s.crops) << "seed " << seed;
   EXPECT_LE(rmse, 0.015) << "seed " << seed;
-  EXPECT_EQ(crop_as_weed, 0) << "seed " << seed;
-  EXPECT_EQ(weed_as_crop, 0) << "seed " << seed;
+  EXPECT_EQ(s.crop_as_weed, 0) << "seed " << seed;
+  EXPECT_EQ(s.weeds_separate, s.weeds) << "seed " << seed;
+  EXPECT_EQ(s.weed_as_crop, 0) << "seed " << seed;
   EXPECT_EQ(r.rows.size(), static_cast<std::size_t>(sim_options.field.rows)) << "seed " << seed;
   EXPECT_NEAR(r.spray.liquid_saving_percent, truth_saving, 2.0) << "seed " << seed;
   if (std::getenv("FIELDSLAM_KEEP_TEST_DATA") == nullptr) fs::remove_all(dir);
@@ -154,8 +182,10 @@ TEST(PlantSonarSim, Seed2) { ScoreSeed(2); }
 TEST(PlantSonarSim, Seed3) { ScoreSeed(3); }
 TEST(PlantSonarSim, Seed4) { ScoreSeed(4); }
 TEST(PlantSonarSim, Seed5) { ScoreSeed(5); }
-TEST(PlantSonarSim, Seed6HeldOut) { ScoreSeed(6); }
-TEST(PlantSonarSim, Seed7HeldOut) { ScoreSeed(7); }
+TEST(PlantSonarSim, Seed6) { ScoreSeed(6); }
+TEST(PlantSonarSim, Seed7) { ScoreSeed(7); }
+TEST(PlantSonarSim, Seed8HeldOut) { ScoreSeed(8); }
+TEST(PlantSonarSim, Seed9HeldOut) { ScoreSeed(9); }
 
 }  // namespace
 }  // namespace fieldslam::mappers::vegetation

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -72,6 +73,53 @@ TEST(TreeRays, StandardErrorGrowsForAStemSeenFromFarOnOneSide) {
     far_sigma += far.radius_sigma_m;
   }
   EXPECT_GT(far_sigma, 2.0 * near_sigma);
+}
+
+// Pose drift between keyframes, as an estimated run's (the seed-5 forest flight's keyframes
+// drift by 1-4 cm, sideways to the view, over a pass): a 0.4 m stem seen from 20 keyframes
+// approaching it from 8 to 6 m within 5 deg of bearing, each keyframe's returns and origin moved
+// together by a sideways drift growing from -2 to +2 cm (plus 5 mm jitter), 3 cm range noise.
+// The rigid refit scatters (DBH -1.8..+2.1 cm over the seeds, RMS 1.3 cm: the drift widens the
+// silhouette and the returns do not fit one circle); with per-keyframe offsets
+// (keyframe_sigma_m = 2 cm) the DBH stays within 1 cm (RMS 0.45 cm). Without keyframes it is the
+// rigid refit.
+TEST(TreeRays, PerKeyframeOffsetsUndoThePoseDrift) {
+  double rigid2 = 0.0, offset2 = 0.0, offset_max = 0.0;
+  constexpr int kSeeds = 8;
+  for (std::uint64_t seed = 1; seed <= kSeeds; ++seed) {
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> jitter(0.0, 0.005);
+    std::vector<Eigen::Vector2d> pts, origins;
+    std::vector<std::int64_t> keyframes;
+    for (int k = 0; k < 20; ++k) {
+      const double f = k / 19.0, bearing = M_PI + (-2.5 + 5.0 * f) * M_PI / 180.0;
+      const Eigen::Vector2d view(std::cos(bearing), std::sin(bearing));
+      const Eigen::Vector2d side(-view.y(), view.x());
+      const Eigen::Vector2d o =
+          (-0.02 + 0.04 * f) * side + Eigen::Vector2d(jitter(rng), jitter(rng));
+      const std::size_t first = pts.size();
+      Scan((8.0 - 2.0 * f) * view, {0.0, 0.0}, 0.2, 0.03, rng, pts, origins);
+      for (std::size_t i = first; i < pts.size(); ++i) {
+        pts[i] += o;
+        origins[i] += o;
+        keyframes.push_back(100 + 3 * k);  // any ids
+      }
+    }
+    const CircleFit circle = FitCircle(pts, CircleFitOptions{0.04, 200, 0.75, seed});
+    ASSERT_TRUE(circle.converged) << seed;
+    const CircleFit rigid = RefineCircleAlongRays(pts, origins, circle, 0.1);
+    const CircleFit same = RefineCircleAlongRays(pts, origins, circle, 0.1, {}, 0.02);
+    EXPECT_EQ(same.radius_m, rigid.radius_m) << seed;  // no keyframes: no offsets
+    const CircleFit offsets = RefineCircleAlongRays(pts, origins, circle, 0.1, keyframes, 0.02);
+    ASSERT_TRUE(std::isfinite(offsets.radius_sigma_m)) << seed;
+    EXPECT_LT(offsets.center.norm(), 0.01) << seed;
+    rigid2 += std::pow(2.0 * rigid.radius_m - 0.4, 2) / kSeeds;
+    offset2 += std::pow(2.0 * offsets.radius_m - 0.4, 2) / kSeeds;
+    offset_max = std::max(offset_max, std::abs(2.0 * offsets.radius_m - 0.4));
+  }
+  EXPECT_LT(std::sqrt(offset2), 0.006);
+  EXPECT_LT(offset_max, 0.01);
+  EXPECT_GT(std::sqrt(rigid2), 2.0 * std::sqrt(offset2));
 }
 
 TEST(TreeRays, TooFewOrMismatchedReturnsKeepTheStart) {
