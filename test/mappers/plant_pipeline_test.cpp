@@ -172,6 +172,18 @@ TEST(PlantPipeline, OneClusterOfEverythingAndNoPlants) {
   EXPECT_TRUE(std::isnan(r.spray.liquid_saving_percent) || r.rows.empty());
 }
 
+// Heights above the ground as the pipeline passes them to the split: points above its 4.5 cm
+// band only.
+struct HeightCloud {
+  std::vector<Eigen::Vector2d> xy;
+  std::vector<double> h;
+  void Add(double x, double y, double z) {
+    if (z <= 0.045) return;
+    xy.emplace_back(x, y);
+    h.push_back(z);
+  }
+};
+
 TEST(PlantSplit, TwoTouchingDomesSplitNoisyTopsDoNot) {
   // Heights above the ground, as the pipeline passes them (points above its 4.5 cm band only).
   // Two cones 0.2 and 0.12 m high whose flanks meet at 0.06 m split in two; one cone with the
@@ -179,15 +191,7 @@ TEST(PlantSplit, TwoTouchingDomesSplitNoisyTopsDoNot) {
   // not.
   std::mt19937 rng(5);
   std::normal_distribution<double> noise(0.0, 1.0);
-  struct Cloud {
-    std::vector<Eigen::Vector2d> xy;
-    std::vector<double> h;
-    void Add(double x, double y, double z) {
-      if (z <= 0.045) return;
-      xy.emplace_back(x, y);
-      h.push_back(z);
-    }
-  } two, cone, weed;
+  HeightCloud two, cone, weed;
   for (double x = -0.1; x <= 0.2; x += 0.005) {
     for (double y = -0.1; y <= 0.1; y += 0.005) {
       const double a = 0.2 * std::max(0.0, 1.0 - std::hypot(x, y) / 0.07);
@@ -214,15 +218,7 @@ TEST(PlantSplit, AJumpSeparatesALowWeedUnderATallCropsSide) {
   // wide) stay whole.
   std::mt19937 rng(11);
   std::normal_distribution<double> noise(0.0, 0.001);
-  struct Cloud {
-    std::vector<Eigen::Vector2d> xy;
-    std::vector<double> h;
-    void Add(double x, double y, double z) {
-      if (z <= 0.045) return;
-      xy.emplace_back(x, y);
-      h.push_back(z);
-    }
-  } both, crop, weed, cone;
+  HeightCloud both, crop, weed, cone;
   for (double x = -0.1; x <= 0.2; x += 0.005) {
     for (double y = -0.1; y <= 0.1; y += 0.005) {
       const double c = std::hypot(x, y) < 0.03 ? 0.18 : 0.0;
