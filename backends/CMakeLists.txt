@@ -11,6 +11,7 @@ fieldslam_add_library(backends SOURCES
   graph_state.cpp
   keyframe_data_router.cpp
   pose_graph.cpp
-  sliding_window.cpp)
+  sliding_window.cpp
+  variance_components.cpp)
 target_link_libraries(fieldslam_backends PUBLIC fieldslam::core fieldslam::factors
                                                 fieldslam::frontends_api Ceres::ceres)

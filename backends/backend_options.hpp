@@ -63,21 +63,25 @@ struct GlobalGraphOptions {
 
 /// The sliding window and its solver.
 struct WindowOptions {
-  int window_size = 10;                       ///< Keyframes kept; older ones are marginalized.
-  std::string linear_solver = "dense_schur";  ///< Ceres linear solver of the window.
-  int max_iterations = 10;                    ///< Levenberg-Marquardt iterations per solve.
-  double max_solver_time_s = 0.2;             ///< Time budget of one window solve, s.
-  int num_threads = 1;                        ///< Ceres threads (1 keeps runs bit-identical).
-  double function_tolerance = 1e-6;           ///< Stop when the cost changes less (relative).
-  bool compute_covariance = true;             ///< Marginal pose covariances for the PoseBus.
-  bool final_batch = true;                    ///< After the stream, solve all keyframes at once.
-  int batch_max_iterations = 50;              ///< Iterations of the final batch solve.
-  std::string gnss_loss = "huber";            ///< Robust loss of GNSS residuals.
-  double gnss_loss_scale = 3.0;               ///< Whitened norm where it turns robust, sigma.
-  std::string loop_loss = "cauchy";           ///< Robust loss of loop closures.
-  double loop_loss_scale = 3.0;               ///< Whitened norm where it turns robust, sigma.
-  std::string odometry_loss = "none";         ///< Robust loss of odometry relative poses.
-  double odometry_loss_scale = 2.0;           ///< Whitened norm where it turns robust, sigma.
+  int window_size = 10;                         ///< Keyframes kept; older ones are marginalized.
+  std::string linear_solver = "dense_schur";    ///< Ceres linear solver of the window.
+  int max_iterations = 10;                      ///< Levenberg-Marquardt iterations per solve.
+  double max_solver_time_s = 0.2;               ///< Time budget of one window solve, s.
+  int num_threads = 1;                          ///< Ceres threads (1 keeps runs bit-identical).
+  double function_tolerance = 1e-6;             ///< Stop when the cost changes less (relative).
+  bool compute_covariance = true;               ///< Marginal pose covariances for the PoseBus.
+  bool final_batch = true;                      ///< After the stream, solve all keyframes at once.
+  int batch_max_iterations = 50;                ///< Iterations of the final batch solve.
+  bool variance_components = false;             ///< Re-weight the batch's factor groups (VCE).
+  int variance_components_max_iterations = 10;  ///< Re-solves of variance component estimation.
+  double variance_components_tolerance = 0.05;  ///< Stop when every factor is this close to 1.
+  std::vector<std::string> variance_components_hold;  ///< Groups whose weights are kept.
+  std::string gnss_loss = "huber";                    ///< Robust loss of GNSS residuals.
+  double gnss_loss_scale = 3.0;                   ///< Whitened norm where it turns robust, sigma.
+  std::string loop_loss = "cauchy";               ///< Robust loss of loop closures.
+  double loop_loss_scale = 3.0;                   ///< Whitened norm where it turns robust, sigma.
+  std::string odometry_loss = "none";             ///< Robust loss of odometry relative poses.
+  double odometry_loss_scale = 2.0;               ///< Whitened norm where it turns robust, sigma.
   double marginalization_eigen_threshold = 1e-8;  ///< Relative eigenvalue cut of the prior.
   std::string landmark_loss = "huber";            ///< Robust loss of stereo reprojections.
   double landmark_loss_scale = 1.5;               ///< Whitened norm where it turns robust.
@@ -114,6 +118,27 @@ struct WindowOptions {
                        "(SuiteSparse); the written trajectory is the batch result"));
     v.Field("batch_max_iterations", batch_max_iterations,
             core::Spec("", "iterations of the final batch solve").Min(1));
+    v.Field("variance_components", variance_components,
+            core::Spec("",
+                       "after the final batch, estimate each factor group's variance factor "
+                       "from its residuals and redundancy (variance component estimation: "
+                       "odometry, loop closures, GNSS, IMU, ... each scaled), re-weight and "
+                       "re-solve (backends/variance_components.hpp); the factors go to "
+                       "diagnostics.json and run.log"));
+    v.Field("variance_components_max_iterations", variance_components_max_iterations,
+            core::Spec("", "re-weighted batch solves of variance component estimation at most")
+                .Range(1, 50));
+    v.Field("variance_components_tolerance", variance_components_tolerance,
+            core::Spec("",
+                       "variance component estimation stops once every group's new variance "
+                       "factor is within this of 1 (0.05: 5 %)")
+                .Range(1e-4, 1.0));
+    v.Field("variance_components_hold", variance_components_hold,
+            core::Spec("",
+                       "factor groups variance component estimation keeps at their configured "
+                       "weights (by source, e.g. [imu]; a frontend's loop closures are "
+                       "\"<source> loop\"), e.g. a sensor with a calibrated noise model whose "
+                       "information the others cannot separate from their own"));
     v.Field("gnss_loss", gnss_loss,
             core::Spec("", "robust loss of GNSS residuals").Choices({"none", "huber", "cauchy"}));
     v.Field(

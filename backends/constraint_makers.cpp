@@ -57,6 +57,7 @@ void FactorMaker<core::RelativePoseConstraint>::Make(
     }
     WindowFactor f = MakeRelativePoseFactor(c, *a, *b);
     f.loss = c.loop_closure ? LoopLossOf(ctx.options) : OdometryLossOf(ctx.options);
+    f.loop_closure = c.loop_closure;
     ctx.graph.Archive(f);
     ctx.archived += 1;
     if (c.loop_closure) {

@@ -35,6 +35,7 @@
 #include "backends/graph_state.hpp"
 #include "backends/keyframe_data_router.hpp"
 #include "backends/sliding_window.hpp"
+#include "backends/variance_components.hpp"
 #include "core/counters.hpp"
 #include "core/logger.hpp"
 #include "core/pose_bus.hpp"
@@ -148,6 +149,13 @@ class Estimator {
   std::optional<core::SE3> FramePose(core::Timestamp stamp) const;
   void Publish(bool all_final);
   bool RunBatch();  // false when the batch was not usable (the window estimates stay)
+  // One batch solve with the variance factors applied; committed when usable (nullopt when
+  // not). `factors`: the factors it solved, as weighted.
+  std::optional<GlobalSolveResult> SolveBatch(std::vector<WindowFactor>* factors);
+  // backend.variance_components: re-weights and re-solves the batch from its solution.
+  void EstimateVarianceComponents(std::vector<WindowFactor> factors, GraphState state);
+  void NoteVarianceComponents(const std::vector<VarianceGroupEstimate>& last, int solves,
+                              bool converged);
   // Diagnoses a batch that moved the first keyframe's roll/pitch far from its prior.
   void NoteBatchTilt(std::int64_t first, const Eigen::Quaterniond& before);
   void FinishFrontends();      // Frontend::Finish; late relative poses into the archive
@@ -173,6 +181,7 @@ class Estimator {
   bool map_loaded_ = false;  // LoadMap: localizing on a saved map
   std::map<std::string, std::map<std::string, ModuleTiming>> timing_;
   core::Counters counts_;
+  VarianceComponents variance_;  // the final batch's factor groups (variance_components.hpp)
   // The online global graph: loops and keyframes since the last solve started, and the
   // alignment's translation then.
   std::vector<std::int64_t> loops_pending_;  // newer ends of loops no online solve has had

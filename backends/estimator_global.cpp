@@ -2,10 +2,15 @@
 // the final batch as the last global solve (backends/estimator.hpp, backends/global_graph.hpp).
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "backends/constraint_makers.hpp"
 #include "backends/estimator.hpp"
 #include "backends/factor_builder.hpp"
+#include "backends/variance_components.hpp"
+#include "core/error.hpp"
 #include "core/units.hpp"
 
 namespace fieldslam::backends {
@@ -149,25 +154,99 @@ void Estimator::ApplyGlobalResult(const GlobalSolveResult& result) {
   Publish(false);
 }
 
+std::optional<GlobalSolveResult> Estimator::SolveBatch(std::vector<WindowFactor>* factors) {
+  GlobalSolveJob job = PrepareGlobalSolve(window_options_.batch_max_iterations);
+  variance_.Apply(job.factors);
+  if (factors) *factors = job.factors;
+  GlobalSolveResult r = GlobalGraph::Solve(std::move(job), window_options_);
+  counts_.Add("batch_iterations", r.report.iterations);
+  if (!r.report.usable) {
+    logger_->Warn("backend: final batch solve not usable (" + r.report.message +
+                  "); keeping the previous estimates");
+    return std::nullopt;
+  }
+  graph_.Commit(r.state);
+  return r;
+}
+
 bool Estimator::RunBatch() {
   const auto t0 = std::chrono::steady_clock::now();
   const std::optional<frontends::GeoAlignment> alignment = graph_.GeoAlignment();
   const int passes = alignment && alignment->estimate_time_offset ? 3 : 1;
+  std::vector<WindowFactor> factors;
+  std::optional<GlobalSolveResult> r;
   for (int pass = 0; pass < passes; ++pass) {
     // The graph takes the result only when it is usable.
-    GlobalSolveResult r = GlobalGraph::Solve(
-        PrepareGlobalSolve(window_options_.batch_max_iterations), window_options_);
-    counts_.Add("batch_iterations", r.report.iterations);
-    if (!r.report.usable) {
-      logger_->Warn("backend: final batch solve not usable (" + r.report.message +
-                    "); keeping the window estimates");
-      return false;
-    }
-    graph_.Commit(r.state);
+    r = SolveBatch(&factors);
+    if (!r) return false;
   }
+  if (window_options_.variance_components)
+    EstimateVarianceComponents(std::move(factors), std::move(r->state));
   Time("backend", "batch",
        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   return true;
+}
+
+void Estimator::EstimateVarianceComponents(std::vector<WindowFactor> factors, GraphState state) {
+  const int max_solves = window_options_.variance_components_max_iterations;
+  for (int solves = 0;; ++solves) {
+    std::vector<VarianceGroupEstimate> groups;
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      groups = EstimateVarianceGroups(state, factors, window_options_.variance_components_hold);
+      Time(
+          "backend", "variance_components",
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    } catch (const core::Error& e) {
+      logger_->Warn(std::string("backend: variance components not estimated (") + e.what() +
+                    "); the batch keeps the weights it had");
+      return;
+    }
+    const bool converged =
+        LargestVarianceChange(groups) < window_options_.variance_components_tolerance;
+    if (converged || solves >= max_solves) {
+      NoteVarianceComponents(groups, solves, converged);
+      return;
+    }
+    variance_.Update(groups);
+    std::optional<GlobalSolveResult> r = SolveBatch(&factors);
+    if (!r) return;
+    state = std::move(r->state);
+  }
+}
+
+void Estimator::NoteVarianceComponents(const std::vector<VarianceGroupEstimate>& last, int solves,
+                                       bool converged) {
+  counts_.Set("variance_components_solves", solves);
+  counts_.Set("variance_components_converged", converged ? 1.0 : 0.0);
+  for (const std::string& held : window_options_.variance_components_hold) {
+    if (std::none_of(last.begin(), last.end(),
+                     [&held](const VarianceGroupEstimate& g) { return g.group == held; }))
+      logger_->Warn("backend.variance_components_hold: '" + held +
+                    "' is no factor group of this run; ignored");
+  }
+  std::string text;
+  for (const VarianceGroupEstimate& g : last) {
+    std::string key = g.group;
+    std::replace(key.begin(), key.end(), ' ', '_');
+    const auto it = variance_.factors().find(g.group);
+    const double sigma_factor = std::sqrt(it == variance_.factors().end() ? 1.0 : it->second);
+    counts_.Set("variance_sigma_factor_" + key, sigma_factor);
+    counts_.Set("variance_redundancy_" + key, g.redundancy);
+    counts_.Set("variance_residuals_" + key, g.residuals);
+    counts_.Set("variance_last_factor_" + key, g.variance_factor);
+    char line[256];
+    std::snprintf(line, sizeof(line), "%s%s sigma x%.3f (redundancy %.1f of %d rows%s)",
+                  text.empty() ? "" : ", ", g.group.c_str(), sigma_factor, g.redundancy,
+                  g.residuals,
+                  g.held                          ? ", held"
+                  : g.redundancy < kMinRedundancy ? ", too few: not estimated"
+                                                  : "");
+    text += line;
+  }
+  logger_->Info("backend: variance components after " + std::to_string(solves) +
+                " re-weighted batch solve(s)" + (converged ? "" : " (not converged)") + ": " +
+                (text.empty() ? "no factor groups" : text));
 }
 
 }  // namespace fieldslam::backends

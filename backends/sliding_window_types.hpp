@@ -40,6 +40,7 @@ struct WindowFactor {
   std::shared_ptr<ceres::LossFunction> loss;  ///< Robust loss, or null.
   std::vector<BlockKey> blocks;               ///< In the cost's parameter order.
   std::string source;                         ///< "imu", "gnss", "prior", ...
+  bool loop_closure = false;                  ///< A loop closure's relative pose.
 };
 
 /// The outcome of one solve.

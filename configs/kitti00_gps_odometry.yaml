@@ -19,6 +19,9 @@ estimator:
 backend:
   window_size: 10
   final_batch: true
+  # The weights of the odometry and the GPS from the batch's residuals (variance component
+  # estimation, backends/variance_components.hpp) instead of the sigmas below alone.
+  variance_components: true
 # ORB-SLAM2 stereo on KITTI: about 1-2 % translation and 0.003 deg/m rotation error.
 odometry:
   translation_sigma_fraction: 0.02

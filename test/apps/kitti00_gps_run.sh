@@ -3,7 +3,8 @@
 # The KITTI 00 ORB-SLAM trajectory (evo's test data) as odometry plus the drive's real GPS
 # log, as `fieldslam run` takes them (dataset.format: odometry): every output is written, the
 # fused APE against the KITTI ground truth is reported and beats the odometry alone (1.30 m)
-# and the GPS alone (0.67 m), and the receiver clock offset is found.
+# and the GPS alone (0.67 m), within the 0.40 m (the weights of odometry and GPS
+# estimated from the data: backend.variance_components), and the receiver clock offset is found.
 set -eu
 bin="$1"; config="$2"; dataset="$3"; out="$4"
 rm -rf "$out"
@@ -23,7 +24,9 @@ offset = d["geo_alignment"]["time_offset_s"]
 gnss = dict(d["modules"]["gnss"])
 print(f"KITTI 00 ORB + GPS fused APE {ape:.3f} m, clock offset {offset:.3f} s, "
       f"{gnss['accepted']:.0f} of {gnss['fixes']:.0f} fixes accepted")
-assert ape < 0.50, ape
+assert ape <= 0.40, ape
 assert abs(offset + 0.46) < 0.1, offset
 assert gnss["fixes"] == 470, gnss
+backend = dict(d["modules"]["backend"])
+assert backend.get("variance_components_converged", 0) == 1, backend
 PY
