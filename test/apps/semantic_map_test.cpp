@@ -5,7 +5,7 @@
 //   - Clean labels, seeds 1 (tuned on), 2 and 3 (never tuned on): voxel label accuracy >= 95 %
 //     and fuel IoU >= 0.90 with the truth placed by the run's trajectory (the labels and their
 //     fusion alone); the score with the true trajectory (localization error included) printed.
-//   - 20 % of label pixels corrupted (sim.camera.label_noise_fraction), seed 4, 10 s, with
+//   - 20 % of label pixels corrupted (sim.camera.label_noise_fraction), seed 4, 15 s, with
 //     GNSS (configs/lidar_inertial_gnss.yaml + the semantic mapper: georeferenced, so the fuel
 //     grid is also a GeoTIFF): Bayesian fusion beats highest-confidence fusion in accuracy and
 //     fuel IoU.
@@ -102,8 +102,10 @@ INSTANTIATE_TEST_SUITE_P(Forest, SemanticMap, ::testing::Values(1, 2, 3),
 
 TEST(SemanticMapNoise, BayesianFusionBeatsHighestConfidenceAndTheClassicalLabelerIsReported) {
   const fs::path work = Work("noise");
+  // 15 s: the flight passes gnss.alignment_min_travel_m (20 m) after its 2 s rest, so the run is
+  // georeferenced and writes the GeoTIFF.
   Simulate(work, 4, " --set sim.camera.label_noise_fraction=0.2 --set sim.camera.write_color=true",
-           10);
+           15);
   const std::string gnss = "lidar_inertial_gnss.yaml";
   const std::string semantic =
       " --set mapping.mappers=[point_map,semantic] --set dataset.labels=true";
@@ -120,7 +122,7 @@ TEST(SemanticMapNoise, BayesianFusionBeatsHighestConfidenceAndTheClassicalLabele
         << run << ": not georeferenced";
   ASSERT_TRUE(bayes.contains("classes") && max.contains("classes") &&
               classical.contains("classes"));
-  std::cout << "20 % corrupted label pixels, seed 4, 10 s with GNSS:\n  bayesian: accuracy "
+  std::cout << "20 % corrupted label pixels, seed 4, 15 s with GNSS:\n  bayesian: accuracy "
             << bayes["accuracy"] << ", IoU" << Ious(bayes) << "\n  max confidence: accuracy "
             << max["accuracy"] << ", IoU" << Ious(max)
             << "\nclassical labeler (colour images): accuracy " << classical["accuracy"] << ", IoU"
