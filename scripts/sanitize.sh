@@ -10,15 +10,21 @@ cd "$(dirname "$0")/.."
 scripts/install_deps.sh
 BUILD_DIR="${FIELDSLAM_ASAN_BUILD_DIR:-build-asan}"
 JOBS="${FIELDSLAM_JOBS:-$(nproc)}"
+# GCC's -Wmaybe-uninitialized gives false positives under the sanitizers' instrumentation (in
+# libstdc++'s std::function inside std::regex, test/eval), which -Werror would turn into a
+# failed build; the sanitizers themselves catch real uses of uninitialized values.
 FLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
-if [ ! -f "$BUILD_DIR/CMakeCache.txt" ]; then
-  GENERATOR=()
-  if command -v ninja >/dev/null 2>&1; then GENERATOR=(-G Ninja); fi
-  cmake -S . -B "$BUILD_DIR" "${GENERATOR[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DCMAKE_CXX_FLAGS="$FLAGS" -DCMAKE_C_FLAGS="$FLAGS" \
-    -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
-    -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
+FLAGS="$FLAGS -Wno-maybe-uninitialized"
+GENERATOR=()
+if [ ! -f "$BUILD_DIR/CMakeCache.txt" ] && command -v ninja >/dev/null 2>&1; then
+  GENERATOR=(-G Ninja)
 fi
+# Configured every time (cheap when nothing changed), so that a change of the flags above reaches
+# an existing build folder.
+cmake -S . -B "$BUILD_DIR" "${GENERATOR[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS="$FLAGS" -DCMAKE_C_FLAGS="$FLAGS" \
+  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+  -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
 cmake --build "$BUILD_DIR" --parallel "$JOBS"
 export ASAN_OPTIONS="${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=0}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
