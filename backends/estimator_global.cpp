@@ -177,7 +177,8 @@ bool Estimator::RunBatch() {
   std::optional<GlobalSolveResult> r;
   for (int pass = 0; pass < passes; ++pass) {
     // The graph takes the result only when it is usable.
-    r = SolveBatch(&factors);
+    // The factors are kept only for the variance components (a copy of every factor).
+    r = SolveBatch(window_options_.variance_components ? &factors : nullptr);
     if (!r) return false;
   }
   if (window_options_.variance_components)
