@@ -270,7 +270,8 @@ void SlidingWindow::SchurCovariances(const std::set<BlockKey>& used) {
       values.push_back(Values(f.blocks[i]));
       ambient.emplace_back(m, sizes[i]);
     }
-    for (auto& A : ambient) jac.push_back(A.data());
+    for (std::size_t i = 0; i < f.blocks.size(); ++i)
+      jac.push_back(IsConstant(f.blocks[i]) ? nullptr : ambient[i].data());
     Eigen::VectorXd r(m);
     if (!f.cost->Evaluate(values.data(), r.data(), jac.data()) || !r.allFinite()) return;
     double w = 1.0;
@@ -422,39 +423,22 @@ std::optional<core::NavState> SlidingWindow::MarginalizeOldest() {
       r.type = IsPose(k) ? factors::BlockType::kPose : factors::BlockType::kEuclidean;
       return r;
     };
+    // Constant blocks (calibrated extrinsics) are known: the prior is conditional on them.
     std::vector<factors::BlockRef> marginalized, kept;
+    std::vector<const double*> held;
+    std::vector<BlockKey> prior_keys;
     for (const BlockKey& k : marginalized_keys) marginalized.push_back(ref(k));
-    for (const BlockKey& k : kept_keys) kept.push_back(ref(k));
-    if (!kept.empty()) {
-      factors::LinearizedPrior prior =
-          factors::Marginalize(terms, marginalized, kept, options_.marginalization_eigen_threshold);
-      // Constant blocks (calibrated extrinsics) are known: keep the prior conditional on them
-      // by dropping their columns (de = 0 in r0 + J dx).
-      std::vector<BlockKey> prior_keys(kept_keys.begin(), kept_keys.end());
-      if (std::any_of(prior_keys.begin(), prior_keys.end(),
-                      [this](const BlockKey& k) { return IsConstant(k); }) &&
-          prior.J.rows() > 0) {
-        factors::LinearizedPrior reduced;
-        reduced.r0 = prior.r0;
-        reduced.num_dropped = prior.num_dropped;
-        std::vector<BlockKey> reduced_keys;
-        std::vector<Eigen::Index> columns;
-        Eigen::Index offset = 0;
-        for (std::size_t i = 0; i < prior_keys.size(); ++i) {
-          const int n = prior.blocks[i].TangentSize();
-          if (!IsConstant(prior_keys[i])) {
-            reduced.blocks.push_back(prior.blocks[i]);
-            reduced_keys.push_back(prior_keys[i]);
-            for (int c = 0; c < n; ++c) columns.push_back(offset + c);
-          }
-          offset += n;
-        }
-        reduced.J.resize(prior.J.rows(), static_cast<Eigen::Index>(columns.size()));
-        for (std::size_t c = 0; c < columns.size(); ++c)
-          reduced.J.col(static_cast<Eigen::Index>(c)) = prior.J.col(columns[c]);
-        prior = std::move(reduced);
-        prior_keys = std::move(reduced_keys);
+    for (const BlockKey& k : kept_keys) {
+      if (IsConstant(k)) {
+        held.push_back(Values(k));
+      } else {
+        kept.push_back(ref(k));
+        prior_keys.push_back(k);
       }
+    }
+    if (!kept.empty()) {
+      factors::LinearizedPrior prior = factors::Marginalize(
+          terms, marginalized, kept, options_.marginalization_eigen_threshold, held);
       if (prior.J.rows() > 0 && !prior_keys.empty()) {
         WindowFactor f;
         f.cost = std::shared_ptr<ceres::CostFunction>(

@@ -2,5 +2,6 @@
 fieldslam_add_library(factors SOURCES
   imu_factor.cpp
   marginalization_prior.cpp
-  pose_manifold.cpp)
+  pose_manifold.cpp
+  stereo_reprojection_factor.cpp)
 target_link_libraries(fieldslam_factors PUBLIC fieldslam::core Ceres::ceres)

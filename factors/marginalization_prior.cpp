@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <map>
+#include <set>
 #include <string>
 #include <utility>
 
@@ -83,7 +84,9 @@ LinearizedPrior MarginalizeSchur(const Eigen::MatrixXd& H, const Eigen::VectorXd
 
 LinearizedPrior Marginalize(const std::vector<ResidualTerm>& terms,
                             const std::vector<BlockRef>& marginalized,
-                            const std::vector<BlockRef>& kept, double eigenvalue_threshold) {
+                            const std::vector<BlockRef>& kept, double eigenvalue_threshold,
+                            const std::vector<const double*>& held) {
+  const std::set<const double*> held_set(held.begin(), held.end());
   // Tangent offsets: marginalized blocks first, then the kept ones.
   std::map<const double*, std::pair<int, const BlockRef*>> index;
   int offset = 0;
@@ -119,6 +122,10 @@ LinearizedPrior Marginalize(const std::vector<ResidualTerm>& terms,
     std::vector<const BlockRef*> refs(sizes.size());
     std::vector<int> offsets(sizes.size());
     for (std::size_t i = 0; i < sizes.size(); ++i) {
+      if (held_set.count(term.blocks[i])) {
+        jacobian_ptrs[i] = nullptr;
+        continue;
+      }
       const auto it = index.find(term.blocks[i]);
       if (it == index.end() || it->second.second->ambient_size != sizes[i]) {
         core::ThrowInvalidArgument("Marginalize: term " + std::to_string(t) + " block " +
@@ -142,13 +149,16 @@ LinearizedPrior Marginalize(const std::vector<ResidualTerm>& terms,
     }
     std::vector<Eigen::MatrixXd> J_tangent(sizes.size());
     for (std::size_t i = 0; i < sizes.size(); ++i) {
-      J_tangent[i] = weight * (jacobians[i] * PlusJacobianOf(*refs[i]));
+      if (jacobian_ptrs[i] != nullptr)
+        J_tangent[i] = weight * (jacobians[i] * PlusJacobianOf(*refs[i]));
     }
     const Eigen::VectorXd r_weighted = weight * r;
     for (std::size_t i = 0; i < sizes.size(); ++i) {
+      if (jacobian_ptrs[i] == nullptr) continue;
       const int ti = static_cast<int>(J_tangent[i].cols());
       b.segment(offsets[i], ti) += J_tangent[i].transpose() * r_weighted;
       for (std::size_t j = 0; j < sizes.size(); ++j) {
+        if (jacobian_ptrs[j] == nullptr) continue;
         const int tj = static_cast<int>(J_tangent[j].cols());
         H.block(offsets[i], offsets[j], ti, tj) += J_tangent[i].transpose() * J_tangent[j];
       }

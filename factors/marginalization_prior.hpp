@@ -74,11 +74,14 @@ struct ResidualTerm {
 
 /// Linearizes `terms` at the current values of their blocks (robust losses by the square root of
 /// rho', as an iteratively reweighted step) and marginalizes `marginalized` out. Every block of
-/// every term must be in `marginalized` or `kept`. Throws kInvalidArgument otherwise, kNumerical
-/// when a cost function fails to evaluate.
+/// every term must be in `marginalized`, `kept` or `held`: held blocks are known (calibrated
+/// extrinsics held constant): the prior is conditional on their values, and their Jacobians are
+/// never asked for. Throws kInvalidArgument otherwise, kNumerical when a cost function fails to
+/// evaluate.
 LinearizedPrior Marginalize(const std::vector<ResidualTerm>& terms,
                             const std::vector<BlockRef>& marginalized,
-                            const std::vector<BlockRef>& kept, double eigenvalue_threshold = 1e-8);
+                            const std::vector<BlockRef>& kept, double eigenvalue_threshold = 1e-8,
+                            const std::vector<const double*>& held = {});
 
 /// r(x) = r0 + J (x [-] x0) over the kept blocks of a LinearizedPrior.
 class MarginalizationPrior final : public ceres::CostFunction {

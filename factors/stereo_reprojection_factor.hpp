@@ -16,7 +16,9 @@
 /// predicts u_l = fx h_x / h_z + cx, v = fy h_y / h_z + cy, u_r = fx (h_x - rho B) / h_z + cx.
 ///   r = S ([u_l, v, u_r] - measured),   S = sqrt_information (3x3, 1/pixel).
 /// Evaluate fails (returns false) for a negative inverse depth or a point at or behind the target
-/// camera. Autodiff.
+/// camera. Create returns analytic Jacobians for the poses and the inverse depth (the window's
+/// cost is dominated by these factors); the extrinsics' Jacobian, asked for only when the
+/// extrinsics are estimated, comes from autodiff of the templated residual (CreateAutoDiff).
 ///
 /// StereoAnchorFactor is the companion residual of the anchor keyframe's own right image: there
 /// h = (b, 1) and u_r = fx (b_x - rho B) + cx depends on rho only.
@@ -81,12 +83,18 @@ class StereoReprojectionFactor {
     return true;
   }
 
-  /// A new autodiff cost function (3 residuals; pose_anchor, pose_target, extrinsics,
-  /// inverse_depth), owned by the caller until handed to Problem::AddResidualBlock, which takes
-  /// ownership by default. The anchor and target must be different parameter blocks.
+  /// A new cost function (3 residuals; pose_anchor, pose_target, extrinsics, inverse_depth) with
+  /// analytic Jacobians, owned by the caller until handed to Problem::AddResidualBlock, which
+  /// takes ownership by default. The anchor and target must be different parameter blocks.
   static ceres::CostFunction* Create(const Eigen::Vector2d& bearing_anchor,
                                      const Eigen::Vector3d& observation, const StereoCamera& camera,
-                                     const Eigen::Matrix3d& sqrt_information) {
+                                     const Eigen::Matrix3d& sqrt_information);
+
+  /// The same residual with every Jacobian by autodiff (the reference of the analytic one).
+  static ceres::CostFunction* CreateAutoDiff(const Eigen::Vector2d& bearing_anchor,
+                                             const Eigen::Vector3d& observation,
+                                             const StereoCamera& camera,
+                                             const Eigen::Matrix3d& sqrt_information) {
     return new ceres::AutoDiffCostFunction<StereoReprojectionFactor, 3, kPoseSize, kPoseSize,
                                            kPoseSize, 1>(
         new StereoReprojectionFactor(bearing_anchor, observation, camera, sqrt_information));

@@ -151,6 +151,36 @@ TEST(Marginalize, ReducedProblemKeepsTheFullOptimum) {
   }
 }
 
+// A held (constant) block: the prior conditional on it equals the prior that keeps it with its
+// columns dropped (the kept blocks' part of the marginal information and gradient).
+TEST(Marginalize, AHeldBlockGivesThePriorConditionalOnIt) {
+  std::mt19937 rng(61);
+  std::vector<std::array<double, 7>> x(3);
+  for (auto& p : x) PackPose(test::RandomPose(rng, 2.0), p.data());
+  core::Matrix6d S = core::Matrix6d::Identity();
+  S.diagonal() << 10, 10, 10, 30, 30, 30;
+  std::unique_ptr<ceres::CostFunction> c_prior(
+      PosePriorFactor::Create(Perturbed(UnpackPose(x[0].data()), rng, 0.1, 0.02), S));
+  std::unique_ptr<ceres::CostFunction> c_01(RelativePoseFactor::Create(
+      Perturbed(UnpackPose(x[0].data()).Inverse() * UnpackPose(x[1].data()), rng, 0.1, 0.02), S));
+  std::unique_ptr<ceres::CostFunction> c_02(RelativePoseFactor::Create(
+      Perturbed(UnpackPose(x[0].data()).Inverse() * UnpackPose(x[2].data()), rng, 0.1, 0.02), S));
+  const std::vector<ResidualTerm> terms = {{c_prior.get(), nullptr, {x[0].data()}},
+                                           {c_01.get(), nullptr, {x[0].data(), x[1].data()}},
+                                           {c_02.get(), nullptr, {x[0].data(), x[2].data()}}};
+  const BlockRef b0{x[0].data(), 7, BlockType::kPose}, b1{x[1].data(), 7, BlockType::kPose},
+      b2{x[2].data(), 7, BlockType::kPose};
+  const LinearizedPrior both = Marginalize(terms, {b0}, {b1, b2});
+  const LinearizedPrior held = Marginalize(terms, {b0}, {b1}, 1e-8, {x[2].data()});
+  ASSERT_EQ(held.blocks.size(), 1u);
+  ASSERT_EQ(held.J.cols(), 6);
+  const Eigen::MatrixXd J1 = both.J.leftCols(6);
+  const Eigen::MatrixXd H_both = J1.transpose() * J1, H_held = held.J.transpose() * held.J;
+  const Eigen::VectorXd g_both = J1.transpose() * both.r0, g_held = held.J.transpose() * held.r0;
+  EXPECT_LT((H_both - H_held).cwiseAbs().maxCoeff(), 1e-9 * H_both.cwiseAbs().maxCoeff());
+  EXPECT_LT((g_both - g_held).cwiseAbs().maxCoeff(), 1e-9 * std::max(1.0, g_both.norm()));
+}
+
 TEST(Marginalize, RejectsABlockThatIsNeitherKeptNorMarginalized) {
   std::unique_ptr<ceres::CostFunction> c(
       RelativePoseFactor::Create(core::SE3(), core::Matrix6d::Identity()));

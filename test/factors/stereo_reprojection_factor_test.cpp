@@ -96,6 +96,52 @@ TEST(StereoReprojectionFactor, JacobiansMatchNumericAtRandomPoints) {
   }
 }
 
+// With the extrinsics held constant (their Jacobian not asked for), the analytic Jacobians of the
+// poses and the inverse depth equal autodiff's.
+TEST(StereoReprojectionFactor, AnalyticJacobiansMatchAutoDiffWithConstantExtrinsics) {
+  std::mt19937 rng(53);
+  const PoseManifold manifold;
+  for (int trial = 0; trial < 20; ++trial) {
+    const Scene s = MakeScene(rng);
+    Eigen::Matrix3d S = Eigen::Matrix3d::Identity() / 1.5;
+    S(0, 2) = 0.1;  // a correlated information, as the window may hand it
+    std::unique_ptr<ceres::CostFunction> analytic(
+        StereoReprojectionFactor::Create(s.bearing, s.observation, EurocLikeCamera(), S));
+    std::unique_ptr<ceres::CostFunction> autodiff(
+        StereoReprojectionFactor::CreateAutoDiff(s.bearing, s.observation, EurocLikeCamera(), S));
+    Scene perturbed = s;
+    perturbed.T_w_a = s.T_w_a * core::SE3(core::ExpSO3(test::RandomVector(rng, 0.03)),
+                                          test::RandomVector(rng, 0.05));
+    perturbed.T_w_t = s.T_w_t * core::SE3(core::ExpSO3(test::RandomVector(rng, 0.03)),
+                                          test::RandomVector(rng, 0.05));
+    perturbed.inverse_depth *= 0.7 + 0.6 * (trial % 5) / 4.0;
+    SceneBlocks b = BlocksOf(perturbed);
+    std::array<double, 21> ja{}, jb{}, ta{}, tb{};
+    std::array<double, 3> da{}, db{};
+    double* jacobians_a[4] = {ja.data(), ta.data(), nullptr, da.data()};
+    double* jacobians_b[4] = {jb.data(), tb.data(), nullptr, db.data()};
+    Eigen::Vector3d ra, rb;
+    ASSERT_TRUE(analytic->Evaluate(b.Pointers().data(), ra.data(), jacobians_a));
+    ASSERT_TRUE(autodiff->Evaluate(b.Pointers().data(), rb.data(), jacobians_b));
+    EXPECT_LT((ra - rb).norm(), 1e-9) << "trial " << trial;
+    // Ambient Jacobians may differ along the quaternion's norm; compare them in the tangent.
+    const auto tangent = [&manifold](const std::array<double, 21>& J, const double* pose) {
+      Eigen::Matrix<double, 7, 6, Eigen::RowMajor> P;
+      manifold.PlusJacobian(pose, P.data());
+      return (Eigen::Map<const Eigen::Matrix<double, 3, 7, Eigen::RowMajor>>(J.data()) * P).eval();
+    };
+    const double scale = std::max(1.0, tangent(jb, b.anchor.data()).cwiseAbs().maxCoeff());
+    EXPECT_LT((tangent(ja, b.anchor.data()) - tangent(jb, b.anchor.data())).cwiseAbs().maxCoeff(),
+              1e-9 * scale)
+        << "anchor, trial " << trial;
+    EXPECT_LT((tangent(ta, b.target.data()) - tangent(tb, b.target.data())).cwiseAbs().maxCoeff(),
+              1e-9 * scale)
+        << "target, trial " << trial;
+    for (int i = 0; i < 3; ++i)
+      EXPECT_NEAR(da[i], db[i], 1e-9 * std::max(1.0, std::abs(db[i]))) << "rho, trial " << trial;
+  }
+}
+
 TEST(StereoReprojectionFactor, FailsBehindTheCamera) {
   std::mt19937 rng(47);
   const Scene s = MakeScene(rng);
