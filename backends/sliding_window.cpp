@@ -258,7 +258,9 @@ void SlidingWindow::SchurCovariances(const std::set<BlockKey>& used) {
   const auto n_l = static_cast<Eigen::Index>(landmark_index.size());
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n_rest, n_rest);
   Eigen::VectorXd H_ll = Eigen::VectorXd::Zero(n_l);
-  Eigen::MatrixXd H_rl = Eigen::MatrixXd::Zero(n_rest, n_l);
+  // H_rl column by column, sparse: a landmark couples only the blocks that observe it.
+  std::vector<std::vector<std::pair<Eigen::Index, Eigen::VectorXd>>> H_rl(
+      static_cast<std::size_t>(n_l));
   using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   for (const WindowFactor& f : factors_) {
     const auto& sizes = f.cost->parameter_block_sizes();
@@ -305,14 +307,26 @@ void SlidingWindow::SchurCovariances(const std::set<BlockKey>& used) {
         H.block(o1, o2, J1.cols(), J2.cols()).noalias() += J1.transpose() * J2;
     if (lm >= 0) {
       H_ll(lm) += j_l.squaredNorm();
-      for (const auto& [o, J1] : rest)
-        H_rl.block(o, lm, J1.cols(), 1).noalias() += J1.transpose() * j_l;
+      auto& column = H_rl[static_cast<std::size_t>(lm)];
+      for (const auto& [o, J1] : rest) {
+        const Eigen::VectorXd v = J1.transpose() * j_l;
+        const auto same = std::find_if(column.begin(), column.end(),
+                                       [o = o](const auto& entry) { return entry.first == o; });
+        if (same == column.end())
+          column.emplace_back(o, v);
+        else
+          same->second += v;
+      }
     }
   }
-  // H -= H_rl H_ll^-1 H_lr as one product: W = H_rl H_ll^-1/2.
-  for (Eigen::Index l = 0; l < n_l; ++l)
-    H_rl.col(l) *= H_ll(l) > 0.0 ? 1.0 / std::sqrt(H_ll(l)) : 0.0;
-  H.noalias() -= H_rl * H_rl.transpose();
+  // H -= H_rl H_ll^-1 H_lr, landmark by landmark over the blocks each one couples.
+  for (Eigen::Index l = 0; l < n_l; ++l) {
+    if (!(H_ll(l) > 0.0)) continue;
+    const double inv = 1.0 / H_ll(l);
+    for (const auto& [oa, va] : H_rl[static_cast<std::size_t>(l)])
+      for (const auto& [ob, vb] : H_rl[static_cast<std::size_t>(l)])
+        H.block(oa, ob, va.size(), vb.size()).noalias() -= inv * va * vb.transpose();
+  }
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(0.5 * (H + H.transpose()));
   if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return;
   const Eigen::MatrixXd C = ldlt.solve(Eigen::MatrixXd::Identity(n_rest, n_rest));
