@@ -36,6 +36,25 @@ endfunction()
 # the executable's FlightCache.* tests (which only generate its flights) become the setup of a
 # fixture <name>_flights that its other tests require, so ctest runs them first and no test
 # holds one of ctest's slots waiting for a flight another process is generating.
+# Every test's TIMEOUT is multiplied by FIELDSLAM_TEST_TIMEOUT_SCALE (scripts/sanitize.sh sets it:
+# under the sanitizers the suite runs several times slower, and ctest's --timeout does not
+# override a TIMEOUT property). fieldslam_add_test scales its own; a folder that sets TIMEOUT on
+# plain add_test tests calls fieldslam_scale_test_timeouts() at its end.
+set(FIELDSLAM_TEST_TIMEOUT_SCALE 1 CACHE STRING "Factor on every test's TIMEOUT (sanitizers: 6)")
+function(fieldslam_scale_test_timeouts)
+  if(FIELDSLAM_TEST_TIMEOUT_SCALE EQUAL 1)
+    return()
+  endif()
+  get_property(tests DIRECTORY PROPERTY TESTS)
+  foreach(t ${tests})
+    get_test_property(${t} TIMEOUT seconds)
+    if(seconds)
+      math(EXPR seconds "${seconds} * ${FIELDSLAM_TEST_TIMEOUT_SCALE}")
+      set_tests_properties(${t} PROPERTIES TIMEOUT ${seconds})
+    endif()
+  endforeach()
+endfunction()
+
 function(fieldslam_add_test name)
   cmake_parse_arguments(ARG "FLIGHTS" "TIMEOUT;LABEL" "SOURCES;LIBS;GROUPS" ${ARGN})
   if(NOT ARG_LABEL)
@@ -48,6 +67,7 @@ function(fieldslam_add_test name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
+  math(EXPR ARG_TIMEOUT "${ARG_TIMEOUT} * ${FIELDSLAM_TEST_TIMEOUT_SCALE}")
   set(extra "")
   set(claimed "")
   if(ARG_FLIGHTS)
@@ -130,3 +150,5 @@ set_tests_properties(flight_cache.reset PROPERTIES
                      FIXTURES_SETUP "flight_cache;${flight_fixtures}")
 set_tests_properties(flight_cache.cleanup PROPERTIES
                      FIXTURES_CLEANUP "flight_cache;${flight_fixtures}")
+
+fieldslam_scale_test_timeouts()

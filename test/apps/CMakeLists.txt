@@ -363,3 +363,5 @@ add_test(NAME apps.plant_sonar_cli
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plant_sonar_cli.sh $<TARGET_FILE:fieldslam>
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plant_sonar_cli)
 set_tests_properties(apps.plant_sonar_cli PROPERTIES TIMEOUT 120 LABELS scenario)
+
+fieldslam_scale_test_timeouts()

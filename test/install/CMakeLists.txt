@@ -5,3 +5,5 @@ add_test(NAME install.EmbeddingExampleBuildsAndRunsAgainstTheInstalledPackage
                  ${PROJECT_SOURCE_DIR})
 set_tests_properties(install.EmbeddingExampleBuildsAndRunsAgainstTheInstalledPackage
                      PROPERTIES TIMEOUT 600 LABELS scenario)
+
+fieldslam_scale_test_timeouts()
