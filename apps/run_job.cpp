@@ -62,11 +62,7 @@ std::string Join(const std::vector<std::string>& items) {
   return out;
 }
 
-void Add(backends::ModuleTiming& t, double ms) {
-  ++t.count;
-  t.total_ms += ms;
-  t.max_ms = std::max(t.max_ms, ms);
-}
+void Add(backends::ModuleTiming& t, double ms) { t.Add(ms); }
 
 /// The measurement kind each built-in frontend consumes, and whether the dataset has it.
 std::vector<std::pair<std::string, bool>> StreamsOf(const std::vector<std::string>& frontends,

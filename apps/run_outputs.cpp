@@ -204,6 +204,7 @@ std::string TimingJson(const RunRecord& r) {
           {"count", t.count},
           {"total_ms", t.total_ms},
           {"ms_per_item", t.count > 0 ? t.total_ms / static_cast<double>(t.count) : 0.0},
+          {"median_ms", t.MedianMs()},
           {"max_ms", t.max_ms}};
     }
   }

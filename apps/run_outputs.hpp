@@ -6,7 +6,8 @@
 ///   trajectory_enu.tum     georeferenced runs: T_geo_body = T_geo_world T_world_body (TUM)
 ///   trajectory_wgs84.csv   ... with a WGS84 origin: stamp_s,latitude_deg,longitude_deg,altitude_m
 ///   trajectory_utm.csv     ... stamp_s,zone,hemisphere,easting_m,northing_m,altitude_m
-///   timing.json            per module and measurement kind: count, total_ms, ms_per_item, max_ms;
+///   timing.json            per module and measurement kind: count, total_ms, ms_per_item,
+///                          median_ms (within 1 %), max_ms;
 ///                          stream duration, wall and CPU time, realtime factor, rate, peak RSS
 ///   diagnostics.json       the estimator's counters per module, keyframes, alignment
 ///   report.{json,md,html}  with ground truth: APE (SE(3)-aligned) and RPE (eval/report.hpp),

@@ -89,7 +89,8 @@ struct WindowOptions {
   std::string landmark_marginalization = "marginalize";  ///< Landmarks of the oldest keyframe.
   double landmark_min_depth_m = 0.2;                     ///< Nearer landmarks are removed, m.
   double landmark_max_depth_m = 500.0;                   ///< Farther (unobservable) ones too, m.
-  GlobalGraphOptions global_graph;                       ///< The online global graph.
+  int landmark_max_iterations = 4;  ///< LM iterations of a window solve with landmarks.
+  GlobalGraphOptions global_graph;  ///< The online global graph.
 
   void Visit(core::ConfigVisitor& v) {
     v.Field("window_size", window_size,
@@ -179,6 +180,12 @@ struct WindowOptions {
                        "after each solve, landmark observations with a larger whitened "
                        "residual norm are removed as outliers")
                 .Min(1.0));
+    v.Field("landmark_max_iterations", landmark_max_iterations,
+            core::Spec("",
+                       "Levenberg-Marquardt iterations per window solve when the window holds "
+                       "landmarks (tight visual coupling; in place of max_iterations): each "
+                       "starts from the tracked prediction, and the final batch iterates on")
+                .Min(1));
     v.Field("landmark_marginalization", landmark_marginalization,
             core::Spec("",
                        "landmarks anchored in the oldest keyframe: marginalized with it into "

@@ -22,6 +22,7 @@
 ///
 /// Not thread-safe: feed from one thread. Readers use the PoseBus from any thread.
 
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <optional>
@@ -48,6 +49,14 @@ struct ModuleTiming {
   std::size_t count = 0;  ///< Calls.
   double total_ms = 0.0;  ///< Sum of wall times, ms.
   double max_ms = 0.0;    ///< Longest call, ms.
+  /// Calls per logarithmic bin of their time (bins 2 % wide from 0.1 us): the median without
+  /// keeping every call's time (an hour at IMU rate is 720k calls).
+  std::vector<std::uint32_t> histogram;
+
+  /// Counts one call of `ms` milliseconds.
+  void Add(double ms);
+  /// Median time of a call, ms, within 1 % (0 without calls).
+  double MedianMs() const;
 };
 
 /// Frontends + sliding window + PoseBus.

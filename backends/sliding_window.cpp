@@ -169,6 +169,8 @@ SolveReport SlidingWindow::Solve(int max_iterations) {
     }
     problem.AddResidualBlock(f.cost.get(), f.loss.get(), blocks);
   }
+  bool any_landmark = false;
+  for (const BlockKey& key : used) any_landmark |= key.kind == BlockKind::kLandmark;
   ceres::Solver::Options solver_options;
   solver_options.linear_solver_type = LinearSolverOf(options_.linear_solver);
   // The options' budget (iterations and max_solver_time_s), or an explicit iteration count with
@@ -176,7 +178,9 @@ SolveReport SlidingWindow::Solve(int max_iterations) {
   // machine's speed; Ceres has no "unlimited", so kNoTimeLimitS).
   const bool explicit_iterations = max_iterations > 0;
   solver_options.max_num_iterations =
-      explicit_iterations ? max_iterations : options_.max_iterations;
+      explicit_iterations
+          ? max_iterations
+          : (any_landmark ? options_.landmark_max_iterations : options_.max_iterations);
   solver_options.max_solver_time_in_seconds =
       explicit_iterations ? kNoTimeLimitS : options_.max_solver_time_s;
   solver_options.num_threads = options_.num_threads;
@@ -186,8 +190,6 @@ SolveReport SlidingWindow::Solve(int max_iterations) {
   solver_options.logging_type = ceres::SILENT;
   solver_options.minimizer_progress_to_stdout = false;
   // Landmarks (inverse depths) are eliminated first by the Schur solvers.
-  bool any_landmark = false;
-  for (const BlockKey& key : used) any_landmark |= key.kind == BlockKind::kLandmark;
   const bool schur = solver_options.linear_solver_type == ceres::DENSE_SCHUR ||
                      solver_options.linear_solver_type == ceres::SPARSE_SCHUR;
   if (any_landmark && schur) {
