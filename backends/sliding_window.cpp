@@ -391,6 +391,33 @@ std::size_t SlidingWindow::RemoveFactors(
   return before - factors_.size();
 }
 
+void SlidingWindow::DropConstantColumns(factors::LinearizedPrior& prior,
+                                        std::vector<BlockKey>& keys) const {
+  if (prior.J.rows() == 0 ||
+      std::none_of(keys.begin(), keys.end(), [this](const BlockKey& k) { return IsConstant(k); }))
+    return;
+  factors::LinearizedPrior reduced;
+  reduced.r0 = prior.r0;
+  reduced.num_dropped = prior.num_dropped;
+  std::vector<BlockKey> reduced_keys;
+  std::vector<Eigen::Index> columns;
+  Eigen::Index offset = 0;
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    const int n = prior.blocks[i].TangentSize();
+    if (!IsConstant(keys[i])) {
+      reduced.blocks.push_back(prior.blocks[i]);
+      reduced_keys.push_back(keys[i]);
+      for (int c = 0; c < n; ++c) columns.push_back(offset + c);
+    }
+    offset += n;
+  }
+  reduced.J.resize(prior.J.rows(), static_cast<Eigen::Index>(columns.size()));
+  for (std::size_t c = 0; c < columns.size(); ++c)
+    reduced.J.col(static_cast<Eigen::Index>(c)) = prior.J.col(columns[c]);
+  prior = std::move(reduced);
+  keys = std::move(reduced_keys);
+}
+
 std::optional<core::NavState> SlidingWindow::MarginalizeOldest() {
   if (keyframes_.empty()) return std::nullopt;
   const std::int64_t oldest = *keyframes_.begin();
@@ -439,13 +466,18 @@ std::optional<core::NavState> SlidingWindow::MarginalizeOldest() {
       r.type = IsPose(k) ? factors::BlockType::kPose : factors::BlockType::kEuclidean;
       return r;
     };
-    // Constant blocks (calibrated extrinsics) are known: the prior is conditional on them.
+    // Calibrated extrinsics are known: the prior is conditional on them and their Jacobians are
+    // never formed. Other constant blocks (the GNSS alignment once held, a fixed clock offset)
+    // stay in the Schur complement and lose their columns after it (DropConstantColumns): the
+    // eigen-directions dropped as unobservable are then those of all the blocks together, as
+    // the GNSS flights need (conditioned on the held alignment, a long IMU gap diverged;
+    // docs/experiments.md, 2026-12-25).
     std::vector<factors::BlockRef> marginalized, kept;
     std::vector<const double*> held;
     std::vector<BlockKey> prior_keys;
     for (const BlockKey& k : marginalized_keys) marginalized.push_back(ref(k));
     for (const BlockKey& k : kept_keys) {
-      if (IsConstant(k)) {
+      if (k.kind == BlockKind::kExtrinsics && IsConstant(k)) {
         held.push_back(Values(k));
       } else {
         kept.push_back(ref(k));
@@ -455,6 +487,7 @@ std::optional<core::NavState> SlidingWindow::MarginalizeOldest() {
     if (!kept.empty()) {
       factors::LinearizedPrior prior = factors::Marginalize(
           terms, marginalized, kept, options_.marginalization_eigen_threshold, held);
+      DropConstantColumns(prior, prior_keys);
       if (prior.J.rows() > 0 && !prior_keys.empty()) {
         WindowFactor f;
         f.cost = std::shared_ptr<ceres::CostFunction>(

@@ -37,6 +37,7 @@
 #include "backends/graph_state.hpp"
 #include "backends/sliding_window_types.hpp"
 #include "core/state.hpp"
+#include "factors/marginalization_prior.hpp"
 #include "factors/pose_manifold.hpp"
 
 namespace fieldslam::backends {
@@ -119,6 +120,9 @@ class SlidingWindow {
   bool IsPose(const BlockKey& key) const { return graph_->IsPose(key); }
   bool IsConstant(const BlockKey& key) const { return graph_->IsConstant(key); }
   void SchurCovariances(const std::set<BlockKey>& used);
+  /// Drops the columns of constant blocks from a prior over `keys` (and those keys): the prior
+  /// conditional on their values.
+  void DropConstantColumns(factors::LinearizedPrior& prior, std::vector<BlockKey>& keys) const;
   std::vector<std::pair<std::int64_t, std::int64_t>> ConsecutivePairs(
       const std::set<BlockKey>& used) const;
   void PairCovarianceFrom(const ceres::Covariance& covariance,
