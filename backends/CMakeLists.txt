@@ -10,8 +10,10 @@ fieldslam_add_library(backends SOURCES
   global_graph.cpp
   graph_state.cpp
   keyframe_data_router.cpp
+  module_timing.cpp
   pose_graph.cpp
   sliding_window.cpp
+  sliding_window_covariance.cpp
   variance_components.cpp)
 target_link_libraries(fieldslam_backends PUBLIC fieldslam::core fieldslam::factors
                                                 fieldslam::frontends_api Ceres::ceres)
