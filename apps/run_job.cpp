@@ -62,8 +62,6 @@ std::string Join(const std::vector<std::string>& items) {
   return out;
 }
 
-void Add(backends::ModuleTiming& t, double ms) { t.Add(ms); }
-
 /// The measurement kind each built-in frontend consumes, and whether the dataset has it.
 std::vector<std::pair<std::string, bool>> StreamsOf(const std::vector<std::string>& frontends,
                                                     const io::DatasetInfo& info) {
@@ -158,7 +156,7 @@ void Estimate(const RunJob& job, RunRecord& r, backends::Estimator& estimator,
       r.read_s += read_s;
       if (!m) break;
       const std::string kind = core::KindOf(*m);
-      Add(reading[kind], read_s * 1e3);
+      reading[kind].Add(read_s * 1e3);
       ++r.measurements[kind];
       const core::Timestamp stamp = core::StampOf(*m);
       if (!r.first_stamp_ns) r.first_stamp_ns = stamp;
@@ -221,8 +219,8 @@ void WriteRunLayers(mappers::MapperHost& host, const std::string& out, RunRecord
   for (const auto& o : result.layers.outputs)
     result.written.insert(result.written.end(), o.files.begin(), o.files.end());
   for (auto& [module, counts] : host.Diagnostics()) r.diagnostics[module] = counts;
-  Add(r.timing["mapping"]["wait_after_data"], result.layers.wait_s * 1e3);
-  Add(r.timing["mapping"]["write_layers"], result.layers.write_s * 1e3);
+  r.timing["mapping"]["wait_after_data"].Add(result.layers.wait_s * 1e3);
+  r.timing["mapping"]["write_layers"].Add(result.layers.write_s * 1e3);
   log.Info("mappers: layers written in " + Fixed(result.layers.write_s, 2) + " s (waited " +
            Fixed(result.layers.wait_s, 2) + " s for them after the data)");
 }
