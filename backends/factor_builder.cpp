@@ -120,8 +120,7 @@ WindowFactor MakeStereoReprojectionFactor(const core::StereoLandmarkObservation&
     measured(2) = measured(0);
   }
   WindowFactor f;
-  f.cost.reset(
-      factors::StereoReprojectionFactor::Create(o.anchor_bearing, measured, CameraOf(camera), S));
+  f.cost.reset(factors::StereoReprojectionFactor::Create(measured, CameraOf(camera), S));
   f.loss = LandmarkLossOf(options);
   f.blocks = {Pose(anchor_id),
               Pose(target_id),
@@ -135,8 +134,8 @@ WindowFactor MakeStereoAnchorFactor(const core::StereoLandmarkObservation& o,
                                     const core::StereoCameraModel& camera,
                                     const WindowOptions& options) {
   WindowFactor f;
-  f.cost.reset(factors::StereoAnchorFactor::Create(o.anchor_bearing, o.measured(2),
-                                                   CameraOf(camera), 1.0 / o.sigma_px));
+  f.cost.reset(factors::StereoAnchorFactor::Create(o.measured, CameraOf(camera),
+                                                   Eigen::Matrix3d::Identity() / o.sigma_px));
   f.loss = LandmarkLossOf(options);
   f.blocks = {{BlockKind::kLandmark, o.landmark_id}};
   f.source = o.source;
@@ -184,6 +183,7 @@ void LandmarkBook::Attach(const std::vector<core::StereoLandmarkObservation>& ob
       // previous block left the window) a re-anchoring at this stereo observation.
       Track fresh;
       fresh.anchor_id = *t;
+      fresh.frontend_id = in.landmark_id;
       const auto a = id_of(in.anchor_ns);
       if (a && *a == *t && in.anchor_bearing.allFinite()) {
         fresh.bearing = in.anchor_bearing;
@@ -210,16 +210,17 @@ void LandmarkBook::Attach(const std::vector<core::StereoLandmarkObservation>& ob
     if (*t == track->anchor_id) {
       if (!std::isfinite(o.measured(2))) continue;
       f = MakeStereoAnchorFactor(o, cam, options);
+      track->anchor_observation = o;
     } else {
       f = MakeStereoReprojectionFactor(o, cam, track->anchor_id, *t, options);
       // It must evaluate at the current estimate (point in front of both cameras).
       const core::NavState sa = window.State(track->anchor_id), st = window.State(*t);
       double pa[7], pt[7];
-      double rho = window.graph().Landmark(block).value_or(track->inverse_depth);
+      const Eigen::Vector3d landmark = window.graph().Landmark(block).value_or(track->Initial());
       factors::PackPose(sa.T_world_body, pa);
       factors::PackPose(st.T_world_body, pt);
       const std::vector<double> e = ExtrinsicsValues(cam);
-      const double* blocks[] = {pa, pt, e.data(), &rho};
+      const double* blocks[] = {pa, pt, e.data(), landmark.data()};
       Eigen::Vector3d r;
       if (!f.cost->Evaluate(blocks, r.data(), nullptr) || !r.allFinite()) {
         counts.Add("landmark_observations_dropped");
@@ -235,7 +236,7 @@ void LandmarkBook::Attach(const std::vector<core::StereoLandmarkObservation>& ob
     Track& track = tracks_.at(id);
     if (track.in_window || track.observations < 1) continue;
     // Anchor and one more keyframe: the landmark enters with everything collected so far.
-    window.AddLandmark(id, track.inverse_depth);
+    window.AddLandmark(id, track.Initial());
     for (const WindowFactor& f : track.factors) window.AddFactor(f);
     track.in_window = true;
     counts.Add("landmarks_added");
@@ -279,17 +280,41 @@ void LandmarkBook::AddToBatch(SlidingWindow& batch) const {
   std::vector<WindowFactor> factors;
   BatchFactors(landmarks, factors);
   for (std::int64_t id : landmarks)
-    batch.AddLandmark(id, batch.graph().Landmark(id).value_or(tracks_.at(id).inverse_depth));
+    batch.AddLandmark(id, batch.graph().Landmark(id).value_or(tracks_.at(id).Initial()));
   for (WindowFactor& f : factors) batch.AddFactor(std::move(f));
 }
 
 void LandmarkBook::BatchFactors(std::vector<std::int64_t>& landmarks,
                                 std::vector<WindowFactor>& factors) const {
   if (!camera_) return;
+  std::map<std::int64_t, std::int64_t> first;  // frontend landmark id -> its first kept block
   for (const auto& [id, track] : tracks_) {
     if (!track.in_window || track.pruned || track.factors.empty()) continue;
-    landmarks.push_back(id);
-    factors.insert(factors.end(), track.factors.begin(), track.factors.end());
+    const auto base = first.emplace(track.frontend_id, id).first;
+    if (base->second == id) {
+      landmarks.push_back(id);
+      factors.insert(factors.end(), track.factors.begin(), track.factors.end());
+      continue;
+    }
+    // A re-anchored block: its observations re-pointed at the first block (the residual does
+    // not depend on the anchor's identity: the bearing is part of the block), its own anchor
+    // observation a reprojection from the first anchor.
+    const Track& to = tracks_.at(base->second);
+    const BlockKey landmark{BlockKind::kLandmark, base->second};
+    for (const WindowFactor& f : track.factors) {
+      if (f.blocks.size() == 1) {
+        WindowFactor g = MakeStereoReprojectionFactor(track.anchor_observation, *camera_,
+                                                      to.anchor_id, track.anchor_id, {});
+        g.loss = f.loss;
+        g.blocks[3] = landmark;
+        factors.push_back(std::move(g));
+        continue;
+      }
+      WindowFactor g = f;
+      g.blocks[0] = Pose(to.anchor_id);
+      g.blocks[3] = landmark;
+      factors.push_back(std::move(g));
+    }
   }
 }
 

@@ -48,8 +48,8 @@ WindowFactor MakeStereoReprojectionFactor(const core::StereoLandmarkObservation&
                                           const core::StereoCameraModel& camera,
                                           std::int64_t anchor_id, std::int64_t target_id,
                                           const WindowOptions& options);
-/// The anchor keyframe's own right-image column (o.target_ns == o.anchor_ns): the landmark's
-/// inverse depth alone. Requires a finite u_right.
+/// The anchor keyframe's own observation (o.target_ns == o.anchor_ns): the landmark block alone
+/// (its bearing and inverse depth). Requires a finite u_right.
 WindowFactor MakeStereoAnchorFactor(const core::StereoLandmarkObservation& o,
                                     const core::StereoCameraModel& camera,
                                     const WindowOptions& options);
@@ -57,15 +57,18 @@ WindowFactor MakeStereoAnchorFactor(const core::StereoLandmarkObservation& o,
 std::vector<double> ExtrinsicsValues(const core::StereoCameraModel& camera);
 
 /// The landmarks of tight visual coupling: stereo observations (core/graph_constraints.hpp)
-/// wait until their anchor keyframe and one more keyframe observe them, then the landmark's
-/// inverse depth (a block of its own id, kLandmark) and its factors enter the window; later
+/// wait until their anchor keyframe and one more keyframe observe them, then the landmark (a
+/// block of its own id, kLandmark: anchor bearing and inverse depth) and its factors enter the
+/// window; later
 /// observations join while it is there. Once the block left the window (marginalized with its
 /// anchor), the next stereo observation of the same frontend landmark re-anchors it as a new
 /// block in that keyframe (its earlier information lives in the marginalization prior).
 /// After each solve, outlier observations (landmark_outlier_sigma) and landmarks whose depth
 /// left [landmark_min_depth_m, landmark_max_depth_m] or that lost their last observation are
 /// removed. Every factor that stayed is kept for the final batch, which starts from the
-/// landmark's last inverse depth in the graph.
+/// landmark's last values in the graph. There (and in the online global solves) the blocks of
+/// one frontend landmark are one again: the re-anchored blocks' observations go to its first
+/// kept block, so a track longer than the window constrains its whole span.
 class LandmarkBook {
  public:
   /// Maps a keyframe stamp to its id (nullopt: not a keyframe).
@@ -99,6 +102,10 @@ class LandmarkBook {
     bool pruned = false;                // removed as bad: not in the batch
     int observations = 0;               // reprojection factors (keyframes besides the anchor)
     std::vector<WindowFactor> factors;  // pending (before in_window) or archived
+    std::int64_t frontend_id = -1;      // the frontend's landmark
+    core::StereoLandmarkObservation anchor_observation;  // its own, in the anchor keyframe
+    // The landmark block's initial values [bearing, inverse depth].
+    Eigen::Vector3d Initial() const { return {bearing.x(), bearing.y(), inverse_depth}; }
   };
   std::optional<core::StereoCameraModel> camera_;
   bool extrinsics_set_ = false;

@@ -59,7 +59,7 @@ GlobalSolveResult GlobalGraph::Solve(GlobalSolveJob job, const WindowOptions& wi
                              false);
     }
     for (std::int64_t id : job.landmarks)
-      solve.AddLandmark(id, job.state.Landmark(id).value_or(0.0));
+      solve.AddLandmark(id, job.state.Landmark(id).value_or(Eigen::Vector3d::Zero()));
     for (WindowFactor& f : job.factors) solve.AddFactor(std::move(f));
     out.report = solve.Solve(job.max_iterations);
   }

@@ -136,14 +136,15 @@ std::vector<double> GraphState::SharedBlock(BlockKind kind) const {
   return it == shared_.end() ? std::vector<double>{} : it->second.values;
 }
 
-void GraphState::SetLandmark(std::int64_t id, double inverse_depth) {
-  landmarks_[id] = inverse_depth;
+void GraphState::SetLandmark(std::int64_t id, const Eigen::Vector3d& bearing_inverse_depth) {
+  landmarks_[id] = {bearing_inverse_depth.x(), bearing_inverse_depth.y(),
+                    bearing_inverse_depth.z()};
 }
 
-std::optional<double> GraphState::Landmark(std::int64_t id) const {
+std::optional<Eigen::Vector3d> GraphState::Landmark(std::int64_t id) const {
   auto it = landmarks_.find(id);
   if (it == landmarks_.end()) return std::nullopt;
-  return it->second;
+  return Eigen::Vector3d(it->second[0], it->second[1], it->second[2]);
 }
 
 double* GraphState::Values(const BlockKey& key) {
@@ -158,7 +159,7 @@ double* GraphState::Values(const BlockKey& key) {
     }
     case BlockKind::kLandmark: {
       auto it = landmarks_.find(key.id);
-      return it == landmarks_.end() ? nullptr : &it->second;
+      return it == landmarks_.end() ? nullptr : it->second.data();
     }
     default: {
       auto it = shared_.find(key.kind);
@@ -174,7 +175,7 @@ int GraphState::SizeOf(const BlockKey& key) const {
     case BlockKind::kSpeedBias:
       return factors::kSpeedBiasSize;
     case BlockKind::kLandmark:
-      return 1;
+      return factors::kLandmarkSize;
     default: {
       auto it = shared_.find(key.kind);
       return it == shared_.end() ? 0 : static_cast<int>(it->second.values.size());
@@ -273,8 +274,8 @@ void GraphState::Commit(const GraphState& solved) {
     mine.record.state = e.record.state;
   }
   for (const auto& [kind, s] : solved.shared_) shared_[kind].values = s.values;
-  for (const auto& [id, rho] : solved.landmarks_)
-    if (landmarks_.count(id)) landmarks_[id] = rho;
+  for (const auto& [id, values] : solved.landmarks_)
+    if (landmarks_.count(id)) landmarks_[id] = values;
 }
 
 }  // namespace fieldslam::backends

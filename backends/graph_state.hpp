@@ -26,6 +26,7 @@
 #include "core/graph_constraints.hpp"
 #include "core/pose_bus.hpp"
 #include "core/state.hpp"
+#include "factors/parameter_layout.hpp"
 #include "frontends/api/frontend.hpp"
 
 namespace fieldslam::backends {
@@ -115,12 +116,12 @@ class GraphState {
   void SetSharedBlock(BlockKind kind, const std::vector<double>& values, bool constant);
   /// A shared block's values (empty when absent).
   std::vector<double> SharedBlock(BlockKind kind) const;
-  /// Adds (or resets) a landmark's inverse depth.
-  void SetLandmark(std::int64_t id, double inverse_depth);
+  /// Adds (or resets) a landmark: its anchor bearing (x/z, y/z) and inverse depth (1/m).
+  void SetLandmark(std::int64_t id, const Eigen::Vector3d& bearing_inverse_depth);
   /// Forgets a landmark.
   void RemoveLandmark(std::int64_t id) { landmarks_.erase(id); }
-  /// A landmark's inverse depth; nullopt when absent.
-  std::optional<double> Landmark(std::int64_t id) const;
+  /// A landmark's [bearing x, bearing y, inverse depth]; nullopt when absent.
+  std::optional<Eigen::Vector3d> Landmark(std::int64_t id) const;
   /// The values of a block (nullptr when absent): what a Ceres problem optimizes in place.
   double* Values(const BlockKey& key);
   /// The ambient size of a block (0 when absent).
@@ -198,7 +199,7 @@ class GraphState {
   std::int64_t next_id_ = 0;
   std::map<core::Timestamp, core::SE3> frames_;
   std::map<BlockKind, Shared> shared_;
-  std::map<std::int64_t, double> landmarks_;
+  std::map<std::int64_t, std::array<double, factors::kLandmarkSize>> landmarks_;
   std::optional<GeoAlignmentState> alignment_;
   std::optional<core::Geodetic> geo_origin_;
   std::optional<core::SE3> T_global_window_;

@@ -62,16 +62,16 @@ double* SlidingWindow::Values(const BlockKey& key) {
   }
 }
 
-void SlidingWindow::AddLandmark(std::int64_t id, double inverse_depth) {
+void SlidingWindow::AddLandmark(std::int64_t id, const Eigen::Vector3d& bearing_inverse_depth) {
   if (!landmarks_.insert(id).second)
     core::ThrowInvalidArgument("SlidingWindow: landmark " + std::to_string(id) +
                                " is already in the window");
-  graph_->SetLandmark(id, inverse_depth);
+  graph_->SetLandmark(id, bearing_inverse_depth);
 }
 
 std::map<std::int64_t, double> SlidingWindow::Landmarks() const {
   std::map<std::int64_t, double> out;
-  for (std::int64_t id : landmarks_) out.emplace_hint(out.end(), id, *graph_->Landmark(id));
+  for (std::int64_t id : landmarks_) out.emplace_hint(out.end(), id, graph_->Landmark(id)->z());
   return out;
 }
 

@@ -58,9 +58,10 @@ class SlidingWindow {
   void AddFactor(WindowFactor factor);
   /// Removes the factors with these costs (a withdrawn loop); returns how many.
   std::size_t RemoveFactors(const std::vector<std::shared_ptr<ceres::CostFunction>>& costs);
-  /// Activates an inverse-depth landmark block at `inverse_depth` (ids unique in the window).
+  /// Activates a landmark block at [anchor bearing x/z, y/z, inverse depth] (ids unique in the
+  /// window).
   /// Throws kInvalidArgument when it is already in the window.
-  void AddLandmark(std::int64_t id, double inverse_depth);
+  void AddLandmark(std::int64_t id, const Eigen::Vector3d& bearing_inverse_depth);
   /// Whether a landmark block is in the window.
   bool HasLandmark(std::int64_t id) const { return landmarks_.count(id) > 0; }
   /// Current inverse depths of the window's landmarks, by id.

@@ -9,29 +9,30 @@
 namespace fieldslam::backends {
 
 void SlidingWindow::SchurCovariances(const std::set<BlockKey>& used) {
-  // With landmarks: H = J^T J over the variable blocks (tangent), the 1-D landmark blocks
-  // eliminated exactly (H_ll is diagonal), the dense rest inverted. Much cheaper than
+  // With landmarks: H = J^T J over the variable blocks (tangent), the 3-D landmark blocks
+  // eliminated exactly (H_ll is block diagonal), the dense rest inverted. Much cheaper than
   // ceres::Covariance on the whole problem; robust losses weigh a residual by sqrt(rho'), as
   // in the marginalization (factors/marginalization_prior.hpp).
+  constexpr int kL = factors::kLandmarkSize;
+  using LandmarkJacobian = Eigen::Matrix<double, Eigen::Dynamic, kL>;
   std::map<BlockKey, Eigen::Index> offset;
   Eigen::Index n_rest = 0;
-  std::map<std::int64_t, Eigen::Index> landmark_index;
+  std::map<std::int64_t, std::size_t> landmark_index;
   for (const BlockKey& k : used) {
     if (IsConstant(k)) continue;
     if (k.kind == BlockKind::kLandmark) {
-      const auto n = static_cast<Eigen::Index>(landmark_index.size());
+      const std::size_t n = landmark_index.size();
       landmark_index[k.id] = n;
     } else {
       offset[k] = n_rest;
       n_rest += IsPose(k) ? 6 : SizeOf(k);
     }
   }
-  const auto n_l = static_cast<Eigen::Index>(landmark_index.size());
+  const std::size_t n_l = landmark_index.size();
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n_rest, n_rest);
-  Eigen::VectorXd H_ll = Eigen::VectorXd::Zero(n_l);
-  // H_rl column by column, sparse: a landmark couples only the blocks that observe it.
-  std::vector<std::vector<std::pair<Eigen::Index, Eigen::VectorXd>>> H_rl(
-      static_cast<std::size_t>(n_l));
+  std::vector<Eigen::Matrix3d> H_ll(n_l, Eigen::Matrix3d::Zero());
+  // H_rl block by block, sparse: a landmark couples only the blocks that observe it.
+  std::vector<std::vector<std::pair<Eigen::Index, LandmarkJacobian>>> H_rl(n_l);
   using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   for (const WindowFactor& f : factors_) {
     const auto& sizes = f.cost->parameter_block_sizes();
@@ -55,8 +56,8 @@ void SlidingWindow::SchurCovariances(const std::set<BlockKey>& used) {
     }
     // Tangent Jacobians of the variable blocks: (offset or landmark, matrix).
     std::vector<std::pair<Eigen::Index, Eigen::MatrixXd>> rest;
-    Eigen::Index lm = -1;
-    Eigen::VectorXd j_l;
+    std::size_t lm = n_l;
+    LandmarkJacobian j_l;
     for (std::size_t i = 0; i < f.blocks.size(); ++i) {
       const BlockKey& k = f.blocks[i];
       if (IsConstant(k)) continue;
@@ -68,7 +69,7 @@ void SlidingWindow::SchurCovariances(const std::set<BlockKey>& used) {
       }
       if (k.kind == BlockKind::kLandmark) {
         lm = landmark_index.at(k.id);
-        j_l = T.col(0);
+        j_l = T;
       } else {
         rest.emplace_back(offset.at(k), std::move(T));
       }
@@ -76,11 +77,11 @@ void SlidingWindow::SchurCovariances(const std::set<BlockKey>& used) {
     for (const auto& [o1, J1] : rest)
       for (const auto& [o2, J2] : rest)
         H.block(o1, o2, J1.cols(), J2.cols()).noalias() += J1.transpose() * J2;
-    if (lm >= 0) {
-      H_ll(lm) += j_l.squaredNorm();
-      auto& column = H_rl[static_cast<std::size_t>(lm)];
+    if (lm < n_l) {
+      H_ll[lm].noalias() += j_l.transpose() * j_l;
+      auto& column = H_rl[lm];
       for (const auto& [o, J1] : rest) {
-        const Eigen::VectorXd v = J1.transpose() * j_l;
+        const LandmarkJacobian v = J1.transpose() * j_l;
         const auto same = std::find_if(column.begin(), column.end(),
                                        [o = o](const auto& entry) { return entry.first == o; });
         if (same == column.end())
@@ -91,12 +92,15 @@ void SlidingWindow::SchurCovariances(const std::set<BlockKey>& used) {
     }
   }
   // H -= H_rl H_ll^-1 H_lr, landmark by landmark over the blocks each one couples.
-  for (Eigen::Index l = 0; l < n_l; ++l) {
-    if (!(H_ll(l) > 0.0)) continue;
-    const double inv = 1.0 / H_ll(l);
-    for (const auto& [oa, va] : H_rl[static_cast<std::size_t>(l)])
-      for (const auto& [ob, vb] : H_rl[static_cast<std::size_t>(l)])
-        H.block(oa, ob, va.size(), vb.size()).noalias() -= inv * va * vb.transpose();
+  for (std::size_t l = 0; l < n_l; ++l) {
+    const Eigen::LDLT<Eigen::Matrix3d> ll(H_ll[l]);
+    if (ll.info() != Eigen::Success || !ll.isPositive() || !(ll.vectorD().minCoeff() > 0.0))
+      continue;
+    for (const auto& [oa, va] : H_rl[l]) {
+      const LandmarkJacobian inv_lr = ll.solve(va.transpose()).transpose();
+      for (const auto& [ob, vb] : H_rl[l])
+        H.block(oa, ob, va.rows(), vb.rows()).noalias() -= inv_lr * vb.transpose();
+    }
   }
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(0.5 * (H + H.transpose()));
   if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return;

@@ -13,7 +13,8 @@
 
 namespace fieldslam::backends {
 
-/// What a parameter block is. kLandmark: an inverse depth (1, id = landmark id);
+/// What a parameter block is. kLandmark: a stereo landmark, anchor bearing and inverse
+/// depth (3, id = landmark id);
 /// kExtrinsics: the stereo camera in the body [t q] (7, shared, normally constant).
 enum class BlockKind {
   kPose,

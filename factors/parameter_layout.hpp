@@ -28,6 +28,8 @@ namespace fieldslam::factors {
 inline constexpr int kPoseSize = 7;         ///< Doubles of a pose block.
 inline constexpr int kPoseTangentSize = 6;  ///< Tangent dimension of a pose block.
 inline constexpr int kSpeedBiasSize = 9;    ///< Doubles of a speed-bias block.
+/// Doubles of a stereo landmark block: anchor bearing (x/z, y/z) and inverse depth.
+inline constexpr int kLandmarkSize = 3;
 
 /// Row-major Jacobian of a residual of size R with respect to a pose block (ambient).
 template <int R>

@@ -4,11 +4,14 @@
 ///
 /// Parameters: pose_anchor (7, T_world_anchor), pose_target (7, T_world_target), extrinsics (7,
 /// T_body_camera of the left camera; hold it constant with Problem::SetParameterBlockConstant
-/// when calibrated), inverse_depth (1, rho = 1/z in the anchor's left camera, 1/m). All poses are
-/// [t q] with quaternion storage (x, y, z, w), body = IMU frame.
+/// when calibrated), landmark (3: b_x, b_y, rho: the normalized bearing (x/z, y/z) and the
+/// inverse depth rho = 1/z in the anchor's left camera, 1/m). All poses are [t q] with
+/// quaternion storage (x, y, z, w), body = IMU frame.
 ///
-/// The landmark is p_ca = (b_x, b_y, 1) / rho, with b the anchor observation's normalized
-/// coordinates (fixed, part of the measurement). Multiplying by rho keeps points at infinity
+/// The landmark is p_ca = (b_x, b_y, 1) / rho. The bearing is estimated, not fixed at the
+/// anchor's observation: a fixed bearing counts the anchor's pixel noise as exact, and every
+/// later observation of the landmark then carries that one error (correlated residuals the
+/// window would take for independent ones). Multiplying by rho keeps points at infinity
 /// (rho = 0) finite:
 ///   h = rho p_ct = R_cb R_tw [R_wa (R_bc (b, 1) + rho t_bc) + rho (t_wa - t_wt)] - rho R_cb t_bc
 ///                = R_ct_ca (b, 1) + rho t_ct_ca,   T_ct_ca = T_bc^-1 T_wt^-1 T_wa T_bc,
@@ -20,8 +23,9 @@
 /// cost is dominated by these factors); the extrinsics' Jacobian, asked for only when the
 /// extrinsics are estimated, comes from autodiff of the templated residual (CreateAutoDiff).
 ///
-/// StereoAnchorFactor is the companion residual of the anchor keyframe's own right image: there
-/// h = (b, 1) and u_r = fx (b_x - rho B) + cx depends on rho only.
+/// StereoAnchorFactor is the companion residual of the anchor keyframe's own observation: there
+/// h = (b, 1), so (u_l, v, u_r) = (fx b_x + cx, fy b_y + cy, fx (b_x - rho B) + cx) depend on
+/// the landmark alone.
 
 #include <ceres/autodiff_cost_function.h>
 
@@ -44,17 +48,13 @@ struct StereoCamera {
 /// Residual of one stereo observation (u_l, v, u_r) of an inverse-depth landmark.
 class StereoReprojectionFactor {
  public:
-  StereoReprojectionFactor(const Eigen::Vector2d& bearing_anchor,
-                           const Eigen::Vector3d& observation, const StereoCamera& camera,
+  StereoReprojectionFactor(const Eigen::Vector3d& observation, const StereoCamera& camera,
                            const Eigen::Matrix3d& sqrt_information)
-      : bearing_anchor_(bearing_anchor),
-        observation_(observation),
-        camera_(camera),
-        sqrt_information_(sqrt_information) {}
+      : observation_(observation), camera_(camera), sqrt_information_(sqrt_information) {}
 
   template <typename T>
   bool operator()(const T* const pose_anchor_ptr, const T* const pose_target_ptr,
-                  const T* const extrinsics_ptr, const T* const inverse_depth_ptr,
+                  const T* const extrinsics_ptr, const T* const landmark_ptr,
                   T* residuals_ptr) const {
     using Vector3T = Eigen::Matrix<T, 3, 1>;
     const Eigen::Map<const Vector3T> t_wa(pose_anchor_ptr);
@@ -63,9 +63,9 @@ class StereoReprojectionFactor {
     const Eigen::Map<const Eigen::Quaternion<T>> q_wt(pose_target_ptr + 3);
     const Eigen::Map<const Vector3T> t_bc(extrinsics_ptr);
     const Eigen::Map<const Eigen::Quaternion<T>> q_bc(extrinsics_ptr + 3);
-    const T& rho = *inverse_depth_ptr;
+    const T& rho = landmark_ptr[2];
 
-    const Vector3T bearing(T(bearing_anchor_.x()), T(bearing_anchor_.y()), T(1.0));
+    const Vector3T bearing(landmark_ptr[0], landmark_ptr[1], T(1.0));
     const Vector3T rho_p_body_a = q_bc * bearing + rho * t_bc;
     const Vector3T rho_p_world = q_wa * rho_p_body_a + rho * t_wa;
     const Vector3T rho_p_body_t = q_wt.conjugate() * (rho_p_world - rho * t_wt);
@@ -83,63 +83,63 @@ class StereoReprojectionFactor {
     return true;
   }
 
-  /// A new cost function (3 residuals; pose_anchor, pose_target, extrinsics, inverse_depth) with
+  /// A new cost function (3 residuals; pose_anchor, pose_target, extrinsics, landmark) with
   /// analytic Jacobians, owned by the caller until handed to Problem::AddResidualBlock, which
   /// takes ownership by default. The anchor and target must be different parameter blocks.
-  static ceres::CostFunction* Create(const Eigen::Vector2d& bearing_anchor,
-                                     const Eigen::Vector3d& observation, const StereoCamera& camera,
+  static ceres::CostFunction* Create(const Eigen::Vector3d& observation, const StereoCamera& camera,
                                      const Eigen::Matrix3d& sqrt_information);
 
   /// The same residual with every Jacobian by autodiff (the reference of the analytic one).
-  static ceres::CostFunction* CreateAutoDiff(const Eigen::Vector2d& bearing_anchor,
-                                             const Eigen::Vector3d& observation,
+  static ceres::CostFunction* CreateAutoDiff(const Eigen::Vector3d& observation,
                                              const StereoCamera& camera,
                                              const Eigen::Matrix3d& sqrt_information) {
     return new ceres::AutoDiffCostFunction<StereoReprojectionFactor, 3, kPoseSize, kPoseSize,
-                                           kPoseSize, 1>(
-        new StereoReprojectionFactor(bearing_anchor, observation, camera, sqrt_information));
+                                           kPoseSize, kLandmarkSize>(
+        new StereoReprojectionFactor(observation, camera, sqrt_information));
   }
 
   EIGEN_MAKE_ALIGNED_OPERATOR_NEW
 
  private:
-  const Eigen::Vector2d bearing_anchor_;  ///< Normalized (x/z, y/z) in the anchor's left camera.
-  const Eigen::Vector3d observation_;     ///< Measured (u_l, v, u_r), pixels.
+  const Eigen::Vector3d observation_;  ///< Measured (u_l, v, u_r), pixels.
   const StereoCamera camera_;
   const Eigen::Matrix3d sqrt_information_;
 };
 
-/// Residual of the anchor keyframe's right-image observation u_r: constrains rho alone.
+/// Residual of the anchor keyframe's own observation (u_l, v, u_r) of its landmark.
 class StereoAnchorFactor {
  public:
-  StereoAnchorFactor(const Eigen::Vector2d& bearing_anchor, double u_right,
-                     const StereoCamera& camera, double sqrt_information)
-      : bearing_anchor_(bearing_anchor),
-        u_right_(u_right),
-        camera_(camera),
-        sqrt_information_(sqrt_information) {}
+  StereoAnchorFactor(const Eigen::Vector3d& observation, const StereoCamera& camera,
+                     const Eigen::Matrix3d& sqrt_information)
+      : observation_(observation), camera_(camera), sqrt_information_(sqrt_information) {}
 
   template <typename T>
-  bool operator()(const T* const inverse_depth_ptr, T* residual) const {
-    const T& rho = *inverse_depth_ptr;
-    residual[0] = T(sqrt_information_) *
-                  (T(camera_.fx) * (T(bearing_anchor_.x()) - rho * T(camera_.baseline_m)) +
-                   T(camera_.cx) - T(u_right_));
+  bool operator()(const T* const landmark_ptr, T* residuals_ptr) const {
+    const T& bx = landmark_ptr[0];
+    const T& by = landmark_ptr[1];
+    const T& rho = landmark_ptr[2];
+    Eigen::Matrix<T, 3, 1> r;
+    r(0) = T(camera_.fx) * bx + T(camera_.cx) - T(observation_(0));
+    r(1) = T(camera_.fy) * by + T(camera_.cy) - T(observation_(1));
+    r(2) = T(camera_.fx) * (bx - rho * T(camera_.baseline_m)) + T(camera_.cx) - T(observation_(2));
+    Eigen::Map<Eigen::Matrix<T, 3, 1>> residuals(residuals_ptr);
+    residuals = sqrt_information_.template cast<T>() * r;
     return true;
   }
 
-  /// A new autodiff cost function (1 residual; inverse_depth); ownership as for the others.
-  static ceres::CostFunction* Create(const Eigen::Vector2d& bearing_anchor, double u_right,
-                                     const StereoCamera& camera, double sqrt_information) {
-    return new ceres::AutoDiffCostFunction<StereoAnchorFactor, 1, 1>(
-        new StereoAnchorFactor(bearing_anchor, u_right, camera, sqrt_information));
+  /// A new autodiff cost function (3 residuals; landmark); ownership as for the others.
+  static ceres::CostFunction* Create(const Eigen::Vector3d& observation, const StereoCamera& camera,
+                                     const Eigen::Matrix3d& sqrt_information) {
+    return new ceres::AutoDiffCostFunction<StereoAnchorFactor, 3, kLandmarkSize>(
+        new StereoAnchorFactor(observation, camera, sqrt_information));
   }
 
+  EIGEN_MAKE_ALIGNED_OPERATOR_NEW
+
  private:
-  const Eigen::Vector2d bearing_anchor_;  ///< Normalized (x/z, y/z) in the anchor's left camera.
-  const double u_right_;                  ///< Measured right-image column, pixels.
+  const Eigen::Vector3d observation_;  ///< Measured (u_l, v, u_r) in the anchor, pixels.
   const StereoCamera camera_;
-  const double sqrt_information_;  ///< 1 / sigma of u_r, 1/pixel.
+  const Eigen::Matrix3d sqrt_information_;
 };
 
 }  // namespace fieldslam::factors

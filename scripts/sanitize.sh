@@ -4,8 +4,9 @@
 # (halt_on_error; UBSan reports are errors too); leaks are reported at exit.
 #   scripts/sanitize.sh                  # every test
 #   scripts/sanitize.sh -L unit          # extra arguments go to ctest (a label, -R regex, ...)
-# Under the sanitizers the suite runs about three times slower (a simulated flight more): every
-# test's timeout is multiplied by 6 (FIELDSLAM_TEST_TIMEOUT_SCALE, test/CMakeLists.txt).
+# Under the sanitizers the suite runs about three times slower, a simulated flight far more (the
+# forest lap's flights took over 1800 s): every test's timeout is multiplied by 15
+# (FIELDSLAM_TEST_TIMEOUT_SCALE, test/CMakeLists.txt). A whole run needs both cores for hours.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install_deps.sh
@@ -26,8 +27,8 @@ cmake -S . -B "$BUILD_DIR" "${GENERATOR[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS="$FLAGS" -DCMAKE_C_FLAGS="$FLAGS" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
   -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" \
-  -DFIELDSLAM_TEST_TIMEOUT_SCALE=6 >/dev/null
+  -DFIELDSLAM_TEST_TIMEOUT_SCALE=15 >/dev/null
 cmake --build "$BUILD_DIR" --parallel "$JOBS"
 export ASAN_OPTIONS="${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=0}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
-exec ctest --test-dir "$BUILD_DIR" --output-on-failure --parallel "$JOBS" --timeout 1800 "$@"
+exec ctest --test-dir "$BUILD_DIR" --output-on-failure --parallel "$JOBS" --timeout 4500 "$@"

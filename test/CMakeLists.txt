@@ -40,7 +40,7 @@ endfunction()
 # under the sanitizers the suite runs several times slower, and ctest's --timeout does not
 # override a TIMEOUT property). fieldslam_add_test scales its own; a folder that sets TIMEOUT on
 # plain add_test tests calls fieldslam_scale_test_timeouts() at its end.
-set(FIELDSLAM_TEST_TIMEOUT_SCALE 1 CACHE STRING "Factor on every test's TIMEOUT (sanitizers: 6)")
+set(FIELDSLAM_TEST_TIMEOUT_SCALE 1 CACHE STRING "Factor on every test's TIMEOUT (sanitizers: 15)")
 function(fieldslam_scale_test_timeouts)
   if(FIELDSLAM_TEST_TIMEOUT_SCALE EQUAL 1)
     return()

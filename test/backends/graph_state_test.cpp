@@ -110,22 +110,22 @@ TEST(GraphState, ASolvedCopyIsTakenOverOnlyByCommit) {
   backends::GraphState g;
   const std::int64_t id = g.AddKeyframe(At(100, 0.0));
   g.SetSharedBlock(backends::BlockKind::kTimeOffset, {0.25}, true);
-  g.SetLandmark(3, 0.1);
+  g.SetLandmark(3, Eigen::Vector3d(0.0, 0.0, 0.1));
   g.Archive(backends::MakePosePrior(id, core::SE3(), core::Matrix6d::Identity()));
   backends::GraphState copy = g.CopyForSolve();
   EXPECT_TRUE(copy.archive().empty());
   EXPECT_TRUE(copy.IsConstant({backends::BlockKind::kTimeOffset, 0}));
   copy.SetState(id, At(100, 9.0));
   copy.SetSharedBlock(backends::BlockKind::kTimeOffset, {0.5}, false);
-  copy.SetLandmark(3, 0.2);
-  copy.SetLandmark(4, 0.3);  // unknown to the graph: not taken over
+  copy.SetLandmark(3, Eigen::Vector3d(0.0, 0.0, 0.2));
+  copy.SetLandmark(4, Eigen::Vector3d(0.0, 0.0, 0.3));  // unknown to the graph: not taken over
   EXPECT_EQ(g.Keyframe(id).state.T_world_body.translation.x(), 0.0);
   g.Commit(copy);
   EXPECT_EQ(g.Keyframe(id).state.T_world_body.translation.x(), 9.0);
   EXPECT_EQ(g.Values({backends::BlockKind::kPose, id})[0], 9.0);
   EXPECT_EQ(g.SharedBlock(backends::BlockKind::kTimeOffset).at(0), 0.5);
   EXPECT_TRUE(g.IsConstant({backends::BlockKind::kTimeOffset, 0}));  // flags stay the graph's
-  EXPECT_EQ(*g.Landmark(3), 0.2);
+  EXPECT_EQ(g.Landmark(3)->z(), 0.2);
   EXPECT_FALSE(g.Landmark(4));
   EXPECT_EQ(g.archive().size(), 1u);
 }

@@ -155,6 +155,9 @@ TEST(VisualTight, KittiStereoOnlyTightMeetsTheApeBound) {
       ape_loose, SolveMsPerKeyframe(loose), ape_tight, SolveMsPerKeyframe(tight),
       Count(tight, "backend", "landmarks_added"));
   EXPECT_LE(ape_tight, 0.3);
+  // Real data: the tight window (every landmark observation, bearings estimated) must beat the
+  // loose relative poses.
+  EXPECT_LT(ape_tight, ape_loose) << "tight coupling no better than loose on KITTI 06";
 }
 
 }  // namespace

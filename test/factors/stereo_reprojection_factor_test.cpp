@@ -46,9 +46,10 @@ Scene MakeScene(std::mt19937& rng) {
 
 struct SceneBlocks {
   std::array<double, 7> anchor, target, extrinsics;
-  double rho;
+  std::array<double, 3> landmark;  // bearing x/z, y/z, inverse depth
+  double& rho() { return landmark[2]; }
   std::vector<double*> Pointers() {
-    return {anchor.data(), target.data(), extrinsics.data(), &rho};
+    return {anchor.data(), target.data(), extrinsics.data(), landmark.data()};
   }
 };
 
@@ -57,7 +58,7 @@ SceneBlocks BlocksOf(const Scene& s) {
   PackPose(s.T_w_a, b.anchor.data());
   PackPose(s.T_w_t, b.target.data());
   PackPose(s.T_b_c, b.extrinsics.data());
-  b.rho = s.inverse_depth;
+  b.landmark = {s.bearing.x(), s.bearing.y(), s.inverse_depth};
   return b;
 }
 
@@ -66,7 +67,7 @@ TEST(StereoReprojectionFactor, ZeroAtTheTruth) {
   for (int trial = 0; trial < 5; ++trial) {
     const Scene s = MakeScene(rng);
     std::unique_ptr<ceres::CostFunction> cost(StereoReprojectionFactor::Create(
-        s.bearing, s.observation, EurocLikeCamera(), Eigen::Matrix3d::Identity()));
+        s.observation, EurocLikeCamera(), Eigen::Matrix3d::Identity()));
     SceneBlocks b = BlocksOf(s);
     Eigen::Vector3d r;
     ASSERT_TRUE(cost->Evaluate(b.Pointers().data(), r.data(), nullptr));
@@ -80,13 +81,14 @@ TEST(StereoReprojectionFactor, JacobiansMatchNumericAtRandomPoints) {
   for (int trial = 0; trial < 8; ++trial) {
     const Scene s = MakeScene(rng);
     std::unique_ptr<ceres::CostFunction> cost(StereoReprojectionFactor::Create(
-        s.bearing, s.observation, EurocLikeCamera(), Eigen::Matrix3d::Identity() / 1.5));
+        s.observation, EurocLikeCamera(), Eigen::Matrix3d::Identity() / 1.5));
     Scene perturbed = s;
     perturbed.T_w_t = s.T_w_t * core::SE3(core::ExpSO3(test::RandomVector(rng, 0.02)),
                                           test::RandomVector(rng, 0.05));
     perturbed.T_b_c = s.T_b_c * core::SE3(core::ExpSO3(test::RandomVector(rng, 0.01)),
                                           test::RandomVector(rng, 0.01));
     perturbed.inverse_depth *= 1.2;
+    perturbed.bearing += Eigen::Vector2d(0.01, -0.02);
     SceneBlocks b = BlocksOf(perturbed);
     test::JacobianCheckOptions check;
     check.tolerance = 1e-6;
@@ -97,7 +99,7 @@ TEST(StereoReprojectionFactor, JacobiansMatchNumericAtRandomPoints) {
 }
 
 // With the extrinsics held constant (their Jacobian not asked for), the analytic Jacobians of the
-// poses and the inverse depth equal autodiff's.
+// poses and the landmark equal autodiff's.
 TEST(StereoReprojectionFactor, AnalyticJacobiansMatchAutoDiffWithConstantExtrinsics) {
   std::mt19937 rng(53);
   const PoseManifold manifold;
@@ -106,18 +108,19 @@ TEST(StereoReprojectionFactor, AnalyticJacobiansMatchAutoDiffWithConstantExtrins
     Eigen::Matrix3d S = Eigen::Matrix3d::Identity() / 1.5;
     S(0, 2) = 0.1;  // a correlated information, as the window may hand it
     std::unique_ptr<ceres::CostFunction> analytic(
-        StereoReprojectionFactor::Create(s.bearing, s.observation, EurocLikeCamera(), S));
+        StereoReprojectionFactor::Create(s.observation, EurocLikeCamera(), S));
     std::unique_ptr<ceres::CostFunction> autodiff(
-        StereoReprojectionFactor::CreateAutoDiff(s.bearing, s.observation, EurocLikeCamera(), S));
+        StereoReprojectionFactor::CreateAutoDiff(s.observation, EurocLikeCamera(), S));
     Scene perturbed = s;
     perturbed.T_w_a = s.T_w_a * core::SE3(core::ExpSO3(test::RandomVector(rng, 0.03)),
                                           test::RandomVector(rng, 0.05));
     perturbed.T_w_t = s.T_w_t * core::SE3(core::ExpSO3(test::RandomVector(rng, 0.03)),
                                           test::RandomVector(rng, 0.05));
     perturbed.inverse_depth *= 0.7 + 0.6 * (trial % 5) / 4.0;
+    perturbed.bearing += 0.02 * test::RandomVector(rng, 1.0).head<2>();
     SceneBlocks b = BlocksOf(perturbed);
     std::array<double, 21> ja{}, jb{}, ta{}, tb{};
-    std::array<double, 3> da{}, db{};
+    std::array<double, 9> da{}, db{};
     double* jacobians_a[4] = {ja.data(), ta.data(), nullptr, da.data()};
     double* jacobians_b[4] = {jb.data(), tb.data(), nullptr, db.data()};
     Eigen::Vector3d ra, rb;
@@ -137,8 +140,9 @@ TEST(StereoReprojectionFactor, AnalyticJacobiansMatchAutoDiffWithConstantExtrins
     EXPECT_LT((tangent(ta, b.target.data()) - tangent(tb, b.target.data())).cwiseAbs().maxCoeff(),
               1e-9 * scale)
         << "target, trial " << trial;
-    for (int i = 0; i < 3; ++i)
-      EXPECT_NEAR(da[i], db[i], 1e-9 * std::max(1.0, std::abs(db[i]))) << "rho, trial " << trial;
+    for (int i = 0; i < 9; ++i)
+      EXPECT_NEAR(da[i], db[i], 1e-9 * std::max(1.0, std::abs(db[i])))
+          << "landmark, trial " << trial;
   }
 }
 
@@ -146,31 +150,35 @@ TEST(StereoReprojectionFactor, FailsBehindTheCamera) {
   std::mt19937 rng(47);
   const Scene s = MakeScene(rng);
   std::unique_ptr<ceres::CostFunction> cost(StereoReprojectionFactor::Create(
-      s.bearing, s.observation, EurocLikeCamera(), Eigen::Matrix3d::Identity()));
+      s.observation, EurocLikeCamera(), Eigen::Matrix3d::Identity()));
   SceneBlocks b = BlocksOf(s);
-  b.rho = -1.0;  // the point is 1 m behind the anchor camera, hence behind the target's too
+  b.rho() = -1.0;  // the point is 1 m behind the anchor camera, hence behind the target's too
   Eigen::Vector3d r;
   EXPECT_FALSE(cost->Evaluate(b.Pointers().data(), r.data(), nullptr));
 }
 
-TEST(StereoReprojectionFactor, RecoversInverseDepthWithExtrinsicsHeldConstant) {
+// The anchor's own observation and one more keyframe's fix the landmark: from a wrong bearing
+// and half the inverse depth the solve recovers both, the extrinsics untouched.
+TEST(StereoReprojectionFactor, RecoversTheLandmarkWithExtrinsicsHeldConstant) {
   std::mt19937 rng(53);
   ceres::Problem problem;
   const Scene s0 = MakeScene(rng);
   SceneBlocks b = BlocksOf(s0);
-  const double true_rho = b.rho;
-  b.rho = 0.5 * true_rho;
+  const std::array<double, 3> truth = b.landmark;
+  b.landmark = {truth[0] + 0.01, truth[1] - 0.015, 0.5 * truth[2]};
   problem.AddParameterBlock(b.anchor.data(), 7, new PoseManifold);
   problem.AddParameterBlock(b.target.data(), 7, new PoseManifold);
   problem.AddParameterBlock(b.extrinsics.data(), 7, new PoseManifold);
-  problem.AddResidualBlock(
-      StereoReprojectionFactor::Create(s0.bearing, s0.observation, EurocLikeCamera(),
-                                       Eigen::Matrix3d::Identity()),
-      nullptr, b.Pointers());
+  problem.AddResidualBlock(StereoReprojectionFactor::Create(s0.observation, EurocLikeCamera(),
+                                                            Eigen::Matrix3d::Identity()),
+                           nullptr, b.Pointers());
   const StereoCamera cam = EurocLikeCamera();
-  const double u_right_anchor = cam.fx * (s0.bearing.x() - true_rho * cam.baseline_m) + cam.cx;
-  problem.AddResidualBlock(StereoAnchorFactor::Create(s0.bearing, u_right_anchor, cam, 1.0),
-                           nullptr, &b.rho);
+  const Eigen::Vector3d anchor_observation(
+      cam.fx * truth[0] + cam.cx, cam.fy * truth[1] + cam.cy,
+      cam.fx * (truth[0] - truth[2] * cam.baseline_m) + cam.cx);
+  problem.AddResidualBlock(
+      StereoAnchorFactor::Create(anchor_observation, cam, Eigen::Matrix3d::Identity()), nullptr,
+      b.landmark.data());
   problem.SetParameterBlockConstant(b.anchor.data());
   problem.SetParameterBlockConstant(b.target.data());
   problem.SetParameterBlockConstant(b.extrinsics.data());
@@ -178,16 +186,18 @@ TEST(StereoReprojectionFactor, RecoversInverseDepthWithExtrinsicsHeldConstant) {
   ceres::Solver::Options options;
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);
-  EXPECT_NEAR(b.rho, true_rho, 1e-8) << summary.BriefReport();
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(b.landmark[i], truth[i], 1e-8) << summary.BriefReport();
   EXPECT_EQ(b.extrinsics, extrinsics_before);
 }
 
 TEST(StereoAnchorFactor, JacobianMatchesNumeric) {
   const StereoCamera cam = EurocLikeCamera();
+  Eigen::Matrix3d S = Eigen::Matrix3d::Identity() / 0.7;
+  S(2, 0) = 0.2;
   std::unique_ptr<ceres::CostFunction> cost(
-      StereoAnchorFactor::Create(Eigen::Vector2d(0.1, -0.2), 300.0, cam, 0.7));
-  double rho = 0.3;
-  EXPECT_TRUE(test::CheckJacobians(*cost, {&rho}, {}));
+      StereoAnchorFactor::Create(Eigen::Vector3d(310.0, 200.0, 300.0), cam, S));
+  std::array<double, 3> landmark{0.1, -0.2, 0.3};
+  EXPECT_TRUE(test::CheckJacobians(*cost, {landmark.data()}, {}));
 }
 
 }  // namespace
