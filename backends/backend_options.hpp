@@ -89,7 +89,7 @@ struct WindowOptions {
   std::string landmark_marginalization = "marginalize";  ///< Landmarks of the oldest keyframe.
   double landmark_min_depth_m = 0.2;                     ///< Nearer landmarks are removed, m.
   double landmark_max_depth_m = 500.0;                   ///< Farther (unobservable) ones too, m.
-  int landmark_max_iterations = 4;  ///< LM iterations of a window solve with landmarks.
+  int landmark_max_iterations = 3;  ///< LM iterations of a window solve with landmarks.
   GlobalGraphOptions global_graph;  ///< The online global graph.
 
   void Visit(core::ConfigVisitor& v) {
