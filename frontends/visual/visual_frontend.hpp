@@ -17,9 +17,9 @@
 ///
 /// Tight coupling (`coupling: tight`): no relative poses; instead, at each keyframe, the stereo
 /// observations (u_left, v, u_right) of the landmarks the odometry tracked in that frame go to
-/// the graph (EstimatorContext::Add) as inverse-depth landmarks anchored in the
-/// first keyframe that saw them in stereo (bearing and inverse depth from that keyframe's
-/// stereo match, disparity at least min_anchor_disparity_px). The frame-to-frame odometry then
+/// the graph (EstimatorContext::Add) as landmarks anchored in the first keyframe that saw them
+/// in stereo (initial bearing and inverse depth from that keyframe's stereo match, disparity at
+/// least min_anchor_disparity_px; the backend estimates both). The frame-to-frame odometry then
 /// only predicts and interpolates the per-frame outputs, so nothing is counted twice. The camera
 /// registered (a core::StereoCameraModel handed to EstimatorContext::Add) is the rectified left
 /// camera, T_body_camera T_left_rectified.
