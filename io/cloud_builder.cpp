@@ -195,9 +195,12 @@ PointCloudReadResult CloudBuilder::Finish(const core::LoggerPtr& logger) {
   result.scan.has_point_time = time_type_.has_value();
   if (time_type_ && !times_ns_.empty()) {
     const auto [lo, hi] = std::minmax_element(times_ns_.begin(), times_ns_.end());
-    if (*hi - *lo > std::numeric_limits<std::int32_t>::max()) {
+    // Unsigned: the span of two arbitrary int64 stamps overflows a signed difference.
+    const std::uint64_t span = static_cast<std::uint64_t>(*hi) - static_cast<std::uint64_t>(*lo);
+    if (span > static_cast<std::uint64_t>(std::numeric_limits<std::int32_t>::max())) {
       core::ThrowInput(path_, std::nullopt,
-                       "per-point times span " + core::FormatDouble(core::ToSeconds(*hi - *lo)) +
+                       "per-point times span " +
+                           core::FormatDouble(static_cast<double>(span) * 1e-9) +
                            " s, more than the 2.1 s a sweep may last (wrong time unit?)");
     }
     result.scan.stamp_ns = *lo;

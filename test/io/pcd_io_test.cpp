@@ -265,6 +265,11 @@ TEST(PcdIo, TimeSpanTooLongForASweepIsAnError) {
       "VERSION 0.7\nFIELDS x y z time\nSIZE 4 4 4 8\nTYPE F F F F\nWIDTH 2\nPOINTS 2\n"
       "DATA ascii\n1 2 3 0\n1 2 3 5.0\n";
   EXPECT_EQ(Catch([&] { ParsePcd(text, "long.pcd"); }).kind(), core::ErrorKind::kInput);
+  // Integer stamps at both ends of int64: the span is still reported, not overflowed (UBSan).
+  const std::string extreme =
+      "VERSION 0.7\nFIELDS x y z t\nSIZE 4 4 4 8\nTYPE F F F I\nWIDTH 2\nPOINTS 2\n"
+      "DATA ascii\n1 2 3 -9000000000000000000\n1 2 3 9000000000000000000\n";
+  EXPECT_EQ(Catch([&] { ParsePcd(extreme, "extreme.pcd"); }).kind(), core::ErrorKind::kInput);
 }
 
 }  // namespace
