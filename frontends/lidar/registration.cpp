@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 namespace fieldslam::frontends::lidar {
@@ -36,12 +37,19 @@ struct LinearSystem {
   }
 };
 
+// Squared distance beyond which a plane match is not used (options.max_plane_match_m; off: inf).
+double MaxPlaneMatch2(const RegistrationOptions& options) {
+  return options.max_plane_match_m > 0.0 ? options.max_plane_match_m * options.max_plane_match_m
+                                         : std::numeric_limits<double>::infinity();
+}
+
 /// One step's normal equations at pose (R, t): fused correspondence search and accumulation.
 /// Planar match (normal n): r = n.(p - q), J = [n; p x n]. Other match: r = p - q,
 /// J = [I, -[p]x], J^T J = [I, -[p]x; [p]x, |p|^2 I - p p^T], J^T r = [r; p x r].
 LinearSystem BuildLinearSystem(const std::vector<Eigen::Vector3d>& source, const VoxelHashMap& map,
                                const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
-                               const IcpRadii& radii, bool point_to_point, bool match_planes) {
+                               const IcpRadii& radii, bool point_to_point, bool match_planes,
+                               double max_plane_match2) {
   const double k = radii.kernel_m;
   const double k2 = k * k;
   return tbb::parallel_deterministic_reduce(
@@ -61,6 +69,7 @@ LinearSystem BuildLinearSystem(const std::vector<Eigen::Vector3d>& source, const
           if (!nn.found) continue;
           const Eigen::Vector3d d = p - nn.point;
           if (!nn.planar && !point_to_point) continue;
+          if (nn.planar && nn.distance2 > max_plane_match2) continue;
           acc.count += 1;
           acc.sse += nn.distance2;
           acc.range2 += (p - t).squaredNorm();
@@ -146,7 +155,8 @@ RegistrationResult AlignPointsToMap(const std::vector<Eigen::Vector3d>& source,
   std::array<std::pair<std::size_t, double>, kCycleIterations> recent{};  // (count, sse)
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     system = BuildLinearSystem(source, map, T.rotation.toRotationMatrix(), T.translation, radii,
-                               options.point_to_point, options.match_voxel_planes);
+                               options.point_to_point, options.match_voxel_planes,
+                               MaxPlaneMatch2(options));
     result.iterations = iteration + 1;
     if (system.count < 6) break;
     const core::Vector6d dx = options.remap_fraction > 0.0
@@ -193,7 +203,8 @@ void ComputeInformation(const std::vector<Eigen::Vector3d>& source, const VoxelH
   const double fit_radius2 = fit_radius_m * fit_radius_m;
   const double search_radius = fit != nullptr ? std::max(radii.max_correspondence_m, fit_radius_m)
                                               : radii.max_correspondence_m;
-  const double max_match2 = radii.max_correspondence_m * radii.max_correspondence_m;
+  const double max_match2 =
+      std::min(radii.max_correspondence_m * radii.max_correspondence_m, MaxPlaneMatch2(options));
   const Eigen::Matrix3d R = result->T_target_source.rotation.toRotationMatrix();
   const Eigen::Vector3d t = result->T_target_source.translation;
   const double k2 = radii.kernel_m * radii.kernel_m;

@@ -55,8 +55,13 @@ struct RegistrationOptions {
                                         ///< 6x6 modes when remapping is off (degeneracy.hpp), 1.
   bool point_to_point = false;          ///< Also use matches in non-planar voxels (3-D residual).
   bool match_voxel_planes = false;      ///< Match voxel planes (centroid, normal), not points.
-  double remap_fraction = 0.02;         ///< Normalized eigenvalue below which ICP leaves a
-                                        ///< direction at the guess (0: off), 1.
+  /// Plane matches farther from their map point are not used (0: off), m. A voxel's normal is
+  /// tilted by the range noise; used far from the voxel's points (a scan's new ground ahead
+  /// matched to the edge of the map) the tilt reads as a residual along the surface, which
+  /// pulls the scan back along a direction the scene does not constrain (a canal's axis).
+  double max_plane_match_m = 0.0;
+  double remap_fraction = 0.02;  ///< Normalized eigenvalue below which ICP leaves a
+                                 ///< direction at the guess (0: off), 1.
   /// Stop when the normal equations repeat one of the last few iterations' (same match count,
   /// squared error to 1e-9) with a step below 1 cm: correspondences cycling between two or
   /// three sets never reach the threshold, and every pose of the cycle is as good. LidarOdometry
@@ -80,6 +85,12 @@ struct RegistrationOptions {
                        "between a few sets) below a 1 cm step, on scans without an external "
                        "(IMU) prediction; LiDAR-only configs turn it on (a few scans otherwise "
                        "run to max_iterations)"));
+    v.Field("max_plane_match_m", max_plane_match_m,
+            core::Spec("m",
+                       "plane matches farther than this from their nearest map point are not "
+                       "used (0: off); a noisy voxel normal extrapolated far pulls along the "
+                       "surface")
+                .Min(0.0));
     v.Field("remap_fraction", remap_fraction,
             core::Spec("",
                        "normalized eigenvalue of the whole 6x6 system below which a direction "

@@ -46,6 +46,35 @@ TEST(AlignPointsToMap, EmptyMapReturnsTheGuess) {
   EXPECT_LT(TranslationError(result.T_target_source, guess), 1e-12);
 }
 
+TEST(AlignPointsToMap, PlaneMatchesFartherThanTheLimitAreNotUsed) {
+  // A planar floor patch 0.4 m x 0.4 m; source points on the same plane up to 2 m beyond it.
+  VoxelHashMap map(1.0, 100);
+  std::vector<Eigen::Vector3d> floor;
+  for (int i = 0; i <= 8; ++i) {
+    for (int j = 0; j <= 8; ++j) floor.emplace_back(0.05 * i, 0.05 * j, 0.0);
+  }
+  map.AddPoints(floor);
+  std::vector<Eigen::Vector3d> source;
+  for (int i = 0; i < 20; ++i) source.emplace_back(0.1 * i, 0.2, 0.01);
+  const IcpRadii radii{3.0, 1.0};
+  RegistrationOptions all;
+  all.max_iterations = 1;
+  RegistrationOptions near = all;
+  near.max_plane_match_m = 0.25;
+  const RegistrationResult a = AlignPointsToMap(source, map, core::SE3(), radii, all);
+  const RegistrationResult b = AlignPointsToMap(source, map, core::SE3(), radii, near);
+  EXPECT_EQ(a.inliers, source.size());
+  // Within 0.25 m of the patch (x up to 0.4 + 0.25): 7 of the 20 points.
+  EXPECT_EQ(b.inliers, 7u);
+  RegistrationResult info_all = a, info_near = b;
+  info_all.T_target_source = info_near.T_target_source = core::SE3();
+  ComputeInformation(source, map, radii, all, &info_all);
+  ComputeInformation(source, map, radii, near, &info_near);
+  // Only the matches kept carry information: less of it, on the same plane (z and tilts).
+  EXPECT_LT(info_near.hessian(2, 2), info_all.hessian(2, 2));
+  EXPECT_GT(info_near.hessian(2, 2), 0.0);
+}
+
 TEST(ComputeInformation, FlagsTheCorridorAxisAndNothingInTheCourtyard) {
   for (const bool corridor : {true, false}) {
     const testing::Scene scene = corridor ? testing::Corridor() : testing::Courtyard();
