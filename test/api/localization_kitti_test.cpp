@@ -182,6 +182,7 @@ TEST(LocalizeKitti, HeldOutStereoFramesOnAMapOfTheOthers) {
   EXPECT_LT(worst_to_map, 0.10);
   ASSERT_TRUE(localizing.Latest().localization.has_value());
   EXPECT_TRUE(localizing.Latest().localization->good);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

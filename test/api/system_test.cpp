@@ -210,6 +210,7 @@ TEST(System, WritesTheMappersLayersLiveAndFinalFedEitherWay) {
       EXPECT_EQ(f.bytes, bytes[served].at("/" + f.name)) << f.name;
     }
     EXPECT_EQ(system.MapLayers().size(), map.layers.size());
+    std::filesystem::remove_all(dir);
   }
   EXPECT_EQ(bytes[0], bytes[1]);
   EXPECT_GT(bytes[0].begin()->second.size(), 10000u);
