@@ -24,7 +24,9 @@ using Delaunay = CGAL::Delaunay_triangulation_2<Traits, Tds>;
 std::int64_t CellKey(const Eigen::Vector3f& p, double cell_m) {
   const std::int64_t cx = static_cast<std::int64_t>(std::floor(p.x() / cell_m));
   const std::int64_t cy = static_cast<std::int64_t>(std::floor(p.y() / cell_m));
-  return (cx << 32) ^ (cy & 0xffffffff);
+  // Shifted as unsigned: a left shift of a negative cell index is undefined behaviour.
+  return static_cast<std::int64_t>((static_cast<std::uint64_t>(cx) << 32) ^
+                                   (static_cast<std::uint64_t>(cy) & 0xffffffffu));
 }
 
 /// Mean selected point per cell (first-seen order); `index` maps a cell key to its mean.

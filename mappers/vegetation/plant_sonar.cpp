@@ -62,7 +62,9 @@ class BeamGrid {
             static_cast<long>(std::floor(q.y() / cell_))};
   }
   static long long Pack(long x, long y) {
-    return (static_cast<long long>(x) << 32) ^ (static_cast<long long>(y) & 0xffffffffLL);
+    // Shifted as unsigned: a left shift of a negative cell index is undefined behaviour.
+    return static_cast<long long>((static_cast<unsigned long long>(x) << 32) ^
+                                  (static_cast<unsigned long long>(y) & 0xffffffffULL));
   }
   double cell_;
   Eigen::Vector3d e1_, e2_;

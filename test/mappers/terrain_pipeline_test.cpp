@@ -12,6 +12,7 @@
 
 #include "core/error.hpp"
 #include "io/labeled_cloud_io.hpp"
+#include "mappers/terrain/ground_mesh.hpp"
 #include "mappers/terrain/terrain_grid.hpp"
 #include "mappers/terrain/terrain_outputs.hpp"
 #include "mappers/terrain/traversability.hpp"
@@ -220,6 +221,25 @@ TEST(TerrainOutputs, WritesGeoTiffsPngsAndTheClassifiedPly) {
       << ds->GetProjectionRef();
   EXPECT_STREQ(ds->GetMetadataItem("FIELDSLAM_FRAME"), "test frame");
   GDALClose(ds);
+}
+
+TEST(GroundMesh, CellsOnBothSidesOfTheOriginMeshAPlaneExactly) {
+  // A tilted plane over [-1, 1) x [-1, 1): 16 cells of 0.5 m, half of them at negative indices
+  // (their keys once shifted a negative value, undefined behaviour under UBSan).
+  std::vector<Eigen::Vector3f> points;
+  for (int i = 0; i < 40; ++i) {
+    for (int j = 0; j < 40; ++j) {
+      const float x = -1.0f + 0.05f * static_cast<float>(i) + 0.025f;
+      const float y = -1.0f + 0.05f * static_cast<float>(j) + 0.025f;
+      points.emplace_back(x, y, 0.2f * x + 0.1f * y);
+    }
+  }
+  const std::vector<std::uint8_t> ground(points.size(), 1);
+  const GroundMesh mesh = BuildGroundMesh(points, ground, 0.5);
+  EXPECT_EQ(mesh.vertices.size(), 16u);
+  EXPECT_FALSE(mesh.triangles.empty());
+  EXPECT_GT(mesh.points_evaluated, 0u);
+  EXPECT_LT(mesh.rmse_m, 1e-5);
 }
 
 }  // namespace
