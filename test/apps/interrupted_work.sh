@@ -58,24 +58,27 @@ for f in m["files"]:
     assert "%08x" % (zlib.crc32(data) & 0xffffffff) == f["crc32"], f
 PY
 
-# 4. An interrupted run (the LiDAR-inertial estimator, slow enough to interrupt midway).
-"$bin" run --config "$src/configs/lidar_inertial_gnss.yaml" --dataset "$work/sim" --out "$work/run" \
+# 4. An interrupted run (the LiDAR-inertial estimator, slow enough to interrupt midway), into a
+# folder of its own: the wait is for this run's manifest, and SIGINT reaches a background job of
+# a script as ignored until the command installs its handler (a slow start-up, as under the
+# sanitizers, would otherwise see step 3's manifest and lose the signal).
+"$bin" run --config "$src/configs/lidar_inertial_gnss.yaml" --dataset "$work/sim" --out "$work/run4" \
   > "$work/run_int.txt" 2>&1 &
-pid=$!; interrupt_when $pid "$work/run/manifest.json" 0.5; sleep 0.05
-grep -q '"status": "running"' "$work/run/manifest.json" 2>/dev/null || true
+pid=$!; interrupt_when $pid "$work/run4/manifest.json" 0.5; sleep 0.05
+grep -q '"status": "running"' "$work/run4/manifest.json" 2>/dev/null || true
 wait $pid; rc=$?
 [ $rc -eq 130 ] || { cat "$work/run_int.txt"; fail "interrupted run exited $rc, not 130"; }
-grep -q '"status": "interrupted"' "$work/run/manifest.json" || fail "run manifest not interrupted"
+grep -q '"status": "interrupted"' "$work/run4/manifest.json" || fail "run manifest not interrupted"
 grep -q "INTERRUPTED" "$work/run_int.txt" || fail "the summary does not say interrupted"
-test -s "$work/run/trajectory.tum" || fail "the estimate so far was not written"
-python3 - "$work/run" <<'PY' || exit 1
+test -s "$work/run4/trajectory.tum" || fail "the estimate so far was not written"
+python3 - "$work/run4" <<'PY' || exit 1
 import json, sys
 d = json.load(open(sys.argv[1] + "/diagnostics.json"))
 assert d["interrupted_at_s"] is not None, d.get("interrupted_at_s")
 r = json.load(open(sys.argv[1] + "/report.json"))
 assert "INTERRUPTED" in r["title"], r["title"]
 PY
-grep -q "interrupted (Ctrl-C)" "$work/run/run.log" || fail "run.log does not say interrupted"
+grep -q "interrupted (Ctrl-C)" "$work/run4/run.log" || fail "run.log does not say interrupted"
 
 # 5. A frontend without its sensor warns; an output folder that is a dataset is refused.
 "$bin" run --config "$src/configs/sim_imu_gnss.yaml" --dataset "$work/sim" --out "$work/run_noodo" \
