@@ -4,9 +4,11 @@
 # (halt_on_error; UBSan reports are errors too); leaks are reported at exit.
 #   scripts/sanitize.sh                  # every test
 #   scripts/sanitize.sh -L unit          # extra arguments go to ctest (a label, -R regex, ...)
-# Under the sanitizers the suite runs about three times slower, a simulated flight far more (the
-# forest lap's flights took over 1800 s): every test's timeout is multiplied by 15
-# (FIELDSLAM_TEST_TIMEOUT_SCALE, test/CMakeLists.txt). A whole run needs both cores for hours.
+# Under the sanitizers the suite runs about ten times slower, a simulated flight up to 15 times
+# (the forest lap's flights: 2965 s): every test's timeout is multiplied by 15
+# (FIELDSLAM_TEST_TIMEOUT_SCALE, test/CMakeLists.txt). A whole run takes both cores about two
+# hours (docs/experiments.md, 2026-12-25). To rerun failed tests, name them (-R): ctest's
+# --rerun-failed goes by test number, which a test added in between shifts.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install_deps.sh
