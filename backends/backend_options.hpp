@@ -69,6 +69,7 @@ struct WindowOptions {
   double max_solver_time_s = 0.2;               ///< Time budget of one window solve, s.
   int num_threads = 1;                          ///< Ceres threads (1 keeps runs bit-identical).
   double function_tolerance = 1e-6;             ///< Stop when the cost changes less (relative).
+  double initial_trust_region_radius = 1e4;     ///< LM's first radius (damping 1/radius).
   bool compute_covariance = true;               ///< Marginal pose covariances for the PoseBus.
   bool final_batch = true;                      ///< After the stream, solve all keyframes at once.
   int batch_max_iterations = 50;                ///< Iterations of the final batch solve.
@@ -109,6 +110,17 @@ struct WindowOptions {
     v.Field("function_tolerance", function_tolerance,
             core::Spec("", "a solve stops when the relative cost change falls below this")
                 .Range(0.0, 1.0));
+    // Every window solve is a fresh Ceres problem, so LM starts at this radius each time. At
+    // Ceres' default (1e4) its damping holds back the weakly constrained directions (the yaw
+    // gauge, a canal's axis): on the canal the solve ends at the iteration cap short of the
+    // minimum, and the window turns as a block from solve to solve (docs/LIDAR_CANAL.md). A
+    // rejected step shrinks the radius, so a large one costs an iteration at worst.
+    v.Field("initial_trust_region_radius", initial_trust_region_radius,
+            core::Spec("",
+                       "Levenberg-Marquardt's initial trust-region radius of each window, "
+                       "batch and global-graph solve (its damping is 1/radius; Ceres' "
+                       "default 1e4)")
+                .Range(1.0, 1e16));
     v.Field("compute_covariance", compute_covariance,
             core::Spec("",
                        "compute the window poses' marginal covariances after each solve "
@@ -214,10 +226,12 @@ struct EstimatorOptions {
   double initial_tilt_sigma_deg = 2.0;      ///< Prior of its roll/pitch with an IMU, deg.
   double initial_velocity_sigma_mps = 0.1;  ///< Prior of its velocity (IMU), m/s.
   double initial_gyro_bias_sigma = 5e-3;    ///< Prior of its gyro bias (IMU), rad/s.
-  double initial_accel_bias_sigma = 0.1;    ///< Prior of its accel bias (IMU), m/s^2.
-  double time_offset_prior_sigma_s = 1.0;   ///< Prior width of an estimated clock offset, s.
-  double max_stamp_regression_s = 0.0;      ///< Older measurements than the newest are dropped.
-  double hold_alignment_after_m = 30.0;     ///< Window holds T_geo_world after this path; 0 never.
+  /// After a still start, the IMU's own standard error of the bias, if smaller.
+  bool gyro_bias_sigma_from_still_start = false;
+  double initial_accel_bias_sigma = 0.1;   ///< Prior of its accel bias (IMU), m/s^2.
+  double time_offset_prior_sigma_s = 1.0;  ///< Prior width of an estimated clock offset, s.
+  double max_stamp_regression_s = 0.0;     ///< Older measurements than the newest are dropped.
+  double hold_alignment_after_m = 30.0;    ///< Window holds T_geo_world after this path; 0 never.
   std::string mode = "map";  ///< "map": build a map; "localize": register against `map`.
   std::string map;           ///< The saved map (.fsmap) of mode localize.
 
@@ -246,6 +260,11 @@ struct EstimatorOptions {
             core::Spec("m/s", "prior on the first keyframe's velocity (IMU)").Min(1e-9));
     v.Field("initial_gyro_bias_sigma", initial_gyro_bias_sigma,
             core::Spec("rad/s", "prior on the first keyframe's gyro bias (IMU)").Min(1e-9));
+    v.Field("gyro_bias_sigma_from_still_start", gyro_bias_sigma_from_still_start,
+            core::Spec("",
+                       "after a still start, the gyro bias prior is the IMU's own standard "
+                       "error of the still window's mean rate when that is smaller than "
+                       "initial_gyro_bias_sigma (docs/LIDAR_CANAL.md)"));
     v.Field("initial_accel_bias_sigma", initial_accel_bias_sigma,
             core::Spec("m/s^2", "prior on the first keyframe's accel bias (IMU)").Min(1e-9));
     v.Field("time_offset_prior_sigma_s", time_offset_prior_sigma_s,

@@ -364,9 +364,13 @@ void Estimator::AddGauge(std::int64_t id) {
   graph_.AddPoseGraphFactor(prior);
   if (!gravity_aligned_) return;
   double velocity_sigma = options_.initial_velocity_sigma_mps;
+  double gyro_bias_sigma = options_.initial_gyro_bias_sigma;
   for (const auto& f : frontends_) {
     if (!f->InitialState()) continue;
     velocity_sigma = std::max(velocity_sigma, f->InitialVelocitySigma());
+    const auto still_sigma = f->InitialGyroBiasSigma();
+    if (options_.gyro_bias_sigma_from_still_start && still_sigma)
+      gyro_bias_sigma = std::min(gyro_bias_sigma, *still_sigma);
     // Localizing, the start can come long after the IMU's still window (the map search, a
     // GNSS fix awaited): the body may be moving by then.
     constexpr double kStillFor = 2.0;  // s
@@ -375,8 +379,7 @@ void Estimator::AddGauge(std::int64_t id) {
       velocity_sigma = std::max(velocity_sigma, kUnknownVelocitySigma);
   }
   Eigen::Matrix<double, 9, 1> sigmas;
-  sigmas << Eigen::Vector3d::Constant(velocity_sigma),
-      Eigen::Vector3d::Constant(options_.initial_gyro_bias_sigma),
+  sigmas << Eigen::Vector3d::Constant(velocity_sigma), Eigen::Vector3d::Constant(gyro_bias_sigma),
       Eigen::Vector3d::Constant(options_.initial_accel_bias_sigma);
   WindowFactor sb = MakeSpeedBiasPrior(id, state, sigmas);
   window_.AddFactor(sb);

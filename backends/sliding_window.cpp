@@ -184,6 +184,7 @@ SolveReport SlidingWindow::Solve(int max_iterations) {
       explicit_iterations ? kNoTimeLimitS : options_.max_solver_time_s;
   solver_options.num_threads = options_.num_threads;
   solver_options.function_tolerance = options_.function_tolerance;
+  solver_options.initial_trust_region_radius = options_.initial_trust_region_radius;
   solver_options.gradient_tolerance = 1e-4 * options_.function_tolerance;
   solver_options.parameter_tolerance = 1e-2 * options_.function_tolerance;
   solver_options.logging_type = ceres::SILENT;

@@ -122,6 +122,9 @@ class Frontend {
   /// How well InitialState's velocity is known, m/s (IMU: small after a still start, large
   /// when it had to start while moving).
   virtual double InitialVelocitySigma() const { return 0.1; }
+  /// How well InitialState's gyro bias is known, rad/s per axis (IMU after a still start: the
+  /// standard error of the window's mean rate); nullopt when the frontend has no estimate.
+  virtual std::optional<double> InitialGyroBiasSigma() const { return std::nullopt; }
   /// The estimator created a keyframe at `stamp` after `previous` (nullopt for the first);
   /// constraints between the two go out now, through `ctx`.
   virtual void OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,

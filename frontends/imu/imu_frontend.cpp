@@ -1,6 +1,7 @@
 #include "frontends/imu/imu_frontend.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <string>
@@ -150,6 +151,15 @@ void ImuFrontend::TryInitialize(EstimatorContext& ctx) {
   initial_ = s;
   bias_ = r.bias;
   counts_.Set("static_init", still_start_ ? 1.0 : 0.0);
+  // The mean rate of a still window is the bias to its standard error (and the bias's own
+  // random walk over the window). Held that tightly, the estimator cannot trade a constant yaw
+  // rate for the LiDAR's correlated yaw errors (on the canal a wide prior let a final batch
+  // turn the whole flight at a constant rate).
+  if (still_start_ && r.num_samples > 1) {
+    const double se = r.gyro_std.maxCoeff() / std::sqrt(static_cast<double>(r.num_samples));
+    const double walk = options_.gyro_random_walk * std::sqrt(options_.static_init_window_s);
+    gyro_bias_sigma_ = std::sqrt(se * se + walk * walk);
+  }
 }
 
 void ImuFrontend::OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,

@@ -43,6 +43,7 @@ class ImuFrontend final : public Frontend {
   bool ReadyToStart() const override { return initial_.has_value(); }
   std::optional<core::NavState> InitialState() const override { return initial_; }
   double InitialVelocitySigma() const override { return still_start_ ? 0.1 : 20.0; }
+  std::optional<double> InitialGyroBiasSigma() const override { return gyro_bias_sigma_; }
   void OnKeyframe(std::optional<core::Timestamp> previous, core::Timestamp stamp,
                   EstimatorContext& ctx) override;
   void OnOptimized(const std::vector<core::NavState>& window, EstimatorContext& ctx) override;
@@ -64,8 +65,9 @@ class ImuFrontend final : public Frontend {
   std::vector<core::ImuSample> init_samples_;  // before the first keyframe
   std::optional<core::NavState> initial_;
   ImuPreintegrator preintegrator_;
-  bool started_ = false;     // the preintegrator runs from the newest keyframe
-  bool still_start_ = true;  // the attitude came from a still window
+  bool started_ = false;                   // the preintegrator runs from the newest keyframe
+  bool still_start_ = true;                // the attitude came from a still window
+  std::optional<double> gyro_bias_sigma_;  // of the still window's mean rate, rad/s
   core::ImuBias bias_;
   core::Counters counts_;
   std::optional<core::Timestamp> last_stamp_;  // newest accepted sample
