@@ -10,8 +10,11 @@ estimator:
   keyframe_min_translation_m: 0.0
   keyframe_min_rotation_deg: 5.0
   keyframe_max_interval_s: 0.5
+  # The estimator settings of configs/lidar_inertial_canal.yaml (the reasons are there).
+  gyro_bias_sigma_from_still_start: true
 backend:
   window_size: 10
+  initial_trust_region_radius: 1.0e12
 dataset:
   stereo: false
   gnss: false
@@ -31,6 +34,7 @@ lidar:
     line_rejection_ratio: 0.05
   registration:
     remap_fraction: 0.001
+    max_plane_match_m: 0.2
 mapping:
   mappers: [terrain]
 terrain:

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # LiDAR-inertial odometry without GNSS over many simulated canal flights: for each seed in
 # FIRST..LAST, `fieldslam simulate` a flight of SIM_CONFIG (no camera) and `fieldslam run` it with
-# configs/lidar_inertial.yaml; prints per-seed APE (SE(3)-aligned rmse) and KITTI drift, then
+# configs/lidar_inertial_canal.yaml; prints per-seed APE (SE(3)-aligned rmse) and KITTI drift, then
 # their mean and worst. The command behind the canal figures of bench/BENCHMARK.md and
 # docs/LIDAR_CANAL.md.
 #
@@ -11,7 +11,7 @@
 #
 # Arguments after `--` are `--set` overrides: `sim.*` keys go to the simulator, the others to the
 # run. Environment: FIELDSLAM (the binary; build/apps/fieldslam), WORK (scratch folder; a fresh
-# temporary one, removed at the end), RUN_CONFIG (configs/lidar_inertial.yaml).
+# temporary one, removed at the end), RUN_CONFIG (configs/lidar_inertial_canal.yaml).
 set -euo pipefail
 
 root="$(cd "$(dirname "$0")/../.." && pwd)"
@@ -29,7 +29,7 @@ for kv in "$@"; do
 done
 
 fieldslam="${FIELDSLAM:-$root/build/apps/fieldslam}"
-run_config="${RUN_CONFIG:-$root/configs/lidar_inertial.yaml}"
+run_config="${RUN_CONFIG:-$root/configs/lidar_inertial_canal.yaml}"
 if [[ -n "${WORK:-}" ]]; then
   work="$WORK"
   mkdir -p "$work"

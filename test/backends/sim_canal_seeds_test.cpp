@@ -1,13 +1,14 @@
-// LiDAR-inertial odometry without GNSS (configs/lidar_inertial.yaml) over several simulated
+// LiDAR-inertial odometry without GNSS (configs/lidar_inertial_canal.yaml) over several simulated
 // flights of the small canal (configs/sim_canal_small.yaml: 60 s, 215 m out and back, 4 m wide,
 // banks 1.8 m, a UAV 2 m over the water), scored as `fieldslam run` scores them (every written
 // frame, SE(3)-aligned APE and KITTI drift). A bound on the mean and the worst over seeds, not on
 // one flight: the canal's axis rests on the IMU wherever nothing in view constrains it, and one
 // flight says little about the next.
 //
-// The seeds: 1-8 were used to choose the settings (docs/LIDAR_CANAL.md), 9-16 were not; this test
-// flies 9-12 (four 60 s flights fit its time budget). The 16-seed figures of both canal configs
-// and their command (bench/backends/canal_seeds.sh): bench/BENCHMARK.md.
+// The seeds: 1-8 were used to choose the settings (docs/LIDAR_CANAL.md), 9-16 were only measured;
+// this test flies 17-20, which were never flown while the settings were chosen (four 60 s flights
+// fit its time budget). The 16-seed figures of both canal configs and their command
+// (bench/backends/canal_seeds.sh): bench/BENCHMARK.md.
 // FIELDSLAM_SIM_LIDAR_OVERRIDES="key=value;..." measures variants.
 #include <gtest/gtest.h>
 
@@ -27,8 +28,8 @@ namespace {
 
 using test::Configs;
 
-/// Held-out seeds (not used to choose the settings).
-constexpr int kSeeds[] = {9, 10, 11, 12};
+/// Held-out seeds (never flown while the settings were chosen).
+constexpr int kSeeds[] = {17, 18, 19, 20};
 
 /// configs/sim_canal_small.yaml with `seed`, no camera.
 std::string Flight(int seed) {
@@ -51,26 +52,20 @@ std::vector<core::ConfigOverride> Overrides() {
 }
 
 // Only generates this file's flights into the flight cache: ctest runs it first (the
-// <executable>_flights fixture, test/CMakeLists.txt), then the tests reading them. Disabled
-// with the test below (a disabled test's flights are not worth 25 s of every suite run); the
-// test generates them itself when run.
-TEST(FlightCache, DISABLED_GeneratesTheFlightsOfThisFile) {
+// <executable>_flights fixture, test/CMakeLists.txt), then the tests reading them.
+TEST(FlightCache, GeneratesTheFlightsOfThisFile) {
   for (const int seed : kSeeds)
     EXPECT_TRUE(std::filesystem::exists(Flight(seed) + "/groundtruth.tum")) << seed;
 }
 
 // Mean KITTI drift within 0.5 % and no flight above 1.5 % (issue 30), with the written
-// trajectory of every frame as `fieldslam run` writes and scores it. Disabled: not met yet
-// (2026-12-24). Seeds 9-12 gave 32.7, 3.07, 0.53, 5.10 % with the shipped config;
-// with backend.odometry_loss=huber 0.86, 4.15, 0.47, 2.20 % on the same build and 0.44, 1.06,
-// 0.62, 0.84 % on one an hour newer: on the small canal a seed's drift moves several times over
-// with unrelated changes of the registration (docs/LIDAR_CANAL.md). Kept as the target; about
-// 45 s CPU (four 60 s flights).
-TEST(SimCanalSeeds, DISABLED_WithoutGnssMeanDriftWithinHalfPercentAndNoSeedAbove1p5) {
+// trajectory of every frame as `fieldslam run` writes and scores it. About 45 s CPU (four 60 s
+// flights).
+TEST(SimCanalSeeds, WithoutGnssMeanDriftWithinHalfPercentAndNoSeedAbove1p5) {
   double sum = 0.0, worst = 0.0;
   for (const int seed : kSeeds) {
     const std::string dataset = Flight(seed);
-    const auto run = test::RunConfig(Configs() + "lidar_inertial.yaml", dataset, Overrides());
+    const auto run = test::RunConfig(Configs() + "lidar_inertial_canal.yaml", dataset, Overrides());
     const test::TrajectoryScore s = test::ScoreAgainstGroundTruth(
         dataset, run.trajectory, {100, 200, 300, 400, 500, 600, 700, 800});
     std::printf(
@@ -82,7 +77,7 @@ TEST(SimCanalSeeds, DISABLED_WithoutGnssMeanDriftWithinHalfPercentAndNoSeedAbove
     worst = std::max(worst, s.drift_percent);
   }
   const double mean = sum / static_cast<double>(std::size(kSeeds));
-  std::printf("sim canal small, seeds 9-12: mean drift %.3f %%, worst %.3f %%\n", mean, worst);
+  std::printf("sim canal small, seeds 17-20: mean drift %.3f %%, worst %.3f %%\n", mean, worst);
   EXPECT_LE(mean, 0.5);
 }
 

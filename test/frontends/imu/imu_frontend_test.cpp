@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -65,6 +67,42 @@ TEST(ImuFrontend, AStillLookingWindowAfterMotionLeavesTheVelocityUnknown) {
   for (const auto& r : ctx.logger->records())
     warned = warned || r.message.find("after motion") != std::string::npos;
   EXPECT_TRUE(warned);
+}
+
+// The still start's gyro bias is known to the standard error of the window's mean rate: a
+// white-noise gyro at the configured density gives about density / sqrt(window) per axis, far
+// below the estimator's default prior (5e-3 rad/s). After motion nothing is claimed.
+TEST(ImuFrontend, AStillStartReportsTheStandardErrorOfItsGyroBias) {
+  ImuOptions options;
+  ImuFrontend frontend(options);
+  fieldslam::test::RecordingContext ctx;
+  std::uint64_t state = 12345;  // a fixed LCG: the same noise on every run
+  const auto uniform = [&state] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11) / 9007199254740992.0;
+  };
+  const double sample_sigma = options.gyro_noise_density * std::sqrt(kRate);
+  for (auto s : Samples(1.5, 0.004, [](double) { return Eigen::Vector4d::Zero(); })) {
+    for (int i = 0; i < 3; ++i) {  // Box-Muller
+      const double u1 = std::max(uniform(), 1e-300), u2 = uniform();
+      s.gyro[i] += sample_sigma * std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+    }
+    frontend.Consume(s, ctx);
+  }
+  ASSERT_TRUE(frontend.ReadyToStart());
+  ASSERT_TRUE(frontend.InitialGyroBiasSigma().has_value());
+  const double expected = options.gyro_noise_density / std::sqrt(options.static_init_window_s);
+  EXPECT_GT(*frontend.InitialGyroBiasSigma(), 0.7 * expected);
+  EXPECT_LT(*frontend.InitialGyroBiasSigma(), 1.5 * expected);
+  EXPECT_NEAR(frontend.InitialState()->gyro_bias.z(), 0.004, 5.0 * expected);
+
+  ImuFrontend moving(options);
+  const auto samples = Samples(4.0, 0.003, [](double t) {
+    return Eigen::Vector4d(t < 2.0 ? std::sin(2.0 * M_PI * t) : 0.0, 0.0, 0.0, 0.0);
+  });
+  for (const auto& s : samples) moving.Consume(s, ctx);
+  ASSERT_TRUE(moving.ReadyToStart());
+  EXPECT_FALSE(moving.InitialGyroBiasSigma().has_value());
 }
 
 }  // namespace
