@@ -5,11 +5,10 @@
 
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <functional>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -76,17 +75,10 @@ TEST(ImuFrontend, AStillStartReportsTheStandardErrorOfItsGyroBias) {
   ImuOptions options;
   ImuFrontend frontend(options);
   fieldslam::test::RecordingContext ctx;
-  std::uint64_t state = 12345;  // a fixed LCG: the same noise on every run
-  const auto uniform = [&state] {
-    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
-    return static_cast<double>(state >> 11) / 9007199254740992.0;
-  };
-  const double sample_sigma = options.gyro_noise_density * std::sqrt(kRate);
+  std::mt19937 rng(12345);
+  std::normal_distribution<double> noise(0.0, options.gyro_noise_density * std::sqrt(kRate));
   for (auto s : Samples(1.5, 0.004, [](double) { return Eigen::Vector4d::Zero(); })) {
-    for (int i = 0; i < 3; ++i) {  // Box-Muller
-      const double u1 = std::max(uniform(), 1e-300), u2 = uniform();
-      s.gyro[i] += sample_sigma * std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
-    }
+    for (int i = 0; i < 3; ++i) s.gyro[i] += noise(rng);
     frontend.Consume(s, ctx);
   }
   ASSERT_TRUE(frontend.ReadyToStart());
