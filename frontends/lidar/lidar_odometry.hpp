@@ -40,6 +40,7 @@
 #include "frontends/lidar/preprocessor.hpp"
 #include "frontends/lidar/registration.hpp"
 #include "frontends/lidar/relocalizer.hpp"
+#include "frontends/lidar/sweep_registration.hpp"
 
 namespace fieldslam::frontends::lidar {
 
@@ -59,10 +60,12 @@ struct LidarOdometryOptions {
                                        ///< prediction is rejected (0: off), m.
   int min_points = 50;                 ///< Fewer usable points skip the scan, points.
   std::string deskew_model = "continuous_time";  ///< "continuous_time" | "constant_velocity".
-  double deskew_begin_weight = 0.001;  ///< Continuous time: prior weight of the begin pose, 1.
-  double sweep_voxel_m = 0.3;          ///< Continuous time: voxel of the sweep's points, m.
-  int deskew_iterations = 2;           ///< Re-deskews with the estimated motion, count.
-  double deskew_tolerance_m = 0.05;    ///< Re-deskew when it moves points farther, m.
+  double deskew_begin_weight = 0.001;       ///< Continuous time: prior weight of the begin pose, 1.
+  double deskew_gap_velocity_weight = 0.1;  ///< Continuous time, scans with a gap: prior
+                                            ///< weight of the mean velocity, 1.
+  double sweep_voxel_m = 0.3;               ///< Continuous time: voxel of the sweep's points, m.
+  int deskew_iterations = 2;                ///< Re-deskews with the estimated motion, count.
+  double deskew_tolerance_m = 0.05;         ///< Re-deskew when it moves points farther, m.
 
   void Visit(core::ConfigVisitor& v) {
     v.Section("preprocess", preprocess, "range crop, NaN rejection and deskewing");
@@ -95,6 +98,12 @@ struct LidarOdometryOptions {
             core::Spec("",
                        "continuous_time: weight per match of the prior tying a sweep's begin "
                        "pose to the predicted one (previous sweep's end); 0 = none")
+                .Min(0.0));
+    v.Field("deskew_gap_velocity_weight", deskew_gap_velocity_weight,
+            core::Spec("",
+                       "continuous_time, scans that do not follow each other (a sensor read at "
+                       "a fraction of its rate): weight per match of the prior that the sensor "
+                       "moves over the sweep at its mean velocity since the last scan; 0 = none")
                 .Min(0.0));
     v.Field("sweep_voxel_m", sweep_voxel_m,
             core::Spec("m",
@@ -214,8 +223,8 @@ class LidarOdometry {
                     OdometryResult* result);
   // Continuous-time re-registration from the rigid result; true when it was accepted.
   bool RegisterSweep(const TimedPoints& source, const TimedPoints& checked,
-                     const core::Vector6d& twist, const std::optional<core::SE3>& begin_prior,
-                     OdometryResult* result, core::Vector6d* sweep_twist);
+                     const core::Vector6d& twist, const SweepPrior& prior, OdometryResult* result,
+                     core::Vector6d* sweep_twist);
   void RebuildFirstScanMap(const core::Vector6d& twist);
   // With keep_deskew_: the deskew motion into the result (lidar_odometry_sweep.cpp).
   void KeepDeskew(std::vector<core::SE3> knots, double start_s, double end_s,

@@ -150,13 +150,22 @@ LidarOdometry::SweepAttempt LidarOdometry::RegisterRigidThenSweep(
   // The begin pose is tied to the prediction (the last sweep's end) when there is one: not for
   // the scan after the first (no motion known) nor after a re-localization.
   // Nor when scans are not contiguous (a 10 Hz sensor kept at 2 Hz): the last sweep's end is
-  // then not this one's begin, and extrapolating across the gap is a biased prior.
+  // then not this one's begin, and extrapolating across the gap is a biased prior. There the
+  // sweep's displacement is tied to the mean velocity over the gap instead: without a prior the
+  // begin/end difference is held by the returns alone, and a map that does not yet cover what
+  // a fast turn brings into view moved it by 10 cm (sim_fast_turn_test.cpp).
   const bool predicted = prediction.T_previous_current.has_value() || velocity_known_;
   const bool contiguous = dt <= kContiguousGap * SweepDuration(map_timed);
-  const std::optional<core::SE3> begin_prior =
-      result->status == ScanStatus::kTracked && predicted && contiguous
-          ? std::optional<core::SE3>(result->T_map_predicted)
-          : std::nullopt;
+  SweepPrior prior;
+  if (result->status == ScanStatus::kTracked && predicted && contiguous) {
+    prior.T_map_begin = result->T_map_predicted;
+    prior.begin_weight = options_.deskew_begin_weight;
+  }
+  if (!contiguous && dt > 0.0) {
+    prior.previous_position = last_pose_.translation;
+    prior.interval_ratio = SweepDuration(map_timed) / dt;
+    prior.velocity_weight = options_.deskew_gap_velocity_weight;
+  }
   SweepAttempt attempt;
   attempt.sweep_twist = deskew_twist;
   // A recovered pose says the predicted motion was wrong: the sweep's motion starts from the
@@ -178,7 +187,7 @@ LidarOdometry::SweepAttempt LidarOdometry::RegisterRigidThenSweep(
     if (first_scan_ && dt > 0.0) {
       RebuildFirstScanMap(core::LogSE3(last_pose_.Inverse() * result->T_map_scan) / dt);
     }
-    if (!RegisterSweep(sweep_source, source_timed, attempt.sweep_twist, begin_prior, result,
+    if (!RegisterSweep(sweep_source, source_timed, attempt.sweep_twist, prior, result,
                        &attempt.sweep_twist))
       break;
     attempt.accepted = true;
@@ -197,8 +206,7 @@ LidarOdometry::SweepAttempt LidarOdometry::RegisterRigidThenSweep(
 }
 
 bool LidarOdometry::RegisterSweep(const TimedPoints& source, const TimedPoints& checked,
-                                  const core::Vector6d& twist,
-                                  const std::optional<core::SE3>& begin_prior,
+                                  const core::Vector6d& twist, const SweepPrior& prior,
                                   OdometryResult* result, core::Vector6d* sweep_twist) {
   const VoxelHashMap& map = local_map_.voxels();
   const IcpRadii radii{3.0 * result->sigma_m, result->sigma_m};
@@ -206,8 +214,6 @@ bool LidarOdometry::RegisterSweep(const TimedPoints& source, const TimedPoints& 
                                    radii.kernel_m};
   const double duration = SweepDuration(source);
   const core::SE3 begin = result->T_map_scan;
-  const SweepPrior prior =
-      begin_prior ? SweepPrior{*begin_prior, options_.deskew_begin_weight} : SweepPrior{};
   // Coarse to fine: the registered points first (few, cheap), then the sweep's points.
   SweepRegistrationResult ct =
       AlignSweepToMap(checked, map, begin, begin * core::ExpSE3(twist * duration), radii,

@@ -117,6 +117,22 @@ Vector12d SolveRemapped(const SweepSystem& system, const Matrix12d& H, const Vec
   return P * z;
 }
 
+/// The velocity prior r = (E.t - B.t) - q (B.t - previous), q = duration / dt, weight
+/// velocity_weight n, added to the system in (d_begin, d_end); a left perturbation Exp(d) moves
+/// a position p by rho + phi x p.
+void AddVelocityPrior(const SweepPrior& prior, const core::SE3& B, const core::SE3& E, double n,
+                      Matrix12d* H, Vector12d* g) {
+  const double q = prior.interval_ratio;
+  const Eigen::Vector3d r =
+      E.translation - B.translation - q * (B.translation - prior.previous_position);
+  Eigen::Matrix<double, 3, 12> J;
+  J << -(1.0 + q) * Eigen::Matrix3d::Identity(), (1.0 + q) * core::Hat(B.translation),
+      Eigen::Matrix3d::Identity(), -core::Hat(E.translation);
+  const double w = prior.velocity_weight * n;
+  H->noalias() += w * J.transpose() * J;
+  g->noalias() += w * J.transpose() * r;
+}
+
 }  // namespace
 
 core::Vector6d SweepRegistrationResult::Twist() const {
@@ -158,6 +174,7 @@ SweepRegistrationResult AlignSweepToMap(const TimedPoints& source, const VoxelHa
       H.topLeftCorner<6, 6>() += w.asDiagonal();
       g.head<6>() += w.cwiseProduct(e);
     }
+    if (prior.velocity_weight > 0.0) AddVelocityPrior(prior, B, E, n, &H, &g);
     const Vector12d dx =
         SolveRemapped(system, H, g, B.translation, std::sqrt(L2), options.remap_fraction);
     if (!dx.allFinite()) break;

@@ -11,9 +11,13 @@
 /// kernel); the Jacobian of a return is [(1 - alpha) J, alpha J] with J = [n; x x n] for left
 /// perturbations Exp(d) B, Exp(d) E (first order in the sweep's relative motion). A weak prior
 /// ties B to `begin_prior` (the previous sweep's end, CT-ICP's location consistency), weight
-/// begin_weight per match, rotation scaled by the RMS range (unit-free). The step is solved by
-/// solution remapping over the 12x12 system as RemappedStep (registration.cpp): directions
-/// whose normalized eigenvalue is below remap_fraction keep the guess.
+/// begin_weight per match, rotation scaled by the RMS range (unit-free). When the sweep does not
+/// follow the previous one (a sensor read at a fraction of its rate), a second weak prior ties
+/// its displacement to the sensor's mean velocity since the last scan: E.t - B.t =
+/// (B.t - previous).duration / dt, weight velocity_weight per match (unit-free, m residuals).
+/// Without either, the begin/end difference modes are held by the returns alone. The step is solved
+/// by solution remapping over the 12x12 system as RemappedStep (registration.cpp): directions whose
+/// normalized eigenvalue is below remap_fraction keep the guess.
 
 #include <Eigen/Core>
 #include <vector>
@@ -25,10 +29,14 @@
 
 namespace fieldslam::frontends::lidar {
 
-/// The weak prior of a sweep registration.
+/// The weak priors of a sweep registration.
 struct SweepPrior {
   core::SE3 T_map_begin;      ///< Expected begin pose (previous sweep's end), map frame.
   double begin_weight = 0.0;  ///< Weight per match, 1 (0: no prior).
+  /// The sensor's position at the last scan's stamp, map frame, m.
+  Eigen::Vector3d previous_position = Eigen::Vector3d::Zero();
+  double interval_ratio = 0.0;   ///< The sweep's duration / the time since the last scan, 1.
+  double velocity_weight = 0.0;  ///< Weight per match of the velocity prior, 1 (0: none).
 };
 
 /// The outcome of one sweep registration.

@@ -89,6 +89,48 @@ TEST(Deskew, ContinuousTimeFollowsAnAcceleratingSensor) {
   EXPECT_LT(ct.worst_mm, cv.worst_mm);  // The point of the model.
 }
 
+// A sensor read at a fifth of its rate (10 Hz sweeps, one every 0.5 s) that turns fast: after a
+// second at rest the heading swings by 130 deg over 4 s (up to 102 deg/s) as it speeds up to
+// 1.5 m/s. Worst per-step error over the scans, with `gap_velocity_weight`.
+double WorstStepAtAFifthOfTheRate(double gap_velocity_weight) {
+  const testing::Scene scene = testing::Courtyard();
+  const auto truth = [](double t) {
+    const double m = std::max(0.0, t - 1.0);  // at rest for the first second
+    const double yaw = 0.5 * (130.0 * M_PI / 180.0) * (1.0 - std::cos(2.0 * M_PI * m / 4.0));
+    const double x = m < 1.0 ? 0.75 * m * m : 0.75 + 1.5 * (m - 1.0);  // 1.5 m/s^2 to 1.5 m/s
+    return Pose(-12, -1, 0) *
+           core::SE3(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())),
+                     Eigen::Vector3d(x, 0.0, 0.0));
+  };
+  LidarOdometryOptions options;
+  options.deskew_gap_velocity_weight = gap_velocity_weight;
+  LidarOdometry odometry(options);
+  double worst = 0.0;
+  core::SE3 previous;
+  for (int k = 0; k < 11; ++k) {
+    const double t0 = 0.5 * k;
+    const OdometryResult r = odometry.RegisterScan(testing::SimulateScanAlong(
+        scene, [&](double t) { return truth(t0 + t); }, {}, 5 * k * kTenHz));
+    if (k > 0) {
+      const core::SE3 step = previous.Inverse() * r.T_map_scan;
+      const double error = TranslationError(step, truth(t0 - 0.5).Inverse() * truth(t0));
+      std::cout << "  gap velocity weight " << gap_velocity_weight << ", step " << k << ": "
+                << 1000 * error << " mm " << ToString(r.status) << "\n";
+      worst = std::max(worst, error);
+    }
+    previous = r.T_map_scan;
+  }
+  return worst;
+}
+
+TEST(Deskew, ContinuousTimeAtAFifthOfTheRateHoldsTheSweepToTheMeanVelocity) {
+  const double with_prior = WorstStepAtAFifthOfTheRate(0.1);
+  const double without = WorstStepAtAFifthOfTheRate(0.0);
+  std::cout << "worst step: " << 1000 * with_prior << " mm with the velocity prior, "
+            << 1000 * without << " mm without\n";
+  EXPECT_LT(with_prior, 0.03);  // Measured 14.5 mm (without: 16.8 mm).
+}
+
 TEST(Deskew, ExternalSweepMotionDeskewsEachReturn) {
   // The true motion over each sweep overrides the model (here constant velocity).
   const Errors e = RunAccelerating("constant_velocity", true);

@@ -2,10 +2,9 @@
 // heading swings by 130 deg every 4 s (up to 102 deg/s), scanned by an OS0-like 64-ring LiDAR
 // (90 deg vertical field) at 10 Hz and kept at 2 Hz, as a real Ouster sequence recorded at
 // 10 Hz and read every fifth sweep: up to 50 deg of turn between scans, each sweep still 0.1 s
-// long (10 deg of turn within it). Checks, over seeds 1 and 2 (used while tuning) and 4 (never):
-//   - every step between kept scans agrees with the ground truth within 5 cm, but those of the
-//     first 2 s of motion, where the platform leaves rest as the swing starts (the prediction
-//     from rest is 35 deg off): within 15 cm there (5 cm is not met there yet);
+// long (10 deg of turn within it). Every step between kept scans agrees with the ground truth
+// within 5 cm, the swing's onset included (the platform leaves rest as the swing starts, the
+// prediction from rest 35 deg off). Seeds 1, 2 and 4 were used while tuning; 3 and 5 never.
 // A scan from elsewhere, flagged suspect: test/apps/suspect_scan.sh (real KITTI scans).
 #include <gtest/gtest.h>
 
@@ -47,7 +46,7 @@ std::string Flight(int seed) {
 }
 
 TEST(FlightCache, GeneratesTheFlightsOfThisFile) {
-  for (int seed : {1, 2, 4}) EXPECT_FALSE(Flight(seed).empty());
+  for (int seed : {1, 2, 3, 4, 5}) EXPECT_FALSE(Flight(seed).empty());
 }
 
 struct Flown {
@@ -104,14 +103,13 @@ TEST_P(FastTurnSeeds, EveryStepAgreesWithTheTruth) {
     const double turn_deg = core::LogSO3(truth.rotation).norm() * 180.0 / M_PI;
     worst_turn_deg = std::max(worst_turn_deg, turn_deg);
     const double start_s = core::ToSeconds(f.scans[k - 1]->stamp_ns - t0);
-    const bool swing_onset = start_s < kSwingStartS + 2.0;
-    EXPECT_LT(error, swing_onset ? 0.15 : 0.05)
-        << "step " << k << " at " << start_s << " s, true turn " << turn_deg << " deg";
+    EXPECT_LT(error, 0.05) << "step " << k << " at " << start_s << " s, true turn " << turn_deg
+                           << " deg";
   }
   EXPECT_GT(worst_turn_deg, 45.0) << "the flight is not the fast-turning one";
 }
 
-INSTANTIATE_TEST_SUITE_P(Seeds, FastTurnSeeds, ::testing::Values(1, 2, 4));
+INSTANTIATE_TEST_SUITE_P(Seeds, FastTurnSeeds, ::testing::Values(1, 2, 3, 4, 5));
 
 }  // namespace
 }  // namespace fieldslam::frontends::lidar
