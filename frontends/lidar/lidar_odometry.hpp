@@ -61,8 +61,9 @@ struct LidarOdometryOptions {
   int min_points = 50;                 ///< Fewer usable points skip the scan, points.
   std::string deskew_model = "continuous_time";  ///< "continuous_time" | "constant_velocity".
   double deskew_begin_weight = 0.001;       ///< Continuous time: prior weight of the begin pose, 1.
-  double deskew_gap_velocity_weight = 0.1;  ///< Continuous time, scans with a gap: prior
-                                            ///< weight of the mean velocity, 1.
+  double deskew_velocity_weight = 0.01;     ///< Continuous time: prior weight of the mean
+                                            ///< velocity since the last scan, 1.
+  double deskew_gap_velocity_weight = 0.1;  ///< The same after a gap, 1.
   double sweep_voxel_m = 0.3;               ///< Continuous time: voxel of the sweep's points, m.
   int deskew_iterations = 2;                ///< Re-deskews with the estimated motion, count.
   double deskew_tolerance_m = 0.05;         ///< Re-deskew when it moves points farther, m.
@@ -99,11 +100,17 @@ struct LidarOdometryOptions {
                        "continuous_time: weight per match of the prior tying a sweep's begin "
                        "pose to the predicted one (previous sweep's end); 0 = none")
                 .Min(0.0));
+    v.Field("deskew_velocity_weight", deskew_velocity_weight,
+            core::Spec("",
+                       "continuous_time: weight per match of the prior that the sensor moves "
+                       "over the sweep at its mean velocity since the last scan (not for the "
+                       "scan after the first); 0 = none")
+                .Min(0.0));
     v.Field("deskew_gap_velocity_weight", deskew_gap_velocity_weight,
             core::Spec("",
-                       "continuous_time, scans that do not follow each other (a sensor read at "
-                       "a fraction of its rate): weight per match of the prior that the sensor "
-                       "moves over the sweep at its mean velocity since the last scan; 0 = none")
+                       "continuous_time: deskew_velocity_weight for scans that do not follow "
+                       "each other (a sensor read at a fraction of its rate), where the begin "
+                       "pose is not tied to the last sweep's end; 0 = none")
                 .Min(0.0));
     v.Field("sweep_voxel_m", sweep_voxel_m,
             core::Spec("m",

@@ -150,10 +150,12 @@ LidarOdometry::SweepAttempt LidarOdometry::RegisterRigidThenSweep(
   // The begin pose is tied to the prediction (the last sweep's end) when there is one: not for
   // the scan after the first (no motion known) nor after a re-localization.
   // Nor when scans are not contiguous (a 10 Hz sensor kept at 2 Hz): the last sweep's end is
-  // then not this one's begin, and extrapolating across the gap is a biased prior. There the
-  // sweep's displacement is tied to the mean velocity over the gap instead: without a prior the
-  // begin/end difference is held by the returns alone, and a map that does not yet cover what
-  // a fast turn brings into view moved it by 10 cm (sim_fast_turn_test.cpp).
+  // then not this one's begin, and extrapolating across the gap is a biased prior.
+  // The sweep's displacement is tied to the mean velocity since the last scan: without it the
+  // begin/end difference is held by the returns alone (a flat valley: across a gap, a map that
+  // does not yet cover what a fast turn brings into view moved it by 10 cm,
+  // sim_fast_turn_test.cpp; at 10 Hz it jittered by centimetres while accelerating). Not for
+  // the scan after the first, which re-deskews the first scan with its own motion.
   const bool predicted = prediction.T_previous_current.has_value() || velocity_known_;
   const bool contiguous = dt <= kContiguousGap * SweepDuration(map_timed);
   SweepPrior prior;
@@ -161,10 +163,11 @@ LidarOdometry::SweepAttempt LidarOdometry::RegisterRigidThenSweep(
     prior.T_map_begin = result->T_map_predicted;
     prior.begin_weight = options_.deskew_begin_weight;
   }
-  if (!contiguous && dt > 0.0) {
+  if (dt > 0.0 && (!contiguous || !first_scan_)) {
     prior.previous_position = last_pose_.translation;
     prior.interval_ratio = SweepDuration(map_timed) / dt;
-    prior.velocity_weight = options_.deskew_gap_velocity_weight;
+    prior.velocity_weight =
+        contiguous ? options_.deskew_velocity_weight : options_.deskew_gap_velocity_weight;
   }
   SweepAttempt attempt;
   attempt.sweep_twist = deskew_twist;

@@ -11,10 +11,9 @@
 /// kernel); the Jacobian of a return is [(1 - alpha) J, alpha J] with J = [n; x x n] for left
 /// perturbations Exp(d) B, Exp(d) E (first order in the sweep's relative motion). A weak prior
 /// ties B to `begin_prior` (the previous sweep's end, CT-ICP's location consistency), weight
-/// begin_weight per match, rotation scaled by the RMS range (unit-free). When the sweep does not
-/// follow the previous one (a sensor read at a fraction of its rate), a second weak prior ties
-/// its displacement to the sensor's mean velocity since the last scan: E.t - B.t =
-/// (B.t - previous).duration / dt, weight velocity_weight per match (unit-free, m residuals).
+/// begin_weight per match, rotation scaled by the RMS range (unit-free). A second weak prior ties
+/// the sweep's displacement to the sensor's mean velocity since the last scan: E.t - B.t =
+/// (B.t - previous) duration / dt, weight velocity_weight per match (unit-free, m residuals).
 /// Without either, the begin/end difference modes are held by the returns alone. The step is solved
 /// by solution remapping over the 12x12 system as RemappedStep (registration.cpp): directions whose
 /// normalized eigenvalue is below remap_fraction keep the guess.

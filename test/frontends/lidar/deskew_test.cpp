@@ -21,7 +21,7 @@ constexpr std::int64_t kTenHz = 100'000'000;
 constexpr double kAccel = 4.0;             // m/s^2 forward, as the moving Ouster (docs/LIDAR.md).
 constexpr double kSpeed0 = 1.0;            // m/s at t = 0.
 constexpr double kYawRate = 0.2;           // rad/s.
-constexpr double kCtBoundMm = 10.0;        // Measured 3.0 mm (constant velocity: 78 mm).
+constexpr double kCtBoundMm = 10.0;        // Measured 5.3 mm (constant velocity: 78 mm).
 constexpr double kExternalBoundMm = 10.0;  // Measured 3.0 mm.
 
 // The sensor at absolute time t (s): accelerating along the start heading while yawing.
