@@ -8,34 +8,28 @@
 # fast-turn figures of docs/LIDAR.md (the same flights as test/frontends/lidar/sim_fast_turn_test.cpp,
 # longer).
 #
-#   bench/lidar/fast_turn_seeds.sh [LAST_SEED [FIRST_SEED]] [-- KEY=VALUE ...]
-#   bench/lidar/fast_turn_seeds.sh 3
-#   bench/lidar/fast_turn_seeds.sh 3 1 -- lidar.deskew_gap_velocity_weight=0
+#   bench/lidar/fast_turn_seeds.sh [FIRST-LAST] [KEY=VALUE ...]
+#   bench/lidar/fast_turn_seeds.sh 1-5
+#   bench/lidar/fast_turn_seeds.sh 1-5 lidar.deskew_gap_velocity_weight=0
 #
-# Arguments after `--` are `--set` overrides of the run. Environment: FIELDSLAM (the binary;
+# KEY=VALUE arguments are `--set` overrides of the run. Environment: FIELDSLAM (the binary;
 # build/apps/fieldslam), WORK (scratch folder; a fresh temporary one, removed at the end).
 set -euo pipefail
 
 root="$(cd "$(dirname "$0")/../.." && pwd)"
-last=3
-first=1
-if [[ $# -gt 0 && "$1" != "--" ]]; then last="$1"; shift; fi
-if [[ $# -gt 0 && "$1" != "--" ]]; then first="$1"; shift; fi
-[[ $# -gt 0 && "$1" == "--" ]] && shift
+seeds="${1:-1-3}"
+[[ "$seeds" =~ ^[0-9]+-[0-9]+$ ]] || { echo "fast_turn_seeds.sh: seeds as FIRST-LAST, e.g. 1-5" >&2; exit 2; }
+shift $(( $# > 0 ? 1 : 0 ))
 run_sets=()
 for kv in "$@"; do run_sets+=(--set "$kv"); done
 fieldslam="${FIELDSLAM:-$root/build/apps/fieldslam}"
 [[ -x "$fieldslam" ]] || { echo "fast_turn_seeds.sh: no binary at $fieldslam (build first)" >&2; exit 2; }
-if [[ -n "${WORK:-}" ]]; then
-  work="$WORK"
-  mkdir -p "$work"
-else
-  work="$(mktemp -d)"
-  trap 'rm -rf "$work"' EXIT
-fi
+work="${WORK:-$(mktemp -d)}"
+mkdir -p "$work"
+[[ -n "${WORK:-}" ]] || trap 'rm -rf "$work"' EXIT
 
 printf '%-5s %8s %10s %10s %8s\n' seed steps median_m max_m over_5cm
-for seed in $(seq "$first" "$last"); do
+for seed in $(seq "${seeds%-*}" "${seeds#*-}"); do
   data="$work/flight_$seed"
   rm -rf "$data" "$data.run"
   "$fieldslam" -q simulate --config "$root/configs/sim_forest.yaml" --out "$data" \
